@@ -3,7 +3,7 @@
 Cases:
 
 * ``modal-20m-energy`` / ``-time`` / ``-distance`` vs ``paper``: the optimal (cell, mode) A*
-  of ``planning/modal.py`` (search, shortcutting and the energy estimate, i.e. the whole
+  of ``planning/optimal.py`` (search, shortcutting and the energy estimate, i.e. the whole
   ``plan_modal`` call) against the paper's Algorithm 1 (``plan_bimodal_grid``) on the same
   20 x 20 x 5 m world at 0.1 m (200 x 200 x 50 = 2 M cells): a 2 m wall across the world,
   a 1 m block and a 3 m block. Target: <= 1 s for any objective.
@@ -27,10 +27,10 @@ from typing import Any
 import numpy as np
 
 from common import Row, median_time, parse_args, report
-from morphomove.planning.bimodal import plan_bimodal_grid
-from morphomove.planning.energy import edge_costs, energy_model
-from morphomove.planning.modal import ModalSearch, plan_modal
-from morphomove.planning.replan import box_distance_m, repair_path
+from morphomove.planning.algorithm1 import plan_bimodal_grid
+from morphomove.planning.costs import edge_costs, energy_model
+from morphomove.planning.optimal import ModalSearch, plan_modal
+from morphomove.planning.repair import box_distance_m, repair_path
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.world.grid import rasterise_boxes
 from morphomove.world.scenario import parse_scenario
@@ -128,8 +128,8 @@ def repair_cases(repeats: int) -> list[Row]:
 
 
 def _path_cost_ratio(a: np.ndarray, b: np.ndarray, res: float) -> str:
-    from morphomove.planning.energy import estimate_plan
-    from morphomove.planning.modal import cells_to_segments
+    from morphomove.planning.costs import estimate_plan
+    from morphomove.planning.optimal import cells_to_segments
     from morphomove.planning.plan import Plan
 
     ea = estimate_plan(Plan(cells_to_segments(a, res), 0, 0.0), DEFAULT_PARAMS).energy_j

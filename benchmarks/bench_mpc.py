@@ -22,11 +22,11 @@ from typing import Any
 import numpy as np
 
 from common import Row, parse_args, report
-from morphomove.control.follower import follow_path
 from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
 from morphomove.control.reference import make_path, project, stage_references
-from morphomove.control.stepping import casadi_rollout_function, rollout
+from morphomove.gait.stepping import casadi_rollout_function, rollout
 from morphomove.mission.experiments import experiment_path
+from morphomove.mission.follower import follow_path
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.registry import make_plant
 

@@ -20,8 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from common import Row, median_time, parse_args, report
+from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.sim.plant import FlyCommand, WalkCommand
 from morphomove.sim.twin.plant import TwinPlant
 
 WALL = ((3.5, 0.0, 0.0), (3.8, 4.0, 1.2))

@@ -122,10 +122,10 @@ class MorphoGearParams:
         duration [s] (defaults 0.12 m and 1 s, what the rough MuJoCo model walked stably).
         These two fields are the **one source** of the nominal gait; everything else derives
         from the params it is given: the energy model's walking speed
-        (:func:`morphomove.planning.energy.energy_model`), the kinematic plant's sub-step
+        (:func:`morphomove.planning.costs.energy_model`), the kinematic plant's sub-step
         duration (:meth:`morphomove.sim.kinematic.KinematicPlantConfig.for_robot`), the twin's
         gait timing (:func:`morphomove.sim.twin.plant.twin_gait`) and the walk follower's
-        nominal sub-step (:class:`morphomove.control.follower.FollowerConfig` with
+        nominal sub-step (:class:`morphomove.mission.follower.FollowerConfig` with
         ``step_length_m=None``). A scenario's ``controller.step_length_m``, when set, is folded
         into ``walk_step_length_m`` of :attr:`morphomove.world.scenario.Scenario.params` (see
         :class:`morphomove.world.schema.ControllerSpec`), so the energy estimate and the walk
@@ -135,7 +135,7 @@ class MorphoGearParams:
         The rest of the walk/fly energy and time model of issue 6 (servo and avionics power,
         air density, rotor figure of merit, climb efficiency, drag area, cruise and climb
         speeds, take-off and landing durations, battery). Their meaning, sources and the
-        derived powers are documented in :mod:`morphomove.planning.energy`.
+        derived powers are documented in :mod:`morphomove.planning.costs`.
     """
 
     body_height_m: float = 0.31
@@ -155,7 +155,7 @@ class MorphoGearParams:
     body_radius_m: float = 0.15
     body_thickness_m: float = 0.08
     gravity_m_s2: float = 9.81
-    # --- energy / time model of walking and flying (issue 6; morphomove.planning.energy
+    # --- energy / time model of walking and flying (issue 6; morphomove.planning.costs
     # derives every power, speed and fixed cost from these and documents the derivations).
     walk_step_length_m: float = 0.12
     walk_substep_time_s: float = 1.0

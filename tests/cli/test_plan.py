@@ -108,7 +108,7 @@ def test_no_path_even_by_flying_is_exit_3(tmp_path, capsys):
 
 
 def test_unregistered_objective_in_the_file_is_exit_2(tmp_path, capsys, monkeypatch):
-    from morphomove.planning import planner
+    from morphomove.planning import base as planner
 
     monkeypatch.setattr(planner, "PLANNERS", {"paper": planner.PLANNERS["paper"]})
     path = tmp_path / "energy.yaml"

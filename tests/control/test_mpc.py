@@ -8,8 +8,8 @@ from scipy.optimize import lsq_linear
 
 from morphomove.control import mpc as mpc_module
 from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
-from morphomove.control.stepping import pair_signs, rollout
 from morphomove.errors import ControlError, ParameterError
+from morphomove.gait.stepping import pair_signs, rollout
 from morphomove.robot import DEFAULT_PARAMS
 
 THETA = DEFAULT_PARAMS.diagonal_angle_rad

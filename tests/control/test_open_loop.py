@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 
 from morphomove.control.open_loop import OpenLoopController, nominal_cycle, nominal_substeps
 from morphomove.control.reference import make_path
-from morphomove.control.stepping import rollout
+from morphomove.gait.stepping import rollout
 from morphomove.robot import DEFAULT_PARAMS
 
 THETA = DEFAULT_PARAMS.diagonal_angle_rad

@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.stepping import rollout
 from morphomove.errors import ParameterError
 from morphomove.gait.kinematics import body_fk
 from morphomove.gait.params import GaitParams
@@ -16,6 +15,7 @@ from morphomove.gait.schedule import (
     stance_fits,
     standing_pose_rad,
 )
+from morphomove.gait.stepping import rollout
 from morphomove.robot import DEFAULT_PARAMS, DIAGONAL_PAIRS
 
 P = DEFAULT_PARAMS

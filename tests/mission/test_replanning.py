@@ -132,8 +132,8 @@ def test_paper_objective_replans_with_algorithm1_and_keeps_walking() -> None:
 
 
 def test_algorithm1_repair_keeps_a_free_route_and_replans_a_broken_one() -> None:
-    from morphomove.planning.bimodal import plan_bimodal_grid
-    from morphomove.planning.replan import first_blocked_move, plan_cells, repair_algorithm1
+    from morphomove.planning.algorithm1 import plan_bimodal_grid
+    from morphomove.planning.repair import first_blocked_move, plan_cells, repair_algorithm1
 
     sc = parse_scenario(_scenario([WALL]))
     grid = sc.grid
@@ -243,7 +243,7 @@ def _blocked_reference(occ: np.ndarray, path: np.ndarray, start: int) -> int:
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_first_blocked_move_matches_the_box_rule(seed: int) -> None:
-    from morphomove.planning.replan import first_blocked_move
+    from morphomove.planning.repair import first_blocked_move
 
     rng = np.random.default_rng(seed)
     occ = rng.random((6, 6, 4)) < 0.15

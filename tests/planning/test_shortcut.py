@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.planning.energy import estimate_plan
-from morphomove.planning.modal import plan_modal
+from morphomove.planning.costs import estimate_plan
+from morphomove.planning.optimal import plan_modal
 from morphomove.planning.plan import Mode
 from morphomove.planning.shortcut import line_free, shortcut_points
 from morphomove.planning.validate import validate_plan

@@ -6,8 +6,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.stepping import rollout
+from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.errors import ScenarioError
+from morphomove.gait.stepping import rollout
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.kinematic import (
     FlightLimits,
@@ -18,7 +19,7 @@ from morphomove.sim.kinematic import (
     segment_box_entry,
     trapezoid_profile,
 )
-from morphomove.sim.plant import FlyCommand, Plant, PlantFailure, WalkCommand
+from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from morphomove.cli import main
+from morphomove.control.commands import WalkCommand
 from morphomove.sim.kinematic import KinematicPlant
-from morphomove.sim.plant import PlantFailure, WalkCommand
+from morphomove.sim.plant import PlantFailure
 from morphomove.status import ExitStatus
 
 

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from morphomove.planning.bimodal import plan_bimodal
+from morphomove.planning.algorithm1 import plan_bimodal
 from morphomove.viz.plan_plot import FLY_COLOUR, WALK_COLOUR, plan_figure, save_plan_plot
 from morphomove.world.scenario import load_scenario
 

@@ -2,7 +2,7 @@
 
 Plans a suite of scenarios (the built-ins plus ``N`` seeded random worlds of
 :mod:`morphomove.world.random_worlds`) with every objective and compares each plan's energy,
-time and length under the model of :mod:`morphomove.planning.energy` against the paper's
+time and length under the model of :mod:`morphomove.planning.costs` against the paper's
 Algorithm 1 on the same scenario. Every plan is checked with
 :func:`~morphomove.planning.validate.validate_plan`. Progress goes to stderr; the summary table
 to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done; 2 bad arguments.
@@ -85,7 +85,7 @@ class ObjectiveSummary:
 
 def parse_objectives(text: str) -> list[str]:
     """``"energy,time"`` -> ``["paper", "energy", "time"]`` (paper first, always)."""
-    from morphomove.planning.planner import PLANNERS
+    from morphomove.planning.base import PLANNERS
 
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
@@ -110,7 +110,7 @@ def build_suite(n_random: int, seed: int, shortcut: bool) -> list[Any]:
     suite = [load_scenario(n) for n in builtin_names()]
     suite += [parse_scenario(d, str(d["name"])) for d in random_suite(n_random, seed)]
     if not shortcut:
-        from morphomove.planning.modal import without_shortcut
+        from morphomove.planning.optimal import without_shortcut
 
         suite = [without_shortcut(s) for s in suite]
     return suite
@@ -119,7 +119,7 @@ def build_suite(n_random: int, seed: int, shortcut: bool) -> list[Any]:
 def compare_scenario(scenario: Any, objectives: list[str]) -> dict[str, Any]:
     """Plan one scenario with every objective; ``{"name", "results": {objective: {...}}}``."""
     from morphomove.errors import NoPathError
-    from morphomove.planning.planner import plan
+    from morphomove.planning.base import plan
     from morphomove.planning.validate import validate_plan
 
     results: dict[str, Any] = {}
@@ -197,7 +197,7 @@ def format_table(summary: list[ObjectiveSummary], n: int) -> str:
 
 def _warm_up() -> None:
     """Compile / load the numba kernels once so the first timing is not the compiler's."""
-    from morphomove.planning.planner import plan
+    from morphomove.planning.base import plan
     from morphomove.world.scenario import parse_scenario
 
     tiny = parse_scenario(

@@ -56,7 +56,6 @@ def _line(run: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the experiment(s), print the summary, write the outputs."""
     from morphomove.cli import check_output_paths
-    from morphomove.control.follower import configs_from_spec
     from morphomove.control.mpc import MPC
     from morphomove.errors import ScenarioError
     from morphomove.io import write_json
@@ -67,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
         paper_table,
         run_experiment,
     )
+    from morphomove.mission.follower import configs_from_spec
     from morphomove.robot import DEFAULT_PARAMS
     from morphomove.sim.registry import plant_kinds
     from morphomove.world.schema import ControllerSpec

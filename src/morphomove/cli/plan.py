@@ -17,7 +17,7 @@ from typing import Any
 
 def register(sub: Any) -> None:
     """Add the ``plan`` sub-command."""
-    from morphomove.planning.planner import PLANNERS
+    from morphomove.planning.base import PLANNERS
 
     p = sub.add_parser(
         "plan",
@@ -63,13 +63,13 @@ def run(args: argparse.Namespace) -> int:
     """Plan and report; errors propagate as MorphoMoveError (exit code from the class)."""
     from morphomove.cli import check_output_paths
     from morphomove.io import write_json
-    from morphomove.planning.planner import plan
+    from morphomove.planning.base import plan
     from morphomove.world.scenario import load_scenario
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     scenario = load_scenario(args.scenario)
     if getattr(args, "no_shortcut", False):
-        from morphomove.planning.modal import without_shortcut
+        from morphomove.planning.optimal import without_shortcut
 
         scenario = without_shortcut(scenario)
     result = plan(scenario, args.objective)

@@ -4,8 +4,8 @@ Problem (one gait cycle ahead; stage ``k`` = after sub-step ``k``)
 ---------------------------------------------------------------
 State ``p = (x, y)`` in the world; input ``u_k`` = signed length of sub-step ``k`` (``k = 1..N``,
 pairs alternating from ``first_pair``), model eqs. (X)/(Y) as written once in
-:func:`morphomove.control.stepping.substep_displacement` and turned into CasADi by
-:func:`~morphomove.control.stepping.casadi_rollout_function`::
+:func:`morphomove.gait.stepping.substep_displacement` and turned into CasADi by
+:func:`~morphomove.gait.stepping.casadi_rollout_function`::
 
     min_u  sum_{k in P} ||p_k(u) - r_k||^2_Q  +  R sum_{k=1..N} u_k^2
     s.t.   p_k = p_0 + sum_{j<=k} u_j R(yaw) d_{pair(j)},     |u_k| <= b
@@ -65,8 +65,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from morphomove.control.stepping import casadi_rollout_function
 from morphomove.errors import ControlError, ParameterError
+from morphomove.gait.stepping import casadi_rollout_function
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 
 Penalise = Literal["cycle_end", "all"]

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from morphomove.control.reference import PathReference, point_at, progress_schedule, project
-from morphomove.control.stepping import PAIR_SIGNS
+from morphomove.gait.stepping import PAIR_SIGNS
 
 
 def nominal_cycle(

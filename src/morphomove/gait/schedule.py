@@ -10,7 +10,7 @@ Sub-step ``k`` of length ``a_k`` is performed by pair ``p_k`` (pairs alternate, 
 along ``+theta``, pair 1 = FR + RL along ``-theta``, :data:`~morphomove.robot.DIAGONAL_PAIRS`):
 
 * the **stance pair** ``p_k`` keeps its feet fixed on the ground while the body moves by
-  ``a_k`` along that pair's diagonal (exactly :func:`morphomove.control.stepping.rollout`). In
+  ``a_k`` along that pair's diagonal (exactly :func:`morphomove.gait.stepping.rollout`). In
   the body frame its feet move by ``-a_k`` along the diagonal, which is the leg plane of both
   limbs: the *leading* limb's foot (outward axis along ``+d_p``) retracts, ``x: x_c + a/2 ->
   x_c - a/2``, the *trailing* one extends, ``x: x_c - a/2 -> x_c + a/2`` (the two run the loop of
@@ -59,10 +59,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from morphomove.control.stepping import PAIR_SIGNS, rollout
 from morphomove.errors import KinematicsError, ParameterError
 from morphomove.gait.kinematics import hip_positions_m, leg_ik
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
+from morphomove.gait.stepping import PAIR_SIGNS, rollout
 from morphomove.gait.trajectory import (
     check_step_length,
     gait_max_step_m,
@@ -272,7 +272,7 @@ def build_schedule(
     Parameters
     ----------
     step_lengths_m : (K,) signed sub-step lengths [m], ``|a| <= a_max``; pairs alternate
-        starting with ``first_pair`` (as :func:`~morphomove.control.stepping.rollout`)
+        starting with ``first_pair`` (as :func:`~morphomove.gait.stepping.rollout`)
     first_pair : pair of sub-step 0 (0: FL + RR along +theta, 1: FR + RL along -theta)
     params, gait : robot and gait parameters
     start : ``None`` (default): start standing, with a ``stand_s`` hold and a lead-in

@@ -22,9 +22,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.follower import ControllerName, FollowerConfig, WalkLog, follow_path
 from morphomove.control.mpc import MPC, MPCConfig
 from morphomove.errors import ScenarioError
+from morphomove.mission.follower import ControllerName, FollowerConfig, WalkLog, follow_path
 from morphomove.mission.metrics import TrackingMetrics, improvement_percent, tracking_metrics
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.registry import make_plant

@@ -2,10 +2,10 @@
 
 The scenario's ``world.hidden_obstacles`` are real but unknown to the planner. The robot starts
 with the map of ``world.obstacles`` only, plans the optimal route of its objective
-(:mod:`morphomove.planning.modal`) and executes it cell by cell. Before every move it senses:
+(:mod:`morphomove.planning.optimal`) and executes it cell by cell. Before every move it senses:
 each hidden box within ``planner.sensor_range_m`` of the robot (Euclidean distance to the box)
 is added to the map. When the new map breaks the remaining path, the path is repaired
-(:func:`morphomove.planning.replan.repair_path`) and the mission goes on. Without replanning
+(:func:`morphomove.planning.repair.repair_path`) and the mission goes on. Without replanning
 (``replan=False``) the robot keeps its first plan and stops with ``collided`` when the next move
 would enter, or cut the corner of, an occupied cell of the true map.
 
@@ -13,11 +13,11 @@ Two executors share the sensing and repair:
 
 * :func:`run_replanning_mission` moves at grid level, one graph move per step (walk cells at
   z = 0, take-off / landing, flight cells); energy and time of the route actually travelled
-  are estimated with :mod:`morphomove.planning.energy`.
+  are estimated with :mod:`morphomove.planning.costs`.
 * :func:`run_replanning_mpc_mission` (what ``morphomove mission`` runs for a scenario with
   hidden obstacles) drives a plant (``kinematic`` or ``twin``, from
   :mod:`morphomove.sim.registry`, built from the true world) with the mission runner's
-  pieces: the MPC walk follower (:func:`~morphomove.control.follower.follow_path`) for walk
+  pieces: the MPC walk follower (:func:`~morphomove.mission.follower.follow_path`) for walk
   pieces and ``Plant.fly`` for flights. It executes the plan up to the first point where an
   unseen hidden obstacle comes within range (hovering if that is mid-flight), senses, repairs
   from the robot's actual cell and goes on; every pose is checked against the true obstacles.
@@ -43,10 +43,10 @@ from numpy.typing import NDArray
 
 from morphomove.errors import NoPathError, ScenarioError
 from morphomove.mission.results import MissionResult
-from morphomove.planning.energy import PlanCost, edge_costs, energy_model, estimate_plan
-from morphomove.planning.modal import ModalSearch, cells_to_segments
+from morphomove.planning.costs import PlanCost, edge_costs, energy_model, estimate_plan
+from morphomove.planning.optimal import ModalSearch, cells_to_segments
 from morphomove.planning.plan import Plan
-from morphomove.planning.replan import _move_ok, box_distance_m, repair_path
+from morphomove.planning.repair import _move_ok, box_distance_m, repair_path
 from morphomove.status import ExitStatus
 from morphomove.world.grid import Box, rasterise_boxes
 from morphomove.world.scenario import Scenario
@@ -396,7 +396,7 @@ def _warm_up(paper: bool, costs: Any) -> None:
     """Load the numba kernels of the first plan and of a repair once per process, on a tiny
     world, so that the times reported for the real ones are theirs, not numba's (loading the
     cached kernels takes 0.02-0.2 s on the first call)."""
-    from morphomove.planning.replan import repair_algorithm1
+    from morphomove.planning.repair import repair_algorithm1
 
     key = "paper" if paper else "modal"
     if key in _WARM:
@@ -452,7 +452,7 @@ def run_replanning_mpc_mission(
 
     Each round plans (or repairs) on the known map and executes the plan up to the first point
     where an unseen hidden obstacle comes within ``planner.sensor_range_m`` (walk pieces with
-    :func:`~morphomove.control.follower.follow_path`, flight pieces with ``Plant.fly``,
+    :func:`~morphomove.mission.follower.follow_path`, flight pieces with ``Plant.fly``,
     hovering at a cut inside a flight). There the obstacle is added to the map and the route
     repaired from the robot's actual cell. Without ``replan`` the first plan is executed blind.
     Every observed pose is checked against the true obstacles (hidden ones included): inside
@@ -462,13 +462,13 @@ def run_replanning_mpc_mission(
     The objective (default: the scenario's ``planner.objective``) holds for every round:
 
     * ``energy`` / ``time`` / ``distance``: the optimal (cell, mode) search of
-      :mod:`morphomove.planning.modal` for the first plan, :func:`repair_path` (local repair
+      :mod:`morphomove.planning.optimal` for the first plan, :func:`repair_path` (local repair
       on the same graph and costs, scratch search as the fall-back) after a sighting; the
       walked and flown pieces are shortcut on the known map when ``planner.shortcut`` is on.
-    * ``paper``: Algorithm 1 (:func:`~morphomove.planning.bimodal.plan_bimodal_grid`) for
+    * ``paper``: Algorithm 1 (:func:`~morphomove.planning.algorithm1.plan_bimodal_grid`) for
       the first plan; after a sighting the rest of its route is kept while free, otherwise
       Algorithm 1 is run again from the robot's cell on the updated map
-      (:func:`~morphomove.planning.replan.repair_algorithm1`). Algorithm 1's plans are
+      (:func:`~morphomove.planning.repair.repair_algorithm1`). Algorithm 1's plans are
       executed as planned (no shortcutting), as :func:`~morphomove.mission.runner.run_mission`
       does. Seen in flight, a new Algorithm 1 plan from the hovering robot lands at the first
       cell it can (paper Sec. IV-A: "it is bound to go down").
@@ -503,16 +503,17 @@ def run_replanning_mpc_mission(
         Start or goal inside a hidden obstacle (``world.hidden_obstacles.N``), or a sensor
         range not beyond the planning inflation (``planner.sensor_range_m``).
     """
-    from morphomove.control.follower import configs_from_spec, follow_path
+    from morphomove.control.commands import FlyCommand
     from morphomove.control.mpc import MPC
+    from morphomove.mission.follower import configs_from_spec, follow_path
     from morphomove.mission.metrics import cross_track_errors, rmse
     from morphomove.mission.results import EventKind, MissionEvent, SegmentRun
     from morphomove.mission.runner import _aggregate, _with_clearance
-    from morphomove.planning.bimodal import plan_bimodal_grid
+    from morphomove.planning.algorithm1 import plan_bimodal_grid
     from morphomove.planning.plan import Mode, Segment
-    from morphomove.planning.replan import plan_cells, repair_algorithm1
+    from morphomove.planning.repair import plan_cells, repair_algorithm1
     from morphomove.planning.shortcut import shortcut_segments
-    from morphomove.sim.plant import FlyCommand, PlantFailure
+    from morphomove.sim.plant import PlantFailure
     from morphomove.sim.registry import make_plant
     from morphomove.world.grid import VoxelGrid
 
@@ -579,7 +580,7 @@ def run_replanning_mpc_mission(
 
     def round_segments(route: NDArray[np.int64]) -> tuple[Any, ...]:
         if paper:
-            from morphomove.planning.bimodal import cells_to_plan
+            from morphomove.planning.algorithm1 import cells_to_plan
 
             return cells_to_plan(route, res, 0, 0.0).segments
         segs = cells_to_segments(route, res)

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.commands import BodyPose
 from morphomove.mission.metrics import TrackingMetrics
 from morphomove.planning.plan import Plan
-from morphomove.sim.plant import BodyPose
 from morphomove.status import ExitStatus
 
 

@@ -2,7 +2,7 @@
 
 As in the paper's Unity mission (Section VI, Figs. 9-11): the bi-modal planner (Algorithm 1)
 splits the route into walk and fly segments; each walk segment is followed by the MPC walk
-follower (:func:`morphomove.control.follower.follow_path`), each fly segment by the plant's own
+follower (:func:`morphomove.mission.follower.follow_path`), each fly segment by the plant's own
 flight (``Plant.fly``), landing at its end when walking follows (or when it ends on the ground).
 
 The robot starts standing at the scenario's ``start``; the first walk segment starts there and
@@ -24,13 +24,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.follower import ControllerName, configs_from_spec, follow_path
+from morphomove.control.commands import BodyPose, FlyCommand
 from morphomove.control.mpc import MPC
 from morphomove.errors import NoPathError, ScenarioError
+from morphomove.mission.follower import ControllerName, configs_from_spec, follow_path
 from morphomove.mission.metrics import TrackingMetrics, cross_track_errors, rmse
 from morphomove.mission.results import EventKind, MissionEvent, MissionResult, SegmentRun
 from morphomove.planning.plan import Mode, Plan
-from morphomove.sim.plant import BodyPose, FlyCommand, Plant, PlantFailure
+from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 
@@ -291,7 +292,7 @@ def run_mission(
     (:func:`morphomove.mission.replanning.run_replanning_mpc_mission`, which holds the
     sightings as well) and returns its :class:`MissionResult`.
     """
-    from morphomove.planning.planner import plan as make_plan
+    from morphomove.planning.base import plan as make_plan
 
     say = progress or (lambda _text: None)
     _check_start_on_the_ground(scenario)

@@ -3,9 +3,10 @@ flight model. The quick stand-in for the digital twin (paper Section VI ran a Un
 
 Walking
 -------
-Each sub-step of a :class:`~morphomove.sim.plant.WalkCommand` moves the body along the diagonal
-of the pair that performs it (:func:`morphomove.control.stepping.substep_displacement`), in the
-*current* body yaw. The disturbance model stands for what a real canter gait adds to that
+Each sub-step of a :class:`~morphomove.control.commands.WalkCommand` moves the body along the
+diagonal of the pair that performs it
+(:func:`morphomove.gait.stepping.substep_displacement`), in the *current* body yaw. The
+disturbance model stands for what a real canter gait adds to that
 ideal motion. Per executed sub-step of signed nominal length ``a`` by pair ``i``:
 
 * **step-length error** ``a_eff = a (1 + s_i) + e_a``, ``e_a ~ N(0, sigma_a)``;
@@ -107,9 +108,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.stepping import PAIR_SIGNS, substep_displacement
+from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
+from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
-from morphomove.sim.plant import BodyPose, FlyCommand, PlantFailure, WalkCommand
+from morphomove.sim.plant import PlantFailure
 from morphomove.status import ExitStatus
 from morphomove.world.grid import Box
 

@@ -58,7 +58,7 @@ import sys, numpy as np
 from morphomove.sim.twin.render import prepare_gl
 prepare_gl()
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.sim.plant import WalkCommand
+from morphomove.control.commands import WalkCommand
 from morphomove.sim.twin.plant import TwinPlant
 from morphomove.sim.twin.render import VideoRecorder
 plant = TwinPlant(DEFAULT_PARAMS, seed=0)

@@ -8,8 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from morphomove.control.commands import FlyCommand
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.sim.plant import FlyCommand, Plant, PlantFailure
+from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.sim.twin.plant import TwinPlant
 from morphomove.status import ExitStatus
 
@@ -110,7 +111,7 @@ def test_seed_perturbs_the_friction_and_none_does_not():
 
 
 def _walk(plant, steps, cycles):
-    from morphomove.sim.plant import WalkCommand
+    from morphomove.control.commands import WalkCommand
 
     poses = []
     for _ in range(cycles):
@@ -119,7 +120,7 @@ def _walk(plant, steps, cycles):
 
 
 def test_a_short_walk_moves_the_body_by_the_commanded_amount():
-    from morphomove.control.stepping import rollout
+    from morphomove.gait.stepping import rollout
 
     plant = TwinPlant(DEFAULT_PARAMS, seed=0)
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
@@ -149,8 +150,8 @@ def test_opposite_substeps_walk_sideways():
     st.floats(-DEFAULT_PARAMS.a_max_m, DEFAULT_PARAMS.a_max_m),
 )
 def test_any_gait_cycle_within_a_max_walks_upright_close_to_the_stepping_model(a0, a1):
-    from morphomove.control.stepping import rollout
-    from morphomove.sim.plant import WalkCommand
+    from morphomove.control.commands import WalkCommand
+    from morphomove.gait.stepping import rollout
 
     plant = _SHARED_PLANT
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
@@ -161,8 +162,8 @@ def test_any_gait_cycle_within_a_max_walks_upright_close_to_the_stepping_model(a
 
 
 def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take_off():
-    from morphomove.control.stepping import rollout
-    from morphomove.sim.plant import WalkCommand
+    from morphomove.control.commands import WalkCommand
+    from morphomove.gait.stepping import rollout
 
     plant = TwinPlant(DEFAULT_PARAMS, seed=2)
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
@@ -194,8 +195,8 @@ A = DEFAULT_PARAMS.a_max_m
 @settings(max_examples=20, deadline=None)
 @given(st.lists(st.floats(-A, A), min_size=5, max_size=5))
 def test_walking_on_with_any_prediction_error_stays_upright_close_to_the_model(a):
-    from morphomove.control.stepping import rollout
-    from morphomove.sim.plant import WalkCommand
+    from morphomove.control.commands import WalkCommand
+    from morphomove.gait.stepping import rollout
 
     plant = _SHARED_PLANT
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
@@ -211,7 +212,7 @@ def test_walking_on_with_any_prediction_error_stays_upright_close_to_the_model(a
 def test_scenario_substep_time_times_the_twin_gait():
     """robot.walk_substep_time_s (the one source of the nominal gait) times the twin built by
     the registry: the same walk command takes twice as long with 2 s sub-steps, and walks as far."""
-    from morphomove.sim.plant import WalkCommand
+    from morphomove.control.commands import WalkCommand
     from morphomove.sim.registry import make_plant
     from morphomove.sim.twin.plant import TWIN_GAIT, twin_gait
     from morphomove.world.scenario import parse_scenario

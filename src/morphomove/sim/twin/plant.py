@@ -48,6 +48,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.control.flight import (
     FlightController,
     FlightGains,
@@ -67,7 +68,7 @@ from morphomove.gait.schedule import (
 )
 from morphomove.gait.trajectory import gait_max_step_m
 from morphomove.robot import MorphoGearParams
-from morphomove.sim.plant import BodyPose, FlyCommand, PlantFailure, WalkCommand
+from morphomove.sim.plant import PlantFailure
 from morphomove.sim.twin.model import TIMESTEP_S, TwinLayout, build_model, layout
 from morphomove.status import ExitStatus
 from morphomove.world.grid import Box

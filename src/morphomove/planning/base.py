@@ -2,7 +2,7 @@
 
 :data:`PLANNERS` maps an objective (``planner.objective`` in the scenario file) onto a function
 ``Scenario -> Plan``. ``"paper"`` is the paper's Algorithm 1
-(:func:`morphomove.planning.bimodal.plan_bimodal`). Other objectives (``energy``, ``time``,
+(:func:`morphomove.planning.algorithm1.plan_bimodal`). Other objectives (``energy``, ``time``,
 ``distance``) are added with :func:`register_planner`, or by adding an entry below.
 
 This module imports nothing heavy, so the CLI can read the registry's names to build its
@@ -25,16 +25,16 @@ PlannerFn = Callable[["Scenario"], "Plan"]
 
 def _paper(scenario: Scenario) -> Plan:
     """Algorithm 1 (walk where possible, fly over what cannot be walked around)."""
-    from morphomove.planning.bimodal import plan_bimodal
+    from morphomove.planning.algorithm1 import plan_bimodal
 
     return plan_bimodal(scenario)
 
 
 def _modal(objective: str) -> PlannerFn:
-    """The optimal (cell, mode) search of :mod:`morphomove.planning.modal` for ``objective``."""
+    """The optimal (cell, mode) search of :mod:`morphomove.planning.optimal` for ``objective``."""
 
     def run(scenario: Scenario) -> Plan:
-        from morphomove.planning.modal import plan_scenario
+        from morphomove.planning.optimal import plan_scenario
 
         return plan_scenario(scenario, objective)
 
@@ -81,7 +81,7 @@ def plan(scenario: Scenario, objective: str | None = None) -> Plan:
         )
     result = fn(scenario)
     if "energy_j" not in result.extras:  # every plan reports its cost under the energy model
-        from morphomove.planning.energy import plan_extras
+        from morphomove.planning.costs import plan_extras
 
         result.extras.update(plan_extras(result, scenario.params))
     return result

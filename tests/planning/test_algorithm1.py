@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from morphomove.errors import NoPathError
+from morphomove.planning.algorithm1 import cells_to_plan, plan_bimodal, plan_bimodal_grid
 from morphomove.planning.astar import astar_2d, astar_3d
-from morphomove.planning.bimodal import cells_to_plan, plan_bimodal, plan_bimodal_grid
 from morphomove.planning.plan import Mode
 from morphomove.planning.validate import validate_plan
 from morphomove.world.grid import build_grid

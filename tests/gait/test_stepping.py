@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.stepping import (
+from morphomove.gait.stepping import (
     casadi_rollout_function,
     pair_signs,
     rollout,

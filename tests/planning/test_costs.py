@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from morphomove.errors import ParameterError, ScenarioError
-from morphomove.planning.energy import (
+from morphomove.planning.costs import (
     edge_costs,
     energy_model,
     estimate_plan,

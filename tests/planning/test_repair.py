@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.planning.energy import edge_costs, energy_model
-from morphomove.planning.modal import ModalSearch, path_move_costs
-from morphomove.planning.replan import (
+from morphomove.planning.costs import edge_costs, energy_model
+from morphomove.planning.optimal import ModalSearch, path_move_costs
+from morphomove.planning.repair import (
     _move_ok,
     box_distance_m,
     broken_stretch,

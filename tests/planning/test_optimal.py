@@ -13,8 +13,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from morphomove.errors import NoPathError
-from morphomove.planning.energy import EnergyModel, edge_costs, energy_model, estimate_plan
-from morphomove.planning.modal import cells_to_segments, modal_search, plan_modal
+from morphomove.planning.costs import EnergyModel, edge_costs, energy_model, estimate_plan
+from morphomove.planning.optimal import cells_to_segments, modal_search, plan_modal
 from morphomove.planning.plan import Plan
 from morphomove.planning.validate import validate_plan
 from morphomove.robot import DEFAULT_PARAMS
@@ -162,7 +162,7 @@ BUILTINS = ["paper-barrier", "pen", "two-walls", "detour", "open-field"]
 
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtins_energy_never_worse_than_paper(name: str) -> None:
-    from morphomove.planning.bimodal import plan_bimodal
+    from morphomove.planning.algorithm1 import plan_bimodal
 
     sc = load_scenario(name)
     paper = estimate_plan(plan_bimodal(sc), sc.params)
@@ -198,7 +198,7 @@ def test_plan_json_has_objective_and_costs() -> None:
     kind=st.sampled_from(["wall", "gaps", "pen", "barrier", "clutter"]),
 )
 def test_energy_objective_never_worse_than_paper_on_random_worlds(seed: int, kind: str) -> None:
-    from morphomove.planning.bimodal import plan_bimodal
+    from morphomove.planning.algorithm1 import plan_bimodal
     from morphomove.world.random_worlds import random_scenario
     from morphomove.world.scenario import parse_scenario
 

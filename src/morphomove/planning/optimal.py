@@ -51,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.errors import NoPathError
-from morphomove.planning.energy import EdgeCosts, edge_costs, energy_model, estimate_plan
+from morphomove.planning.costs import EdgeCosts, edge_costs, energy_model, estimate_plan
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.robot import MorphoGearParams
 from morphomove.world.grid import VoxelGrid

@@ -29,12 +29,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.mpc import MPC, MPCConfig, MPCStep, penalised_stages
 from morphomove.control.open_loop import OpenLoopController, nominal_substeps
 from morphomove.control.reference import PathReference, make_path, project, stage_references
 from morphomove.errors import ControlError, ParameterError
 from morphomove.robot import MorphoGearParams
-from morphomove.sim.plant import BodyPose, Plant, PlantFailure, WalkCommand
+from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.status import ExitStatus
 
 ControllerName = Literal["mpc", "open-loop"]

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from morphomove.control.follower import FollowerConfig, follow_path
 from morphomove.control.mpc import MPC
 from morphomove.errors import ControlError
+from morphomove.mission.follower import FollowerConfig, follow_path
 from morphomove.mission.metrics import cross_track_errors
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.plant import PlantFailure
@@ -104,8 +104,8 @@ def test_cycle_budget_times_out():
 
 
 def test_controller_section_of_the_scenario_configures_both():
-    from morphomove.control.follower import configs_from_spec
     from morphomove.errors import ParameterError
+    from morphomove.mission.follower import configs_from_spec
     from morphomove.world.scenario import parse_scenario
 
     sc = parse_scenario(
@@ -126,7 +126,7 @@ def test_controller_section_of_the_scenario_configures_both():
 def test_unset_step_length_walks_the_robots_nominal_step():
     from dataclasses import replace
 
-    from morphomove.control.follower import configs_from_spec
+    from morphomove.mission.follower import configs_from_spec
     from morphomove.world.schema import ControllerSpec
 
     assert configs_from_spec(ControllerSpec())[1].step_length_m is None

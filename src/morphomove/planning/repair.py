@@ -38,8 +38,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.planning.energy import EdgeCosts
-from morphomove.planning.modal import ModalSearch, path_move_costs
+from morphomove.planning.costs import EdgeCosts
+from morphomove.planning.optimal import ModalSearch, path_move_costs
 from morphomove.world.grid import Box, VoxelGrid
 
 REJOIN_WINDOW_M = 3.0
@@ -268,7 +268,7 @@ def repair_algorithm1(
         ``method`` ``"intact"`` or ``"scratch"`` (``expanded``: Algorithm 1's expansions).
     """
     from morphomove.errors import NoPathError
-    from morphomove.planning.bimodal import plan_bimodal_grid
+    from morphomove.planning.algorithm1 import plan_bimodal_grid
 
     t0 = time.perf_counter()
     occ = np.ascontiguousarray(occupied)
