@@ -3,7 +3,7 @@
 Left: energy / paper energy per scenario (one marker per objective, scenarios on the x axis,
 sorted by the energy objective's ratio). Right: the same for time, on a log scale (flying is
 an order of magnitude faster than walking). The line at 1 is the paper's Algorithm 1.
-Agg backend only.
+Built without pyplot, so no backend is chosen for the user.
 """
 
 from __future__ import annotations
@@ -12,11 +12,6 @@ import os
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -45,7 +40,8 @@ def compare_figure(payload: dict[str, Any]) -> Figure:
     order = np.arange(n)
     if "energy" in objectives:
         order = np.argsort(np.nan_to_num(_ratios(payload, "energy", "energy_j"), nan=np.inf))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), constrained_layout=True)
+    fig = Figure(figsize=(12, 4.5), constrained_layout=True)
+    axes = fig.subplots(1, 2)
     for ax, key, label in (
         (axes[0], "energy_j", "energy / paper"),
         (axes[1], "time_s", "time / paper"),
@@ -76,7 +72,4 @@ def save_compare_plot(payload: dict[str, Any], path: str | os.PathLike[str]) -> 
     def _write(tmp: Path) -> None:
         fig.savefig(tmp, dpi=110)
 
-    try:
-        return write_atomic(path, _write)
-    finally:
-        plt.close(fig)
+    return write_atomic(path, _write)

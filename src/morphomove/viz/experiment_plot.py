@@ -3,7 +3,7 @@
 Left: top view of the reference and of each controller's trajectory (every sample, thin: the
 gait's zig-zag; cycle ends as dots). Right: cross-track error at the cycle ends against the
 progress along the reference, in centimetres, with the RMSE and max error in the legend.
-Agg backend only; written atomically.
+Built without pyplot (no backend is chosen for the user); written atomically.
 """
 
 from __future__ import annotations
@@ -12,11 +12,6 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -33,7 +28,8 @@ LABELS = {"mpc": "with MPC", "open-loop": "without MPC"}
 
 def experiment_figure(runs: Sequence[ExperimentRun], title: str | None = None) -> Figure:
     """Trajectory vs reference and error along the path for every run."""
-    fig, (ax_top, ax_err) = plt.subplots(1, 2, figsize=(13, 5.2))
+    fig = Figure(figsize=(13, 5.2))
+    (ax_top, ax_err) = fig.subplots(1, 2)
     ref = runs[0].reference_m
     ax_top.plot(ref[:, 0], ref[:, 1], "k--", lw=1.5, label="reference")
     path = make_path(ref)
@@ -97,7 +93,4 @@ def save_experiment_plot(
 ) -> Path:
     """Write :func:`experiment_figure` to ``path`` (PNG, atomically)."""
     fig = experiment_figure(runs, title)
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110))
-    finally:
-        plt.close(fig)
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110))

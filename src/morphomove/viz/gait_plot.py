@@ -3,7 +3,7 @@
 Left: the leg plane (x outward from the hip, z up, hip at the origin) with the ground, the part
 of the plane the limb can reach within Table I's joint limits, the loop (stance and swing) and
 the limb (femur and tibia) drawn at a few instants. Right: the joint angles theta1, theta2 of
-eqs. (IK1)-(IK3) over one cycle, with the joint limits. Agg backend only.
+eqs. (IK1)-(IK3) over one cycle, with the joint limits.
 """
 
 from __future__ import annotations
@@ -12,10 +12,6 @@ import os
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -56,9 +52,8 @@ def gait_figure(
     """
     if ik is None:
         ik = leg_ik(loop.foot_m, params)
-    fig, (ax, ax2) = plt.subplots(
-        1, 2, figsize=(12.5, 5.4), gridspec_kw={"width_ratios": [1.15, 1.0]}
-    )
+    fig = Figure(figsize=(12.5, 5.4))
+    ax, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.15, 1.0]})
     H = params.body_height_m
     foot = loop.foot_m
     st = loop.in_stance
@@ -75,7 +70,7 @@ def gait_figure(
     ax.plot(foot[st, 0], foot[st, 1], color=STANCE_COLOUR, lw=3.2, label="stance (z = -H)")
     # limb at a few instants, colour = time
     idx = np.linspace(0, len(foot), n_poses, endpoint=False).astype(int)
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps.get_cmap("viridis")
     for k, j in enumerate(idx):
         # drawn from the angles (forward kinematics), not from the targets
         t1, t2 = float(ik.theta1_rad[j]), float(ik.theta2_rad[j])
@@ -154,10 +149,7 @@ def save_gait_plot(
 ) -> Path:
     """Render :func:`gait_figure` to ``path`` (PNG, SVG, PDF by suffix), atomically."""
     fig = gait_figure(loop, params, ik)
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=120))
-    finally:
-        plt.close(fig)
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=120))
 
 
 LIMB_COLOURS = ("tab:blue", "tab:green", "tab:red", "tab:purple")
@@ -174,7 +166,7 @@ def schedule_figure(schedule: JointSchedule, params: MorphoGearParams) -> Figure
     from morphomove.gait.kinematics import body_fk
     from morphomove.robot import LIMB_NAMES
 
-    fig = plt.figure(figsize=(13.0, 6.0))
+    fig = Figure(figsize=(13.0, 6.0))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.5, 1.0])
     ax_q = fig.add_subplot(gs[0, 0])
     ax_h = fig.add_subplot(gs[1, 0], sharex=ax_q)
@@ -234,7 +226,4 @@ def save_schedule_plot(
 ) -> Path:
     """Render :func:`schedule_figure` to ``path``, atomically."""
     fig = schedule_figure(schedule, params)
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110))
-    finally:
-        plt.close(fig)
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110))

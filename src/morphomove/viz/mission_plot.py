@@ -3,9 +3,9 @@
 Three panels: a top view and a 3D view with the obstacles (boxes), the planned path (dashed)
 and the executed trajectory coloured by phase (walk blue, fly red), with take-off (^), landing
 (v), start (o) and goal (*); and the cross-track error of the walk segments (at the gait-cycle
-ends and at every sample) along the executed reference. A replanning mission (issue 6) adds the
-hidden obstacles (dashed outlines), the first plan (dotted) and where each sighting happened.
-Agg backend only; written atomically.
+ends and at every sample) along the executed reference. A mission with hidden obstacles adds
+them (dashed outlines), the first plan (dotted) and where each sighting happened. Figures are
+built without pyplot (no backend is chosen for the user); files are written atomically.
 """
 
 from __future__ import annotations
@@ -14,11 +14,6 @@ import os
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
@@ -65,7 +60,7 @@ def _box_edges(lo: Any, hi: Any) -> list[np.ndarray]:
     return [c[[a, b]] for a, b in pairs]
 
 
-def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, replanning: Any) -> None:
+def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> None:
     """Hidden obstacles dashed, the first plan dotted, the sightings marked."""
     hidden = scenario.hidden_boxes
     for n, (lo, hi) in enumerate(hidden):
@@ -83,13 +78,13 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, replanning: Any) -> None:
         )
         for e in _box_edges(lo, hi):
             ax_3d.plot(e[:, 0], e[:, 1], e[:, 2], "--", color="tab:purple", lw=0.8)
-    if replanning is None:
+    if not hidden:
         return
-    if replanning.plans:
-        pts = replanning.plans[0].points
+    if result.plans:
+        pts = result.plans[0].points
         ax_top.plot(pts[:, 0], pts[:, 1], ":", color="0.4", lw=1.2, label="first plan")
         ax_3d.plot(pts[:, 0], pts[:, 1], pts[:, 2], ":", color="0.4", lw=1.0)
-    for n, e in enumerate(replanning.replans):
+    for n, e in enumerate(result.replans):
         p = e.position_m
         ax_top.plot(
             p[0], p[1], "D", color="tab:purple", mec="k", ms=7, label="sighting" if n == 0 else None
@@ -109,14 +104,10 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, replanning: Any) -> None:
             ax_top.plot([p[0], q[0]], [p[1], q[1]], "-", color="tab:purple", lw=0.6, alpha=0.6)
 
 
-def mission_figure(result: MissionResult, scenario: Any, replanning: Any = None) -> Figure:
-    """Top view, 3D view and walk error of a mission.
-
-    ``replanning``: the :class:`~morphomove.mission.replanning.ReplanningMissionResult` whose
-    ``mission`` is ``result``, to mark its first plan and sightings (the hidden obstacles of
-    ``scenario`` are drawn in any case).
-    """
-    fig = plt.figure(figsize=(16, 5.2))
+def mission_figure(result: MissionResult, scenario: Any) -> Figure:
+    """Top view, 3D view and walk error of a mission; with hidden obstacles in ``scenario``,
+    also the first plan and the sightings of ``result``."""
+    fig = Figure(figsize=(16, 5.2))
     ax_top = fig.add_subplot(1, 3, 1)
     ax_3d = fig.add_subplot(1, 3, 2, projection="3d")
     ax_err = fig.add_subplot(1, 3, 3)
@@ -126,7 +117,7 @@ def mission_figure(result: MissionResult, scenario: Any, replanning: Any = None)
         )
         for e in _box_edges(lo, hi):
             ax_3d.plot(e[:, 0], e[:, 1], e[:, 2], color="0.5", lw=0.8)
-    _hidden(ax_top, ax_3d, scenario, replanning)
+    _hidden(ax_top, ax_3d, scenario, result)
     if result.plan is not None:
         pts = result.reference
         ax_top.plot(pts[:, 0], pts[:, 1], "k--", lw=1.2, label="planned path")
@@ -206,11 +197,8 @@ def mission_figure(result: MissionResult, scenario: Any, replanning: Any = None)
 
 
 def save_mission_plot(
-    result: MissionResult, scenario: Any, path: str | os.PathLike[str], replanning: Any = None
+    result: MissionResult, scenario: Any, path: str | os.PathLike[str]
 ) -> Path:
     """Write :func:`mission_figure` to ``path`` (PNG, atomically)."""
-    fig = mission_figure(result, scenario, replanning)
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=100))
-    finally:
-        plt.close(fig)
+    fig = mission_figure(result, scenario)
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=100))

@@ -2,7 +2,7 @@
 
 Obstacles are drawn from the scenario's boxes (not from the voxels, which would be slow and
 blocky), walk segments in blue, fly segments in red, take-off (^) and landing (v) points, start
-(circle) and goal (star). The title gives the length and the planning time. Agg backend only.
+(circle) and goal (star). The title gives the length and the planning time.
 """
 
 from __future__ import annotations
@@ -11,11 +11,6 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
@@ -73,7 +68,7 @@ def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
     pts = plan.points
     start, goal = pts[0], pts[-1]
 
-    fig = plt.figure(figsize=(13.0, 6.4), layout="constrained")
+    fig = Figure(figsize=(13.0, 6.4), layout="constrained")
     gs = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.1], height_ratios=[2.2, 1.0])
     top = fig.add_subplot(gs[0, 0])
     prof = fig.add_subplot(gs[1, 0])
@@ -204,7 +199,4 @@ def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
 def save_plan_plot(plan: Plan, scenario: Scenario, path: str | os.PathLike[str]) -> Path:
     """Render :func:`plan_figure` to ``path`` (PNG, PDF... by suffix), whole or not at all."""
     fig = plan_figure(plan, scenario)
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130))
-    finally:
-        plt.close(fig)
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130))
