@@ -15,11 +15,11 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from morphomove.gait.kinematics import LegIK, leg_fk, leg_ik
+from morphomove.gait.kinematics import LegIK, body_fk, leg_fk, leg_ik
 from morphomove.gait.schedule import JointSchedule
 from morphomove.gait.trajectory import FootLoop
 from morphomove.io import write_atomic
-from morphomove.robot import MorphoGearParams
+from morphomove.robot import LIMB_NAMES, MorphoGearParams
 
 __all__ = ["gait_figure", "save_gait_plot", "save_schedule_plot", "schedule_figure"]
 
@@ -163,9 +163,6 @@ def schedule_figure(schedule: JointSchedule, params: MorphoGearParams) -> Figure
     view in the frame of the body at the start: the expected body path (the stepping model)
     and where each foot stands on the ground.
     """
-    from morphomove.gait.kinematics import body_fk
-    from morphomove.robot import LIMB_NAMES
-
     fig = Figure(figsize=(13.0, 6.0))
     gs = fig.add_gridspec(2, 2, width_ratios=[1.5, 1.0])
     ax_q = fig.add_subplot(gs[0, 0])
