@@ -186,12 +186,13 @@ def test_twin_plans_hidden_obstacles_with_its_clearance() -> None:
 
 
 def test_plant_clearance_inflates_hidden_obstacles_and_falls_back_when_blocked(monkeypatch):
-    """A plant's ``clearance_m`` inflates the revealed obstacles like the known ones; when no
+    """A plant's declared clearance inflates the revealed obstacles like the known ones; when no
     route exists with it, the scenario's own inflation is used (as the mission runner does)."""
     from morphomove.mission.replanning import run_replanning_mpc_mission
     from morphomove.sim.kinematic import KinematicPlant
+    from morphomove.sim.plant import PlantCapabilities
 
-    monkeypatch.setattr(KinematicPlant, "clearance_m", 0.3, raising=False)
+    monkeypatch.setattr(KinematicPlant, "capabilities", PlantCapabilities("kinematic", 0.3))
     r = run_replanning_mpc_mission(parse_scenario(_scenario([WALL])), "energy")
     assert r.status is ExitStatus.REACHED and r.inflation_m == pytest.approx(0.3)
     xy = np.array([[p.x_m, p.y_m] for p in r.poses])

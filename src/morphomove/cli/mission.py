@@ -147,12 +147,12 @@ class _Video:
         from morphomove.errors import SimulatorUnavailableError
         from morphomove.sim.twin.render import VideoRecorder
 
-        if not hasattr(plant, "frame_hook"):
+        if not plant.capabilities.renders:
             self.error = SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
         else:
             try:
                 self.recorder = VideoRecorder(plant.model, self.path)
-                plant.frame_hook = self.recorder
+                plant.set_frame_hook(self.recorder)
             except SimulatorUnavailableError as exc:
                 self.error = exc
         if self.error is not None:

@@ -198,7 +198,7 @@ def execute_plan(
 
 
 def _with_clearance(scenario: Any, plant: Plant, say: Progress) -> Any:
-    """The scenario to plan on: obstacles inflated by the plant's ``clearance_m`` if it has one.
+    """The scenario to plan on: obstacles inflated by the clearance the plant declares, if any.
 
     A physical plant (the MuJoCo twin) declares the clearance its body needs (rotor tips,
     legs); the planner's grid is a point robot's, so planning with ``planner.inflation_m`` below
@@ -209,7 +209,7 @@ def _with_clearance(scenario: Any, plant: Plant, say: Progress) -> Any:
     from morphomove.errors import MorphoMoveError
     from morphomove.world.scenario import parse_scenario
 
-    clearance = float(getattr(plant, "clearance_m", 0.0))
+    clearance = float(plant.capabilities.clearance_m)
     own = scenario.spec.planner.inflation_m
     if clearance <= own:
         return scenario

@@ -93,8 +93,9 @@ radius (0.15 m) would collide on plans that are valid for the point the planner 
 centre itself does not follow the planned polyline exactly: the canter gait zig-zags about it (a
 sub-step of ``a`` along a diagonal moves the body ``a sin(theta)`` sideways, 8.5 cm for the
 follower's 0.12 m sub-steps, and the MPC keeps the cycle ends, not the mid-cycle positions, on
-the path), and slip adds a few centimetres. So the plant declares ``clearance_m``
-(:attr:`KinematicPlantConfig.clearance_m`, 0.11 m; 0 without obstacles), and the mission runner
+the path), and slip adds a few centimetres. So the plant declares a clearance in its
+:attr:`~KinematicPlant.capabilities` (:attr:`KinematicPlantConfig.clearance_m`, 0.11 m; 0
+without obstacles), and the mission runner
 plans with at least that inflation, as it does with the twin's larger clearance. Without it the
 walks of ``open-field`` and ``pen`` clip box corners (measured: collided on seeds 0-2).
 """
@@ -108,10 +109,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.base import FlightController
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
-from morphomove.sim.plant import PlantFailure
+from morphomove.sim.plant import PlantCapabilities, PlantFailure
 from morphomove.status import ExitStatus
 from morphomove.world.grid import Box
 
@@ -312,9 +314,11 @@ class KinematicPlant:
 
     # ------------------------------------------------------------------ Plant protocol
     @property
-    def clearance_m(self) -> float:
-        """Obstacle inflation the planner should use for this plant [m] (0 without obstacles)."""
-        return self.config.clearance_m if self.obstacles else 0.0
+    def capabilities(self) -> PlantCapabilities:
+        """Kind ``"kinematic"``; clearance :attr:`KinematicPlantConfig.clearance_m` (0 without
+        obstacles: nothing to keep clear of); no rendering."""
+        clearance = self.config.clearance_m if self.obstacles else 0.0
+        return PlantCapabilities(name="kinematic", clearance_m=clearance, renders=False)
 
     def _collide(
         self, p: NDArray[np.float64], q: NDArray[np.float64], t0_s: float, t1_s: float
@@ -424,10 +428,14 @@ class KinematicPlant:
         self.history.extend(out)
         return out
 
-    def fly(self, command: FlyCommand) -> list[BodyPose]:
+    def fly(
+        self, command: FlyCommand, controller: FlightController | None = None
+    ) -> list[BodyPose]:
         """Fly the polyline from the current position (point mass, speed/acceleration limits).
 
-        With ``command.land`` the robot then descends to z = 0 below the last point.
+        With ``command.land`` the robot then descends to z = 0 below the last point. The flight
+        is ideal (the point mass follows the speed profile exactly), so ``controller`` is
+        ignored: there are no rotors to give thrusts to.
         """
         path = np.asarray(command.path_m, dtype=float).reshape(-1, 3)
         if not np.all(np.isfinite(path)):

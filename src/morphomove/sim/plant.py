@@ -4,7 +4,13 @@ A plant executes commands and reports the body pose; it never knows which contro
 and controllers never reach into it. Two implementations: the kinematic plant
 (:mod:`morphomove.sim.kinematic`) and the MuJoCo digital twin (:mod:`morphomove.sim.twin`).
 
-The commands and the pose are the messages of :mod:`morphomove.control.commands`.
+The commands and the pose are the messages of :mod:`morphomove.control.commands`. A plant with
+rotors flies with the :class:`~morphomove.control.base.FlightController` it is given.
+
+What a plant can do beyond the protocol is *declared*, not probed: :attr:`Plant.capabilities`
+(a :class:`PlantCapabilities`) says the registry kind, the clearance its body needs from
+obstacles (the planner inflates them by it) and whether it renders; a plant that renders is a
+:class:`RenderingPlant`.
 
 A plant that ends the run (fall, divergence, collision, time-out) raises :class:`PlantFailure`
 with the :class:`~morphomove.status.ExitStatus`; the pose history up to then stays available.
@@ -12,11 +18,14 @@ with the :class:`~morphomove.status.ExitStatus`; the pose history up to then sta
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.base import FlightController
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.errors import MorphoMoveError
 from morphomove.status import ExitStatus
@@ -35,9 +44,35 @@ class PlantFailure(MorphoMoveError):
         super().__init__(message)
 
 
+@dataclass(frozen=True)
+class PlantCapabilities:
+    """What a plant declares about itself, read by the mission runner and the CLI.
+
+    Attributes
+    ----------
+    name : the registry kind the plant is built by (``"kinematic"``, ``"twin"``)
+    clearance_m : distance the body must keep from obstacles [m]; the planner's grid is a point
+        robot's, so the mission plans with obstacles inflated by this much (0: none needed)
+    renders : the plant can record video: it is a :class:`RenderingPlant`
+    """
+
+    name: str
+    clearance_m: float = 0.0
+    renders: bool = False
+
+
+FrameHook = Callable[[Any, Any], None]
+"""Called by a rendering plant as ``hook(model, data)`` after every control tick (video)."""
+
+
 @runtime_checkable
 class Plant(Protocol):
     """What every plant offers to controllers and the mission runner."""
+
+    @property
+    def capabilities(self) -> PlantCapabilities:
+        """What the plant declares about itself (kind, clearance, rendering)."""
+        ...
 
     def reset(self, position_m: NDArray[np.float64], yaw_rad: float = 0.0) -> BodyPose:
         """Place the robot standing at ``position_m`` (z = 0: on the ground); return the pose."""
@@ -48,10 +83,33 @@ class Plant(Protocol):
         at the end of the command)."""
         ...
 
-    def fly(self, command: FlyCommand) -> list[BodyPose]:
-        """Fly the path (taking off if standing, landing if asked); return the sampled poses."""
+    def fly(
+        self, command: FlyCommand, controller: FlightController | None = None
+    ) -> list[BodyPose]:
+        """Fly the path (taking off if standing, landing if asked); return the sampled poses.
+
+        ``controller`` computes the rotor thrusts of a plant with rotors (``None``: the plant's
+        default); a plant without a flight model may ignore it and say so.
+        """
         ...
 
     def observe(self) -> BodyPose:
         """The current body pose."""
+        ...
+
+
+@runtime_checkable
+class RenderingPlant(Plant, Protocol):
+    """A plant that declares ``capabilities.renders``: its scene can be recorded.
+
+    ``model`` is what a renderer is built for (the MuJoCo ``MjModel`` of the twin).
+    """
+
+    @property
+    def model(self) -> Any:
+        """The simulator model a renderer draws."""
+        ...
+
+    def set_frame_hook(self, hook: FrameHook | None) -> None:
+        """Call ``hook(model, data)`` after every control tick from now on (``None``: stop)."""
         ...

@@ -17,6 +17,7 @@ import numpy as np
 
 from morphomove.errors import ScenarioError
 from morphomove.robot import MorphoGearParams
+from morphomove.sim.kinematic import KinematicPlant, SlipModel
 from morphomove.sim.plant import Plant
 
 PlantFactory = Callable[..., Plant]
@@ -75,8 +76,6 @@ def make_plant(
 def _kinematic_factory(
     params: MorphoGearParams, *, seed: int, disturbance: str = "default", scenario: Any = None
 ) -> Plant:
-    from morphomove.sim.kinematic import KinematicPlant, SlipModel
-
     slip = SlipModel() if disturbance == "default" else SlipModel.none()
     if scenario is None:
         return KinematicPlant(params, rng=np.random.default_rng(seed), slip=slip)

@@ -63,7 +63,7 @@ from morphomove.sim.twin.plant import TwinPlant
 from morphomove.sim.twin.render import VideoRecorder
 plant = TwinPlant(DEFAULT_PARAMS, seed=0)
 rec = VideoRecorder(plant.model, sys.argv[1], width=320, height=180, speed=4.0)
-plant.frame_hook = rec
+plant.set_frame_hook(rec)
 plant.reset(np.array([1.0, 2.0, 0.0]))
 plant.walk(WalkCommand(np.array([0.1, 0.1]), 0))
 print(rec.close(), rec.frames)

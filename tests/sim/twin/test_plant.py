@@ -31,7 +31,7 @@ def test_stands_still_for_5_s_within_1_cm():
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
     assert abs(p0.x_m - 1.0) < 0.01 and abs(p0.y_m - 2.0) < 0.01
     for _ in range(round(5.0 / plant.config.walk_tick_s)):
-        plant._advance(plant.config.walk_tick_s, "standing")
+        plant.sim.advance(plant.config.walk_tick_s, "standing")
     p1 = plant.observe()
     assert p1.t_s - p0.t_s == pytest.approx(5.0, abs=0.01)
     assert np.linalg.norm(p1.xyz - p0.xyz) < 0.01
@@ -46,15 +46,18 @@ def test_hover_thrust_balances_the_weight():
     path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.5]])
     plant.fly(FlyCommand(path, land=False))
     thrusts = []
-    ref_end = plant.observe()
     from morphomove.control.flight import RefPoint
+    from morphomove.sim.twin.actuators import set_rotor_thrusts
+    from morphomove.sim.twin.state import flight_state
 
-    hold = RefPoint(np.array([1.0, 2.0, ref_end.z_m + plant._stand_z]), np.zeros(3), np.zeros(3))
+    z_end = flight_state(plant.data, plant.sim.index).position_m[2]  # the body where it ended
+    hold = RefPoint(np.array([1.0, 2.0, z_end]), np.zeros(3), np.zeros(3))
     for _ in range(500):
-        out = plant.flight.step(plant._flight_state(), hold, 0.0, plant.config.fly_tick_s)
-        plant.data.ctrl[12:] = out.allocation.thrusts_n
-        plant._advance(plant.config.fly_tick_s, "hovering")
-        thrusts.append(out.allocation.thrusts_n.sum())
+        state = flight_state(plant.data, plant.sim.index)
+        u = plant.flight_controller.step(state, hold, 0.0, plant.config.fly_tick_s)
+        set_rotor_thrusts(plant.data, u)
+        plant.sim.advance(plant.config.fly_tick_s, "hovering")
+        thrusts.append(u.sum())
     assert np.mean(thrusts[-250:]) == pytest.approx(DEFAULT_PARAMS.weight_n, rel=0.01)
     assert plant.feet_on_ground() == 0
     assert abs(plant.observe().z_m - 0.5) < 0.02
@@ -84,10 +87,10 @@ def test_flying_into_the_wall_is_a_collision():
 def test_a_sustained_roll_torque_tips_it_over_and_is_reported_as_a_fall():
     plant = TwinPlant(DEFAULT_PARAMS, seed=0)
     plant.reset(np.array([1.0, 2.0, 0.0]))
-    plant.data.xfrc_applied[plant._base, 3] = 30.0  # N m about world x, like a strong gust
+    plant.data.xfrc_applied[plant.sim.index.base_body, 3] = 30.0  # N m about world x, a gust
     with pytest.raises(PlantFailure) as info:
         for _ in range(1000):  # 4 s
-            plant._advance(plant.config.walk_tick_s, "standing in a gust")
+            plant.sim.advance(plant.config.walk_tick_s, "standing in a gust")
     assert info.value.status is ExitStatus.FELL
     assert plant.tilt_rad() > plant.config.fall_tilt_rad
 
@@ -95,9 +98,9 @@ def test_a_sustained_roll_torque_tips_it_over_and_is_reported_as_a_fall():
 def test_standing_without_the_push_does_not_fall():
     plant = TwinPlant(DEFAULT_PARAMS, seed=0)
     plant.reset(np.array([1.0, 2.0, 0.0]))
-    plant.data.xfrc_applied[plant._base, 3] = 3.0  # a light push only leans it
+    plant.data.xfrc_applied[plant.sim.index.base_body, 3] = 3.0  # a light push only leans it
     for _ in range(500):
-        plant._advance(plant.config.walk_tick_s, "standing")
+        plant.sim.advance(plant.config.walk_tick_s, "standing")
     assert plant.tilt_rad() < math.radians(10.0)
 
 
@@ -105,7 +108,7 @@ def test_seed_perturbs_the_friction_and_none_does_not():
     a = TwinPlant(DEFAULT_PARAMS, seed=1)
     b = TwinPlant(DEFAULT_PARAMS, seed=2)
     c = TwinPlant(DEFAULT_PARAMS, seed=1, disturbance="none")
-    fa, fb, fc = (p.model.geom_friction[p._foot_geoms, 0] for p in (a, b, c))
+    fa, fb, fc = (p.model.geom_friction[p.sim.index.foot_geoms, 0] for p in (a, b, c))
     assert not np.allclose(fa, fb)
     np.testing.assert_allclose(fc, 1.0)
 
@@ -168,7 +171,7 @@ def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take
     plant = TwinPlant(DEFAULT_PARAMS, seed=2)
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
     ctrl = []
-    plant.frame_hook = lambda m, d: ctrl.append(d.ctrl[:12].copy())
+    plant.set_frame_hook(lambda m, d: ctrl.append(d.ctrl[:12].copy()))
     cycles = [[0.12, 0.11], [0.1, 0.12], [0.06, 0.05]]
     poses = []
     for cyc in cycles:
@@ -184,7 +187,10 @@ def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take
     plant.fly(FlyCommand(path))
     assert plant.gait_state is None and plant.feet_on_ground() == 4
     assert plant.tilt_rad() < math.radians(2.0)
-    np.testing.assert_allclose(plant.data.ctrl[:12], plant._stand.reshape(-1))
+    from morphomove.gait.schedule import standing_pose_rad
+
+    stand = standing_pose_rad(DEFAULT_PARAMS, plant.gait).reshape(-1)
+    np.testing.assert_allclose(plant.data.ctrl[:12], stand)
     jumps = np.abs(np.diff(np.array(ctrl), axis=0)).max()
     assert jumps < 0.05  # rad per 4 ms tick: no jump anywhere in the servo targets
 

@@ -1,4 +1,5 @@
-"""MuJoCo digital twin of MorphoGear: model builder, plant, offscreen rendering.
+"""MuJoCo digital twin of MorphoGear: model builder, actuators, state, safety, control loops,
+the plant facade (:class:`~morphomove.sim.twin.plant.TwinPlant`), offscreen rendering.
 
 Importing this package registers the plant kind ``"twin"`` with
 :func:`morphomove.sim.registry.register_plant` (the registry imports it lazily), so
@@ -24,7 +25,7 @@ def make_twin_plant(
     The scenario's obstacle boxes become static geoms and its world size sizes the ground;
     without a scenario the twin stands on an empty 8 x 4 m floor.
     """
-    from morphomove.sim.twin.plant import TwinPlant
+    from morphomove.sim.twin.plant import TwinPlant  # imports mujoco: only after guard_gl()
 
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)

@@ -118,7 +118,7 @@ def _encoder() -> Any:
 
 
 class VideoRecorder:
-    """Frame hook for :attr:`TwinPlant.frame_hook`: renders every ``speed / fps`` simulated
+    """Frame hook for :meth:`TwinPlant.set_frame_hook`: renders every ``speed / fps`` simulated
     seconds and streams the frames into ``path`` (mp4).
 
     Parameters
