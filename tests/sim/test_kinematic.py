@@ -19,7 +19,7 @@ from morphomove.sim.kinematic import (
     segment_box_entry,
     trapezoid_profile,
 )
-from morphomove.sim.plant import Plant, PlantFailure
+from morphomove.sim.plant import Plant, PlantCapabilities, PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 
@@ -36,6 +36,29 @@ def _plant(seed=0, slip=None, **cfg):
 
 def test_is_a_plant():
     assert isinstance(_plant(), Plant)
+
+
+def test_declares_its_clearance_only_with_obstacles_and_no_rendering():
+    boxes = (((1.0, -1.0, 0.0), (1.2, 1.0, 1.0)),)
+    free = _plant().capabilities
+    walled = KinematicPlant(DEFAULT_PARAMS, obstacles=boxes).capabilities
+    assert free == PlantCapabilities("kinematic", 0.0, renders=False)
+    assert walled == PlantCapabilities("kinematic", KinematicPlantConfig().clearance_m)
+    assert walled.clearance_m == 0.11
+
+
+def test_ideal_flight_ignores_the_flight_controller():
+    class Refuses:
+        def reset(self):
+            raise AssertionError("the kinematic plant has no rotors to control")
+
+        def step(self, *args, **kwargs):
+            raise AssertionError("the kinematic plant has no rotors to control")
+
+    path = np.array([[0.5, -0.2, 1.0], [1.5, -0.2, 1.0]])
+    a, b = _plant(), _plant()
+    with_ctrl = a.fly(FlyCommand(path), controller=Refuses())
+    assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly(FlyCommand(path))]
 
 
 def test_ideal_plant_follows_the_stepping_model():

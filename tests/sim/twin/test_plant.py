@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from morphomove.control.commands import FlyCommand
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.sim.plant import Plant, PlantFailure
+from morphomove.sim.plant import Plant, PlantFailure, RenderingPlant
 from morphomove.sim.twin.plant import TwinPlant
 from morphomove.status import ExitStatus
 
@@ -24,6 +24,51 @@ def test_is_a_plant_and_registered():
     plant = make_plant("twin", DEFAULT_PARAMS, seed=1)
     assert isinstance(plant, Plant)
     assert isinstance(plant, TwinPlant)
+
+
+def test_declares_its_clearance_and_rendering():
+    caps = _SHARED_PLANT.capabilities
+    assert caps.name == "twin" and caps.renders
+    # the propeller tips (0.565 m from the axis) plus the 0.1 m margin
+    assert caps.clearance_m == pytest.approx(0.665, abs=0.005)
+    assert isinstance(_SHARED_PLANT, RenderingPlant)
+
+
+class _Recording:
+    """A flight controller wrapper that counts its calls and can cut the thrust."""
+
+    def __init__(self, inner, gain=1.0):
+        self.inner, self.gain, self.resets, self.steps = inner, gain, 0, 0
+
+    def reset(self):
+        self.resets += 1
+        self.inner.reset()
+
+    def step(self, state, ref, yaw_rad, dt_s, *, thrust_scale=1.0, integrate=True):
+        self.steps += 1
+        u = self.inner.step(
+            state, ref, yaw_rad, dt_s, thrust_scale=thrust_scale, integrate=integrate
+        )
+        return self.gain * u
+
+
+def test_fly_uses_the_controller_it_is_given():
+    plant = TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none")
+    path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.3]])
+    plant.reset(path[0])
+    idle = _Recording(plant.flight_controller, gain=0.0)  # no thrust: it stays on its feet
+    poses = plant.fly(FlyCommand(path, land=False), controller=idle)
+    assert idle.resets == 1 and idle.steps > 100  # 0.3 m climb: about 1.5 s at 250 Hz
+    assert max(p.z_m for p in poses) < 0.01 and plant.feet_on_ground() == 4
+    # the same controller at full gain flies the same path as the default one
+    plant.reset(path[0])
+    full = _Recording(plant.flight_controller)
+    flown = plant.fly(FlyCommand(path, land=False), controller=full)
+    plant.reset(path[0])
+    default = plant.fly(FlyCommand(path, land=False))
+    assert full.resets == 1 and full.steps > 100
+    assert [p.as_row() for p in flown] == [p.as_row() for p in default]
+    assert flown[-1].z_m > 0.25
 
 
 def test_stands_still_for_5_s_within_1_cm():

@@ -12,6 +12,7 @@ from typing import Any
 
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.plant import Plant
+from morphomove.sim.registry import register_plant
 from morphomove.sim.twin.render import guard_gl
 
 guard_gl()  # before anything imports mujoco: a MUJOCO_GL without its libraries breaks the import
@@ -35,10 +36,4 @@ def make_twin_plant(
     return TwinPlant(params, boxes, size, seed=seed, disturbance=disturbance)
 
 
-def _register() -> None:
-    from morphomove.sim.registry import register_plant
-
-    register_plant("twin", make_twin_plant)
-
-
-_register()
+register_plant("twin", make_twin_plant)
