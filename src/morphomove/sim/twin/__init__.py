@@ -1,4 +1,5 @@
-"""MuJoCo digital twin of MorphoGear: model builder, plant, offscreen rendering.
+"""MuJoCo digital twin of MorphoGear: model builder, actuators, state, safety, control loops,
+the plant facade (:class:`~morphomove.sim.twin.plant.TwinPlant`), offscreen rendering.
 
 Importing this package registers the plant kind ``"twin"`` with
 :func:`morphomove.sim.registry.register_plant` (the registry imports it lazily), so
@@ -11,6 +12,7 @@ from typing import Any
 
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.plant import Plant
+from morphomove.sim.registry import register_plant
 from morphomove.sim.twin.render import guard_gl
 
 guard_gl()  # before anything imports mujoco: a MUJOCO_GL without its libraries breaks the import
@@ -24,7 +26,7 @@ def make_twin_plant(
     The scenario's obstacle boxes become static geoms and its world size sizes the ground;
     without a scenario the twin stands on an empty 8 x 4 m floor.
     """
-    from morphomove.sim.twin.plant import TwinPlant
+    from morphomove.sim.twin.plant import TwinPlant  # imports mujoco: only after guard_gl()
 
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)
@@ -34,10 +36,4 @@ def make_twin_plant(
     return TwinPlant(params, boxes, size, seed=seed, disturbance=disturbance)
 
 
-def _register() -> None:
-    from morphomove.sim.registry import register_plant
-
-    register_plant("twin", make_twin_plant)
-
-
-_register()
+register_plant("twin", make_twin_plant)
