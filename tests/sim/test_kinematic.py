@@ -15,9 +15,7 @@ from morphomove.sim.kinematic import (
     KinematicPlant,
     KinematicPlantConfig,
     SlipModel,
-    merge_collinear,
     segment_box_entry,
-    trapezoid_profile,
 )
 from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.sim.registry import make_plant
@@ -108,21 +106,6 @@ def test_rejects_impossible_commands():
     assert exc.value.status is ExitStatus.CONTROL_FAILED
     with pytest.raises(PlantFailure):
         p.walk(WalkCommand(np.array([np.nan])))
-
-
-def test_trapezoid_profile_limits():
-    s = trapezoid_profile(3.0, 1.0, 1.0, 0.05)
-    assert s[-1] == 3.0 and np.all(np.diff(s) >= 0)
-    v = np.diff(np.concatenate([[0.0], s])) / 0.05
-    assert v.max() <= 1.0 + 1e-9
-    assert len(s) == math.ceil(4.0 / 0.05 - 1e-9)  # 1 s up, 2 s cruise, 1 s down
-    tri = trapezoid_profile(0.25, 1.0, 1.0, 0.05)  # never reaches v_max: 2 * 0.5 s
-    assert tri[-1] == 0.25 and len(tri) == 20
-
-
-def test_merge_collinear():
-    pts = np.array([[0, 0, 0], [0, 0, 1], [0, 0, 2], [0, 0, 2], [1, 0, 2], [2, 0, 2.0]])
-    np.testing.assert_array_equal(merge_collinear(pts), [[0, 0, 0], [0, 0, 2], [2, 0, 2]])
 
 
 def test_fly_takes_off_follows_and_lands_within_limits():

@@ -109,11 +109,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
+from morphomove.control.profiles import trapezoid
 from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.plant import PlantFailure
 from morphomove.status import ExitStatus
 from morphomove.world.grid import Box
+from morphomove.world.polyline import simplify_polyline
 
 _STEP_TOL_M = 1e-9
 
@@ -178,43 +180,6 @@ class KinematicPlantConfig:
         return cls(substep_duration_s=params.walk_substep_time_s)
 
 
-def trapezoid_profile(
-    length_m: float, v_max: float, a_max: float, dt_s: float
-) -> NDArray[np.float64]:
-    """Arc-length samples of a rest-to-rest trapezoidal (or triangular) speed profile.
-
-    Returns
-    -------
-    (n,) float array [m]: distance travelled at ``dt_s, 2 dt_s, ...``; the last entry is exactly
-    ``length_m`` (the final sample may come earlier than a full period).
-    """
-    if length_m <= 0.0:
-        return np.zeros(0)
-    t_acc = v_max / a_max
-    d_acc = 0.5 * a_max * t_acc**2
-    if 2 * d_acc >= length_m:  # triangular
-        t_acc = math.sqrt(length_m / a_max)
-        v_peak = a_max * t_acc
-        t_cruise = 0.0
-    else:
-        v_peak = v_max
-        t_cruise = (length_m - 2 * d_acc) / v_max
-    total = 2 * t_acc + t_cruise
-    n = max(1, math.ceil(total / dt_s - 1e-9))
-    t = np.minimum(np.arange(1, n + 1) * dt_s, total)
-    s = np.where(
-        t < t_acc,
-        0.5 * a_max * t**2,
-        np.where(
-            t < t_acc + t_cruise,
-            0.5 * a_max * t_acc**2 + v_peak * (t - t_acc),
-            length_m - 0.5 * a_max * np.maximum(total - t, 0.0) ** 2,
-        ),
-    )
-    s[-1] = length_m
-    return np.asarray(s, dtype=float)
-
-
 _ENTRY_TOL_M = 1e-6
 """Penetration below which touching a box face does not count as entering it [m]."""
 
@@ -243,28 +208,6 @@ def segment_box_entry(
         if t0 >= t1:
             return None
     return t0
-
-
-def merge_collinear(points: NDArray[np.float64], tol: float = 1e-9) -> NDArray[np.float64]:
-    """Drop repeated points and interior points lying on the straight line of their neighbours.
-
-    ``points`` (K, D) -> (M, D), M <= K, first and last points kept.
-    """
-    pts = [points[0]]
-    for p in points[1:]:
-        if np.linalg.norm(p - pts[-1]) > tol:
-            pts.append(p)
-    if len(pts) < 3:
-        return np.asarray(pts, dtype=float)
-    out = [pts[0]]
-    for i in range(1, len(pts) - 1):
-        u = pts[i] - out[-1]
-        v = pts[i + 1] - pts[i]
-        cross = np.linalg.norm(np.cross(u, v)) if len(u) == 3 else abs(u[0] * v[1] - u[1] * v[0])
-        if cross > tol * np.linalg.norm(u) * np.linalg.norm(v) or float(np.dot(u, v)) < 0:
-            out.append(pts[i])
-    out.append(pts[-1])
-    return np.asarray(out, dtype=float)
 
 
 class KinematicPlant:
@@ -436,7 +379,7 @@ class KinematicPlant:
         pts = np.vstack([start, path])
         if command.land and pts[-1, 2] > 0.0:
             pts = np.vstack([pts, [pts[-1, 0], pts[-1, 1], 0.0]])
-        pts = merge_collinear(pts)
+        pts = simplify_polyline(pts)
         lim = self.flight
         out: list[BodyPose] = []
         t = self._pose.t_s
@@ -444,11 +387,12 @@ class KinematicPlant:
         for p, q in itertools.pairwise(pts):
             seg = q - p
             length = float(np.linalg.norm(seg))
-            s = trapezoid_profile(length, lim.v_max_m_s, lim.a_max_m_s2, lim.dt_s)
+            profile = trapezoid(length, lim.v_max_m_s, lim.a_max_m_s2)
+            s = profile.samples(lim.dt_s)
             t_prev = t
             for k, sk in enumerate(s):
                 pos = p + seg * (sk / length)
-                tk = t_prev + min((k + 1) * lim.dt_s, _profile_duration(length, lim))
+                tk = t_prev + min((k + 1) * lim.dt_s, profile.duration_s)
                 out.append(BodyPose(tk, float(pos[0]), float(pos[1]), float(pos[2]), yaw))
             if out:
                 t = out[-1].t_s
@@ -468,11 +412,3 @@ class KinematicPlant:
             self._pose = out[-1]
         self.history.extend(out)
         return out
-
-
-def _profile_duration(length_m: float, lim: FlightLimits) -> float:
-    t_acc = lim.v_max_m_s / lim.a_max_m_s2
-    d_acc = 0.5 * lim.a_max_m_s2 * t_acc**2
-    if 2 * d_acc >= length_m:
-        return 2 * math.sqrt(length_m / lim.a_max_m_s2)
-    return 2 * t_acc + (length_m - 2 * d_acc) / lim.v_max_m_s
