@@ -51,10 +51,10 @@ def test_hover_thrust_balances_the_weight():
 
     hold = RefPoint(np.array([1.0, 2.0, ref_end.z_m + plant._stand_z]), np.zeros(3), np.zeros(3))
     for _ in range(500):
-        out = plant.flight.step(plant._flight_state(), hold, 0.0, plant.config.fly_tick_s)
-        plant.data.ctrl[12:] = out.allocation.thrusts_n
+        rotor_n = plant.flight.step(plant._flight_state(), hold, 0.0, plant.config.fly_tick_s)
+        plant.data.ctrl[12:] = rotor_n
         plant._advance(plant.config.fly_tick_s, "hovering")
-        thrusts.append(out.allocation.thrusts_n.sum())
+        thrusts.append(rotor_n.sum())
     assert np.mean(thrusts[-250:]) == pytest.approx(DEFAULT_PARAMS.weight_n, rel=0.01)
     assert plant.feet_on_ground() == 0
     assert abs(plant.observe().z_m - 0.5) < 0.02

@@ -48,10 +48,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.base import make_flight_controller
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.control.flight import (
-    FlightController,
-    FlightGains,
     FlightState,
     ReferenceLimits,
     RefPoint,
@@ -217,7 +216,7 @@ class TwinPlant:
             inertia_kg_m2=self._composite_inertia(),
             gravity_m_s2=params.gravity_m_s2,
         )
-        self.flight = FlightController(self.vehicle, rot, FlightGains())
+        self.flight = make_flight_controller("cascaded", self.vehicle, rot)
         self.clearance_m = self._robot_radius() + CLEARANCE_MARGIN_M
         """Clearance the twin's body needs from obstacles [m]: its horizontal radius (the
         propeller tips, 0.565 m for MorphoGear) plus :data:`CLEARANCE_MARGIN_M`, 0.665 m in
@@ -411,10 +410,9 @@ class TwinPlant:
         airborne = False
 
         def control(r: RefPoint, scale: float = 1.0, integrate: bool = True) -> None:
-            o = self.flight.step(
+            d.ctrl[12:] = self.flight.step(
                 self._flight_state(), r, yaw, tick, thrust_scale=scale, integrate=integrate
             )
-            d.ctrl[12:] = o.allocation.thrusts_n
 
         # follow the path
         while d.time - t0 < ref.duration_s:

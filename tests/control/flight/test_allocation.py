@@ -1,21 +1,10 @@
-"""Flight control: allocation (pseudo-inverse, prioritised saturation), reference, controller."""
-
-import math
+"""Rotor allocation: pseudo-inverse, prioritised saturation."""
 
 import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.flight import (
-    FlightController,
-    FlightState,
-    RotorLayout,
-    VehicleParams,
-    allocate,
-    mixer_matrix,
-    polyline_reference,
-    simplify_polyline,
-)
+from morphomove.control.flight.allocation import RotorLayout, allocate, mixer_matrix
 
 T_MAX = 30.0
 AZ = np.radians(30.0 + 60.0 * np.arange(6))
@@ -75,40 +64,3 @@ def test_saturation_sacrifices_yaw_before_thrust_and_roll_pitch():
 def test_collective_thrust_is_clipped_to_the_rotor_limit():
     a = allocate([1000.0, 0.0, 0.0, 0.0], B, T_MAX)
     np.testing.assert_allclose(a.thrusts_n, T_MAX)
-
-
-def test_simplify_polyline_merges_collinear_points():
-    p = [[0, 0, 0], [0, 0, 0.5], [0, 0, 1.0], [1, 0, 1.0], [2, 0, 1.0], [2, 0, 0]]
-    np.testing.assert_allclose(simplify_polyline(p), [[0, 0, 0], [0, 0, 1], [2, 0, 1], [2, 0, 0]])
-
-
-def test_reference_starts_and_ends_at_rest_on_the_path():
-    path = np.array([[0, 0, 0], [0, 0, 1.5], [2, 0, 1.5], [2, 0, 0]], dtype=float)
-    ref = polyline_reference(path)
-    r0 = ref.at(0.0)
-    np.testing.assert_allclose(r0.position_m, path[0])
-    np.testing.assert_allclose(r0.velocity_m_s, 0.0)
-    r1 = ref.at(ref.duration_s + 1.0)
-    np.testing.assert_allclose(r1.position_m, path[-1])
-    for t in np.linspace(0.0, ref.duration_s, 200):
-        p = ref.at(t).position_m
-        # on the polyline: the climb and descent are vertical, the transfer horizontal
-        on_climb = abs(p[0]) < 1e-9 and p[2] <= 1.5 + 1e-9
-        on_top = abs(p[2] - 1.5) < 1e-9
-        on_descent = abs(p[0] - 2.0) < 1e-9
-        assert on_climb or on_top or on_descent
-
-
-def test_controller_hover_balances_weight_and_corrects_an_offset():
-    veh = VehicleParams(mass_kg=10.4, inertia_kg_m2=np.array([0.22, 0.22, 0.36]))
-    ctl = FlightController(veh, ROTORS)
-    level = FlightState(np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3))
-    ref = polyline_reference(np.zeros((2, 3))).at(0.0)
-    out = ctl.step(level, ref, 0.0, 0.004)
-    assert math.isclose(out.allocation.thrusts_n.sum(), 10.4 * 9.81, rel_tol=1e-9)
-    np.testing.assert_allclose(out.wrench[1:], 0.0, atol=1e-12)
-    # body displaced to -x: the controller tilts the thrust towards +x (positive pitch torque)
-    shifted = FlightState(np.array([-0.5, 0.0, 0.0]), np.zeros(3), np.eye(3), np.zeros(3))
-    out = ctl.step(shifted, ref, 0.0, 0.004)
-    assert out.desired_rotation[0, 2] > 0.0
-    assert out.wrench[2] > 0.0

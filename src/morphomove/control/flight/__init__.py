@@ -1,0 +1,38 @@
+"""Flight control of the hexacopter: rotor allocation, the path reference, the cascaded controller.
+
+* :mod:`~morphomove.control.flight.allocation`: the mixer and prioritised thrust allocation;
+* :mod:`~morphomove.control.flight.reference`: a stop-at-every-corner reference along a polyline;
+* :mod:`~morphomove.control.flight.cascaded`: the geometric position/attitude controller,
+  registered as flight controller ``cascaded``.
+"""
+
+from morphomove.control.base import FlightState
+from morphomove.control.flight.allocation import Allocation, RotorLayout, allocate, mixer_matrix
+from morphomove.control.flight.cascaded import (
+    CascadedFlightController,
+    FlightGains,
+    FlightOutput,
+    VehicleParams,
+)
+from morphomove.control.flight.reference import (
+    PolylineReference,
+    ReferenceLimits,
+    RefPoint,
+    polyline_reference,
+)
+
+__all__ = [
+    "Allocation",
+    "CascadedFlightController",
+    "FlightGains",
+    "FlightOutput",
+    "FlightState",
+    "PolylineReference",
+    "RefPoint",
+    "ReferenceLimits",
+    "RotorLayout",
+    "VehicleParams",
+    "allocate",
+    "mixer_matrix",
+    "polyline_reference",
+]
