@@ -22,13 +22,16 @@ from typing import Any
 import numpy as np
 
 from common import Row, parse_args, report
+from morphomove.control.base import walk_settings
 from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
+from morphomove.control.mpc_walker import MPCWalker
 from morphomove.control.reference import make_path, project, stage_references
 from morphomove.gait.stepping import casadi_rollout_function, rollout
 from morphomove.mission.experiments import experiment_path
 from morphomove.mission.follower import follow_path
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.registry import make_plant
+from morphomove.world.schema import ControllerSpec
 
 Case = tuple[np.ndarray, float, np.ndarray]
 AGREE_M = 1e-6
@@ -45,13 +48,15 @@ def collect_cases(mpc: MPC, seeds: int) -> list[Case]:
     """(xy, yaw, refs) at every MPC step of real runs (what the MPC actually met)."""
     cases: list[Case] = []
     theta = DEFAULT_PARAMS.diagonal_angle_rad
+    walker = MPCWalker(mpc)
+    settings = walk_settings(ControllerSpec(), DEFAULT_PARAMS)
     for name in ("straight-line", "complex-xy"):
         ref = experiment_path(name)
         path = make_path(ref)
         for seed in range(seeds):
             plant = make_plant("kinematic", DEFAULT_PARAMS, seed=seed, disturbance="default")
             plant.reset(ref[0])
-            log = follow_path(plant, ref, DEFAULT_PARAMS, "mpc", mpc=mpc)
+            log = follow_path(plant, ref, walker, settings)
             s = 0.0
             step = 0.12 * np.cos(theta)
             for i in log.cycle_end_index[:-1]:

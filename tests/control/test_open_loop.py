@@ -4,10 +4,13 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.open_loop import OpenLoopController, nominal_cycle, nominal_substeps
+from morphomove.control.base import WalkController, make_walk_controller, walk_settings
+from morphomove.control.commands import BodyPose
+from morphomove.control.open_loop import OpenLoopWalker, nominal_cycle, nominal_substeps
 from morphomove.control.reference import make_path
 from morphomove.gait.stepping import rollout
 from morphomove.robot import DEFAULT_PARAMS
+from morphomove.world.schema import ControllerSpec
 
 THETA = DEFAULT_PARAMS.diagonal_angle_rad
 A_MAX = DEFAULT_PARAMS.a_max_m
@@ -39,10 +42,29 @@ def test_plan_follows_corners_and_stays_within_bounds():
     np.testing.assert_allclose(xy[-1], [0, 1.5], atol=1e-9)
 
 
-def test_controller_emits_rows_then_none():
-    c = OpenLoopController(np.array([[0.1, 0.1], [0.05, 0.05]]))
-    assert c.next_cycle() is not None and c.next_cycle() is not None
-    assert c.done and c.next_cycle() is None
+def test_walker_emits_its_plan_then_none():
+    walker = make_walk_controller("open-loop", DEFAULT_PARAMS, walk_settings_default().mpc)
+    assert isinstance(walker, OpenLoopWalker) and isinstance(walker, WalkController)
+    assert not walker.closed_loop
+    path = make_path([[0, 0], [0.5, 0]])
+    pose = BodyPose(0.0, 0.0, 0.0, 0.0, 0.0)
+    settings = walk_settings_default()
+    walker.start(path, pose, settings)
+    plan = nominal_substeps(
+        path, [0, 0], 0.0, THETA, settings.step_length_m, A_MAX, settings.taper_m,
+        settings.min_frac, settings.cycle_budget(path.length_m),
+    )  # fmt: skip
+    np.testing.assert_array_equal(walker.plan_m, plan)
+    far = BodyPose(1.0, 5.0, 5.0, 0.0, 1.0)  # the pose is ignored
+    cmds = [walker.command(far, 0.0) for _ in range(len(plan))]
+    np.testing.assert_array_equal([c.substeps_m for c in cmds], plan)
+    assert [c.final for c in cmds] == [False] * (len(plan) - 1) + [True]
+    assert [c.next_substep_m for c in cmds[:-1]] == [float(r[0]) for r in plan[1:]]
+    assert walker.done and walker.command(far, 0.0) is None and walker.solve_times_s == []
+
+
+def walk_settings_default():
+    return walk_settings(ControllerSpec(), DEFAULT_PARAMS)
 
 
 def test_closed_loop_plan_walks_the_loop():

@@ -1,23 +1,31 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from morphomove.control.base import make_walk_controller, walk_settings
 from morphomove.control.mpc import MPC
-from morphomove.errors import ControlError
-from morphomove.mission.follower import FollowerConfig, follow_path
+from morphomove.control.mpc_walker import MPCWalker
+from morphomove.errors import ControlError, ParameterError
+from morphomove.mission.follower import follow_path
 from morphomove.mission.metrics import cross_track_errors
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.plant import PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
+from morphomove.world.schema import ControllerSpec
 
 LINE = np.array([[0.0, 0.0], [3.6, 0.0]])
-MPC3 = MPC(DEFAULT_PARAMS)
+SETTINGS = walk_settings(ControllerSpec(), DEFAULT_PARAMS)
+WALKERS = {
+    name: make_walk_controller(name, DEFAULT_PARAMS, SETTINGS.mpc) for name in ("mpc", "open-loop")
+}
 
 
-def _walk(controller, disturbance="none", seed=0, path=LINE, **kw):
+def _walk(controller, disturbance="none", seed=0, path=LINE, settings=SETTINGS):
     plant = make_plant("kinematic", DEFAULT_PARAMS, seed=seed, disturbance=disturbance)
     plant.reset(np.array([*path[0], 0.0]))
-    return follow_path(plant, path, DEFAULT_PARAMS, controller, mpc=MPC3, **kw)
+    return follow_path(plant, path, WALKERS[controller], settings)
 
 
 @pytest.mark.parametrize("controller", ["mpc", "open-loop"])
@@ -59,7 +67,7 @@ def test_mpc_failure_ends_the_walk_with_control_failed():
 
     plant = make_plant("kinematic", DEFAULT_PARAMS, seed=0, disturbance="none")
     plant.reset(np.zeros(3))
-    log = follow_path(plant, LINE, DEFAULT_PARAMS, "mpc", mpc=Failing(DEFAULT_PARAMS))
+    log = follow_path(plant, LINE, MPCWalker(Failing(DEFAULT_PARAMS)), SETTINGS)
     assert log.status is ExitStatus.CONTROL_FAILED and "forced" in log.message
     assert len(log.poses) == 1
 
@@ -72,7 +80,7 @@ def test_plant_failure_status_is_kept():
         raise PlantFailure(ExitStatus.FELL, "tipped over")
 
     plant.walk = fall  # type: ignore[method-assign]
-    log = follow_path(plant, LINE, DEFAULT_PARAMS, "mpc", mpc=MPC3)
+    log = follow_path(plant, LINE, WALKERS["mpc"], SETTINGS)
     assert log.status is ExitStatus.FELL
 
 
@@ -90,7 +98,7 @@ def test_a_failing_command_keeps_where_the_run_ended_in_the_log():
         return [plant.observe()]
 
     plant.walk = walk_then_fall  # type: ignore[method-assign]
-    log = follow_path(plant, LINE, DEFAULT_PARAMS, "mpc", mpc=MPC3)
+    log = follow_path(plant, LINE, WALKERS["mpc"], SETTINGS)
     assert log.status is ExitStatus.COLLIDED
     end = plant.observe()
     assert log.poses[-1].t_s == end.t_s
@@ -98,14 +106,12 @@ def test_a_failing_command_keeps_where_the_run_ended_in_the_log():
 
 
 def test_cycle_budget_times_out():
-    log = _walk("mpc", config=FollowerConfig(max_cycles=3))
+    log = _walk("mpc", settings=replace(SETTINGS, max_cycles=3))
     assert log.status is ExitStatus.TIMED_OUT
     assert len(log.substeps_m) == 3
 
 
 def test_controller_section_of_the_scenario_configures_both():
-    from morphomove.errors import ParameterError
-    from morphomove.mission.follower import configs_from_spec
     from morphomove.world.scenario import parse_scenario
 
     sc = parse_scenario(
@@ -116,34 +122,44 @@ def test_controller_section_of_the_scenario_configures_both():
             "controller": {"horizon": 4, "step_length_m": 0.1, "penalise": "all"},
         }
     )
-    mpc_cfg, fol = configs_from_spec(sc.spec.controller)
-    assert (mpc_cfg.horizon, mpc_cfg.penalise, fol.step_length_m) == (4, "all", 0.1)
-    assert configs_from_spec(sc.spec.controller, horizon=6)[0].horizon == 6
+    ws = walk_settings(sc.spec.controller, sc.params)
+    assert (ws.mpc.horizon, ws.mpc.penalise, ws.step_length_m) == (4, "all", 0.1)
+    assert walk_settings(sc.spec.controller, sc.params, horizon=6).mpc.horizon == 6
     with pytest.raises(ParameterError, match=r"controller\.step_length_m"):
-        _walk("mpc", config=FollowerConfig(step_length_m=0.3))
+        walk_settings(ControllerSpec(step_length_m=0.3), DEFAULT_PARAMS)
+
+
+@pytest.mark.parametrize(
+    "name", ["step_length_m", "goal_tolerance_m", "stop_tolerance_m", "min_frac"]
+)
+def test_walk_settings_must_be_positive(name):
+    with pytest.raises(ParameterError, match=rf"controller\.{name}"):
+        replace(SETTINGS, **{name: 0.0})
 
 
 def test_unset_step_length_walks_the_robots_nominal_step():
-    from dataclasses import replace
-
-    from morphomove.mission.follower import configs_from_spec
-    from morphomove.world.schema import ControllerSpec
-
-    assert configs_from_spec(ControllerSpec())[1].step_length_m is None
     for a in (0.12, 0.08):
         params = replace(DEFAULT_PARAMS, walk_step_length_m=a)
+        settings = walk_settings(ControllerSpec(), params)
+        assert settings.step_length_m == a
         plant = make_plant("kinematic", params, seed=0, disturbance="none")
         plant.reset(np.zeros(3))
-        log = follow_path(plant, LINE, params, "open-loop", mpc=MPC3)
+        walker = make_walk_controller("open-loop", params, settings.mpc)
+        log = follow_path(plant, LINE, walker, settings)
         assert log.status is ExitStatus.REACHED
         assert np.max(np.abs(log.substeps_m)) == pytest.approx(a)  # cruise at the nominal step
     # an explicit number still overrides the robot's value
     plant = make_plant("kinematic", DEFAULT_PARAMS, seed=0, disturbance="none")
     plant.reset(np.zeros(3))
-    log = follow_path(
-        plant, LINE, DEFAULT_PARAMS, "open-loop", config=FollowerConfig(step_length_m=0.1)
-    )
+    settings = walk_settings(ControllerSpec(step_length_m=0.1), DEFAULT_PARAMS)
+    log = follow_path(plant, LINE, WALKERS["open-loop"], settings)
     assert np.max(np.abs(log.substeps_m)) == pytest.approx(0.1)
+
+
+def test_the_mpc_records_its_solve_times_and_the_open_loop_none():
+    mpc, ol = _walk("mpc"), _walk("open-loop")
+    assert len(mpc.solve_times_s) == len(mpc.substeps_m) and min(mpc.solve_times_s) > 0
+    assert ol.solve_times_s == ()
 
 
 def test_a_closed_loop_is_walked_not_skipped():
@@ -162,7 +178,7 @@ def test_walk_commands_walk_on_and_the_walk_ends_with_a_final_command(controller
     sent = []
     walk = plant.walk
     plant.walk = lambda cmd: (sent.append(cmd), walk(cmd))[1]
-    log = follow_path(plant, LINE, DEFAULT_PARAMS, controller, mpc=MPC3)
+    log = follow_path(plant, LINE, WALKERS[controller], SETTINGS)
     assert log.status is ExitStatus.REACHED and len(sent) >= 3
     # every command but the last walks on; the last is final (an empty one if the walk's end
     # came earlier than the MPC's model predicted)

@@ -56,7 +56,7 @@ def _line(run: Any) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the experiment(s), print the summary, write the outputs."""
     from morphomove.cli import check_output_paths
-    from morphomove.control.mpc import MPC
+    from morphomove.control.base import make_walk_controller, walk_settings
     from morphomove.errors import ScenarioError
     from morphomove.io import write_json
     from morphomove.mission.experiments import (
@@ -66,13 +66,12 @@ def run(args: argparse.Namespace) -> int:
         paper_table,
         run_experiment,
     )
-    from morphomove.mission.follower import configs_from_spec
     from morphomove.robot import DEFAULT_PARAMS
     from morphomove.sim.registry import plant_kinds
     from morphomove.world.schema import ControllerSpec
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
-    mpc_cfg, fol_cfg = configs_from_spec(ControllerSpec(), args.horizon)
+    settings = walk_settings(ControllerSpec(), DEFAULT_PARAMS, args.horizon)
     if args.sim not in plant_kinds():  # before any work (building a twin plant is not free)
         raise ScenarioError(
             f"unknown simulator {args.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
@@ -88,8 +87,7 @@ def run(args: argparse.Namespace) -> int:
             args.seed,
             args.disturbance,
             DEFAULT_PARAMS,
-            mpc_cfg,
-            fol_cfg,
+            settings,
             progress=progress,
         )
         print(table.format())
@@ -106,7 +104,6 @@ def run(args: argparse.Namespace) -> int:
 
     experiment_path(args.name)  # unknown name -> exit 2
     controllers = [args.controller] if args.controller else list(CONTROLLERS)
-    mpc = MPC(DEFAULT_PARAMS, mpc_cfg)
     runs = []
     for ctl in controllers:
         progress(f"{args.name}: walking with {ctl} on the {args.sim} plant (seed {args.seed})")
@@ -117,8 +114,8 @@ def run(args: argparse.Namespace) -> int:
             args.seed,
             args.disturbance,
             DEFAULT_PARAMS,
-            mpc=mpc,
-            follower=fol_cfg,
+            walker=make_walk_controller(ctl, DEFAULT_PARAMS, settings.mpc),
+            settings=settings,
         )
         runs.append(r)
         print(_line(r))

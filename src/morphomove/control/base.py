@@ -14,10 +14,11 @@ CLI choices and the experiments, so a new controller is one new module and one
 
     class Creep:                      # walks nominal sub-steps straight ahead
         closed_loop = False
-        def start(self, path, pose): ...
+        solve_times_s: list[float] = []
+        def start(self, path, pose, settings): ...
         def command(self, pose, progress_m): ...
 
-    register_walk_controller("creep", lambda params, settings: Creep())
+    register_walk_controller("creep", lambda params, mpc_config: Creep())
 
 The built-in controllers register when :mod:`morphomove.control` is imported: ``mpc``
 (:mod:`morphomove.control.mpc_walker`), ``open-loop`` (:mod:`morphomove.control.open_loop`)
@@ -26,44 +27,118 @@ and ``cascaded`` (:mod:`morphomove.control.flight.cascaded`).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose, WalkCommand
-from morphomove.errors import ScenarioError
+from morphomove.control.mpc import MPCConfig
+from morphomove.errors import ParameterError, ScenarioError
+from morphomove.robot import MorphoGearParams
 
 if TYPE_CHECKING:
-    from morphomove.control.mpc import MPCConfig
+    from morphomove.control.flight.reference import RefPoint
     from morphomove.control.reference import PathReference
-    from morphomove.robot import MorphoGearParams
 
 
 @dataclass(frozen=True)
 class WalkSettings:
     """What a walk controller is built with (from the scenario's ``controller:`` section).
 
+    Built by :func:`walk_settings`, which holds the defaults.
+
     Attributes
     ----------
     mpc : the MPC's settings (horizon, weights, bound, solver)
     step_length_m : nominal sub-step length [m]
+    substep_progress_m : nominal progress along the path per sub-step,
+        ``step_length_m cos(theta)`` [m] (theta: the robot's diagonal angle)
     taper_m : distance before the path's end over which the reference slows down [m]
     min_frac : slowest reference progress in the taper, as a fraction of nominal
     stop_tolerance_m : a closed-loop walk stops once this close to the path's end [m]
     goal_tolerance_m : the end counts as reached within this distance [m]
-    max_cycles : the cycle budget of the walk
+    max_cycles : the cycle budget of the walk; ``None``: 3x the nominal cycles of the path,
+        plus 20 (the follower resolves it per path before it starts the controller)
+
+    Raises
+    ------
+    ParameterError
+        On ``controller.NAME`` for a non-positive step length, tolerance or ``min_frac``.
     """
 
     mpc: MPCConfig
     step_length_m: float
+    substep_progress_m: float
     taper_m: float
-    min_frac: float
-    stop_tolerance_m: float
-    goal_tolerance_m: float
-    max_cycles: int
+    min_frac: float = 0.25
+    stop_tolerance_m: float = 0.01
+    goal_tolerance_m: float = 0.05
+    max_cycles: int | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("step_length_m", "goal_tolerance_m", "stop_tolerance_m", "min_frac"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ParameterError(f"must be positive, got {v!r}", f"controller.{name}")
+
+    def cycle_budget(self, path_length_m: float) -> int:
+        """:attr:`max_cycles`, or when unset 3x the nominal gait cycles over the path plus 20."""
+        if self.max_cycles is not None:
+            return self.max_cycles
+        return 3 * math.ceil(path_length_m / (2 * self.substep_progress_m)) + 20
+
+
+def walk_settings(spec: Any, params: MorphoGearParams, horizon: int | None = None) -> WalkSettings:
+    """The walk settings of a scenario's ``controller:`` section (a ``ControllerSpec``).
+
+    ``horizon`` (the CLI's ``--horizon``) overrides ``controller.horizon``. An unset
+    ``controller.step_length_m`` walks the robot's ``walk_step_length_m`` (a scenario's
+    ``Scenario.params`` already carries an explicit ``controller.step_length_m`` there, see
+    :func:`morphomove.world.scenario.parse_scenario`). The taper is two nominal gait cycles of
+    progress; the cycle budget is left to the follower (:attr:`WalkSettings.max_cycles`).
+
+    Raises
+    ------
+    ParameterError
+        On ``controller.NAME`` for an invalid MPC setting or a non-positive step length or
+        tolerance, and on ``controller.step_length_m`` for a nominal sub-step beyond the
+        sub-step bound (``controller.bound_m``, else a_max, eq. amax).
+    """
+    kw: dict[str, Any] = {}
+    for name in ("bound_m", "penalise", "solver", "on_failure"):
+        value = getattr(spec, name, None)
+        if value is not None:
+            kw[name] = value
+    mpc = MPCConfig(
+        horizon=int(horizon if horizon is not None else spec.horizon),
+        q_diag=(float(spec.q_diag[0]), float(spec.q_diag[1])),
+        r=float(spec.r),
+        **kw,
+    )
+    step_length_m = getattr(spec, "step_length_m", None)
+    if step_length_m is None:
+        step_length_m = params.walk_step_length_m
+    goal_tolerance_m = getattr(spec, "goal_tolerance_m", None)
+    progress_m = step_length_m * math.cos(params.diagonal_angle_rad)
+    settings = WalkSettings(
+        mpc=mpc,
+        step_length_m=step_length_m,
+        substep_progress_m=progress_m,
+        taper_m=2 * 2 * progress_m,
+        goal_tolerance_m=goal_tolerance_m if goal_tolerance_m is not None else 0.05,
+    )
+    bound_m = mpc.bound_m if mpc.bound_m is not None else params.a_max_m
+    if step_length_m > bound_m:
+        raise ParameterError(
+            f"nominal sub-step {step_length_m} m exceeds the sub-step bound {bound_m:.4f} m "
+            "(a_max, eq. amax)",
+            "controller.step_length_m",
+        )
+    return settings
 
 
 @runtime_checkable
@@ -72,13 +147,20 @@ class WalkController(Protocol):
 
     ``closed_loop`` declares whether the controller uses the pose it is given; an open-loop one
     ends its walk when its plan is exhausted and a walk that ends off the path's end is then
-    ``missed_goal`` rather than ``timed_out``.
+    ``missed_goal`` rather than ``timed_out``. ``solve_times_s`` holds the wall time of each
+    optimisation of the current walk [s], for the experiments' solve-time figures (empty for
+    a controller that solves nothing); :meth:`start` clears it.
     """
 
     closed_loop: bool
 
+    @property
+    def solve_times_s(self) -> Sequence[float]:
+        """Wall time of each optimisation since :meth:`start` [s] (empty if none)."""
+        ...
+
     def start(self, path: PathReference, pose: BodyPose, settings: WalkSettings) -> None:
-        """Begin a walk along ``path`` from ``pose``."""
+        """Begin a walk along ``path`` from ``pose`` (``settings.max_cycles`` resolved)."""
         ...
 
     def command(self, pose: BodyPose, progress_m: float) -> WalkCommand | None:
@@ -117,7 +199,7 @@ class FlightController(Protocol):
     def step(
         self,
         state: FlightState,
-        ref: object,
+        ref: RefPoint,
         yaw_rad: float,
         dt_s: float,
         *,

@@ -1,6 +1,7 @@
 """The open-loop baseline: the paper's "without MPC" (Section VI, Table III).
 
-The same reference as the MPC's (:mod:`morphomove.control.reference`) is turned into nominal
+Registered as walk controller ``open-loop`` (:class:`OpenLoopWalker`). The same reference as the
+MPC's (:mod:`morphomove.control.reference`) is turned into nominal
 sub-steps **before** walking, on the ideal stepping model, and then executed with no feedback.
 Per gait cycle the two sub-steps ``(a0, a1)`` are the exact solution of
 ``a0 R(yaw) d_0 + a1 R(yaw) d_1 = r - p`` (eqs. (X)/(Y) with unequal sub-steps), where ``r`` is
@@ -16,8 +17,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from morphomove.control.base import WalkSettings, register_walk_controller
+from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.reference import PathReference, point_at, progress_schedule, project
 from morphomove.gait.stepping import PAIR_SIGNS
+from morphomove.robot import MorphoGearParams
 
 
 def nominal_cycle(
@@ -70,13 +74,40 @@ def nominal_substeps(
     return np.array(rows).reshape(-1, 2)
 
 
-class OpenLoopController:
-    """Emits the precomputed nominal sub-steps one gait cycle at a time, ignoring the pose."""
+class OpenLoopWalker:
+    """The open-loop baseline as a :class:`~morphomove.control.base.WalkController`.
 
-    name = "open-loop"
+    :meth:`start` plans the nominal sub-steps of the whole walk (:func:`nominal_substeps`,
+    within ``settings.max_cycles`` cycles and the sub-step bound ``controller.bound_m``, else
+    a_max); :meth:`command` emits them one gait cycle at a time, ignoring the pose.
 
-    def __init__(self, plan_m: NDArray[np.float64]) -> None:
-        self.plan_m = np.asarray(plan_m, dtype=float).reshape(-1, 2)
+    Parameters
+    ----------
+    params : robot parameters (diagonal angle theta, a_max)
+    """
+
+    closed_loop = False
+
+    def __init__(self, params: MorphoGearParams) -> None:
+        self.params = params
+        self.solve_times_s: list[float] = []
+        self.plan_m: NDArray[np.float64] = np.zeros((0, 2))
+        self._i = 0
+
+    def start(self, path: PathReference, pose: BodyPose, settings: WalkSettings) -> None:
+        """Plan the walk along ``path`` from ``pose`` on the ideal stepping model."""
+        bound_m = settings.mpc.bound_m
+        self.plan_m = nominal_substeps(
+            path,
+            pose.xy,
+            pose.yaw_rad,
+            self.params.diagonal_angle_rad,
+            settings.step_length_m,
+            bound_m if bound_m is not None else self.params.a_max_m,
+            settings.taper_m,
+            settings.min_frac,
+            settings.cycle_budget(path.length_m),
+        )
         self._i = 0
 
     @property
@@ -84,10 +115,20 @@ class OpenLoopController:
         """True once every planned cycle has been emitted."""
         return self._i >= len(self.plan_m)
 
-    def next_cycle(self) -> NDArray[np.float64] | None:
-        """The next ``(2,)`` sub-steps, or ``None`` when the plan is exhausted."""
+    def command(self, pose: BodyPose, progress_m: float) -> WalkCommand | None:
+        """The next planned cycle, or ``None`` when the plan is exhausted.
+
+        The plan's last cycle is ``final``; the others carry the next planned sub-step.
+        """
         if self.done:
             return None
         row = self.plan_m[self._i]
         self._i += 1
-        return row
+        final = self.done
+        nxt = None if final else float(self.plan_m[self._i][0])
+        return WalkCommand(
+            np.asarray(row, dtype=float), first_pair=0, final=final, next_substep_m=nxt
+        )
+
+
+register_walk_controller("open-loop", lambda params, mpc_config: OpenLoopWalker(params))

@@ -22,12 +22,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.mpc import MPC, MPCConfig
+from morphomove.control.base import (
+    WalkController,
+    WalkSettings,
+    make_walk_controller,
+    walk_settings,
+)
 from morphomove.errors import ScenarioError
-from morphomove.mission.follower import ControllerName, FollowerConfig, WalkLog, follow_path
+from morphomove.mission.follower import WalkLog, follow_path
 from morphomove.mission.metrics import TrackingMetrics, improvement_percent, tracking_metrics
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.registry import make_plant
+from morphomove.world.schema import ControllerSpec
 
 PATHS: dict[str, list[tuple[float, float, float]]] = {
     "straight-line": [(0.0, 0.0, 0.0), (3.6, 0.0, 0.0)],
@@ -43,7 +49,8 @@ PATHS: dict[str, list[tuple[float, float, float]]] = {
 }
 """Reference polylines [m] of the experiments."""
 
-CONTROLLERS: tuple[ControllerName, ControllerName] = ("mpc", "open-loop")
+CONTROLLERS: tuple[str, str] = ("mpc", "open-loop")
+"""The controllers the paper compares (walk controller names, :mod:`morphomove.control.base`)."""
 
 PAPER_TABLE_III = {
     "open-loop": {"rmse_m": 0.0977, "max_error_m": 0.2258},
@@ -82,7 +89,7 @@ class ExperimentRun:
 
     def to_json(self, with_reference: bool = True) -> dict[str, Any]:
         """The ``experiment --json`` fields of this run."""
-        solve = [s.solve_time_s for s in self.log.steps]
+        solve = self.log.solve_times_s
         out: dict[str, Any] = {"status": self.log.status.value}
         out.update(self.metrics.to_json())
         out.update(
@@ -107,22 +114,28 @@ class ExperimentRun:
 
 def run_experiment(
     name: str,
-    controller: ControllerName = "mpc",
+    controller: str = "mpc",
     sim: str = "kinematic",
     seed: int = 0,
     disturbance: str = "default",
     params: MorphoGearParams = DEFAULT_PARAMS,
-    mpc: MPC | None = None,
-    mpc_config: MPCConfig | None = None,
-    follower: FollowerConfig | None = None,
+    walker: WalkController | None = None,
+    settings: WalkSettings | None = None,
 ) -> ExperimentRun:
-    """Walk experiment ``name`` once with ``controller`` on a fresh plant seeded ``seed``."""
+    """Walk experiment ``name`` once with ``controller`` on a fresh plant seeded ``seed``.
+
+    ``settings``: ``None``: the schema's defaults (:func:`~morphomove.control.base.walk_settings`
+    of a default ``controller:`` section) for ``params``; ``walker``: ``None``: walk controller
+    ``controller`` built for ``settings.mpc`` (pass one to reuse it across runs).
+    """
     ref = experiment_path(name)
     plant = make_plant(sim, params, seed=seed, disturbance=disturbance)
     plant.reset(ref[0], 0.0)
-    if controller == "mpc" and mpc is None:
-        mpc = MPC(params, mpc_config)
-    log = follow_path(plant, ref, params, controller, mpc=mpc, config=follower)
+    if settings is None:
+        settings = walk_settings(ControllerSpec(), params)
+    if walker is None:
+        walker = make_walk_controller(controller, params, settings.mpc)
+    log = follow_path(plant, ref, walker, settings)
     ends = log.cycle_end_index[1:] if len(log.cycle_end_index) > 1 else log.cycle_end_index
     xy = log.xy
     metrics = tracking_metrics(xy[ends], xy[1:] if len(xy) > 1 else xy, ref)
@@ -244,21 +257,30 @@ def paper_table(
     first_seed: int = 0,
     disturbance: str = "default",
     params: MorphoGearParams = DEFAULT_PARAMS,
-    mpc_config: MPCConfig | None = None,
-    follower: FollowerConfig | None = None,
+    settings: WalkSettings | None = None,
     progress: Any = None,
 ) -> PaperTable:
     """Run ``straight-line`` with both controllers for seeds ``first_seed .. first_seed + K - 1``.
 
-    ``progress`` (optional) is called with one line of text per run.
+    ``settings``: as in :func:`run_experiment`. ``progress`` (optional) is called with one line
+    of text per run.
     """
-    mpc = MPC(params, mpc_config)
+    if settings is None:
+        settings = walk_settings(ControllerSpec(), params)
+    walkers = {c: make_walk_controller(c, params, settings.mpc) for c in CONTROLLERS}
     runs: list[ExperimentRun] = []
     seed_list = list(range(first_seed, first_seed + seeds))
     for seed in seed_list:
         for ctl in CONTROLLERS:
             run = run_experiment(
-                "straight-line", ctl, sim, seed, disturbance, params, mpc=mpc, follower=follower
+                "straight-line",
+                ctl,
+                sim,
+                seed,
+                disturbance,
+                params,
+                walker=walkers[ctl],
+                settings=settings,
             )
             runs.append(run)
             if progress is not None:

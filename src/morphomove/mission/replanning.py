@@ -503,9 +503,9 @@ def run_replanning_mpc_mission(
         Start or goal inside a hidden obstacle (``world.hidden_obstacles.N``), or a sensor
         range not beyond the planning inflation (``planner.sensor_range_m``).
     """
+    from morphomove.control.base import make_walk_controller, walk_settings
     from morphomove.control.commands import FlyCommand
-    from morphomove.control.mpc import MPC
-    from morphomove.mission.follower import configs_from_spec, follow_path
+    from morphomove.mission.follower import follow_path
     from morphomove.mission.metrics import cross_track_errors, rmse
     from morphomove.mission.results import EventKind, MissionEvent, SegmentRun
     from morphomove.mission.runner import _aggregate, _with_clearance
@@ -543,8 +543,8 @@ def run_replanning_mpc_mission(
     paper = objective == "paper"
     costs = None if paper else edge_costs(energy_model(params), objective)
     search = ModalSearch(grid.shape)
-    mpc_cfg, fol_cfg = configs_from_spec(scenario.spec.controller, horizon)
-    mpc = MPC(params, mpc_cfg) if controller == "mpc" else None
+    settings = walk_settings(scenario.spec.controller, params, horizon)
+    walker = make_walk_controller(controller, params, settings.mpc)
     start_m, goal_m = scenario.start, scenario.goal
     goal = grid.world_to_cell(goal_m)
 
@@ -661,7 +661,7 @@ def run_replanning_mpc_mission(
             if seg.mode is Mode.WALK:
                 modes.append("walk")
                 event(EventKind.WALK_START, k, f"{len(pts)} points, {length:.2f} m")
-                log = follow_path(plant, pts, params, controller, mpc=mpc, config=fol_cfg)  # type: ignore[arg-type]
+                log = follow_path(plant, pts, walker, settings)
                 new_poses = log.poses[1:]
                 hit = first_hit(new_poses)
                 if hit is not None:
@@ -817,15 +817,15 @@ def run_replanning_mpc_mission(
     last = max(len(executed) - 1, 0)
     if status is ExitStatus.REACHED:
         if (
-            goal_dist <= fol_cfg.goal_tolerance_m
-            and abs(final.z_m - goal_m[2]) <= fol_cfg.goal_tolerance_m
+            goal_dist <= settings.goal_tolerance_m
+            and abs(final.z_m - goal_m[2]) <= settings.goal_tolerance_m
         ):
             event(EventKind.GOAL_REACHED, last, f"{goal_dist * 100:.2f} cm from the goal")
         else:
             status = ExitStatus.TIMED_OUT
             message = (
                 f"mission ended {goal_dist:.3f} m from the goal (tolerance "
-                f"{fol_cfg.goal_tolerance_m} m)"
+                f"{settings.goal_tolerance_m} m)"
             )
             event(EventKind.FAILURE, last, message)
     mission = MissionResult(

@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.base import WalkController, make_walk_controller, walk_settings
 from morphomove.control.commands import BodyPose, FlyCommand
-from morphomove.control.mpc import MPC
 from morphomove.errors import NoPathError, ScenarioError
-from morphomove.mission.follower import ControllerName, configs_from_spec, follow_path
+from morphomove.mission.follower import follow_path
 from morphomove.mission.metrics import TrackingMetrics, cross_track_errors, rmse
 from morphomove.mission.results import EventKind, MissionEvent, MissionResult, SegmentRun
 from morphomove.planning.plan import Mode, Plan
@@ -75,8 +75,8 @@ def execute_plan(
     plan: Plan,
     plant: Plant,
     scenario: Any,
-    mpc: MPC | None = None,
-    controller: ControllerName = "mpc",
+    walker: WalkController | None = None,
+    controller: str = "mpc",
     horizon: int | None = None,
     progress: Progress | None = None,
     sim: str = "kinematic",
@@ -86,9 +86,9 @@ def execute_plan(
     t_wall = time.perf_counter()
     say = progress or (lambda _text: None)
     params = scenario.params
-    mpc_cfg, fol_cfg = configs_from_spec(scenario.spec.controller, horizon)
-    if controller == "mpc" and mpc is None:
-        mpc = MPC(params, mpc_cfg)
+    settings = walk_settings(scenario.spec.controller, params, horizon)
+    if walker is None:
+        walker = make_walk_controller(controller, params, settings.mpc)
     start, goal = scenario.start, scenario.goal
     pose = plant.reset(np.array([start[0], start[1], 0.0]), 0.0)
     poses: list[BodyPose] = [pose]
@@ -117,7 +117,7 @@ def execute_plan(
                 continue
             modes.append("walk")
             event(EventKind.WALK_START, i, f"{len(pts)} points, {seg.length_m:.2f} m")
-            log = follow_path(plant, pts, params, controller, mpc=mpc, config=fol_cfg)
+            log = follow_path(plant, pts, walker, settings)
             poses.extend(log.poses[1:])
             xy = log.xy
             ends = log.cycle_end_index[1:]
@@ -173,13 +173,13 @@ def execute_plan(
     goal_dist = float(np.linalg.norm(final.xy - np.asarray(goal[:2])))
     height_err = abs(final.z_m - float(goal[2]))
     if status is ExitStatus.REACHED:
-        if goal_dist <= fol_cfg.goal_tolerance_m and height_err <= fol_cfg.goal_tolerance_m:
+        if goal_dist <= settings.goal_tolerance_m and height_err <= settings.goal_tolerance_m:
             event(EventKind.GOAL_REACHED, n_seg - 1, f"{goal_dist * 100:.2f} cm from the goal")
         else:
             status = ExitStatus.TIMED_OUT
             message = (
                 f"mission ended {goal_dist:.3f} m from the goal (tolerance "
-                f"{fol_cfg.goal_tolerance_m} m)"
+                f"{settings.goal_tolerance_m} m)"
             )
             event(EventKind.FAILURE, n_seg - 1, message)
     return MissionResult(
@@ -278,7 +278,7 @@ def run_mission(
     sim: str = "kinematic",
     seed: int = 0,
     disturbance: str = "default",
-    controller: ControllerName = "mpc",
+    controller: str = "mpc",
     horizon: int | None = None,
     progress: Progress | None = None,
     objective: str | None = None,
