@@ -51,9 +51,16 @@ def test_walker_emits_its_plan_then_none():
     settings = walk_settings_default()
     walker.start(path, pose, settings)
     plan = nominal_substeps(
-        path, [0, 0], 0.0, THETA, settings.step_length_m, A_MAX, settings.taper_m,
-        settings.min_frac, settings.cycle_budget(path.length_m),
-    )  # fmt: skip
+        path,
+        [0, 0],
+        0.0,
+        THETA,
+        settings.step_length_m,
+        A_MAX,
+        taper_m=settings.taper_m,
+        min_frac=settings.min_frac,
+        max_cycles=settings.cycle_budget(path.length_m),
+    )
     np.testing.assert_array_equal(walker.plan_m, plan)
     far = BodyPose(1.0, 5.0, 5.0, 0.0, 1.0)  # the pose is ignored
     cmds = [walker.command(far, 0.0) for _ in range(len(plan))]

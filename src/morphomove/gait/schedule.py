@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -257,6 +257,221 @@ class _Slot:
     swing_target_m: float  # next stance length of the swing pair (its target offset / sigma*2)
 
 
+@dataclass
+class _Samples:
+    """The per-sample lists :func:`_sample_slots` fills, slot by slot (then concatenated)."""
+
+    offsets: FloatArray  # (4,) feet offsets from x_c after the samples so far [m]
+    last_step: list[float]  # last stance length of each pair [m]
+    leg_x: list[FloatArray] = field(default_factory=list)  # each (m, 4): leg-plane x [m]
+    leg_z: list[FloatArray] = field(default_factory=list)  # each (m, 4): foot height [m]
+    phase: list[str] = field(default_factory=list)
+    stance_pair: list[int] = field(default_factory=list)
+    sub_idx: list[int] = field(default_factory=list)
+    body_len: list[FloatArray] = field(default_factory=list)  # progress along the diagonal [m]
+    body_slot: list[int] = field(default_factory=list)  # -1 stand before, len(slots) after
+    starts_s: list[float] = field(default_factory=list)  # start time of each slot [s]
+
+
+def _checked_inputs(
+    step_lengths_m: Sequence[float] | ArrayLike,
+    first_pair: int,
+    params: MorphoGearParams,
+    gait: GaitParams,
+    start: GaitState | None,
+    next_step_m: float | None,
+) -> tuple[FloatArray, float | None, float]:
+    """The sub-steps as an array, the checked ``next_step_m`` and the gait's largest step [m]."""
+    steps = np.asarray(step_lengths_m, dtype=float).reshape(-1)
+    max_step = gait_max_step_m(params, gait)
+    for k, a in enumerate(steps):
+        check_step_length(float(a), params, key=f"step_lengths_m[{k}]", max_step_m=max_step)
+    if first_pair not in (0, 1):
+        raise ParameterError(f"must be 0 or 1, got {first_pair!r}", "first_pair")
+    if next_step_m is not None:
+        next_step_m = check_step_length(next_step_m, params, key="next_step_m", max_step_m=max_step)
+    if start is not None and steps.size and start.next_pair != first_pair:
+        raise ParameterError(
+            f"the start state expects pair {start.next_pair} next, got first_pair={first_pair}",
+            "first_pair",
+        )
+    return steps, next_step_m, max_step
+
+
+def _plan_slots(
+    steps: FloatArray,
+    pairs: NDArray[np.int64],
+    first_pair: int,
+    offsets0: FloatArray,
+    start: GaitState | None,
+    next_step_m: float | None,
+    sigma: FloatArray,
+    max_step_m: float,
+) -> list[_Slot]:
+    """The slots: lead-in / re-step?, the K walking sub-steps, lead-out?"""
+    K = steps.size
+    end_standing = next_step_m is None
+    # (label, stance pair, body motion along its diagonal, index of the walking sub-step)
+    specs: list[tuple[str, int, float, int]] = []
+    if K:
+        if start is None or not stance_fits(
+            offsets0, float(steps[0]), first_pair, sigma, max_step_m
+        ):
+            specs.append(("lead_in", 1 - first_pair, 0.0, -1))
+        specs.extend(("walk", int(pairs[k]), float(steps[k]), k) for k in range(K))
+        if end_standing:
+            specs.append(("lead_out", 1 - int(pairs[-1]), 0.0, -1))
+    elif start is not None and end_standing:
+        # stop from a walking state: every pair not at the neutral position swings back to it,
+        # the one that pushed last first (the other stands meanwhile; no body motion)
+        for p in (1 - start.next_pair, start.next_pair):
+            if any(abs(offsets0[i]) > 1e-12 for i in DIAGONAL_PAIRS[p]):
+                specs.append(("lead_out", 1 - p, 0.0, -1))
+    slots: list[_Slot] = []
+    for j, (label, sp, length, sub) in enumerate(specs):
+        # the swing pair lands where its next stance starts: that of the next slot (the pairs
+        # alternate), or the neutral position / ``next_step_m`` at the end
+        last = 0.0 if next_step_m is None else float(next_step_m)
+        nxt = specs[j + 1][2] if j + 1 < len(specs) else last
+        slots.append(_Slot(label, sp, length, sub, nxt))
+    return slots
+
+
+def _hold(out: _Samples, m: int, label: str, slot_ref: int, xc: float, height_m: float) -> None:
+    """Append ``m`` samples of all four feet standing where they are."""
+    out.leg_x.append(np.tile(xc + out.offsets, (m, 1)))
+    out.leg_z.append(np.full((m, 4), -height_m))
+    out.phase.extend([label] * m)
+    out.stance_pair.extend([-1] * m)
+    out.sub_idx.extend([-1] * m)
+    out.body_len.append(np.zeros(m))
+    out.body_slot.extend([slot_ref] * m)
+
+
+def _add_slot(
+    out: _Samples,
+    j: int,
+    slot: _Slot,
+    sigma: FloatArray,
+    xc: float,
+    params: MorphoGearParams,
+    gait: GaitParams,
+    t0_s: float,
+) -> None:
+    """Append the samples of slot ``j``: the stance pair pushes, the swing pair swings."""
+    n = gait.samples_per_substep
+    dt = gait.substep_s / n
+    s = time_profile(np.arange(n) / n, gait.time_profile)
+    x = np.empty((n, 4))
+    z = np.full((n, 4), -params.body_height_m)
+    sp, wp = slot.stance_pair, 1 - slot.stance_pair
+    offsets = out.offsets
+    for i in DIAGONAL_PAIRS[sp]:
+        e0 = offsets[i]
+        x[:, i] = xc + e0 - sigma[i] * slot.length_m * s
+    for i in DIAGONAL_PAIRS[wp]:
+        e0 = offsets[i]
+        e1 = 0.5 * sigma[i] * slot.swing_target_m
+        pts = swing_points(xc + e0, xc + e1, s, params, gait.swing_clearance_m)
+        x[:, i] = pts[:, 0]
+        z[:, i] = pts[:, 1]
+    out.leg_x.append(x)
+    out.leg_z.append(z)
+    out.phase.extend([slot.label] * n)
+    out.stance_pair.extend([sp] * n)
+    out.sub_idx.extend([slot.substep] * n)
+    out.body_len.append(slot.length_m * s)
+    out.body_slot.extend([j] * n)
+    out.starts_s.append(t0_s + (sum(len(b) for b in out.body_len) - n) * dt)
+    for i in DIAGONAL_PAIRS[sp]:
+        offsets[i] -= sigma[i] * slot.length_m
+    for i in DIAGONAL_PAIRS[wp]:
+        offsets[i] = 0.5 * sigma[i] * slot.swing_target_m
+    out.last_step[sp] = slot.length_m
+
+
+def _sample_slots(
+    slots: list[_Slot],
+    offsets0: FloatArray,
+    start: GaitState | None,
+    walking_steps: int,
+    end_standing: bool,
+    sigma: FloatArray,
+    params: MorphoGearParams,
+    gait: GaitParams,
+    t0_s: float,
+) -> _Samples:
+    """Every sample: the holds, each slot, and the closing sample at the end."""
+    xc = stance_center_m(params, gait)
+    H = params.body_height_m
+    dt = gait.substep_s / gait.samples_per_substep
+    n_stand = max(1, round(gait.stand_s / dt)) if gait.stand_s > 0 else 0
+    out = _Samples(
+        offsets=offsets0.copy(),
+        last_step=list(start.last_step_m) if start is not None else [0.0, 0.0],
+    )
+    if start is None and walking_steps:
+        _hold(out, n_stand, "stand", -1, xc, H)
+    elif not slots:
+        _hold(out, max(1, 2 * n_stand), "stand", -1, xc, H)
+    for j, slot in enumerate(slots):
+        _add_slot(out, j, slot, sigma, xc, params, gait, t0_s)
+    if end_standing and slots:
+        _hold(out, n_stand, "stand", len(slots), xc, H)
+    # the closing sample: end of the last slot / hold
+    out.leg_x.append((xc + out.offsets)[None, :])
+    out.leg_z.append(np.full((1, 4), -H))
+    end_label = "stand" if (end_standing or not slots) else slots[-1].label
+    out.phase.append(end_label)
+    out.stance_pair.append(-1 if end_label == "stand" else slots[-1].stance_pair)
+    out.sub_idx.append(-1 if end_label == "stand" else slots[-1].substep)
+    out.body_len.append(np.zeros(1))
+    out.body_slot.append(len(slots))
+    return out
+
+
+def _body_motion(
+    slots: list[_Slot], first_pair: int, samples: _Samples, params: MorphoGearParams
+) -> tuple[FloatArray, FloatArray]:
+    """The slot corners ``(S + 1, 2)`` (stepping model) and the body ``(T, 2)`` between them."""
+    slot_len = np.array([sl.length_m for sl in slots], dtype=float)
+    first_slot_pair = slots[0].stance_pair if slots else first_pair
+    corners = rollout([0.0, 0.0], slot_len, params.diagonal_angle_rad, 0.0, first_slot_pair)
+    bl = np.concatenate(samples.body_len)
+    bs = np.asarray(samples.body_slot)
+    theta = params.diagonal_angle_rad
+    unit = np.array(
+        [[math.cos(theta), PAIR_SIGNS[sl.stance_pair] * math.sin(theta)] for sl in slots]
+        + [[0.0, 0.0]]
+    )  # direction of each slot's motion; the last row serves the holds
+    inside = (bs >= 0) & (bs < len(slots))
+    body_xy = corners[np.clip(bs, 0, len(slots))] + np.where(
+        inside[:, None], unit[np.where(inside, bs, len(slots))] * bl[:, None], 0.0
+    )
+    return corners, body_xy
+
+
+def _joint_targets(
+    X: FloatArray, Z: FloatArray, times: FloatArray, phase: list[str], params: MorphoGearParams
+) -> FloatArray:
+    """``(T, 4, 3)`` joint angles of every foot target, strictly (KinematicsError naming one)."""
+    ik = leg_ik(np.stack([X, Z], axis=-1), params)
+    if not ik.all_valid:
+        bad = np.argwhere(~ik.valid)[0]
+        j, i = int(bad[0]), int(bad[1])
+        try:
+            leg_ik(np.array([[X[j, i], Z[j, i]]]), params).require_valid(params, "target")
+        except KinematicsError as exc:
+            raise KinematicsError(
+                f"schedule target of limb {LIMB_NAMES[i]} at t = {times[j]:.3f} s "
+                f"({phase[j]}, foot at x = {X[j, i]:.4f}, z = {Z[j, i]:.4f} m): {exc}"
+            ) from None
+    angles = np.zeros((X.shape[0], 4, 3))
+    angles[..., 1] = ik.theta1_rad
+    angles[..., 2] = ik.theta2_rad
+    return angles
+
+
 def build_schedule(
     step_lengths_m: Sequence[float] | ArrayLike,
     first_pair: int = 0,
@@ -289,155 +504,25 @@ def build_schedule(
     :class:`JointSchedule`. Raises :class:`ParameterError` for lengths beyond a_max (naming
     the index) and :class:`KinematicsError` if any target leaves the workspace.
     """
-    steps = np.asarray(step_lengths_m, dtype=float).reshape(-1)
-    max_step = gait_max_step_m(params, gait)
-    for k, a in enumerate(steps):
-        check_step_length(float(a), params, key=f"step_lengths_m[{k}]", max_step_m=max_step)
-    if first_pair not in (0, 1):
-        raise ParameterError(f"must be 0 or 1, got {first_pair!r}", "first_pair")
-    if next_step_m is not None:
-        next_step_m = check_step_length(next_step_m, params, key="next_step_m", max_step_m=max_step)
-    if start is not None and steps.size and start.next_pair != first_pair:
-        raise ParameterError(
-            f"the start state expects pair {start.next_pair} next, got first_pair={first_pair}",
-            "first_pair",
-        )
+    steps, next_step_m, max_step = _checked_inputs(
+        step_lengths_m, first_pair, params, gait, start, next_step_m
+    )
     sigma = limb_pair_signs(params)
-    xc = stance_center_m(params, gait)
     H = params.body_height_m
     K = steps.size
     pairs = (np.arange(K) + first_pair) % 2
-
-    # ---- the slots: lead-in / re-step?, K walking sub-steps, lead-out?
-    # (label, stance pair, body motion along its diagonal, index of the walking sub-step)
     offsets0 = np.array(start.offsets_m if start is not None else (0.0,) * 4, dtype=float)
     end_standing = next_step_m is None
-    specs: list[tuple[str, int, float, int]] = []
-    if K:
-        if start is None or not stance_fits(offsets0, float(steps[0]), first_pair, sigma, max_step):
-            specs.append(("lead_in", 1 - first_pair, 0.0, -1))
-        specs.extend(("walk", int(pairs[k]), float(steps[k]), k) for k in range(K))
-        if end_standing:
-            specs.append(("lead_out", 1 - int(pairs[-1]), 0.0, -1))
-    elif start is not None and end_standing:
-        # stop from a walking state: every pair not at the neutral position swings back to it,
-        # the one that pushed last first (the other stands meanwhile; no body motion)
-        for p in (1 - start.next_pair, start.next_pair):
-            if any(abs(offsets0[i]) > 1e-12 for i in DIAGONAL_PAIRS[p]):
-                specs.append(("lead_out", 1 - p, 0.0, -1))
-    slots: list[_Slot] = []
-    for j, (label, sp, length, sub) in enumerate(specs):
-        # the swing pair lands where its next stance starts: that of the next slot (the pairs
-        # alternate), or the neutral position / ``next_step_m`` at the end
-        last = 0.0 if next_step_m is None else float(next_step_m)
-        nxt = specs[j + 1][2] if j + 1 < len(specs) else last
-        slots.append(_Slot(label, sp, length, sub, nxt))
+    slots = _plan_slots(steps, pairs, first_pair, offsets0, start, next_step_m, sigma, max_step)
+    samples = _sample_slots(slots, offsets0, start, K, end_standing, sigma, params, gait, t0_s)
 
-    # ---- sample
-    n = gait.samples_per_substep
-    dt = gait.substep_s / n
-    n_stand = max(1, round(gait.stand_s / dt)) if gait.stand_s > 0 else 0
-    offsets = offsets0.copy()
-    last_step = list(start.last_step_m) if start is not None else [0.0, 0.0]
-
-    leg_x: list[FloatArray] = []  # each (m, 4)
-    leg_z: list[FloatArray] = []
-    phase: list[str] = []
-    stance_pair: list[int] = []
-    sub_idx: list[int] = []
-    body_len: list[FloatArray] = []  # (m,) progress along the slot's diagonal [m]
-    body_slot: list[int] = []  # slot index per sample (-1 stand before, len(slots) after)
-    tau = np.arange(n) / n
-
-    def hold(m: int, label: str, slot_ref: int) -> None:
-        leg_x.append(np.tile(xc + offsets, (m, 1)))
-        leg_z.append(np.full((m, 4), -H))
-        phase.extend([label] * m)
-        stance_pair.extend([-1] * m)
-        sub_idx.extend([-1] * m)
-        body_len.append(np.zeros(m))
-        body_slot.extend([slot_ref] * m)
-
-    if start is None and K:
-        hold(n_stand, "stand", -1)
-    elif not slots:
-        hold(max(1, 2 * n_stand), "stand", -1)
-    starts_s: list[float] = []
-    for j, slot in enumerate(slots):
-        s = time_profile(tau, gait.time_profile)
-        x = np.empty((n, 4))
-        z = np.full((n, 4), -H)
-        sp, wp = slot.stance_pair, 1 - slot.stance_pair
-        for i in DIAGONAL_PAIRS[sp]:
-            e0 = offsets[i]
-            x[:, i] = xc + e0 - sigma[i] * slot.length_m * s
-        for i in DIAGONAL_PAIRS[wp]:
-            e0 = offsets[i]
-            e1 = 0.5 * sigma[i] * slot.swing_target_m
-            pts = swing_points(xc + e0, xc + e1, s, params, gait.swing_clearance_m)
-            x[:, i] = pts[:, 0]
-            z[:, i] = pts[:, 1]
-        leg_x.append(x)
-        leg_z.append(z)
-        phase.extend([slot.label] * n)
-        stance_pair.extend([sp] * n)
-        sub_idx.extend([slot.substep] * n)
-        body_len.append(slot.length_m * s)
-        body_slot.extend([j] * n)
-        starts_s.append(t0_s + (sum(len(b) for b in body_len) - n) * dt)
-        for i in DIAGONAL_PAIRS[sp]:
-            offsets[i] -= sigma[i] * slot.length_m
-        for i in DIAGONAL_PAIRS[wp]:
-            offsets[i] = 0.5 * sigma[i] * slot.swing_target_m
-        last_step[sp] = slot.length_m
-    if end_standing and slots:
-        hold(n_stand, "stand", len(slots))
-    # the closing sample: end of the last slot / hold
-    leg_x.append((xc + offsets)[None, :])
-    leg_z.append(np.full((1, 4), -H))
-    end_label = "stand" if (end_standing or not slots) else slots[-1].label
-    phase.append(end_label)
-    stance_pair.append(-1 if end_label == "stand" else slots[-1].stance_pair)
-    sub_idx.append(-1 if end_label == "stand" else slots[-1].substep)
-    body_len.append(np.zeros(1))
-    body_slot.append(len(slots))
-
-    X = np.concatenate(leg_x)
-    Z = np.concatenate(leg_z)
+    X = np.concatenate(samples.leg_x)
+    Z = np.concatenate(samples.leg_z)
     T = X.shape[0]
+    dt = gait.substep_s / gait.samples_per_substep
     times = np.asarray(t0_s + np.arange(T) * dt, dtype=np.float64)
-
-    # ---- body motion: the stepping model at the slot boundaries, interpolated inside
-    slot_len = np.array([sl.length_m for sl in slots], dtype=float)
-    first_slot_pair = slots[0].stance_pair if slots else first_pair
-    corners = rollout([0.0, 0.0], slot_len, params.diagonal_angle_rad, 0.0, first_slot_pair)
-    bl = np.concatenate(body_len)
-    bs = np.asarray(body_slot)
-    theta = params.diagonal_angle_rad
-    unit = np.array(
-        [[math.cos(theta), PAIR_SIGNS[sl.stance_pair] * math.sin(theta)] for sl in slots]
-        + [[0.0, 0.0]]
-    )  # direction of each slot's motion; the last row serves the holds
-    inside = (bs >= 0) & (bs < len(slots))
-    body_xy = corners[np.clip(bs, 0, len(slots))] + np.where(
-        inside[:, None], unit[np.where(inside, bs, len(slots))] * bl[:, None], 0.0
-    )
-
-    # ---- inverse kinematics of every target, strictly
-    ik = leg_ik(np.stack([X, Z], axis=-1), params)
-    if not ik.all_valid:
-        bad = np.argwhere(~ik.valid)[0]
-        j, i = int(bad[0]), int(bad[1])
-        try:
-            leg_ik(np.array([[X[j, i], Z[j, i]]]), params).require_valid(params, "target")
-        except KinematicsError as exc:
-            raise KinematicsError(
-                f"schedule target of limb {LIMB_NAMES[i]} at t = {times[j]:.3f} s "
-                f"({phase[j]}, foot at x = {X[j, i]:.4f}, z = {Z[j, i]:.4f} m): {exc}"
-            ) from None
-    angles = np.zeros((T, 4, 3))
-    angles[..., 1] = ik.theta1_rad
-    angles[..., 2] = ik.theta2_rad
+    corners, body_xy = _body_motion(slots, first_pair, samples, params)
+    angles = _joint_targets(X, Z, times, samples.phase, params)
 
     hips = hip_positions_m(params)
     az = np.asarray(params.limb_azimuth_rad, dtype=float)
@@ -445,8 +530,9 @@ def build_schedule(
         [hips[:, 0] + X * np.cos(az), hips[:, 1] + X * np.sin(az), hips[:, 2] + Z], axis=-1
     )
     walk_slots = [j for j, sl in enumerate(slots) if sl.substep >= 0]
-    sub_start = np.array([starts_s[j] for j in walk_slots], dtype=float)
+    sub_start = np.array([samples.starts_s[j] for j in walk_slots], dtype=float)
     disp = np.array([corners[j + 1] - corners[j] for j in walk_slots], dtype=float).reshape(-1, 2)
+    offsets, last_step = samples.offsets, samples.last_step
     end_state = GaitState(
         offsets_m=(float(offsets[0]), float(offsets[1]), float(offsets[2]), float(offsets[3])),
         next_pair=int((first_pair + K) % 2),
@@ -455,9 +541,9 @@ def build_schedule(
     return JointSchedule(
         times_s=times,
         angles_rad=angles,
-        phase=np.asarray(phase),
-        stance_pair=np.asarray(stance_pair, dtype=np.int64),
-        substep_index=np.asarray(sub_idx, dtype=np.int64),
+        phase=np.asarray(samples.phase),
+        stance_pair=np.asarray(samples.stance_pair, dtype=np.int64),
+        substep_index=np.asarray(samples.sub_idx, dtype=np.int64),
         feet_body_m=feet,
         on_ground=Z <= -H + GROUND_TOL_M,
         body_xy_m=body_xy,
