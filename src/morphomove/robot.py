@@ -125,12 +125,13 @@ class MorphoGearParams:
         (:func:`morphomove.planning.costs.energy_model`), the kinematic plant's sub-step
         duration (:meth:`morphomove.sim.kinematic.KinematicPlantConfig.for_robot`), the twin's
         gait timing (:func:`morphomove.sim.twin.plant.twin_gait`) and the walk follower's
-        nominal sub-step (:class:`morphomove.mission.follower.FollowerConfig` with
-        ``step_length_m=None``). A scenario's ``controller.step_length_m``, when set, is folded
-        into ``walk_step_length_m`` of :attr:`morphomove.world.scenario.Scenario.params` (see
+        nominal sub-step (:func:`morphomove.control.base.walk_settings` of a ``controller:``
+        section without ``step_length_m``). A scenario's ``controller.step_length_m``, when
+        set, is folded into ``walk_step_length_m`` of
+        :attr:`morphomove.world.scenario.Scenario.params` (see
         :class:`morphomove.world.schema.ControllerSpec`), so the energy estimate and the walk
         use the same step length. Explicit configs built in code (a ``KinematicPlantConfig``,
-        a ``GaitParams``, a ``FollowerConfig`` with a number) still take precedence.
+        a ``GaitParams``, a ``WalkSettings`` with a number) still take precedence.
     servo_power_w ... battery_usable_fraction:
         The rest of the walk/fly energy and time model of issue 6 (servo and avionics power,
         air density, rotor figure of merit, climb efficiency, drag area, cruise and climb

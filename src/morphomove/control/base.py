@@ -37,12 +37,12 @@ from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.mpc import MPCConfig
+from morphomove.control.reference import PathReference
 from morphomove.errors import ParameterError, ScenarioError
 from morphomove.robot import MorphoGearParams
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # for the annotation only: control.flight imports this module
     from morphomove.control.flight.reference import RefPoint
-    from morphomove.control.reference import PathReference
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Literal
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -175,8 +176,6 @@ class _QP:
     """
 
     def __init__(self, cfg: MPCConfig, theta: float, first_pair: int, bound_m: float) -> None:
-        import casadi as ca
-
         n = cfg.horizon
         xy0 = ca.SX.sym("xy0", 2)
         yaw = ca.SX.sym("yaw")

@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -94,8 +95,6 @@ def casadi_rollout_function(n: int, first_pair: int = 0) -> Any:
     Built from :func:`substep_displacement` with ``casadi.cos``/``casadi.sin``; the pair order
     is fixed at build time (``first_pair``), as the MPC alternates pairs stage by stage.
     """
-    import casadi as ca
-
     xy0 = ca.SX.sym("xy0", 2)
     a = ca.SX.sym("a", n)
     theta = ca.SX.sym("theta")
