@@ -122,14 +122,14 @@ def walk_settings(spec: Any, params: MorphoGearParams, horizon: int | None = Non
     step_length_m = getattr(spec, "step_length_m", None)
     if step_length_m is None:
         step_length_m = params.walk_step_length_m
-    goal_tolerance_m = getattr(spec, "goal_tolerance_m", None)
+    tolerance = getattr(spec, "goal_tolerance_m", None)
     progress_m = step_length_m * math.cos(params.diagonal_angle_rad)
     settings = WalkSettings(
         mpc=mpc,
         step_length_m=step_length_m,
         substep_progress_m=progress_m,
         taper_m=2 * 2 * progress_m,
-        goal_tolerance_m=goal_tolerance_m if goal_tolerance_m is not None else 0.05,
+        **({} if tolerance is None else {"goal_tolerance_m": tolerance}),
     )
     bound_m = mpc.bound_m if mpc.bound_m is not None else params.a_max_m
     if step_length_m > bound_m:

@@ -19,7 +19,7 @@ eq. (X); the trajectory keeps every plant sample (several per sub-step).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,7 +52,7 @@ class WalkLog:
     poses: list[BodyPose]
     cycle_end_index: NDArray[np.int64]
     substeps_m: NDArray[np.float64]
-    solve_times_s: tuple[float, ...] = field(default_factory=tuple)
+    solve_times_s: tuple[float, ...] = ()
     status: ExitStatus = ExitStatus.REACHED
     goal_distance_m: float = 0.0
     message: str = ""
