@@ -57,11 +57,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController, FlightState, make_flight_controller
+from morphomove.control.base import FlightController, make_flight_controller
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
-from morphomove.control.flight import FlightController as CascadedFlightController
-from morphomove.control.flight import FlightGains, ReferenceLimits, RotorLayout, VehicleParams
-from morphomove.control.flight import FlightState as CascadedFlightState
+from morphomove.control.flight import ReferenceLimits, VehicleParams
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
 from morphomove.robot import MorphoGearParams
@@ -112,52 +110,6 @@ def twin_gait(params: MorphoGearParams) -> GaitParams:
     twin's sub-steps as it times the energy model and the kinematic plant.
     """
     return TWIN_GAIT.for_robot(params)
-
-
-class _CascadedThrusts:
-    """The cascaded controller of :mod:`morphomove.control.flight` behind the
-    :class:`~morphomove.control.base.FlightController` protocol (its ``step`` returns a
-    ``FlightOutput``, the protocol's the thrusts). Temporary: it goes with the controller's
-    registration as ``"cascaded"``, see :func:`_flight_controller`."""
-
-    def __init__(self, vehicle: VehicleParams, rotors: RotorLayout) -> None:
-        self.inner = CascadedFlightController(vehicle, rotors, FlightGains())
-
-    def reset(self) -> None:
-        self.inner.reset()
-
-    def step(
-        self,
-        state: FlightState,
-        ref: object,
-        yaw_rad: float,
-        dt_s: float,
-        *,
-        thrust_scale: float = 1.0,
-        integrate: bool = True,
-    ) -> NDArray[np.float64]:
-        s = CascadedFlightState(
-            state.position_m, state.velocity_m_s, state.rotation, state.omega_rad_s
-        )
-        out = self.inner.step(s, ref, yaw_rad, dt_s, thrust_scale, integrate)  # type: ignore[arg-type]
-        return out.allocation.thrusts_n
-
-
-def _flight_controller(name: str, vehicle: VehicleParams, rotors: RotorLayout) -> FlightController:
-    """The flight controller ``name`` for the twin's vehicle and rotors.
-
-    Once :mod:`morphomove.control.flight` registers ``"cascaded"`` with
-    :func:`morphomove.control.base.register_flight_controller`, this is
-    ``make_flight_controller(name, vehicle, rotors)`` alone (and :class:`_CascadedThrusts` goes).
-
-    Raises
-    ------
-    ScenarioError
-        For a name the registry does not know.
-    """
-    if name == "cascaded":  # not in the registry yet
-        return _CascadedThrusts(vehicle, rotors)
-    return make_flight_controller(name, vehicle, rotors)
 
 
 class TwinPlant:
@@ -218,7 +170,7 @@ class TwinPlant:
             inertia_kg_m2=composite_inertia(model, self._stand),
             gravity_m_s2=params.gravity_m_s2,
         )
-        self.flight_controller = _flight_controller("cascaded", self.vehicle, self.rotors)
+        self.flight_controller = make_flight_controller("cascaded", self.vehicle, self.rotors)
         # the propeller tips (0.565 m for MorphoGear) plus the margin, 0.665 m in all
         clearance = robot_radius_m(model, self.sim.index, self._stand) + CLEARANCE_MARGIN_M
         self._capabilities = PlantCapabilities(name="twin", clearance_m=clearance, renders=True)
