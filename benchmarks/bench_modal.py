@@ -4,7 +4,7 @@ Cases:
 
 * ``modal-20m-energy`` / ``-time`` / ``-distance`` vs ``paper``: the optimal (cell, mode) A*
   of ``planning/optimal.py`` (search, shortcutting and the energy estimate, i.e. the whole
-  ``plan_modal`` call) against the paper's Algorithm 1 (``plan_bimodal_grid``) on the same
+  ``OptimalPlanner.plan`` call) against the paper's Algorithm 1 (``plan_bimodal_grid``) on the same
   20 x 20 x 5 m world at 0.1 m (200 x 200 x 50 = 2 M cells): a 2 m wall across the world,
   a 1 m block and a 3 m block. Target: <= 1 s for any objective.
 * ``repair`` vs ``replan-scratch``: on the same world, a hidden full-height pillar (1.2 m
@@ -28,10 +28,13 @@ import numpy as np
 
 from common import Row, median_time, parse_args, report
 from morphomove.planning.algorithm1 import plan_bimodal_grid
-from morphomove.planning.costs import edge_costs, energy_model
-from morphomove.planning.optimal import ModalSearch, plan_modal
-from morphomove.planning.repair import box_distance_m, repair_path
+from morphomove.planning.base import PlanningProblem
+from morphomove.planning.costs import edge_costs, energy_model, estimate_plan
+from morphomove.planning.optimal import ModalSearch, OptimalPlanner
+from morphomove.planning.plan import Plan
+from morphomove.planning.repair import repair_path
 from morphomove.robot import DEFAULT_PARAMS
+from morphomove.world.boxes import box_distance_m
 from morphomove.world.grid import rasterise_boxes
 from morphomove.world.scenario import parse_scenario
 
@@ -64,16 +67,16 @@ def modal_cases(repeats: int) -> list[Row]:
     paper = plan_bimodal_grid(grid, sc.start, sc.goal)
     peer_s = median_time(lambda: plan_bimodal_grid(grid, sc.start, sc.goal), repeats)
     print(f"paper: {paper.modes}, {paper.length_m:.2f} m", file=sys.stderr)
+    problem = PlanningProblem(grid, sc.start, sc.goal, DEFAULT_PARAMS)
     for objective in ("energy", "time", "distance"):
-        p = plan_modal(grid, sc.start, sc.goal, DEFAULT_PARAMS, objective)
+        planner = OptimalPlanner(objective)
+        p = planner.plan(problem)
         print(
             f"{objective}: {p.modes}, {p.length_m:.2f} m, {p.extras['energy_j'] / 1e3:.1f} kJ, "
             f"{p.extras['time_s']:.1f} s, {p.expanded_nodes} expanded",
             file=sys.stderr,
         )
-        ours_s = median_time(
-            lambda o=objective: plan_modal(grid, sc.start, sc.goal, DEFAULT_PARAMS, o), repeats
-        )
+        ours_s = median_time(lambda pl=planner: pl.plan(problem), repeats)
         rows.append(Row(f"modal-20m-{objective}", ours_s, "paper", peer_s))
     return rows
 
@@ -128,12 +131,8 @@ def repair_cases(repeats: int) -> list[Row]:
 
 
 def _path_cost_ratio(a: np.ndarray, b: np.ndarray, res: float) -> str:
-    from morphomove.planning.costs import estimate_plan
-    from morphomove.planning.optimal import cells_to_segments
-    from morphomove.planning.plan import Plan
-
-    ea = estimate_plan(Plan(cells_to_segments(a, res), 0, 0.0), DEFAULT_PARAMS).energy_j
-    eb = estimate_plan(Plan(cells_to_segments(b, res), 0, 0.0), DEFAULT_PARAMS).energy_j
+    ea = estimate_plan(Plan.from_cells(a, res, 0, 0.0), DEFAULT_PARAMS).energy_j
+    eb = estimate_plan(Plan.from_cells(b, res, 0, 0.0), DEFAULT_PARAMS).energy_j
     return f"{ea / eb:.4f}"
 
 

@@ -107,17 +107,16 @@ def test_no_path_even_by_flying_is_exit_3(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_unregistered_objective_in_the_file_is_exit_2(tmp_path, capsys, monkeypatch):
-    from morphomove.planning import base as planner
-
-    monkeypatch.setattr(planner, "PLANNERS", {"paper": planner.PLANNERS["paper"]})
-    path = tmp_path / "energy.yaml"
+def test_unregistered_objective_in_the_file_is_exit_2(tmp_path, capsys):
+    path = tmp_path / "teleport.yaml"
     path.write_text(
         SEALED.replace("goal: [3.0, 3.0, 0.0]", "goal: [1.0, 1.0, 0.0]")
-        + "planner: {objective: energy}\n"
+        + "planner: {objective: teleport}\n"
     )
     assert main(["plan", str(path)]) == 2
-    assert "planner.objective: no planner for objective 'energy'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "planner.objective: no planner for objective 'teleport'" in err
+    assert "available: distance, energy, paper, time" in err
 
 
 def test_plot_option_writes_a_png(tmp_path, capsys):

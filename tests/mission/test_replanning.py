@@ -131,31 +131,6 @@ def test_paper_objective_replans_with_algorithm1_and_keeps_walking() -> None:
     assert run_replanning_mpc_mission(sc_paper).objective == "paper"
 
 
-def test_algorithm1_repair_keeps_a_free_route_and_replans_a_broken_one() -> None:
-    from morphomove.planning.algorithm1 import plan_bimodal_grid
-    from morphomove.planning.repair import first_blocked_move, plan_cells, repair_algorithm1
-
-    sc = parse_scenario(_scenario([WALL]))
-    grid = sc.grid
-    first = plan_bimodal_grid(grid, sc.start, sc.goal)
-    cells = plan_cells(first.points, 0.1)
-    assert first_blocked_move(np.ascontiguousarray(grid.occupied), cells, 0) == -1
-    kept = repair_algorithm1(grid.occupied, 0.1, grid.size_m, cells, 5, sc.goal)
-    assert kept.method == "intact" and (kept.path == cells[5:]).all()
-    wall = np.array(grid.occupied) | rasterise_boxes(
-        grid.shape, 0.1, [((4.0, 1.0, 0.0), (4.2, 5.0, 1.0))]
-    )
-    m = first_blocked_move(wall, cells, 5)
-    assert m > 5 and wall[tuple(cells[m])]
-    new = repair_algorithm1(wall, 0.1, grid.size_m, cells, 5, sc.goal)
-    assert new.method == "scratch" and new.found
-    assert (new.path[0] == cells[5]).all() and (new.path[-1] == cells[-1]).all()
-    assert first_blocked_move(wall, new.path, 0) == -1
-    # a jump that is no neighbour move counts as blocked
-    jump = np.array([[1, 1, 0], [3, 1, 0]], dtype=np.int64)
-    assert first_blocked_move(np.zeros((5, 5, 2), dtype=bool), jump, 0) == 1
-
-
 def test_sensor_range_must_exceed_the_inflation() -> None:
     from morphomove.mission.replanning import run_replanning_mpc_mission
 

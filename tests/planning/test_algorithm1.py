@@ -10,12 +10,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from morphomove.errors import NoPathError
-from morphomove.planning.algorithm1 import cells_to_plan, plan_bimodal, plan_bimodal_grid
+from morphomove.planning.algorithm1 import plan_bimodal_grid
 from morphomove.planning.astar import astar_2d, astar_3d
 from morphomove.planning.plan import Mode
+from morphomove.planning.repair import plan_cells
 from morphomove.planning.validate import validate_plan
 from morphomove.world.grid import build_grid
 from morphomove.world.scenario import builtin_names, load_scenario
+
+
+def _paper(sc):
+    return plan_bimodal_grid(sc.grid, sc.start, sc.goal)
+
 
 EXPECTED_MODES = {
     "paper-barrier": ["walk", "fly", "walk"],
@@ -42,7 +48,7 @@ def test_every_builtin_is_covered():
 @pytest.mark.parametrize("name", sorted(EXPECTED_MODES))
 def test_builtin_modes_and_validity(name):
     sc = load_scenario(name)
-    plan = plan_bimodal(sc)
+    plan = _paper(sc)
     assert plan.modes == EXPECTED_MODES[name]
     report = validate_plan(plan, sc.grid, sc.start, sc.goal)
     assert report.modes == tuple(EXPECTED_MODES[name])
@@ -53,7 +59,7 @@ def test_builtin_modes_and_validity(name):
 
 def test_paper_barrier_takes_off_at_the_wall_and_lands_right_behind_it():
     sc = load_scenario("paper-barrier")  # wall x 3.5..3.8, 1.2 m high, goal y = 2.0
-    plan = plan_bimodal(sc)
+    plan = _paper(sc)
     (up,), (down,) = _transitions(plan)
     res = sc.spec.world.resolution_m
     # take-off: the explored ground cell nearest the goal = the last cell before the wall
@@ -68,7 +74,7 @@ def test_paper_barrier_takes_off_at_the_wall_and_lands_right_behind_it():
 
 def test_two_walls_lands_between_the_walls():
     sc = load_scenario("two-walls")  # walls at x 3.0..3.3 and 6.5..6.8
-    plan = plan_bimodal(sc)
+    plan = _paper(sc)
     ups, downs = _transitions(plan)
     assert len(ups) == len(downs) == 2
     assert 3.3 < downs[0][0] < 6.5
@@ -77,7 +83,7 @@ def test_two_walls_lands_between_the_walls():
 
 def test_pen_flies_out_of_the_pen_and_walks_on():
     sc = load_scenario("pen")  # fence x, y in 0.8..2.2
-    plan = plan_bimodal(sc)
+    plan = _paper(sc)
     (up,), (down,) = _transitions(plan)
     assert all(0.9 < v < 2.1 for v in up[:2])
     assert not all(0.8 <= v <= 2.2 for v in down[:2])
@@ -87,7 +93,7 @@ def test_pen_flies_out_of_the_pen_and_walks_on():
 
 def test_deterministic():
     sc = load_scenario("two-walls")
-    a, b = plan_bimodal(sc), plan_bimodal(sc)
+    a, b = _paper(sc), _paper(sc)
     assert a.modes == b.modes and a.expanded_nodes == b.expanded_nodes
     for sa, sb in zip(a.segments, b.segments, strict=True):
         np.testing.assert_array_equal(sa.points, sb.points)
@@ -145,17 +151,6 @@ def test_start_equals_goal_is_a_one_point_walk():
     validate_plan(plan, grid, (1.0, 1.0, 0.0), (1.0, 1.0, 0.0))
 
 
-def test_cells_to_plan_merges_and_shares_junctions():
-    cells = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [2, 0, 1], [3, 0, 0], [4, 0, 0]])
-    plan = cells_to_plan(cells, 1.0, 7, 0.1)
-    assert plan.modes == ["walk", "fly", "walk"]
-    np.testing.assert_allclose(
-        plan.segments[1].points, [[1.5, 0.5, 0], [2.5, 0.5, 1.5], [3.5, 0.5, 0]]
-    )
-    assert plan.segments[0].points[-1].tolist() == plan.segments[1].points[0].tolist()
-    assert plan.expanded_nodes == 7
-
-
 # ---------------------------------------------------------------- property test
 
 
@@ -207,16 +202,11 @@ def test_plans_on_random_worlds_are_valid_and_walk_when_possible(world):
         return
     assert reachable
     validate_plan(plan, grid, start, goal)
+    # the plan's cell route is the cells under its points (what a repair continues from)
+    assert plan.cells is not None
+    assert np.array_equal(plan.cells, plan_cells(plan.points, grid.resolution_m))
     if g[2] == 0 and astar_2d(grid.ground_free, s[:2], g[:2]).found:
         assert plan.modes == ["walk"]  # never flies when a ground path exists
-
-
-def test_touch_and_go_becomes_a_zero_length_walk():
-    cells = np.array([[0, 0, 0], [0, 0, 1], [1, 0, 0], [2, 0, 1], [3, 0, 0]])
-    plan = cells_to_plan(cells, 1.0, 0, 0.0)
-    assert plan.modes == ["fly", "walk", "fly"]
-    np.testing.assert_allclose(plan.segments[1].points, [[1.5, 0.5, 0.0], [1.5, 0.5, 0.0]])
-    assert plan.segments[1].length_m == 0.0
 
 
 @settings(max_examples=60, deadline=None)

@@ -13,8 +13,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from morphomove.errors import NoPathError
+from morphomove.planning.base import PlanningProblem
 from morphomove.planning.costs import EnergyModel, edge_costs, energy_model, estimate_plan
-from morphomove.planning.optimal import cells_to_segments, modal_search, plan_modal
+from morphomove.planning.optimal import OptimalPlanner, modal_search
 from morphomove.planning.plan import Plan
 from morphomove.planning.validate import validate_plan
 from morphomove.robot import DEFAULT_PARAMS
@@ -22,6 +23,10 @@ from morphomove.world.grid import VoxelGrid
 from morphomove.world.scenario import load_scenario
 
 RES = 0.1
+
+
+def _plan_modal(grid, start_m, goal_m, params, objective, shortcut=True) -> Plan:
+    return OptimalPlanner(objective).plan(PlanningProblem(grid, start_m, goal_m, params, shortcut))
 
 
 def _piece(model: EnergyModel, objective: str, dh: float, dz: float, walk: bool) -> float:
@@ -134,10 +139,10 @@ def test_plans_are_valid_and_estimate_equals_search_cost(objective: str, world: 
     g_m = tuple(grid.cell_to_world(goal) * [1, 1, goal[2] != 0])
     if not math.isfinite(reference_cost(occ, start, goal, objective)):
         with pytest.raises(NoPathError):
-            plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective)
+            _plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective)
         return
-    raw = plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective, shortcut=False)
-    short = plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective, shortcut=True)
+    raw = _plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective, shortcut=False)
+    short = _plan_modal(grid, s_m, g_m, DEFAULT_PARAMS, objective, shortcut=True)
     for p in (raw, short):
         validate_plan(p, grid, s_m, g_m)
     key = {"energy": "energy_j", "time": "time_s", "distance": None}[objective]
@@ -148,26 +153,17 @@ def test_plans_are_valid_and_estimate_equals_search_cost(objective: str, world: 
     assert short_value <= value * (1 + 1e-9) + 1e-9
 
 
-def test_cells_to_segments_shares_junctions() -> None:
-    cells = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 1], [2, 0, 1], [2, 0, 0], [3, 0, 0]])
-    segs = cells_to_segments(cells, 0.1)
-    assert [s.mode.value for s in segs] == ["walk", "fly", "walk"]
-    assert np.allclose(segs[0].points[-1], segs[1].points[0])
-    assert np.allclose(segs[1].points[-1], segs[2].points[0])
-    assert segs[1].points[0, 2] == 0.0 and segs[1].points[1, 2] == pytest.approx(0.15)
-
-
 BUILTINS = ["paper-barrier", "pen", "two-walls", "detour", "open-field"]
 
 
 @pytest.mark.parametrize("name", BUILTINS)
 def test_builtins_energy_never_worse_than_paper(name: str) -> None:
-    from morphomove.planning.algorithm1 import plan_bimodal
+    from morphomove.planning.algorithm1 import plan_bimodal_grid
 
     sc = load_scenario(name)
-    paper = estimate_plan(plan_bimodal(sc), sc.params)
+    paper = estimate_plan(plan_bimodal_grid(sc.grid, sc.start, sc.goal), sc.params)
     for objective in ("energy", "time", "distance"):
-        plan = plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective)
+        plan = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective)
         validate_plan(plan, sc.grid, sc.start, sc.goal)
         if objective == "energy":
             assert plan.extras["energy_j"] <= paper.energy_j * (1 + 1e-9)
@@ -181,12 +177,12 @@ def test_no_path_raises() -> None:
     occ.setflags(write=False)
     grid = VoxelGrid(occ, RES, (0.4, 0.4, 0.2))
     with pytest.raises(NoPathError):
-        plan_modal(grid, (0.05, 0.05, 0.0), (0.35, 0.35, 0.0), DEFAULT_PARAMS, "energy")
+        _plan_modal(grid, (0.05, 0.05, 0.0), (0.35, 0.35, 0.0), DEFAULT_PARAMS, "energy")
 
 
 def test_plan_json_has_objective_and_costs() -> None:
     sc = load_scenario("paper-barrier")
-    out = plan_modal(sc.grid, sc.start, sc.goal, sc.params, "time").to_json()
+    out = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, "time").to_json()
     assert out["objective"] == "time"
     assert out["energy_j"] > 0 and out["time_s"] > 0
     assert Plan.from_json(out).objective == "time"
@@ -198,12 +194,12 @@ def test_plan_json_has_objective_and_costs() -> None:
     kind=st.sampled_from(["wall", "gaps", "pen", "barrier", "clutter"]),
 )
 def test_energy_objective_never_worse_than_paper_on_random_worlds(seed: int, kind: str) -> None:
-    from morphomove.planning.algorithm1 import plan_bimodal
+    from morphomove.planning.algorithm1 import plan_bimodal_grid
     from morphomove.world.random_worlds import random_scenario
     from morphomove.world.scenario import parse_scenario
 
     sc = parse_scenario(random_scenario(np.random.default_rng(seed), kind, resolution_m=0.2))
-    paper = estimate_plan(plan_bimodal(sc), sc.params)
+    paper = estimate_plan(plan_bimodal_grid(sc.grid, sc.start, sc.goal), sc.params)
     for shortcut in (False, True):
-        ours = plan_modal(sc.grid, sc.start, sc.goal, sc.params, "energy", shortcut=shortcut)
+        ours = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, "energy", shortcut=shortcut)
         assert ours.extras["energy_j"] <= paper.energy_j * (1 + 1e-9)

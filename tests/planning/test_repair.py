@@ -7,11 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.planning.costs import edge_costs, energy_model
-from morphomove.planning.optimal import ModalSearch, path_move_costs
+from morphomove.planning.costs import edge_costs, energy_model, path_move_costs
+from morphomove.planning.optimal import ModalSearch
 from morphomove.planning.repair import (
     _move_ok,
-    box_distance_m,
     broken_stretch,
     repair_path,
 )
@@ -55,7 +54,6 @@ def test_rasterise_matches_build_grid() -> None:
     box = ((0.32, 0.1, 0.0), (0.71, 0.45, 0.3))
     grid = build_grid((1.0, 1.0, 0.5), 0.1, [box], 0.05)
     assert np.array_equal(rasterise_boxes(grid.shape, 0.1, [box], 0.05), grid.occupied)
-    assert box_distance_m((0.0, 0.0, 0.0), ((1.0, 0.0, 0.0), (2.0, 1.0, 1.0))) == 1.0
 
 
 @settings(max_examples=80, deadline=None)

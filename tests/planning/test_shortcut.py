@@ -7,8 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from morphomove.planning.base import PlanningProblem
 from morphomove.planning.costs import estimate_plan
-from morphomove.planning.optimal import plan_modal
+from morphomove.planning.optimal import OptimalPlanner
 from morphomove.planning.plan import Mode
 from morphomove.planning.shortcut import line_free, shortcut_points
 from morphomove.planning.validate import validate_plan
@@ -16,6 +17,10 @@ from morphomove.robot import DEFAULT_PARAMS
 from morphomove.world.grid import VoxelGrid
 from morphomove.world.random_worlds import random_scenario
 from morphomove.world.scenario import load_scenario, parse_scenario
+
+
+def _plan_modal(grid, start_m, goal_m, params, objective, shortcut=True):
+    return OptimalPlanner(objective).plan(PlanningProblem(grid, start_m, goal_m, params, shortcut))
 
 
 def _touches(occ: np.ndarray, p0: np.ndarray, p1: np.ndarray, grow: float) -> bool:
@@ -66,7 +71,7 @@ def test_open_field_walk_becomes_a_straight_line() -> None:
     occ = np.zeros((30, 20, 3), dtype=bool)
     occ.setflags(write=False)
     grid = VoxelGrid(occ, 0.1, (3.0, 2.0, 0.3))
-    plan = plan_modal(grid, (0.05, 0.05, 0.0), (2.95, 1.05, 0.0), DEFAULT_PARAMS, "distance")
+    plan = _plan_modal(grid, (0.05, 0.05, 0.0), (2.95, 1.05, 0.0), DEFAULT_PARAMS, "distance")
     assert plan.modes == ["walk"]
     assert len(plan.segments[0].points) == 2
     assert plan.length_m == pytest.approx(np.hypot(2.9, 1.0))
@@ -78,8 +83,8 @@ def test_shortcut_plans_stay_valid_and_never_cost_more(kind: str, seed: int) -> 
     d = random_scenario(np.random.default_rng(100 + seed), kind, resolution_m=0.2)
     sc = parse_scenario(d)
     for objective in ("energy", "time", "distance"):
-        raw = plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective, shortcut=False)
-        short = plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective, shortcut=True)
+        raw = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective, shortcut=False)
+        short = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, objective, shortcut=True)
         validate_plan(short, sc.grid, sc.start, sc.goal)
         a, b = estimate_plan(raw, sc.params), estimate_plan(short, sc.params)
         assert b.energy_j <= a.energy_j * (1 + 1e-12)
@@ -93,7 +98,7 @@ def test_shortcut_plans_stay_valid_and_never_cost_more(kind: str, seed: int) -> 
 
 def test_fly_shortcut_keeps_vertical_takeoff_and_landing() -> None:
     sc = load_scenario("paper-barrier")
-    plan = plan_modal(sc.grid, sc.start, sc.goal, sc.params, "energy")
+    plan = _plan_modal(sc.grid, sc.start, sc.goal, sc.params, "energy")
     fly = next(s for s in plan.segments if s.mode is Mode.FLY)
     assert fly.points[0, 2] == 0.0 and fly.points[-1, 2] == 0.0
     assert np.allclose(fly.points[0, :2], fly.points[1, :2])  # straight up

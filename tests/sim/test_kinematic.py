@@ -3,8 +3,6 @@ from dataclasses import replace as dataclasses_replace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.errors import ScenarioError
@@ -16,7 +14,6 @@ from morphomove.sim.kinematic import (
     KinematicPlantConfig,
     SlipModel,
     merge_collinear,
-    segment_box_entry,
     trapezoid_profile,
 )
 from morphomove.sim.plant import Plant, PlantFailure
@@ -221,25 +218,6 @@ def test_registry_gives_the_kinematic_plant_the_scenario_boxes():
     p = make_plant("kinematic", sc.params, seed=0, scenario=sc)
     assert p.obstacles == sc.boxes and len(p.obstacles) > 0
     assert make_plant("kinematic", sc.params, seed=0).obstacles == ()
-
-
-_coord = st.floats(-2.0, 2.0, allow_nan=False)
-
-
-@settings(max_examples=150, deadline=None)
-@given(st.tuples(_coord, _coord, _coord), st.tuples(_coord, _coord, _coord))
-def test_segment_box_entry_agrees_with_dense_sampling(a, b):
-    box = ((-0.5, -0.3, -0.2), (0.4, 0.6, 0.5))
-    p, q = np.array(a), np.array(b)
-    f = segment_box_entry(p, q, box, tol_m=0.0)
-    ts = np.linspace(0.0, 1.0, 4001)
-    pts = p + ts[:, None] * (q - p)
-    inside = np.all((pts > np.array(box[0]) + 1e-3) & (pts < np.array(box[1]) - 1e-3), axis=1)
-    if inside.any():
-        assert f is not None and f <= ts[np.argmax(inside)] + 1e-12
-    if f is not None:
-        e = p + f * (q - p)
-        assert np.all(e >= np.array(box[0]) - 1e-9) and np.all(e <= np.array(box[1]) + 1e-9)
 
 
 def test_kinematic_missions_clear_the_obstacles_thanks_to_the_declared_clearance():

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from morphomove.planning.algorithm1 import plan_bimodal
+from morphomove.planning.base import plan as make_plan
 from morphomove.viz.plan_plot import FLY_COLOUR, WALK_COLOUR, plan_figure, save_plan_plot
 from morphomove.world.scenario import load_scenario
 
@@ -17,7 +17,7 @@ from morphomove.world.scenario import load_scenario
 @pytest.fixture(scope="module")
 def barrier():
     sc = load_scenario("paper-barrier")
-    return sc, plan_bimodal(sc)
+    return sc, make_plan(sc, "paper")
 
 
 def test_figure_has_top_profile_and_3d_views(barrier):
@@ -49,7 +49,7 @@ def test_walk_only_plan_has_no_take_off_marker():
     import matplotlib.pyplot as plt
 
     sc = load_scenario("detour")
-    fig = plan_figure(plan_bimodal(sc), sc)
+    fig = plan_figure(make_plan(sc, "paper"), sc)
     try:
         labels = fig.axes[0].get_legend_handles_labels()[1]
         assert labels == ["walk", "start", "goal"]

@@ -147,11 +147,13 @@ BAD: list[tuple[str, str, str | None, str]] = [
         "world.resolution_m",
         "limit of 1,000",
     ),
+    # an unknown planner name is refused when the planner is looked up (planning.base), the
+    # schema only wants a name (tests/planning/test_base.py)
     (
         "bad-objective",
-        GOOD.replace("inflation_m: 0.0", "objective: fastest"),
+        GOOD.replace("inflation_m: 0.0", "objective: 3"),
         "planner.objective",
-        "paper",
+        "valid string",
     ),
     ("bad-robot-key", GOOD + "robot: {wings: 2}\n", "robot.wings", "unknown robot parameter"),
     # controller values checked against the robot (a_max = 0.1830 m) at load, not mid-mission
@@ -328,3 +330,49 @@ def test_schema_solvers_are_the_mpc_solvers():
     from morphomove.world.schema import QPSolver
 
     assert get_args(QPSolver) == SUPPORTED_SOLVERS
+
+
+def test_replace_changes_one_key_and_validates_again(tmp_path):
+    from morphomove.world.scenario import _SECTION_OF
+    from morphomove.world.schema import ControllerSpec, PlannerSpec, ScenarioSpec, WorldSpec
+
+    # every section key has one section, and none shadows a top-level key
+    sizes = [len(m.model_fields) for m in (WorldSpec, PlannerSpec, ControllerSpec)]
+    assert len(_SECTION_OF) == sum(sizes)
+    assert not set(_SECTION_OF) & set(ScenarioSpec.model_fields)
+
+    path = tmp_path / "tiny.yaml"
+    path.write_text(GOOD)
+    sc = load_scenario(path)
+    inflated = sc.replace(inflation_m=0.2)
+    assert inflated.spec.planner.inflation_m == 0.2 and sc.spec.planner.inflation_m == 0.0
+    assert inflated.source == sc.source and inflated.spec.world == sc.spec.world
+    assert inflated.grid.occupied.sum() > sc.grid.occupied.sum()
+    assert sc.replace(shortcut=False).spec.planner.shortcut is False
+    assert sc.replace(goal=(3.0, 1.0, 0.0)).goal == (3.0, 1.0, 0.0)
+    assert sc.replace(horizon=5).spec.controller.horizon == 5
+    with pytest.raises(ScenarioError) as info:  # the inflated wall covers the start
+        sc.replace(inflation_m=1.05)
+    assert info.value.key == "start"
+    with pytest.raises(ScenarioError) as info:
+        sc.replace(inflation_m=-1.0)
+    assert info.value.key == "planner.inflation_m"
+    with pytest.raises(TypeError, match="no scenario key"):
+        sc.replace(colour="red")
+
+
+def test_true_world_makes_the_hidden_obstacles_ordinary(tmp_path):
+    path = tmp_path / "hidden.yaml"
+    path.write_text(
+        GOOD.replace(
+            "  obstacles:\n",
+            "  hidden_obstacles:\n    - box: {min: [2.5, 0.0, 0.0], max: [2.6, 2.0, 1.0]}\n"
+            "  obstacles:\n",
+        )
+    )
+    sc = load_scenario(path)
+    assert len(sc.boxes) == 1 and len(sc.hidden_boxes) == 1
+    truth = sc.true_world()
+    assert truth.boxes == sc.boxes + sc.hidden_boxes and truth.hidden_boxes == ()
+    assert truth.spec.planner == sc.spec.planner and truth.source == sc.source
+    assert sc.true_world().true_world().boxes == truth.boxes

@@ -85,18 +85,19 @@ class ObjectiveSummary:
 
 def parse_objectives(text: str) -> list[str]:
     """``"energy,time"`` -> ``["paper", "energy", "time"]`` (paper first, always)."""
-    from morphomove.planning.base import PLANNERS
+    from morphomove.planning.base import planner_names
 
+    known = planner_names()
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
         raise ScenarioError(
-            f"no objective given in {text!r}; list some of {', '.join(sorted(PLANNERS))}",
+            f"no objective given in {text!r}; list some of {', '.join(known)}",
             "--objectives",
         )
     for n in names:
-        if n not in PLANNERS:
+        if n not in known:
             raise ScenarioError(
-                f"unknown objective {n!r}; available: {', '.join(sorted(PLANNERS))}",
+                f"unknown objective {n!r}; available: {', '.join(known)}",
                 "--objectives",
             )
     return ["paper"] + [n for n in dict.fromkeys(names) if n != "paper"]
@@ -110,9 +111,7 @@ def build_suite(n_random: int, seed: int, shortcut: bool) -> list[Any]:
     suite = [load_scenario(n) for n in builtin_names()]
     suite += [parse_scenario(d, str(d["name"])) for d in random_suite(n_random, seed)]
     if not shortcut:
-        from morphomove.planning.optimal import without_shortcut
-
-        suite = [without_shortcut(s) for s in suite]
+        suite = [s.replace(shortcut=False) for s in suite]
     return suite
 
 

@@ -15,10 +15,22 @@ import argparse
 from typing import Any
 
 
+def planner_name(text: str) -> str:
+    """argparse ``type`` of ``--objective``: a registered planner name
+    (:func:`morphomove.planning.base.planner_names`). Looked up only when the option is given,
+    so building the parser does not import the planners (numba, scipy)."""
+    from morphomove.planning.base import planner_names
+
+    names = planner_names()
+    if text not in names:
+        raise argparse.ArgumentTypeError(
+            f"unknown planner {text!r}; choose one of {', '.join(names)}"
+        )
+    return text
+
+
 def register(sub: Any) -> None:
     """Add the ``plan`` sub-command."""
-    from morphomove.planning.base import PLANNERS
-
     p = sub.add_parser(
         "plan",
         help="plan a walk/fly route (the paper's Algorithm 1)",
@@ -27,9 +39,10 @@ def register(sub: Any) -> None:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file or built-in name")
     p.add_argument(
         "--objective",
-        choices=sorted(PLANNERS),
+        type=planner_name,
         default=None,
-        help="planning objective (default: the scenario's planner.objective)",
+        help="planner: paper, energy, time, distance or another registered one (default: the "
+        "scenario's planner.objective)",
     )
     p.add_argument(
         "--no-shortcut",
@@ -69,9 +82,7 @@ def run(args: argparse.Namespace) -> int:
     check_output_paths({"--plot": args.plot, "--json": args.json})
     scenario = load_scenario(args.scenario)
     if getattr(args, "no_shortcut", False):
-        from morphomove.planning.optimal import without_shortcut
-
-        scenario = without_shortcut(scenario)
+        scenario = scenario.replace(shortcut=False)
     result = plan(scenario, args.objective)
     print(summary(scenario.name, result))
     if args.plot:

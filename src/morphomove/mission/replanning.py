@@ -36,6 +36,7 @@ import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -43,12 +44,14 @@ from numpy.typing import NDArray
 
 from morphomove.errors import NoPathError, ScenarioError
 from morphomove.mission.results import MissionResult
+from morphomove.planning.base import get_planner
 from morphomove.planning.costs import PlanCost, edge_costs, energy_model, estimate_plan
-from morphomove.planning.optimal import ModalSearch, cells_to_segments
-from morphomove.planning.plan import Plan
-from morphomove.planning.repair import _move_ok, box_distance_m, repair_path
+from morphomove.planning.optimal import ModalSearch
+from morphomove.planning.plan import Plan, cells_to_segments
+from morphomove.planning.repair import _move_ok, keep_or_replan, repair_path
 from morphomove.status import ExitStatus
-from morphomove.world.grid import Box, rasterise_boxes
+from morphomove.world.boxes import box_distance_m
+from morphomove.world.grid import Box, VoxelGrid, rasterise_boxes
 from morphomove.world.scenario import Scenario
 
 
@@ -396,8 +399,6 @@ def _warm_up(paper: bool, costs: Any) -> None:
     """Load the numba kernels of the first plan and of a repair once per process, on a tiny
     world, so that the times reported for the real ones are theirs, not numba's (loading the
     cached kernels takes 0.02-0.2 s on the first call)."""
-    from morphomove.planning.repair import repair_algorithm1
-
     key = "paper" if paper else "modal"
     if key in _WARM:
         return
@@ -406,7 +407,7 @@ def _warm_up(paper: bool, costs: Any) -> None:
     wall = occ.copy()
     wall[4, 2:7, :2] = True
     if paper:
-        repair_algorithm1(wall, 0.1, (0.8, 0.8, 0.4), path, 0, (0.65, 0.45, 0.0))
+        get_planner("paper").warm_up()
     else:
         search = ModalSearch(occ.shape)
         search.search(occ, 0.1, (1, 4, 0), (6, 4, 0), costs)
@@ -511,11 +512,9 @@ def run_replanning_mpc_mission(
     from morphomove.mission.runner import _aggregate, _with_clearance
     from morphomove.planning.algorithm1 import plan_bimodal_grid
     from morphomove.planning.plan import Mode, Segment
-    from morphomove.planning.repair import plan_cells, repair_algorithm1
     from morphomove.planning.shortcut import shortcut_segments
     from morphomove.sim.plant import PlantFailure
     from morphomove.sim.registry import make_plant
-    from morphomove.world.grid import VoxelGrid
 
     t_wall = time.perf_counter()
     say = progress or (lambda _text: None)
@@ -553,7 +552,7 @@ def run_replanning_mpc_mission(
     def first_route(g: VoxelGrid) -> tuple[NDArray[np.int64], int]:
         if paper:
             first_plan = plan_bimodal_grid(g, start_m, goal_m)  # raises NoPathError
-            return plan_cells(first_plan.points, res), first_plan.expanded_nodes
+            return np.array(first_plan.cells), first_plan.expanded_nodes
         assert costs is not None
         occ = np.array(g.occupied, copy=True)  # writable, as the later searches get
         first = search.search(occ, res, g.world_to_cell(start_m), goal, costs)
@@ -580,9 +579,7 @@ def run_replanning_mpc_mission(
 
     def round_segments(route: NDArray[np.int64]) -> tuple[Any, ...]:
         if paper:
-            from morphomove.planning.algorithm1 import cells_to_plan
-
-            return cells_to_plan(route, res, 0, 0.0).segments
+            return cells_to_segments(route, res, touch_and_go=True)
         segs = cells_to_segments(route, res)
         if planned.spec.planner.shortcut:
             ro = known.copy()
@@ -623,7 +620,7 @@ def run_replanning_mpc_mission(
     for _ in range(max_rounds):
         segs = round_segments(cells)
         round_plan = Plan(segs, plan_expanded, plan_time, objective)
-        round_plan.extras.update(estimate_plan(round_plan, params).to_json())
+        round_plan = round_plan.with_extras(estimate_plan(round_plan, params).to_json())
         plans.append(round_plan)
         if len(plans) == 1:
             say(f"planned {scenario.name} ({objective}): {_legs(segs)} ({plan_time:.3f} s)")
@@ -762,7 +759,9 @@ def run_replanning_mpc_mission(
         if known[here]:
             rep = None
         elif paper:
-            rep = repair_algorithm1(known, res, grid.size_m, path, 0, goal_m)
+            known_grid = VoxelGrid(known.copy(), res, grid.size_m)
+            algorithm1 = partial(plan_bimodal_grid, known_grid, goal_m=goal_m)
+            rep = keep_or_replan(known_grid, path, 0, algorithm1)
         else:
             assert costs is not None
             rep = repair_path(search, known, res, path, 0, costs)
@@ -842,7 +841,7 @@ def run_replanning_mpc_mission(
         wall_time_s=time.perf_counter() - t_wall,
     )
     travelled = Plan(tuple(executed), 0, 0.0, objective)
-    travelled.extras.update(estimate_plan(travelled, params).to_json())
+    travelled = travelled.with_extras(estimate_plan(travelled, params).to_json())
     return ReplanningMissionResult(
         mission=mission,
         objective=objective,

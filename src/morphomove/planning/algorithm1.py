@@ -76,7 +76,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,13 +83,11 @@ from scipy import ndimage
 
 from morphomove.errors import NoPathError
 from morphomove.planning.astar import astar_2d, astar_3d
-from morphomove.planning.plan import Mode, Plan, Segment
+from morphomove.planning.base import Planner, PlanningProblem, warm_up_problem
+from morphomove.planning.plan import Plan, drop_repeated_cells
 from morphomove.world.grid import VoxelGrid
 
-if TYPE_CHECKING:
-    from morphomove.world.scenario import Scenario
-
-__all__ = ["cells_to_plan", "plan_bimodal", "plan_bimodal_grid"]
+__all__ = ["Algorithm1Planner", "plan_bimodal_grid"]
 
 Cell = tuple[int, int, int]
 
@@ -112,62 +109,6 @@ def _nearest_to(mask: NDArray[np.bool_], goal: Cell) -> tuple[int, int]:
 def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
     """``(K, 2)`` ground cells -> ``(K, 3)`` cells with ``k = 0``."""
     return np.column_stack([path2, np.zeros(len(path2), np.int64)])
-
-
-def cells_to_plan(
-    cells: NDArray[np.int64],
-    resolution_m: float,
-    expanded_nodes: int,
-    planning_time_s: float,
-    objective: str = "paper",
-) -> Plan:
-    """Turn a route of cells into a :class:`Plan` of merged walk / fly segments.
-
-    Parameters
-    ----------
-    cells : (M, 3) int array
-        The route, consecutive cells neighbours (or equal: repeated cells are dropped).
-    resolution_m : float
-        Cell edge [m].
-
-    Notes
-    -----
-    A move between two ground cells (``k = 0``) is walked, any other move flown. Points are cell
-    centres, ground cells at ``z = 0``; segments share their junction points. A ground cell
-    between two flown moves (the robot lands and takes off again at once: a touch-and-go) is
-    returned as a zero-length walk segment ``[p, p]``, so that fly segments touch the ground
-    only at their ends.
-    """
-    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
-    keep = np.ones(len(cells), bool)
-    keep[1:] = np.any(cells[1:] != cells[:-1], axis=1)
-    cells = cells[keep]
-    pts = ((cells + 0.5) * resolution_m).astype(np.float64)
-    pts[cells[:, 2] == 0, 2] = 0.0
-    if len(cells) == 1:
-        mode = Mode.WALK if cells[0, 2] == 0 else Mode.FLY
-        segs: tuple[Segment, ...] = (Segment(mode, pts.copy()),)
-    else:
-        walk = (cells[:-1, 2] == 0) & (cells[1:, 2] == 0)
-        # touch-and-go: a ground cell between two flown moves becomes a zero-length walk
-        touch = np.nonzero((cells[1:-1, 2] == 0) & ~walk[:-1] & ~walk[1:])[0] + 1
-        if len(touch):
-            pts = np.insert(pts, touch, pts[touch], axis=0)
-            walk = np.insert(walk, touch, True)
-        out: list[Segment] = []
-        start = 0
-        for m in range(1, len(walk) + 1):
-            if m == len(walk) or walk[m] != walk[start]:
-                mode = Mode.WALK if walk[start] else Mode.FLY
-                out.append(Segment(mode, pts[start : m + 1].copy()))
-                start = m
-        segs = tuple(out)
-    return Plan(
-        segments=segs,
-        expanded_nodes=int(expanded_nodes),
-        planning_time_s=float(planning_time_s),
-        objective=objective,
-    )
 
 
 def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequence[float]) -> Plan:
@@ -275,14 +216,49 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
     else:  # pragma: no cover - excluded by the argument in the module docstring
         raise RuntimeError("bi-modal planner did not terminate")
 
-    route = np.concatenate(pieces, axis=0)
-    return cells_to_plan(route, res, expanded, time.perf_counter() - t0, "paper")
+    route = drop_repeated_cells(np.concatenate(pieces, axis=0))
+    return Plan.from_cells(
+        route, res, expanded, time.perf_counter() - t0, "paper", touch_and_go=True
+    )
 
 
 def _fmt(p: Sequence[float]) -> str:
     return "(" + ", ".join(f"{float(v):g}" for v in p) + ")"
 
 
-def plan_bimodal(scenario: Scenario) -> Plan:
-    """Algorithm 1 for a loaded scenario (its inflated grid, start and goal)."""
-    return plan_bimodal_grid(scenario.grid, scenario.start, scenario.goal)
+class Algorithm1Planner(Planner):
+    """The paper's Algorithm 1 as the ``paper`` planner (:func:`plan_bimodal_grid`).
+
+    Its repair is the default one (:meth:`Planner.repair`): Algorithm 1 is a procedure (walk
+    where possible, fly from the explored ground cell nearest the goal, land as soon as
+    possible), not the minimum of a cost, so there is nothing to repair against. The rest of
+    its route is kept while it stays free, otherwise Algorithm 1 runs again from the robot's
+    cell on the updated map, so a ``paper`` mission always follows what Algorithm 1 plans for
+    what the robot knows. From a hovering robot (a sighting in flight) the new plan begins with
+    the flight phase and lands at the first cell it can (paper Sec. IV-A: "it is bound to go
+    down"). Plans are not shortcut (``problem.shortcut`` does not apply).
+    """
+
+    name = "paper"
+
+    def __init__(self) -> None:
+        self._warm = False
+
+    def plan(self, problem: PlanningProblem) -> Plan:
+        """Algorithm 1 on ``problem.grid`` (:func:`plan_bimodal_grid`)."""
+        return plan_bimodal_grid(problem.grid, problem.start_m, problem.goal_m)
+
+    def follow_cells(
+        self, problem: PlanningProblem, cells: NDArray[np.int64], expanded: int, time_s: float
+    ) -> Plan:
+        """The plan along ``cells`` with Algorithm 1's conversion (touch-and-go kept)."""
+        return Plan.from_cells(
+            cells, problem.grid.resolution_m, expanded, time_s, self.name, touch_and_go=True
+        )
+
+    def warm_up(self) -> None:
+        """Load the A* and repair kernels once, on a tiny world with a wall to get round."""
+        if self._warm:
+            return
+        self.repair(*warm_up_problem(wall=True))
+        self._warm = True

@@ -74,6 +74,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from morphomove.errors import ScenarioError
+from morphomove.planning.heap import quad_grow, quad_pop, quad_put, quad_sift_up, trace
 
 __all__ = ["SearchResult", "astar_2d", "astar_3d"]
 
@@ -113,16 +114,6 @@ class SearchResult:
 
 
 @njit(cache=True, inline="always")
-def _less(fa: float, ga: float, na: float, fb: float, gb: float, nb: float) -> bool:
-    """Heap order: smaller f, then larger g, then smaller flat index."""
-    if fa != fb:
-        return fa < fb
-    if ga != gb:
-        return ga > gb
-    return na < nb
-
-
-@njit(cache=True, inline="always")
 def _heuristic(x: int, y: int, z: int, gx: int, gy: int, gz: int, kind: int, res: float) -> float:
     ax = abs(x - gx)
     ay = abs(y - gy)
@@ -137,48 +128,6 @@ def _heuristic(x: int, y: int, z: int, gx: int, gy: int, gz: int, kind: int, res
     if ax > ay:
         ax, ay = ay, ax
     return (1.7320508075688772 * ax + 1.4142135623730951 * (ay - ax) + (az - ay)) * res
-
-
-@njit(cache=True, inline="always")
-def _put(
-    h: NDArray[np.float64],
-    i: int,
-    f: float,
-    g: float,
-    k: float,
-    node: float,
-    pos: NDArray[np.int32],
-) -> None:
-    """Write heap entry ``i`` = (f, g, key, cell) and record the cell's heap position."""
-    h[4 * i] = f
-    h[4 * i + 1] = g
-    h[4 * i + 2] = k
-    h[4 * i + 3] = node
-    pos[int(node)] = i + 1
-
-
-@njit(cache=True)
-def _sift_up(
-    h: NDArray[np.float64],
-    i: int,
-    f: float,
-    g: float,
-    k: float,
-    node: float,
-    pos: NDArray[np.int32],
-) -> None:
-    """Place entry (f, g, k, node) at heap slot ``i`` or above (insert and decrease-key)."""
-    while i > 0:
-        p = (i - 1) >> 2
-        pf = h[4 * p]
-        pg = h[4 * p + 1]
-        pk = h[4 * p + 2]
-        if _less(f, g, k, pf, pg, pk):
-            _put(h, i, pf, pg, pk, h[4 * p + 3], pos)
-            i = p
-        else:
-            break
-    _put(h, i, f, g, k, node, pos)
 
 
 @njit(cache=True)
@@ -226,8 +175,7 @@ def _search(
     # float64 array (a node's four children share two cache lines) with decrease-key through
     # ``pos``; key = cross-track * ncell + flat index, exact below 2**53 (checked by the caller)
     ncell = free.shape[0]
-    cap = 4096
-    h = np.empty(4 * cap, np.float64)
+    h = np.empty(4 * 4096, np.float64)
 
     sx = start // syz
     sy = (start - sx * syz) // nz
@@ -238,45 +186,14 @@ def _search(
     g[start] = 0.0
     parent[start] = start + 1
     f0 = _heuristic(sx, sy, sz, gx, gy, gz, kind, res)
-    _put(h, 0, f0, 0.0, float(start), float(start), pos)
+    quad_put(h, 0, f0, 0.0, float(start), float(start), pos)
     size = 1
     expanded = 0
 
     while size > 0:
-        # ---- pop the minimum, sift the last entry down from the root
         u = int(h[3])
         gu = h[1]
-        pos[u] = 0
-        size -= 1
-        if size > 0:
-            lf = h[4 * size]
-            lg = h[4 * size + 1]
-            lk = h[4 * size + 2]
-            ln = h[4 * size + 3]
-            i = 0
-            while True:
-                c = 4 * i + 1
-                if c >= size:
-                    break
-                best = c  # the best of up to four children
-                bf = h[4 * c]
-                bg = h[4 * c + 1]
-                bk = h[4 * c + 2]
-                for j in range(c + 1, min(c + 4, size)):
-                    jf = h[4 * j]
-                    jg = h[4 * j + 1]
-                    jk = h[4 * j + 2]
-                    if _less(jf, jg, jk, bf, bg, bk):
-                        best = j
-                        bf = jf
-                        bg = jg
-                        bk = jk
-                if _less(bf, bg, bk, lf, lg, lk):
-                    _put(h, i, bf, bg, bk, h[4 * best + 3], pos)
-                    i = best
-                else:
-                    break
-            _put(h, i, lf, lg, lk, ln, pos)
+        size = quad_pop(h, size, pos)
         closed[u] = True
         expanded += 1
         if u == goal or (use_stop and stop[u]):
@@ -327,14 +244,11 @@ def _search(
             nk = float(key)
             p = pos[v]
             if p != 0:  # open already: decrease its key in place
-                _sift_up(h, p - 1, nf, ng, nk, float(v), pos)
+                quad_sift_up(h, p - 1, nf, ng, nk, float(v), pos)
                 continue
-            if size == cap:  # grow the heap
-                h2 = np.empty(8 * cap, np.float64)
-                h2[: 4 * cap] = h
-                h = h2
-                cap *= 2
-            _sift_up(h, size, nf, ng, nk, float(v), pos)
+            if 4 * size == len(h):
+                h = quad_grow(h)
+            quad_sift_up(h, size, nf, ng, nk, float(v), pos)
             size += 1
     return -1, expanded
 
@@ -463,27 +377,6 @@ def _search_unit(
             cur[ncur] = kids[j]
             ncur += 1
     return -1, expanded
-
-
-@njit(cache=True)
-def _trace(parent: NDArray[np.int32], reached: int, ny: int, nz: int) -> NDArray[np.int64]:
-    """The ``(K, 3)`` cells from the start to ``reached`` by following ``parent``."""
-    k = 1
-    v = reached
-    while parent[v] - 1 != v:
-        v = parent[v] - 1
-        k += 1
-    out = np.empty((k, 3), np.int64)
-    v = reached
-    syz = ny * nz
-    for i in range(k - 1, -1, -1):
-        x = v // syz
-        r = v - x * syz
-        out[i, 0] = x
-        out[i, 1] = r // nz
-        out[i, 2] = r - (r // nz) * nz
-        v = parent[v] - 1
-    return out
 
 
 # --------------------------------------------------------------------------- move tables
@@ -649,7 +542,8 @@ def _run(
             expanded=int(expanded),
             closed=closed_grid,
         )
-    path = _trace(parent, reached, ny, nz)[:, :dim]
+    flat = trace(parent, reached)
+    path = np.stack(np.unravel_index(flat, (nx, ny, nz)), axis=1).astype(np.int64)[:, :dim]
     return SearchResult(
         found=True,
         path=np.ascontiguousarray(path),

@@ -209,6 +209,76 @@ class EdgeCosts:
     landing: float
     heuristic_per_m: float
 
+    @property
+    def level_flight_per_m(self) -> float:
+        """Cost of one metre of level flight at cruise speed."""
+        return self.fly_time_coef / self.fly_speed_m_s + self.length_coef
+
+    def kernel_vector(self) -> NDArray[np.float64]:
+        """The coefficients as the numba kernels of :mod:`.optimal` read them.
+
+        Returns
+        -------
+        (10,) float array
+            ``[walk_per_m, fly_time_coef, 1 / fly_speed, 1 / climb_speed, climb_per_m,
+            length_coef, takeoff, landing, heuristic_per_m, lattice]`` where ``lattice`` is 1
+            when walking costs at least level flight per metre (the lattice heuristic of
+            :mod:`.optimal` is then a valid bound), else 0.
+        """
+        return np.array(
+            [
+                self.walk_per_m,
+                self.fly_time_coef,
+                1.0 / self.fly_speed_m_s,
+                1.0 / self.climb_speed_m_s,
+                self.climb_per_m,
+                self.length_coef,
+                self.takeoff,
+                self.landing,
+                self.heuristic_per_m,
+                1.0 if self.walk_per_m >= self.level_flight_per_m - 1e-12 else 0.0,
+            ],
+            dtype=np.float64,
+        )
+
+
+def path_move_costs(
+    path: NDArray[np.int64], resolution_m: float, costs: EdgeCosts
+) -> NDArray[np.float64]:
+    """Objective cost of each move of a cell path, as the search of :mod:`.optimal` charges it.
+
+    Parameters
+    ----------
+    path : (M, 3) int array of cells
+    resolution_m : float
+        Cell edge [m].
+    costs : EdgeCosts
+        The objective.
+
+    Returns
+    -------
+    (M - 1,) float array.
+    """
+    res = resolution_m
+    a = np.asarray(path[:-1], dtype=float)
+    b = np.asarray(path[1:], dtype=float)
+    d = b - a
+    dh = res * np.hypot(d[:, 0], d[:, 1])
+    dz = res * d[:, 2]
+    walk = (a[:, 2] == 0) & (b[:, 2] == 0)
+    takeoff = (a[:, 2] == 0) & (b[:, 2] > 0)
+    landing = (a[:, 2] > 0) & (b[:, 2] == 0)
+    dz = np.where(takeoff, 1.5 * res, np.where(landing, -1.5 * res, dz))
+    t = np.maximum(dh / costs.fly_speed_m_s, np.abs(dz) / costs.climb_speed_m_s)
+    fly = (
+        costs.fly_time_coef * t
+        + costs.climb_per_m * np.maximum(dz, 0.0)
+        + costs.length_coef * np.hypot(dh, dz)
+    )
+    out = np.where(walk, costs.walk_per_m * dh, fly)
+    out = out + np.where(takeoff, costs.takeoff, 0.0) + np.where(landing, costs.landing, 0.0)
+    return np.asarray(out, dtype=np.float64)
+
 
 def edge_costs(model: EnergyModel, objective: str) -> EdgeCosts:
     """The :class:`EdgeCosts` of ``objective`` under ``model``."""

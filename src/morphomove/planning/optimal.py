@@ -42,22 +42,34 @@ displacement plus the climb, so a straight line is never dearer than the path it
 from __future__ import annotations
 
 import math
+import threading
 import time
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.errors import NoPathError
-from morphomove.planning.costs import EdgeCosts, edge_costs, energy_model, estimate_plan
-from morphomove.planning.plan import Mode, Plan, Segment
-from morphomove.robot import MorphoGearParams
-from morphomove.world.grid import VoxelGrid
-
-if TYPE_CHECKING:
-    from morphomove.world.scenario import Scenario
+from morphomove.planning.base import (
+    Planner,
+    PlanningProblem,
+    Repair,
+    resume_route,
+    robot_cell,
+    warm_up_problem,
+)
+from morphomove.planning.costs import (
+    EdgeCosts,
+    edge_costs,
+    energy_model,
+    estimate_plan,
+    objective_weights,
+)
+from morphomove.planning.heap import heap_grow, heap_pop, heap_push, trace
+from morphomove.planning.plan import Plan
+from morphomove.planning.repair import repair_path
+from morphomove.planning.shortcut import shortcut_segments
 
 
 @dataclass(frozen=True)
@@ -79,28 +91,6 @@ class ModalResult:
     path: NDArray[np.int64]
     cost: float
     expanded: int
-
-
-def _level_flight_per_m(costs: EdgeCosts) -> float:
-    return costs.fly_time_coef / costs.fly_speed_m_s + costs.length_coef
-
-
-def _cost_vector(costs: EdgeCosts) -> NDArray[np.float64]:
-    return np.array(
-        [
-            costs.walk_per_m,
-            costs.fly_time_coef,
-            1.0 / costs.fly_speed_m_s,
-            1.0 / costs.climb_speed_m_s,
-            costs.climb_per_m,
-            costs.length_coef,
-            costs.takeoff,
-            costs.landing,
-            costs.heuristic_per_m,
-            1.0 if costs.walk_per_m >= _level_flight_per_m(costs) - 1e-12 else 0.0,
-        ],
-        dtype=np.float64,
-    )
 
 
 @numba.njit(cache=True, inline="always")
@@ -145,7 +135,7 @@ def lattice_gauge_vertices(res: float, costs: EdgeCosts) -> NDArray[np.float64]:
     -------
     (V, 3) float array [cost per cell].
     """
-    moves, cost = _flight_moves(res, _cost_vector(costs))
+    moves, cost = _flight_moves(res, costs.kernel_vector())
     mf = moves.astype(float)
     idx = np.array(
         [(a, b, c) for a in range(26) for b in range(a + 1, 26) for c in range(b + 1, 26)]
@@ -216,54 +206,37 @@ def _heuristic(
 
 
 @numba.njit(cache=True)
-def _heap_push(
-    keys: NDArray[np.float64], vals: NDArray[np.int64], size: int, key: float, val: int
-) -> int:
-    i = size
-    keys[i] = key
-    vals[i] = val
-    while i > 0:
-        p = (i - 1) >> 1
-        if keys[p] <= keys[i]:
-            break
-        keys[p], keys[i] = keys[i], keys[p]
-        vals[p], vals[i] = vals[i], vals[p]
-        i = p
-    return size + 1
-
-
-@numba.njit(cache=True)
-def _heap_grow(
-    keys: NDArray[np.float64], vals: NDArray[np.int64], size: int
-) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """The heap's arrays at twice their length, holding its first ``size`` entries."""
-    nk = np.empty(2 * len(keys), dtype=np.float64)
-    nv = np.empty(2 * len(vals), dtype=np.int64)
-    nk[:size] = keys[:size]
-    nv[:size] = vals[:size]
-    return nk, nv
-
-
-@numba.njit(cache=True)
-def _heap_pop(keys: NDArray[np.float64], vals: NDArray[np.int64], size: int) -> int:
-    size -= 1
-    keys[0] = keys[size]
-    vals[0] = vals[size]
-    i = 0
-    while True:
-        left = 2 * i + 1
-        if left >= size:
-            break
-        m = left
-        right = left + 1
-        if right < size and keys[right] < keys[left]:
-            m = right
-        if keys[i] <= keys[m]:
-            break
-        keys[m], keys[i] = keys[i], keys[m]
-        vals[m], vals[i] = vals[i], vals[m]
-        i = m
-    return size
+def _flight_tables(
+    res: float, c: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
+    """The 26 flight moves for :func:`_search_kernel`: offsets ``(26, 3)``, costs ``(26,)``,
+    the cells of the unit box each one spans ``(26, 7, 3)`` (offsets from the move's origin)
+    and how many of them ``(26,)``."""
+    offs = np.empty((26, 3), dtype=np.int64)
+    ocost = np.empty(26, dtype=np.float64)
+    box = np.zeros((26, 7, 3), dtype=np.int64)
+    nbox = np.zeros(26, dtype=np.int64)
+    m = 0
+    for di in range(-1, 2):
+        for dj in range(-1, 2):
+            for dk in range(-1, 2):
+                if di == 0 and dj == 0 and dk == 0:
+                    continue
+                offs[m, 0] = di
+                offs[m, 1] = dj
+                offs[m, 2] = dk
+                ocost[m] = _fly_cost(res * math.sqrt(di * di + dj * dj), res * dk, c)
+                cnt = 0
+                for sub in range(1, 8):
+                    if (sub & 1 and di == 0) or (sub & 2 and dj == 0) or (sub & 4 and dk == 0):
+                        continue
+                    box[m, cnt, 0] = di if sub & 1 else 0
+                    box[m, cnt, 1] = dj if sub & 2 else 0
+                    box[m, cnt, 2] = dk if sub & 4 else 0
+                    cnt += 1
+                nbox[m] = cnt
+                m += 1
+    return offs, ocost, box, nbox
 
 
 @numba.njit(cache=True)
@@ -293,6 +266,10 @@ def _search_kernel(
     virtual entry ``-(v + 1)`` of key ``g[v] + term_cost[v]`` (exact, so the first one popped
     is optimal; ``term_cost[v] >= h(v)`` keeps A* admissible). Returns
     (found, cost, expanded, node reached: ``goal`` or the terminal spliced at).
+
+    One function of about 150 lines on purpose: numba compiles it into one loop with no
+    Python per node, and the per-node work (neighbour gathering for the two modes, relaxation
+    with the tie-break and the terminals) shares the loop's local state.
     """
     nx, ny, nz = occ.shape
     syz = ny * nz
@@ -301,31 +278,7 @@ def _search_kernel(
     gk = goal % nz
     walk_diag = c[0] * res * math.sqrt(2.0)
     walk_straight = c[0] * res
-    # Flight moves: offsets, costs and the cells of the unit box each one spans.
-    offs = np.empty((26, 3), dtype=np.int64)
-    ocost = np.empty(26, dtype=np.float64)
-    box = np.zeros((26, 7, 3), dtype=np.int64)
-    nbox = np.zeros(26, dtype=np.int64)
-    m = 0
-    for di in range(-1, 2):
-        for dj in range(-1, 2):
-            for dk in range(-1, 2):
-                if di == 0 and dj == 0 and dk == 0:
-                    continue
-                offs[m, 0] = di
-                offs[m, 1] = dj
-                offs[m, 2] = dk
-                ocost[m] = _fly_cost(res * math.sqrt(di * di + dj * dj), res * dk, c)
-                cnt = 0
-                for sub in range(1, 8):
-                    if (sub & 1 and di == 0) or (sub & 2 and dj == 0) or (sub & 4 and dk == 0):
-                        continue
-                    box[m, cnt, 0] = di if sub & 1 else 0
-                    box[m, cnt, 1] = dj if sub & 2 else 0
-                    box[m, cnt, 2] = dk if sub & 4 else 0
-                    cnt += 1
-                nbox[m] = cnt
-                m += 1
+    offs, ocost, box, nbox = _flight_tables(res, c)
     to_cost = c[6] + _fly_cost(0.0, 1.5 * res, c)
     la_cost = c[7] + _fly_cost(0.0, -1.5 * res, c)
 
@@ -333,7 +286,7 @@ def _search_kernel(
     vals = np.empty(1 << 16, dtype=np.int64)
     size = 0
     g[start] = 0.0
-    parent[start] = -1
+    parent[start] = start + 1
     seen[start] = gen
     h0 = _heuristic(
         start // syz, (start // nz) % ny, start % nz, gi, gj, gk, res, c, verts, to_cost, la_cost
@@ -353,16 +306,16 @@ def _search_kernel(
         uy /= un
         uz /= un
     tie = 1e-9 * c[8] * res
-    size = _heap_push(keys, vals, size, h0, start)
+    size = heap_push(keys, vals, size, h0, start)
     if use_term and term[start] == gen:
-        size = _heap_push(keys, vals, size, term_cost[start], -(start + 1))
+        size = heap_push(keys, vals, size, term_cost[start], -(start + 1))
     expanded = 0
     nb = np.empty(32, dtype=np.int64)
     nbc = np.empty(32, dtype=np.float64)
     while size > 0:
         u = vals[0]
         ku = keys[0]
-        size = _heap_pop(keys, vals, size)
+        size = heap_pop(keys, vals, size)
         if u < 0:
             return True, ku, expanded, -u - 1
         if closed[u] == gen:
@@ -427,12 +380,12 @@ def _search_kernel(
             if seen[v] != gen or nv < g[v]:
                 seen[v] = gen
                 g[v] = nv
-                parent[v] = u
+                parent[v] = u + 1
                 h = _heuristic(
                     v // syz, (v // nz) % ny, v % nz, gi, gj, gk, res, c, verts, to_cost, la_cost
                 )
                 if size >= len(keys):
-                    keys, vals = _heap_grow(keys, vals, size)
+                    keys, vals = heap_grow(keys, vals, size)
                 wx = v // syz - si0
                 wy = (v // nz) % ny - sj0
                 wz = v % nz - sk0
@@ -440,27 +393,12 @@ def _search_kernel(
                 cy = wz * ux - wx * uz
                 cz = wx * uy - wy * ux
                 h += tie * math.sqrt(cx * cx + cy * cy + cz * cz)
-                size = _heap_push(keys, vals, size, nv + h, v)
+                size = heap_push(keys, vals, size, nv + h, v)
                 if use_term and term[v] == gen:
                     if size >= len(keys):
-                        keys, vals = _heap_grow(keys, vals, size)
-                    size = _heap_push(keys, vals, size, nv + term_cost[v], -(v + 1))
+                        keys, vals = heap_grow(keys, vals, size)
+                    size = heap_push(keys, vals, size, nv + term_cost[v], -(v + 1))
     return False, np.inf, expanded, -1
-
-
-@numba.njit(cache=True)
-def _trace(parent: NDArray[np.int64], goal: int) -> NDArray[np.int64]:
-    n = 0
-    v = goal
-    while v != -1:
-        n += 1
-        v = parent[v]
-    out = np.empty(n, dtype=np.int64)
-    v = goal
-    for q in range(n - 1, -1, -1):
-        out[q] = v
-        v = parent[v]
-    return out
 
 
 class ModalSearch:
@@ -506,7 +444,7 @@ class ModalSearch:
         key = (float(resolution_m), costs)
         if key not in self._consts:
             self._consts[key] = (
-                _cost_vector(costs),
+                costs.kernel_vector(),
                 lattice_gauge_vertices(float(resolution_m), costs),
             )
         cvec, verts = self._consts[key]
@@ -540,7 +478,7 @@ class ModalSearch:
         )
         if not found:
             return ModalResult(False, np.zeros((0, 3), dtype=np.int64), math.inf, int(expanded))
-        flat = _trace(self._parent, reached)
+        flat = trace(self._parent, reached)
         path = np.stack(np.unravel_index(flat, (nx, ny, nz)), axis=1).astype(np.int64)
         return ModalResult(True, path, float(cost), int(expanded))
 
@@ -564,143 +502,102 @@ def modal_search(
     return ModalSearch(occupied.shape).search(occupied, resolution_m, start, goal, costs)
 
 
-def cells_to_segments(cells: NDArray[np.int64], resolution_m: float) -> tuple[Segment, ...]:
-    """Split a cell path into walk (k = 0) and fly (k >= 1) segments sharing junctions.
+class OptimalPlanner(Planner):
+    """The optimal (cell, mode) search as the planner of one objective (module docstring).
 
-    Walk points are ground cell centres at z = 0; a fly segment starts and ends at the ground
-    point below its first and last air cell when it takes off or lands there (the junction
-    shared with the walk segments), otherwise at the air cell centre (start or goal in the air).
+    ``OptimalPlanner("energy")``, ``("time")`` and ``("distance")`` are registered under their
+    objective's name. Plans are shortcut on the problem's map when ``problem.shortcut``
+    (:mod:`.shortcut`); :attr:`Plan.extras` holds the plan's cost under the energy model
+    (``energy_j``, ``time_s``, ...), ``search_cost`` (the objective's optimum on the grid) and
+    ``shortcut``. The repair is the local repair of :mod:`.repair` (:func:`~.repair.repair_path`:
+    search near the break and splice, a search from scratch as the fall-back).
+
+    The work arrays of the search (``(nx*ny*nz,)`` each, :class:`ModalSearch`) are kept per
+    thread for the last grid shape, so a mission's repairs do not allocate them again.
     """
-    pts = (cells.astype(float) + 0.5) * resolution_m
-    ground = cells[:, 2] == 0
-    pts[ground, 2] = 0.0
-    if len(cells) == 1:
-        mode = Mode.WALK if ground[0] else Mode.FLY
-        return (Segment(mode, pts.copy()),)
-    segments: list[Segment] = []
-    idx = 0
-    n = len(cells)
-    while idx < n - 1:
-        mode = Mode.WALK if ground[idx] else Mode.FLY
-        end = idx
-        if mode is Mode.WALK:
-            while end + 1 < n and ground[end + 1]:
-                end += 1
-            if end == idx:  # taking off right here: no walk segment
-                mode = Mode.FLY
-        if mode is Mode.FLY:
-            # a flight starts at its ground junction (idx is ground) or an air cell
-            end = idx + 1
-            while end < n and not ground[end]:
-                end += 1
-            end = min(end, n - 1)
-        seg_pts = pts[idx : end + 1].copy()
-        segments.append(Segment(mode, seg_pts))
-        idx = end
-    return tuple(segments)
 
+    def __init__(self, objective: str) -> None:
+        objective_weights(objective)  # ValueError for an objective without a cost
+        self.name = objective
+        self._local = threading.local()
+        self._warm = False
 
-def plan_modal(
-    grid: VoxelGrid,
-    start_m: tuple[float, float, float],
-    goal_m: tuple[float, float, float],
-    params: MorphoGearParams,
-    objective: str,
-    shortcut: bool = True,
-) -> Plan:
-    """The optimal plan for ``objective`` (``energy``, ``time`` or ``distance``).
+    def _search(self, shape: tuple[int, int, int]) -> ModalSearch:
+        search: ModalSearch | None = getattr(self._local, "search", None)
+        if search is None or search.shape != shape:
+            search = ModalSearch(shape)
+            self._local.search = search
+        return search
 
-    ``start_m`` / ``goal_m`` with z = 0 (or in a ground cell) are walk states; higher ones are
-    fly states. ``Plan.extras`` holds ``energy_j``, ``time_s`` and the search cost.
+    def _costs(self, problem: PlanningProblem) -> EdgeCosts:
+        return edge_costs(energy_model(problem.params), self.name)
 
-    Raises
-    ------
-    NoPathError
-        When the goal cannot be reached even by flying.
-    """
-    t0 = time.perf_counter()
-    model = energy_model(params)
-    costs = edge_costs(model, objective)
-    start = grid.world_to_cell(start_m)
-    goal = grid.world_to_cell(goal_m)
-    result = modal_search(grid.occupied, grid.resolution_m, start, goal, costs)
-    if not result.found:
-        raise NoPathError(
-            f"no route from start {tuple(start_m)} to goal {tuple(goal_m)}, not even by flying "
-            f"({result.expanded} states explored)"
+    def plan(self, problem: PlanningProblem) -> Plan:
+        """The optimal plan for the objective: ``start_m`` / ``goal_m`` with z = 0 (or in a
+        ground cell) are walk states, higher ones fly states.
+
+        Raises
+        ------
+        NoPathError
+            When the goal cannot be reached even by flying.
+        """
+        t0 = time.perf_counter()
+        model = energy_model(problem.params)
+        costs = edge_costs(model, self.name)
+        grid = problem.grid
+        start = grid.world_to_cell(problem.start_m)
+        goal = grid.world_to_cell(problem.goal_m)
+        occ = np.array(grid.occupied, dtype=bool, order="C")  # writable: one kernel type
+        result = self._search(grid.shape).search(occ, grid.resolution_m, start, goal, costs)
+        if not result.found:
+            raise NoPathError(
+                f"no route from start {tuple(problem.start_m)} to goal {tuple(problem.goal_m)}, "
+                f"not even by flying ({result.expanded} states explored)"
+            )
+        plan = self.follow_cells(problem, result.path, result.expanded, 0.0)
+        plan = replace(plan, planning_time_s=time.perf_counter() - t0)
+        return plan.with_extras(
+            {
+                **estimate_plan(plan, model).to_json(),
+                "search_cost": float(result.cost),
+                "shortcut": bool(problem.shortcut),
+            }
         )
-    segments = cells_to_segments(result.path, grid.resolution_m)
-    if shortcut:
-        from morphomove.planning.shortcut import shortcut_segments
 
-        segments = shortcut_segments(segments, grid)
-    elapsed = time.perf_counter() - t0
-    plan = Plan(
-        segments=segments,
-        expanded_nodes=result.expanded,
-        planning_time_s=elapsed,
-        objective=objective,
-    )
-    plan.extras.update(estimate_plan(plan, model).to_json())
-    plan.extras["search_cost"] = float(result.cost)
-    plan.extras["shortcut"] = bool(shortcut)
-    return plan
+    def follow_cells(
+        self, problem: PlanningProblem, cells: NDArray[np.int64], expanded: int, time_s: float
+    ) -> Plan:
+        """The plan along ``cells``, shortcut on ``problem.grid`` when ``problem.shortcut``."""
+        plan = Plan.from_cells(cells, problem.grid.resolution_m, expanded, time_s, self.name)
+        if problem.shortcut:
+            plan = replace(plan, segments=shortcut_segments(plan.segments, problem.grid))
+        return plan
 
+    def repair(self, problem: PlanningProblem, previous: Plan) -> Repair:
+        """Local repair of the route the robot resumes (:func:`~.base.resume_route`) on the
+        updated map: ``intact``, ``repair`` or ``scratch`` as :func:`~.repair.repair_path`
+        decides (``none`` when the robot's own cell is occupied). A plan without cells is
+        planned again from scratch (:meth:`Planner.repair`)."""
+        t0 = time.perf_counter()
+        grid = problem.grid
+        if previous.cells is None or grid.occupied[robot_cell(grid, problem.start_m)]:
+            return super().repair(problem, previous)
+        path = resume_route(grid, previous.cells, problem.start_m)
+        occ = np.array(grid.occupied, dtype=bool, order="C")
+        search = self._search(grid.shape)
+        rep = repair_path(search, occ, grid.resolution_m, path, 0, self._costs(problem))
+        if not rep.found:
+            return Repair(None, rep.method, rep.expanded, time.perf_counter() - t0)
+        plan = self.follow_cells(problem, rep.path, rep.expanded, rep.time_s)
+        return Repair(plan, rep.method, rep.expanded, time.perf_counter() - t0)
 
-def plan_scenario(scenario: Scenario, objective: str) -> Plan:
-    """:func:`plan_modal` on a loaded scenario (its inflated grid; ``planner.shortcut``)."""
-    return plan_modal(
-        scenario.grid,
-        scenario.start,
-        scenario.goal,
-        scenario.params,
-        objective,
-        shortcut=scenario.spec.planner.shortcut,
-    )
-
-
-def path_move_costs(
-    path: NDArray[np.int64], resolution_m: float, costs: EdgeCosts
-) -> NDArray[np.float64]:
-    """Objective cost of each move of a cell path, as the search charges it.
-
-    Parameters
-    ----------
-    path : (M, 3) int array of cells
-
-    Returns
-    -------
-    (M - 1,) float array.
-    """
-    res = resolution_m
-    a = np.asarray(path[:-1], dtype=float)
-    b = np.asarray(path[1:], dtype=float)
-    d = b - a
-    dh = res * np.hypot(d[:, 0], d[:, 1])
-    dz = res * d[:, 2]
-    walk = (a[:, 2] == 0) & (b[:, 2] == 0)
-    takeoff = (a[:, 2] == 0) & (b[:, 2] > 0)
-    landing = (a[:, 2] > 0) & (b[:, 2] == 0)
-    dz = np.where(takeoff, 1.5 * res, np.where(landing, -1.5 * res, dz))
-    t = np.maximum(dh / costs.fly_speed_m_s, np.abs(dz) / costs.climb_speed_m_s)
-    fly = (
-        costs.fly_time_coef * t
-        + costs.climb_per_m * np.maximum(dz, 0.0)
-        + costs.length_coef * np.hypot(dh, dz)
-    )
-    out = np.where(walk, costs.walk_per_m * dh, fly)
-    out = out + np.where(takeoff, costs.takeoff, 0.0) + np.where(landing, costs.landing, 0.0)
-    return np.asarray(out, dtype=np.float64)
-
-
-def without_shortcut(scenario: Scenario) -> Scenario:
-    """A copy of ``scenario`` with ``planner.shortcut: false`` (the CLI's ``--no-shortcut``)."""
-    from morphomove.world.scenario import Scenario as _Scenario
-
-    spec = scenario.spec
-    planner = spec.planner.model_copy(update={"shortcut": False})
-    return _Scenario(
-        spec=spec.model_copy(update={"planner": planner}),
-        params=scenario.params,
-        source=scenario.source,
-    )
+    def warm_up(self) -> None:
+        """Load the search, repair and shortcut kernels once, on a tiny world (a first plan,
+        then a repair round a wall across it)."""
+        if self._warm:
+            return
+        problem, _ = warm_up_problem(wall=False)
+        first = self.plan(problem)
+        blocked, _ = warm_up_problem(wall=True)
+        self.repair(replace(problem, grid=blocked.grid), first)
+        self._warm = True

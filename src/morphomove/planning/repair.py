@@ -6,8 +6,8 @@ and measured against a replan from scratch (``benchmarks/bench_modal.py``, cases
 ``replan-scratch``):
 
 1. Find the stretch of the remaining path that the new map breaks: cells now occupied, or moves
-   whose unit box (the no-corner-cutting rule of :mod:`.modal`) now holds an occupied cell.
-2. Search with the optimal A* of :mod:`.modal` from the robot's cell towards a *window end*,
+   whose unit box (the no-corner-cutting rule of :mod:`.optimal`) now holds an occupied cell.
+2. Search with the optimal A* of :mod:`.optimal` from the robot's cell towards a *window end*,
    the old path's cell :data:`REJOIN_WINDOW_M` past the broken stretch, where every intact
    cell of the old path in between is a terminal whose cost on to the window end is known (the
    old path's own). The first terminal popped gives the cheapest splice (exact terminal keys,
@@ -22,25 +22,30 @@ route exists.
 
 The paper's own planner has no cost to repair against: Algorithm 1 is a procedure (walk where
 possible, fly from the explored ground cell nearest the goal, land as soon as possible), not
-the minimum of an objective. :func:`repair_algorithm1` therefore keeps an Algorithm 1 route
-while it stays free and otherwise re-runs Algorithm 1 from scratch from the robot's cell on
-the updated map, so a ``paper`` mission always follows what Algorithm 1 plans for what the
-robot knows.
+the minimum of an objective. :func:`keep_or_replan` (the default
+:meth:`~morphomove.planning.base.Planner.repair`) therefore keeps an Algorithm 1 route while it
+stays free and otherwise re-runs Algorithm 1 from scratch from the robot's cell on the updated
+map, so a ``paper`` mission always follows what Algorithm 1 plans for what the robot knows.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.planning.costs import EdgeCosts
-from morphomove.planning.optimal import ModalSearch, path_move_costs
-from morphomove.world.grid import Box, VoxelGrid
+from morphomove.errors import NoPathError
+from morphomove.planning.costs import EdgeCosts, path_move_costs
+from morphomove.planning.plan import Plan
+from morphomove.world.grid import VoxelGrid
+
+if TYPE_CHECKING:
+    from morphomove.planning.optimal import ModalSearch
 
 REJOIN_WINDOW_M = 3.0
 """How far past the broken stretch the repair may rejoin the old path [m] (at least twice the
@@ -49,7 +54,7 @@ broken stretch)."""
 
 @numba.njit(cache=True)
 def _move_ok(occ: NDArray[np.bool_], a: NDArray[np.int64], b: NDArray[np.int64]) -> bool:
-    """Is the graph move ``a -> b`` (cells) allowed on ``occ`` (the rules of :mod:`.modal`)?"""
+    """Is the graph move ``a -> b`` (cells) allowed on ``occ`` (the rules of :mod:`.optimal`)?"""
     if occ[b[0], b[1], b[2]] or occ[a[0], a[1], a[2]]:
         return False
     di = b[0] - a[0]
@@ -154,13 +159,6 @@ def plan_cells(plan_points_m: NDArray[np.float64], resolution_m: float) -> NDArr
     return np.ascontiguousarray(cells[keep])
 
 
-def box_distance_m(point_m: Iterable[float], box: Box) -> float:
-    """Euclidean distance from a point to an axis-aligned box (0 inside) [m]."""
-    p = np.asarray(tuple(point_m), dtype=float)
-    lo, hi = np.asarray(box[0], dtype=float), np.asarray(box[1], dtype=float)
-    return float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi))))
-
-
 @dataclass(frozen=True)
 class RepairResult:
     """What :func:`repair_path` did.
@@ -177,6 +175,8 @@ class RepairResult:
         States expanded by the searches.
     time_s : float
         Wall time [s].
+    plan : Plan or None
+        The new plan of a ``"scratch"`` :func:`keep_or_replan` (None otherwise).
     """
 
     path: NDArray[np.int64]
@@ -184,6 +184,7 @@ class RepairResult:
     method: str
     expanded: int
     time_s: float
+    plan: Plan | None = None
 
 
 def repair_path(
@@ -239,56 +240,73 @@ def repair_path(
     return RepairResult(full.path, full.found, "scratch", expanded, time.perf_counter() - t0)
 
 
-def repair_algorithm1(
-    occupied: NDArray[np.bool_],
-    resolution_m: float,
-    size_m: tuple[float, float, float],
+def keep_or_replan(
+    grid: VoxelGrid,
     path: NDArray[np.int64],
     position_index: int,
-    goal_m: tuple[float, float, float],
+    replan: Callable[[tuple[float, float, float]], Plan],
 ) -> RepairResult:
-    """The ``paper`` objective's repair (module docstring): keep the rest of an Algorithm 1
-    route while it is free, else re-run Algorithm 1 from ``path[position_index]``.
+    """Keep the rest of a route while it is free on the updated map, else plan again from the
+    robot's cell: the repair of a planner without a cost to repair against (module docstring;
+    :meth:`morphomove.planning.base.Planner.repair`).
 
     Parameters
     ----------
-    occupied : (nx, ny, nz) bool array
+    grid : VoxelGrid
         The map as now known.
-    resolution_m : float
-    size_m : (3,) float
-        The world's extent [m].
     path : (N, 3) int array
         The current cell route; the robot stands at ``path[position_index]``.
-    goal_m : (3,) float
-        The mission's goal [m].
+    position_index : int
+    replan : callable
+        ``replan(start_m) -> Plan`` plans from ``start_m`` (the robot's cell's point: its
+        centre, at z = 0 on the ground) to the goal on ``grid``; raises ``NoPathError`` when
+        there is no route.
 
     Returns
     -------
     RepairResult
-        ``method`` ``"intact"`` or ``"scratch"`` (``expanded``: Algorithm 1's expansions).
+        ``method`` ``"intact"`` (every cell and the box of every move of
+        ``path[position_index:]`` free, :func:`first_blocked_move`) or ``"scratch"``
+        (``plan``: the new plan; ``expanded``: its expansions, 0 when it found no route;
+        ``path``: its :attr:`~morphomove.planning.plan.Plan.cells`, or the cells under its
+        points).
     """
-    from morphomove.errors import NoPathError
-    from morphomove.planning.algorithm1 import plan_bimodal_grid
-
     t0 = time.perf_counter()
-    occ = np.ascontiguousarray(occupied)
+    occ = np.array(grid.occupied, dtype=bool, order="C")  # writable: one kernel type
     path = np.ascontiguousarray(path, dtype=np.int64)
     if first_blocked_move(occ, path, position_index) < 0:
         return RepairResult(
             path[position_index:].copy(), True, "intact", 0, time.perf_counter() - t0
         )
-    here = path[position_index]
-    here_m = (here + 0.5) * resolution_m
+    return replan_from_cell(grid, path[position_index], replan, t0)
+
+
+def replan_from_cell(
+    grid: VoxelGrid,
+    cell: NDArray[np.int64] | tuple[int, int, int],
+    replan: Callable[[tuple[float, float, float]], Plan],
+    t0: float | None = None,
+) -> RepairResult:
+    """The ``"scratch"`` part of :func:`keep_or_replan`: ``replan`` from ``cell``'s point (its
+    centre, at z = 0 on the ground). ``t0``: the ``time.perf_counter()`` the repair began at
+    (default: now)."""
+    t0 = time.perf_counter() if t0 is None else t0
+    here = np.asarray(cell, dtype=np.int64)
+    here_m = grid.cell_to_world(here)
     if here[2] == 0:
         here_m[2] = 0.0
-    ro = occ.copy()
-    ro.setflags(write=False)
-    grid = VoxelGrid(ro, resolution_m, size_m)
     try:
-        plan = plan_bimodal_grid(grid, tuple(here_m), goal_m)
+        plan = replan((float(here_m[0]), float(here_m[1]), float(here_m[2])))
     except NoPathError:
         return RepairResult(
             np.zeros((0, 3), dtype=np.int64), False, "scratch", 0, time.perf_counter() - t0
         )
-    cells = plan_cells(plan.points, resolution_m)
-    return RepairResult(cells, True, "scratch", plan.expanded_nodes, time.perf_counter() - t0)
+    cells = plan_cells(plan.points, grid.resolution_m) if plan.cells is None else plan.cells
+    return RepairResult(
+        np.array(cells, dtype=np.int64),
+        True,
+        "scratch",
+        plan.expanded_nodes,
+        time.perf_counter() - t0,
+        plan,
+    )

@@ -113,6 +113,7 @@ from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.plant import PlantFailure
 from morphomove.status import ExitStatus
+from morphomove.world.boxes import segment_box_entry
 from morphomove.world.grid import Box
 
 _STEP_TOL_M = 1e-9
@@ -213,36 +214,6 @@ def trapezoid_profile(
     )
     s[-1] = length_m
     return np.asarray(s, dtype=float)
-
-
-_ENTRY_TOL_M = 1e-6
-"""Penetration below which touching a box face does not count as entering it [m]."""
-
-
-def segment_box_entry(
-    p: NDArray[np.float64], q: NDArray[np.float64], box: Box, tol_m: float = _ENTRY_TOL_M
-) -> float | None:
-    """Where the segment ``p -> q`` (3,) first enters ``box`` shrunk by ``tol_m``, or ``None``.
-
-    Returns the fraction ``f`` in ``[0, 1]`` of the way from ``p`` (0 when ``p`` is already
-    inside). Slab method: the segment is inside on ``[max(t_lo), min(t_hi)]`` over the three axes.
-    """
-    lo = np.asarray(box[0], dtype=float) + tol_m
-    hi = np.asarray(box[1], dtype=float) - tol_m
-    d = q - p
-    t0, t1 = 0.0, 1.0
-    for k in range(3):
-        if abs(d[k]) < 1e-15:
-            if not lo[k] < p[k] < hi[k]:
-                return None
-            continue
-        a, b = (lo[k] - p[k]) / d[k], (hi[k] - p[k]) / d[k]
-        if a > b:
-            a, b = b, a
-        t0, t1 = max(t0, a), min(t1, b)
-        if t0 >= t1:
-            return None
-    return t0
 
 
 def merge_collinear(points: NDArray[np.float64], tol: float = 1e-9) -> NDArray[np.float64]:

@@ -21,8 +21,9 @@ from pydantic import ValidationError
 
 from morphomove.errors import ParameterError, ScenarioError
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
+from morphomove.world.boxes import point_in_box
 from morphomove.world.grid import Box, VoxelGrid, build_grid
-from morphomove.world.schema import ScenarioSpec
+from morphomove.world.schema import ControllerSpec, PlannerSpec, ScenarioSpec, WorldSpec
 
 BUILTIN_PACKAGE = "morphomove.world.scenarios"
 
@@ -73,6 +74,64 @@ class Scenario:
         return build_grid(
             w.size_m, w.resolution_m, self.boxes, self.spec.planner.inflation_m, w.max_cells
         )
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with some keys changed, validated again as a scenario file is.
+
+        Each keyword is a top-level key of the scenario file (``start``, ``goal``, ``robot``,
+        ``planner``, ...; a whole section replaces the section) or a key of the ``world``,
+        ``planner`` or ``controller`` section by its own name (``inflation_m``, ``shortcut``,
+        ``obstacles``, ``horizon``, ...; these names are unique across the sections). Values are
+        given as in the file (obstacles as ``{"box": {"min": [...], "max": [...]}}``).
+
+        Examples
+        --------
+        >>> planned = scenario.replace(inflation_m=0.3)            # doctest: +SKIP
+        >>> raw = scenario.replace(shortcut=False)                 # the CLI's --no-shortcut
+
+        Raises
+        ------
+        ScenarioError
+            When the changed scenario is invalid, e.g. the inflated obstacles cover the start.
+        TypeError
+            For a keyword that is no scenario key.
+        """
+        data = self.spec.model_dump(exclude_none=True)
+        for key, value in changes.items():
+            if key in ScenarioSpec.model_fields:
+                data[key] = value
+            elif key in _SECTION_OF:
+                data.setdefault(_SECTION_OF[key], {})[key] = value
+            else:
+                raise TypeError(
+                    f"{key!r} is no scenario key; use one of "
+                    f"{', '.join(sorted([*ScenarioSpec.model_fields, *_SECTION_OF]))}"
+                )
+        return parse_scenario(data, self.source)
+
+    def true_world(self) -> Scenario:
+        """The world as it really is: the hidden obstacles become ordinary ones (appended after
+        ``world.obstacles``, so hidden obstacle ``m`` is obstacle ``len(boxes) + m``) and the
+        hidden list is empty. What the plants of a mission on a partly unknown map are built
+        from."""
+        world = self.spec.model_dump(exclude_none=True)["world"]
+        return self.replace(
+            obstacles=list(world.get("obstacles", [])) + list(world.get("hidden_obstacles", [])),
+            hidden_obstacles=[],
+        )
+
+
+_SECTION_OF: dict[str, str] = {
+    key: section
+    for section, model in (
+        ("world", WorldSpec),
+        ("planner", PlannerSpec),
+        ("controller", ControllerSpec),
+    )
+    for key in model.model_fields
+}
+"""Section of each key that :meth:`Scenario.replace` accepts by its own name (the names are
+unique across the sections and the top level, a test checks it)."""
 
 
 def _format_loc(loc: tuple[int | str, ...]) -> str:
@@ -255,12 +314,6 @@ def _check_controller(spec: ScenarioSpec, params: MorphoGearParams) -> MorphoGea
             "controller.step_length_m",
         )
     return replace(params, walk_step_length_m=ctl.step_length_m)
-
-
-def point_in_box(point_m: Any, box: Box, margin_m: float = 0.0) -> bool:
-    """True when ``point_m`` (3,) lies inside ``box`` grown by ``margin_m`` (boundary included)."""
-    lo, hi = box
-    return all(a - margin_m <= v <= b + margin_m for v, a, b in zip(point_m, lo, hi, strict=True))
 
 
 def _check_endpoints(scenario: Scenario) -> None:

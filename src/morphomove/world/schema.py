@@ -60,14 +60,20 @@ class WorldSpec(_Model):
     ``planner.sensor_range_m`` (issue 6, :mod:`morphomove.mission.replanning`)."""
 
 
-Objective = Literal["paper", "energy", "time", "distance"]
+PlannerName = Annotated[str, Field(strict=True, min_length=1)]
+"""A planner's registered name. Checked against the planner registry when it is looked up
+(:func:`morphomove.planning.base.get_planner`, an error on key ``planner.objective`` naming the
+choices), not here: the registry lives in the planning layer, above the world, and any planner
+registered with :func:`~morphomove.planning.base.register_planner` is accepted."""
 
 
 class PlannerSpec(_Model):
     """``planner:``: obstacle inflation for the robot's footprint and the planning objective."""
 
     inflation_m: NonNegativeFloat = 0.0
-    objective: Objective = "paper"
+    objective: PlannerName = "paper"
+    """The planner (``paper``: Algorithm 1; ``energy``, ``time``, ``distance``: the optimal
+    search; or any registered name)."""
     shortcut: StrictBool = True
     """Line-of-sight shortcutting of the energy / time / distance plans (issue 6)."""
     sensor_range_m: PositiveFloat = 1.5
