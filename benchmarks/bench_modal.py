@@ -1,4 +1,4 @@
-"""Optimal walk/fly planning and plan repair timings (issue 6).
+"""Optimal walk/fly planning and plan repair timings.
 
 Cases:
 

@@ -1,4 +1,4 @@
-"""A* kernels against C++ and pure-Python peers on the same seeded grids (issue 2, point 8).
+"""A* kernels against C++ and pure-Python peers on the same seeded grids.
 
 Cases (each on one seeded grid shared by both sides, in one process):
 

@@ -132,6 +132,10 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
     NoPathError
         When no route exists, not even by flying (the flight search from a take-off point
         exhausted its open list; complete, see the module docstring).
+    Notes
+    -----
+    One function on purpose: its rounds follow Algorithm 1's listing (the line numbers in the
+    comments), ground phase then flight phase, sharing the explored-ground state.
     """
     t0 = time.perf_counter()
     res = grid.resolution_m

@@ -1,4 +1,4 @@
-"""A* on 2D and 3D occupancy grids, compiled with numba (issue 2, point 5).
+"""A* on 2D and 3D occupancy grids, compiled with numba.
 
 The paper's planner (Algorithm 1, lines 5 and 18: "Perform A* search for 2D / 3D") runs A* on
 the ground grid and in the voxel volume. This module holds those searches as two numba kernels
@@ -48,12 +48,13 @@ An equally good path to an open cell never replaces its parent (only a strictly 
 
 Implementation notes
 --------------------
-No Python runs per node. In :func:`_search` the open list is an indexed 4-ary min-heap of
-``(f, g, key, cell)`` entries interleaved in one float64 array (a node's four children share two
-cache lines); ``pos`` (int32 per cell) holds each open cell's slot, so a better path to an open
-cell decreases its key in place instead of pushing a second copy. (A lazy-deletion heap with a
-sorted front buffer came first: on the paper-barrier grid 70 % of its pops were stale copies,
-and the indexed heap halves the time of that search.) ``parent`` (int32, flat
+No Python runs per node. In :func:`_search` the open list is an indexed 4-ary min-heap of ``(f,
+g, key, cell)`` entries interleaved in one float64 array (a node's four children share two cache
+lines; ``quad_*`` of :mod:`.heap`, where the optimal search's binary heap and the path trace of
+both kernels live too); ``pos`` (int32 per cell) holds each open cell's slot, so a better path
+to an open cell decreases its key in place instead of pushing a second copy. (A lazy-deletion
+heap with a sorted front buffer came first: on the paper-barrier grid 70 % of its pops were
+stale copies, and the indexed heap halves the time of that search.) ``parent`` (int32, flat
 index + 1) and ``closed`` are flat arrays over the grid allocated with ``np.zeros`` (calloc:
 pages the search never touches cost nothing); ``g`` is valid only where ``parent != 0`` so it
 needs no initialisation. Per expansion the free state of the neighbours (out of the grid counts
@@ -160,6 +161,9 @@ def _search(
     ``g`` (valid where ``parent != 0``) and ``closed``; ``pos`` (zeros on entry) holds each open
     cell's heap slot + 1. Returns ``(reached, expanded)`` with
     ``reached = -1`` when the open list ran empty.
+
+    Long on purpose: numba compiles it into one loop with no Python per node, and the
+    neighbour gathering and relaxation share the loop's local state.
     """
     syz = ny * nz
     gx = goal // syz
@@ -277,7 +281,7 @@ def _search_unit(
     A face move changes h by exactly one cell, so a child's f is the parent's f or f + 2
     [cells]: the open list is two stacks, the current f level and the next one, and every
     push and pop is O(1). ``g`` is filled in cells (the caller scales it). Same arguments and
-    return value as :func:`_search` otherwise.
+    return value as :func:`_search` otherwise; long for the same reason.
     """
     syz = ny * nz
     gx = goal // syz
@@ -439,17 +443,14 @@ def _check_cell(name: str, cell: tuple[int, ...], free: NDArray[np.bool_]) -> tu
     return c
 
 
-def _run(
+def _check_search(
     free: NDArray[np.bool_],
-    start: tuple[int, ...],
-    goal: tuple[int, ...],
+    dim: int,
     connectivity: int,
     allowed: tuple[int, int],
     resolution_m: float,
-    stop: NDArray[np.bool_] | None,
-) -> SearchResult:
-    dim = 2 if allowed == (4, 8) else 3
-    free = np.ascontiguousarray(free, dtype=np.bool_)
+) -> None:
+    """The grid's dimension and size, the connectivity and the resolution of a search."""
     if free.ndim != dim:
         raise ScenarioError(f"expected a {dim}D grid, got shape {free.shape}", key="free")
     if connectivity not in allowed:
@@ -460,21 +461,39 @@ def _run(
         raise ScenarioError(f"must be a positive number, got {resolution_m!r}", key="resolution_m")
     if free.size > _MAX_CELLS:
         raise ScenarioError(f"grid of {free.size} cells is too large for A*", key="free")
+
+
+def _stop_mask(
+    stop: NDArray[np.bool_] | None, shape: tuple[int, ...]
+) -> tuple[NDArray[np.bool_], bool]:
+    """The flat ``stop`` mask for the kernels and whether to use it (a dummy when None)."""
+    if stop is None:
+        return np.zeros(1, np.bool_), False
+    stop_arr = np.ascontiguousarray(stop, dtype=np.bool_)
+    if stop_arr.shape != shape:
+        raise ScenarioError(f"shape {stop_arr.shape} differs from the grid's {shape}", key="stop")
+    return stop_arr.reshape(-1), True
+
+
+def _run(
+    free: NDArray[np.bool_],
+    start: tuple[int, ...],
+    goal: tuple[int, ...],
+    connectivity: int,
+    allowed: tuple[int, int],
+    resolution_m: float,
+    stop: NDArray[np.bool_] | None,
+) -> SearchResult:
+    """Check the inputs, run the kernel of the connectivity, trace the path (the length is the
+    kernels' argument lists, one per line)."""
+    dim = 2 if allowed == (4, 8) else 3
+    free = np.ascontiguousarray(free, dtype=np.bool_)
+    _check_search(free, dim, connectivity, allowed, resolution_m)
     s = _check_cell("start", start, free)
     t = _check_cell("goal", goal, free)
     shape3 = free.shape + (1,) * (3 - dim)
     nx, ny, nz = (int(n) for n in shape3)
-    if stop is None:
-        stop_flat = np.zeros(1, np.bool_)
-        use_stop = False
-    else:
-        stop_arr = np.ascontiguousarray(stop, dtype=np.bool_)
-        if stop_arr.shape != free.shape:
-            raise ScenarioError(
-                f"shape {stop_arr.shape} differs from the grid's {free.shape}", key="stop"
-            )
-        stop_flat = stop_arr.reshape(-1)
-        use_stop = True
+    stop_flat, use_stop = _stop_mask(stop, free.shape)
 
     mv = _moves(dim, connectivity, ny, nz)
     s3 = s + (0,) * (3 - dim)

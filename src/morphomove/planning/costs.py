@@ -2,7 +2,7 @@
 
 The paper's planner (Section IV, Algorithm 1) has no notion of cost beyond grid distance: it
 walks whenever it can (lines 1-8) and takes off from the explored ground cell nearest the goal
-(lines 9-14). To compare routes and to search for the cheapest one (:mod:`.modal`) we need what
+(lines 9-14). To compare routes and to search for the cheapest one (:mod:`.optimal`) we need what
 a metre of walking and a metre of flying cost in joules and seconds. Every number derives from
 :class:`~morphomove.robot.MorphoGearParams` (so the scenario's ``robot:`` key overrides it):
 
@@ -51,7 +51,7 @@ Cross-check with the battery (MorphoGear paper: 8000 mAh, about 12 min of flight
 
 Costs of a route (see :func:`estimate_plan`): walk segments cost their polyline length at the
 walking rates; fly segments cost every piece as above, plus a take-off when the segment starts
-on the ground (z = 0) and a landing when it ends on the ground. The search of :mod:`.modal`
+on the ground (z = 0) and a landing when it ends on the ground. The search of :mod:`.optimal`
 uses exactly these edge costs, so its optimum and this estimate agree.
 """
 

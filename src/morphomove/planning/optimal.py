@@ -4,7 +4,7 @@ The paper's Algorithm 1 (Section IV) is greedy: a 2D A* first (lines 1-8), then 
 the explored ground cell nearest the goal that lands as soon as it can (lines 9-14). It never
 weighs a short hop against a long walk around, nor where taking off is cheapest. Here one A*
 searches the whole bi-modal graph at once and minimises the objective's cost exactly
-(:mod:`.energy`):
+(:mod:`.costs`):
 
 * **Walk states**: the free ground cells (k = 0), 8-connected in the plane, diagonal moves only
   when both orthogonal neighbours are free (no corner cutting). Position: the cell centre at
@@ -16,14 +16,14 @@ searches the whole bi-modal graph at once and minimises the objective's cost exa
 
 Since walking happens only on k = 0 and flying only on k >= 1, a state is just a cell: its
 layer tells the mode. The heuristic is ``heuristic_per_m * |p - goal|`` (admissible and
-consistent, :class:`~.energy.EdgeCosts`), so the first time the goal is popped its cost is
+consistent, :class:`~.costs.EdgeCosts`), so the first time the goal is popped its cost is
 optimal on this graph (up to the tie-break towards the start-goal line: a key offset of at most
 1e-9 of a cell's cost per cell of cross-track distance, which makes equal-cost grid paths hug
-the line so that they shortcut well). The kernel runs in numba with no Python per node (a
-binary heap with lazy deletion over flat cell indices).
+the line so that they shortcut well). The kernel runs in numba with no Python per node (the
+binary heap with lazy deletion of :mod:`.heap` over flat cell indices).
 
 *Heuristic.* Let ``F(d)`` be the cost of flying the straight displacement ``d`` (the edge
-cost of :class:`~.energy.EdgeCosts`: a seminorm of ``d`` plus the climb, hence subadditive).
+cost of :class:`~.costs.EdgeCosts`: a seminorm of ``d`` plus the climb, hence subadditive).
 When walking costs at least as much per metre as level flight (true for all three objectives
 with the default robot: 1025 vs 773 J/m, 11.8 vs 0.5 s/m, 1 vs 1 m/m), every route from p costs
 at least ``F(goal - p)`` plus the switches it cannot avoid: an air state bound for a ground goal
@@ -37,6 +37,9 @@ of the estimate and A* then floods nearly every air cell before the goal.
 After the search, :mod:`.shortcut` (on by default, ``planner.shortcut``) removes the grid
 zig-zags; shortcutting never raises the cost (the cost of a flight piece is a seminorm of its
 displacement plus the climb, so a straight line is never dearer than the path it replaces).
+
+:class:`OptimalPlanner` is this search as the ``energy`` / ``time`` / ``distance`` planner
+(:mod:`.base`); :class:`ModalSearch` and :func:`modal_search` are the search itself.
 """
 
 from __future__ import annotations

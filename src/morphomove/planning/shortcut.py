@@ -1,6 +1,6 @@
 """Line-of-sight shortcutting of grid paths: walk segments in 2D, fly segments in 3D.
 
-Grid searches (the paper's A*, Section IV, and :mod:`.modal`) return 8- or 26-connected cell
+Grid searches (the paper's A*, Section IV, and :mod:`.optimal`) return 8- or 26-connected cell
 chains whose zig-zags a robot need not follow. :func:`shortcut_points` pulls the string: from
 an anchor waypoint it keeps the farthest following waypoint that it can see in a straight line,
 then moves the anchor there. A line is *visible* when every cell it passes through is free: an
@@ -15,7 +15,7 @@ grazes an obstacle that a sampled validity check would see as touched.
   segments stays the same ground point); only the airborne part in between is shortened, and
   its cells must be air cells (k >= 1).
 
-Under the model of :mod:`.energy` a straight piece never costs more than the path it replaces:
+Under the model of :mod:`.costs` a straight piece never costs more than the path it replaces:
 walking cost is proportional to length, and a flight piece costs
 ``P max(dh / v, |dz| / v_z) + m g max(dz, 0) / eta``, a seminorm of the displacement plus the
 climb, both subadditive. So shortcutting never raises the energy, time or length of a plan.

@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.errors import InvalidPlanError
-from morphomove.planning.plan import Mode, Plan
+from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.world.grid import VoxelGrid
 
 __all__ = ["PlanReport", "expected_point", "validate_plan"]
@@ -144,6 +144,113 @@ def _first_touched_occupied(
     return first
 
 
+def _check_shape(segs: tuple[Segment, ...]) -> None:
+    """Rule 1: points (K, 3) and finite, K >= 2 (or one one-point segment), known modes."""
+    for n, seg in enumerate(segs):
+        pts = np.asarray(seg.points)
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise _fail(f"segment {n} points have shape {pts.shape}, expected (K, 3)")
+        if not np.all(np.isfinite(pts)):
+            raise _fail(f"segment {n} has non-finite points")
+        if len(pts) < 2 and not (len(segs) == 1 and len(pts) == 1):
+            raise _fail(f"segment {n} has {len(pts)} point(s); a segment needs at least 2")
+        if seg.mode not in (Mode.WALK, Mode.FLY):
+            raise _fail(f"segment {n} has unknown mode {seg.mode!r}")
+
+
+def _check_junctions(segs: tuple[Segment, ...], tol: float, require_merged: bool) -> None:
+    """Rule 2: consecutive segments share their junction (and differ in mode when merged)."""
+    for n in range(len(segs) - 1):
+        a, b = segs[n].points[-1], segs[n + 1].points[0]
+        if not np.allclose(a, b, rtol=0.0, atol=tol):
+            raise _fail(
+                f"segments {n} and {n + 1} do not share their junction: "
+                f"{np.round(a, 6).tolist()} != {np.round(b, 6).tolist()}"
+            )
+        if require_merged and segs[n].mode == segs[n + 1].mode:
+            raise _fail(f"segments {n} and {n + 1} are both {segs[n].mode.value}; merge them")
+
+
+def _check_ends(
+    segs: tuple[Segment, ...],
+    grid: VoxelGrid,
+    start_m: Sequence[float],
+    goal_m: Sequence[float],
+    tol: float,
+) -> None:
+    """Rule 3: the plan starts at the start cell's point and ends at the goal cell's."""
+    for name, want, got in (
+        ("start", expected_point(grid, start_m), segs[0].points[0]),
+        ("goal", expected_point(grid, goal_m), segs[-1].points[-1]),
+    ):
+        if not np.allclose(got, want, rtol=0.0, atol=tol):
+            raise _fail(
+                f"the plan {'starts' if name == 'start' else 'ends'} at "
+                f"{np.round(got, 6).tolist()}, not at the {name} cell centre "
+                f"{np.round(want, 6).tolist()}"
+            )
+
+
+def _check_waypoints(
+    segs: tuple[Segment, ...], grid: VoxelGrid, free: NDArray[np.bool_], tol: float
+) -> None:
+    """Rules 4 and 5: walk points on the ground, fly points in the air except at their ends,
+    all in free cells."""
+    for n, seg in enumerate(segs):
+        pts = np.asarray(seg.points, dtype=float)
+        cells = _cells(grid, pts)
+        on_ground = np.abs(pts[:, 2]) <= tol
+        if seg.mode is Mode.WALK:
+            if not on_ground.all():
+                m = int(np.argmin(on_ground))
+                raise _fail(f"walk segment {n} point {m} is at z = {pts[m, 2]:g}, not 0")
+            inner = np.zeros(len(pts), bool)
+        else:
+            inner = np.zeros(len(pts), bool)
+            inner[1:-1] = True
+            low = inner & (cells[:, 2] < 1)
+            if low.any():
+                m = int(np.argmax(low))
+                raise _fail(
+                    f"fly segment {n} point {m} {np.round(pts[m], 6).tolist()} is in the "
+                    "ground layer (k = 0); only its two ends may touch the ground"
+                )
+            ends_low = ~inner & ~on_ground & (cells[:, 2] < 1)
+            if ends_low.any():
+                m = int(np.argmax(ends_low))
+                raise _fail(
+                    f"fly segment {n} end point {m} at z = {pts[m, 2]:g} is neither on the "
+                    "ground (z = 0) nor in a flight cell (k >= 1)"
+                )
+        blocked = ~free[cells[:, 0], cells[:, 1], cells[:, 2]]
+        if blocked.any():
+            m = int(np.argmax(blocked))
+            raise _fail(
+                f"{seg.mode.value} segment {n} point {m} {np.round(pts[m], 6).tolist()} is in "
+                f"occupied cell {tuple(int(v) for v in cells[m])}"
+            )
+
+
+def _check_lines(
+    segs: tuple[Segment, ...], grid: VoxelGrid, free: NDArray[np.bool_], spacing: float
+) -> int:
+    """Rule 6: the lines between waypoints touch no occupied cell (exact segment / closed-cell
+    tests on short sample pieces); returns the number of samples."""
+    n_samples = 0
+    for n, seg in enumerate(segs):
+        smp = _samples(np.asarray(seg.points, dtype=float), spacing)
+        n_samples += len(smp)
+        _cells(grid, smp)  # inside the world
+        hit = _first_touched_occupied(free, smp / grid.resolution_m)
+        if hit is not None:
+            m, cell = hit
+            raise _fail(
+                f"{seg.mode.value} segment {n} crosses or touches occupied cell {cell} "
+                f"near {np.round(smp[m], 6).tolist()}"
+            )
+    return n_samples
+
+
 def validate_plan(
     plan: Plan,
     grid: VoxelGrid,
@@ -184,89 +291,11 @@ def validate_plan(
     if not segs:
         raise _fail("no segments")
 
-    # 1. shape
-    for n, seg in enumerate(segs):
-        pts = np.asarray(seg.points)
-        if pts.ndim != 2 or pts.shape[1] != 3:
-            raise _fail(f"segment {n} points have shape {pts.shape}, expected (K, 3)")
-        if not np.all(np.isfinite(pts)):
-            raise _fail(f"segment {n} has non-finite points")
-        if len(pts) < 2 and not (len(segs) == 1 and len(pts) == 1):
-            raise _fail(f"segment {n} has {len(pts)} point(s); a segment needs at least 2")
-        if seg.mode not in (Mode.WALK, Mode.FLY):
-            raise _fail(f"segment {n} has unknown mode {seg.mode!r}")
-
-    # 2. junctions
-    for n in range(len(segs) - 1):
-        a, b = segs[n].points[-1], segs[n + 1].points[0]
-        if not np.allclose(a, b, rtol=0.0, atol=tol):
-            raise _fail(
-                f"segments {n} and {n + 1} do not share their junction: "
-                f"{np.round(a, 6).tolist()} != {np.round(b, 6).tolist()}"
-            )
-        if require_merged and segs[n].mode == segs[n + 1].mode:
-            raise _fail(f"segments {n} and {n + 1} are both {segs[n].mode.value}; merge them")
-
-    # 3. end points
-    for name, want, got in (
-        ("start", expected_point(grid, start_m), segs[0].points[0]),
-        ("goal", expected_point(grid, goal_m), segs[-1].points[-1]),
-    ):
-        if not np.allclose(got, want, rtol=0.0, atol=tol):
-            raise _fail(
-                f"the plan {'starts' if name == 'start' else 'ends'} at "
-                f"{np.round(got, 6).tolist()}, not at the {name} cell centre "
-                f"{np.round(want, 6).tolist()}"
-            )
-
-    # 4. / 5. waypoints
-    for n, seg in enumerate(segs):
-        pts = np.asarray(seg.points, dtype=float)
-        cells = _cells(grid, pts)
-        on_ground = np.abs(pts[:, 2]) <= tol
-        if seg.mode is Mode.WALK:
-            if not on_ground.all():
-                m = int(np.argmin(on_ground))
-                raise _fail(f"walk segment {n} point {m} is at z = {pts[m, 2]:g}, not 0")
-            inner = np.zeros(len(pts), bool)
-        else:
-            inner = np.zeros(len(pts), bool)
-            inner[1:-1] = True
-            low = inner & (cells[:, 2] < 1)
-            if low.any():
-                m = int(np.argmax(low))
-                raise _fail(
-                    f"fly segment {n} point {m} {np.round(pts[m], 6).tolist()} is in the "
-                    "ground layer (k = 0); only its two ends may touch the ground"
-                )
-            ends_low = ~inner & ~on_ground & (cells[:, 2] < 1)
-            if ends_low.any():
-                m = int(np.argmax(ends_low))
-                raise _fail(
-                    f"fly segment {n} end point {m} at z = {pts[m, 2]:g} is neither on the "
-                    "ground (z = 0) nor in a flight cell (k >= 1)"
-                )
-        blocked = ~free[cells[:, 0], cells[:, 1], cells[:, 2]]
-        if blocked.any():
-            m = int(np.argmax(blocked))
-            raise _fail(
-                f"{seg.mode.value} segment {n} point {m} {np.round(pts[m], 6).tolist()} is in "
-                f"occupied cell {tuple(int(v) for v in cells[m])}"
-            )
-
-    # 6. lines between waypoints: exact segment / closed-cell tests on short sample pieces
-    n_samples = 0
-    for n, seg in enumerate(segs):
-        smp = _samples(np.asarray(seg.points, dtype=float), spacing)
-        n_samples += len(smp)
-        _cells(grid, smp)  # inside the world
-        hit = _first_touched_occupied(free, smp / res)
-        if hit is not None:
-            m, cell = hit
-            raise _fail(
-                f"{seg.mode.value} segment {n} crosses or touches occupied cell {cell} "
-                f"near {np.round(smp[m], 6).tolist()}"
-            )
+    _check_shape(segs)
+    _check_junctions(segs, tol, require_merged)
+    _check_ends(segs, grid, start_m, goal_m, tol)
+    _check_waypoints(segs, grid, free, tol)
+    n_samples = _check_lines(segs, grid, free, spacing)
 
     return PlanReport(
         n_segments=len(segs),

@@ -47,6 +47,116 @@ def _inside(p: tuple[float, float, float], boxes: list[dict[str, Any]], margin: 
     return False
 
 
+def _wall(
+    rng: np.random.Generator,
+    sx: float,
+    sy: float,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> list[dict[str, Any]]:
+    """A wall across the world with one door."""
+    boxes: list[dict[str, Any]] = []
+    x = float(rng.uniform(0.35, 0.65) * sx)
+    h = float(rng.uniform(0.4, 2.2))
+    door_w = float(rng.uniform(0.6, 1.2))
+    door_y = float(rng.uniform(0.0, sy - door_w))
+    t = 0.2
+    if door_y > 0.05:
+        boxes.append(_box((x, 0.0, 0.0), (x + t, door_y, h)))
+    if door_y + door_w < sy - 0.05:
+        boxes.append(_box((x, door_y + door_w, 0.0), (x + t, sy, h)))
+    return boxes
+
+
+def _gaps(
+    rng: np.random.Generator,
+    sx: float,
+    sy: float,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> list[dict[str, Any]]:
+    """Two walls, their doors at opposite sides."""
+    boxes: list[dict[str, Any]] = []
+    t = 0.2
+    h = float(rng.uniform(0.6, 2.0))
+    door = float(rng.uniform(0.6, 1.0))
+    x1, x2 = float(0.33 * sx), float(0.66 * sx)
+    boxes.append(_box((x1, 0.0, 0.0), (x1 + t, sy - door, h)))
+    boxes.append(_box((x2, door, 0.0), (x2 + t, sy, h)))
+    return boxes
+
+
+def _pen(
+    rng: np.random.Generator,
+    sx: float,
+    sy: float,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> list[dict[str, Any]]:
+    """A pen round the start or the goal, and a few blocks."""
+    boxes: list[dict[str, Any]] = []
+    cx, cy = start if rng.random() < 0.5 else goal
+    half = float(rng.uniform(0.5, 0.9))
+    h = float(rng.uniform(0.5, 1.5))
+    t = 0.15
+    lo_x, hi_x = max(0.0, cx - half), min(sx, cx + half)
+    lo_y, hi_y = max(0.0, cy - half), min(sy, cy + half)
+    boxes.append(_box((lo_x - t, lo_y - t, 0.0), (hi_x + t, lo_y, h)))
+    boxes.append(_box((lo_x - t, hi_y, 0.0), (hi_x + t, hi_y + t, h)))
+    boxes.append(_box((lo_x - t, lo_y, 0.0), (lo_x, hi_y, h)))
+    boxes.append(_box((hi_x, lo_y, 0.0), (hi_x + t, hi_y, h)))
+    for _ in range(int(rng.integers(0, 4))):
+        bx, by = float(rng.uniform(2.0, sx - 2.0)), float(rng.uniform(0.0, sy - 1.0))
+        boxes.append(_box((bx, by, 0.0), (bx + 0.8, by + 0.8, float(rng.uniform(0.3, 1.5)))))
+    return boxes
+
+
+def _barrier(
+    rng: np.random.Generator,
+    sx: float,
+    sy: float,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> list[dict[str, Any]]:
+    """A barrier across the whole world and a few blocks."""
+    boxes: list[dict[str, Any]] = []
+    x = float(rng.uniform(0.35, 0.65) * sx)
+    h = float(rng.uniform(0.5, 1.8))
+    boxes.append(_box((x, 0.0, 0.0), (x + 0.3, sy, h)))
+    for _ in range(int(rng.integers(1, 4))):
+        bx, by = float(rng.uniform(1.5, sx - 2.0)), float(rng.uniform(0.0, sy - 1.0))
+        w = float(rng.uniform(0.4, 1.2))
+        boxes.append(_box((bx, by, 0.0), (bx + w, by + w, float(rng.uniform(0.3, 2.0)))))
+    return boxes
+
+
+def _clutter(
+    rng: np.random.Generator,
+    sx: float,
+    sy: float,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+) -> list[dict[str, Any]]:
+    """Blocks scattered between start and goal."""
+    boxes: list[dict[str, Any]] = []
+    for _ in range(int(rng.integers(6, 16))):
+        bx = float(rng.uniform(1.8, sx - 2.2))
+        by = float(rng.uniform(0.0, sy - 0.4))
+        w, d = float(rng.uniform(0.3, 1.5)), float(rng.uniform(0.3, 1.5))
+        boxes.append(_box((bx, by, 0.0), (bx + w, by + d, float(rng.uniform(0.3, 2.5)))))
+    return boxes
+
+
+_KIND_BOXES = {
+    "wall": _wall,
+    "gaps": _gaps,
+    "pen": _pen,
+    "barrier": _barrier,
+    "clutter": _clutter,
+}
+"""The obstacles of each kind of world (drawn from ``rng`` after the size, start and goal)."""
+
+
 def random_scenario(
     rng: np.random.Generator,
     kind: str,
@@ -77,57 +187,12 @@ def random_scenario(
     # whole cells only: a last cell sticking out of the world would put cell centres outside it
     sx = round(round(sx / resolution_m) * resolution_m, 6)
     sy = round(round(sy / resolution_m) * resolution_m, 6)
-    boxes: list[dict[str, Any]] = []
     start = (round(float(rng.uniform(0.5, 1.5)), 2), round(float(rng.uniform(0.5, sy - 0.5)), 2))
     goal = (
         round(float(rng.uniform(sx - 1.5, sx - 0.5)), 2),
         round(float(rng.uniform(0.5, sy - 0.5)), 2),
     )
-    if kind == "wall":
-        x = float(rng.uniform(0.35, 0.65) * sx)
-        h = float(rng.uniform(0.4, 2.2))
-        door_w = float(rng.uniform(0.6, 1.2))
-        door_y = float(rng.uniform(0.0, sy - door_w))
-        t = 0.2
-        if door_y > 0.05:
-            boxes.append(_box((x, 0.0, 0.0), (x + t, door_y, h)))
-        if door_y + door_w < sy - 0.05:
-            boxes.append(_box((x, door_y + door_w, 0.0), (x + t, sy, h)))
-    elif kind == "gaps":
-        t = 0.2
-        h = float(rng.uniform(0.6, 2.0))
-        door = float(rng.uniform(0.6, 1.0))
-        x1, x2 = float(0.33 * sx), float(0.66 * sx)
-        boxes.append(_box((x1, 0.0, 0.0), (x1 + t, sy - door, h)))
-        boxes.append(_box((x2, door, 0.0), (x2 + t, sy, h)))
-    elif kind == "pen":
-        cx, cy = start if rng.random() < 0.5 else goal
-        half = float(rng.uniform(0.5, 0.9))
-        h = float(rng.uniform(0.5, 1.5))
-        t = 0.15
-        lo_x, hi_x = max(0.0, cx - half), min(sx, cx + half)
-        lo_y, hi_y = max(0.0, cy - half), min(sy, cy + half)
-        boxes.append(_box((lo_x - t, lo_y - t, 0.0), (hi_x + t, lo_y, h)))
-        boxes.append(_box((lo_x - t, hi_y, 0.0), (hi_x + t, hi_y + t, h)))
-        boxes.append(_box((lo_x - t, lo_y, 0.0), (lo_x, hi_y, h)))
-        boxes.append(_box((hi_x, lo_y, 0.0), (hi_x + t, hi_y, h)))
-        for _ in range(int(rng.integers(0, 4))):
-            bx, by = float(rng.uniform(2.0, sx - 2.0)), float(rng.uniform(0.0, sy - 1.0))
-            boxes.append(_box((bx, by, 0.0), (bx + 0.8, by + 0.8, float(rng.uniform(0.3, 1.5)))))
-    elif kind == "barrier":
-        x = float(rng.uniform(0.35, 0.65) * sx)
-        h = float(rng.uniform(0.5, 1.8))
-        boxes.append(_box((x, 0.0, 0.0), (x + 0.3, sy, h)))
-        for _ in range(int(rng.integers(1, 4))):
-            bx, by = float(rng.uniform(1.5, sx - 2.0)), float(rng.uniform(0.0, sy - 1.0))
-            w = float(rng.uniform(0.4, 1.2))
-            boxes.append(_box((bx, by, 0.0), (bx + w, by + w, float(rng.uniform(0.3, 2.0)))))
-    else:  # clutter
-        for _ in range(int(rng.integers(6, 16))):
-            bx = float(rng.uniform(1.8, sx - 2.2))
-            by = float(rng.uniform(0.0, sy - 0.4))
-            w, d = float(rng.uniform(0.3, 1.5)), float(rng.uniform(0.3, 1.5))
-            boxes.append(_box((bx, by, 0.0), (bx + w, by + d, float(rng.uniform(0.3, 2.5)))))
+    boxes = _KIND_BOXES[kind](rng, sx, sy, start, goal)
     # keep start and goal clear of every box (pens keep theirs inside by construction)
     boxes = [
         b

@@ -57,7 +57,7 @@ class WorldSpec(_Model):
     max_cells: StrictPositiveInt = 50_000_000
     hidden_obstacles: tuple[ObstacleSpec, ...] = ()
     """Obstacles unknown to the planner, revealed during a mission once within
-    ``planner.sensor_range_m`` (issue 6, :mod:`morphomove.mission.replanning`)."""
+    ``planner.sensor_range_m`` (:mod:`morphomove.mission.replanning`)."""
 
 
 PlannerName = Annotated[str, Field(strict=True, min_length=1)]
@@ -75,7 +75,7 @@ class PlannerSpec(_Model):
     """The planner (``paper``: Algorithm 1; ``energy``, ``time``, ``distance``: the optimal
     search; or any registered name)."""
     shortcut: StrictBool = True
-    """Line-of-sight shortcutting of the energy / time / distance plans (issue 6)."""
+    """Line-of-sight shortcutting of the energy / time / distance plans."""
     sensor_range_m: PositiveFloat = 1.5
     """Range at which hidden obstacles are revealed during a replanning mission [m]."""
 
