@@ -1,4 +1,4 @@
-"""A* on 2D and 3D occupancy grids, compiled with numba (issue 2, point 5).
+"""A* on 2D and 3D occupancy grids, compiled with numba.
 
 The paper's planner (Algorithm 1, lines 5 and 18: "Perform A* search for 2D / 3D") runs A* on
 the ground grid and in the voxel volume. This module holds those searches as two numba kernels
@@ -48,12 +48,13 @@ An equally good path to an open cell never replaces its parent (only a strictly 
 
 Implementation notes
 --------------------
-No Python runs per node. In :func:`_search` the open list is an indexed 4-ary min-heap of
-``(f, g, key, cell)`` entries interleaved in one float64 array (a node's four children share two
-cache lines); ``pos`` (int32 per cell) holds each open cell's slot, so a better path to an open
-cell decreases its key in place instead of pushing a second copy. (A lazy-deletion heap with a
-sorted front buffer came first: on the paper-barrier grid 70 % of its pops were stale copies,
-and the indexed heap halves the time of that search.) ``parent`` (int32, flat
+No Python runs per node. In :func:`_search` the open list is an indexed 4-ary min-heap of ``(f,
+g, key, cell)`` entries interleaved in one float64 array (a node's four children share two cache
+lines; ``quad_*`` of :mod:`.heap`, where the optimal search's binary heap and the path trace of
+both kernels live too); ``pos`` (int32 per cell) holds each open cell's slot, so a better path
+to an open cell decreases its key in place instead of pushing a second copy. (A lazy-deletion
+heap with a sorted front buffer came first: on the paper-barrier grid 70 % of its pops were
+stale copies, and the indexed heap halves the time of that search.) ``parent`` (int32, flat
 index + 1) and ``closed`` are flat arrays over the grid allocated with ``np.zeros`` (calloc:
 pages the search never touches cost nothing); ``g`` is valid only where ``parent != 0`` so it
 needs no initialisation. Per expansion the free state of the neighbours (out of the grid counts
@@ -74,6 +75,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from morphomove.errors import ScenarioError
+from morphomove.planning.heap import quad_grow, quad_pop, quad_put, quad_sift_up, trace
 
 __all__ = ["SearchResult", "astar_2d", "astar_3d"]
 
@@ -113,16 +115,6 @@ class SearchResult:
 
 
 @njit(cache=True, inline="always")
-def _less(fa: float, ga: float, na: float, fb: float, gb: float, nb: float) -> bool:
-    """Heap order: smaller f, then larger g, then smaller flat index."""
-    if fa != fb:
-        return fa < fb
-    if ga != gb:
-        return ga > gb
-    return na < nb
-
-
-@njit(cache=True, inline="always")
 def _heuristic(x: int, y: int, z: int, gx: int, gy: int, gz: int, kind: int, res: float) -> float:
     ax = abs(x - gx)
     ay = abs(y - gy)
@@ -137,48 +129,6 @@ def _heuristic(x: int, y: int, z: int, gx: int, gy: int, gz: int, kind: int, res
     if ax > ay:
         ax, ay = ay, ax
     return (1.7320508075688772 * ax + 1.4142135623730951 * (ay - ax) + (az - ay)) * res
-
-
-@njit(cache=True, inline="always")
-def _put(
-    h: NDArray[np.float64],
-    i: int,
-    f: float,
-    g: float,
-    k: float,
-    node: float,
-    pos: NDArray[np.int32],
-) -> None:
-    """Write heap entry ``i`` = (f, g, key, cell) and record the cell's heap position."""
-    h[4 * i] = f
-    h[4 * i + 1] = g
-    h[4 * i + 2] = k
-    h[4 * i + 3] = node
-    pos[int(node)] = i + 1
-
-
-@njit(cache=True)
-def _sift_up(
-    h: NDArray[np.float64],
-    i: int,
-    f: float,
-    g: float,
-    k: float,
-    node: float,
-    pos: NDArray[np.int32],
-) -> None:
-    """Place entry (f, g, k, node) at heap slot ``i`` or above (insert and decrease-key)."""
-    while i > 0:
-        p = (i - 1) >> 2
-        pf = h[4 * p]
-        pg = h[4 * p + 1]
-        pk = h[4 * p + 2]
-        if _less(f, g, k, pf, pg, pk):
-            _put(h, i, pf, pg, pk, h[4 * p + 3], pos)
-            i = p
-        else:
-            break
-    _put(h, i, f, g, k, node, pos)
 
 
 @njit(cache=True)
@@ -211,6 +161,9 @@ def _search(
     ``g`` (valid where ``parent != 0``) and ``closed``; ``pos`` (zeros on entry) holds each open
     cell's heap slot + 1. Returns ``(reached, expanded)`` with
     ``reached = -1`` when the open list ran empty.
+
+    Long on purpose: numba compiles it into one loop with no Python per node, and the
+    neighbour gathering and relaxation share the loop's local state.
     """
     syz = ny * nz
     gx = goal // syz
@@ -226,8 +179,7 @@ def _search(
     # float64 array (a node's four children share two cache lines) with decrease-key through
     # ``pos``; key = cross-track * ncell + flat index, exact below 2**53 (checked by the caller)
     ncell = free.shape[0]
-    cap = 4096
-    h = np.empty(4 * cap, np.float64)
+    h = np.empty(4 * 4096, np.float64)
 
     sx = start // syz
     sy = (start - sx * syz) // nz
@@ -238,45 +190,14 @@ def _search(
     g[start] = 0.0
     parent[start] = start + 1
     f0 = _heuristic(sx, sy, sz, gx, gy, gz, kind, res)
-    _put(h, 0, f0, 0.0, float(start), float(start), pos)
+    quad_put(h, 0, f0, 0.0, float(start), float(start), pos)
     size = 1
     expanded = 0
 
     while size > 0:
-        # ---- pop the minimum, sift the last entry down from the root
         u = int(h[3])
         gu = h[1]
-        pos[u] = 0
-        size -= 1
-        if size > 0:
-            lf = h[4 * size]
-            lg = h[4 * size + 1]
-            lk = h[4 * size + 2]
-            ln = h[4 * size + 3]
-            i = 0
-            while True:
-                c = 4 * i + 1
-                if c >= size:
-                    break
-                best = c  # the best of up to four children
-                bf = h[4 * c]
-                bg = h[4 * c + 1]
-                bk = h[4 * c + 2]
-                for j in range(c + 1, min(c + 4, size)):
-                    jf = h[4 * j]
-                    jg = h[4 * j + 1]
-                    jk = h[4 * j + 2]
-                    if _less(jf, jg, jk, bf, bg, bk):
-                        best = j
-                        bf = jf
-                        bg = jg
-                        bk = jk
-                if _less(bf, bg, bk, lf, lg, lk):
-                    _put(h, i, bf, bg, bk, h[4 * best + 3], pos)
-                    i = best
-                else:
-                    break
-            _put(h, i, lf, lg, lk, ln, pos)
+        size = quad_pop(h, size, pos)
         closed[u] = True
         expanded += 1
         if u == goal or (use_stop and stop[u]):
@@ -327,14 +248,11 @@ def _search(
             nk = float(key)
             p = pos[v]
             if p != 0:  # open already: decrease its key in place
-                _sift_up(h, p - 1, nf, ng, nk, float(v), pos)
+                quad_sift_up(h, p - 1, nf, ng, nk, float(v), pos)
                 continue
-            if size == cap:  # grow the heap
-                h2 = np.empty(8 * cap, np.float64)
-                h2[: 4 * cap] = h
-                h = h2
-                cap *= 2
-            _sift_up(h, size, nf, ng, nk, float(v), pos)
+            if 4 * size == len(h):
+                h = quad_grow(h)
+            quad_sift_up(h, size, nf, ng, nk, float(v), pos)
             size += 1
     return -1, expanded
 
@@ -363,7 +281,7 @@ def _search_unit(
     A face move changes h by exactly one cell, so a child's f is the parent's f or f + 2
     [cells]: the open list is two stacks, the current f level and the next one, and every
     push and pop is O(1). ``g`` is filled in cells (the caller scales it). Same arguments and
-    return value as :func:`_search` otherwise.
+    return value as :func:`_search` otherwise; long for the same reason.
     """
     syz = ny * nz
     gx = goal // syz
@@ -465,27 +383,6 @@ def _search_unit(
     return -1, expanded
 
 
-@njit(cache=True)
-def _trace(parent: NDArray[np.int32], reached: int, ny: int, nz: int) -> NDArray[np.int64]:
-    """The ``(K, 3)`` cells from the start to ``reached`` by following ``parent``."""
-    k = 1
-    v = reached
-    while parent[v] - 1 != v:
-        v = parent[v] - 1
-        k += 1
-    out = np.empty((k, 3), np.int64)
-    v = reached
-    syz = ny * nz
-    for i in range(k - 1, -1, -1):
-        x = v // syz
-        r = v - x * syz
-        out[i, 0] = x
-        out[i, 1] = r // nz
-        out[i, 2] = r - (r // nz) * nz
-        v = parent[v] - 1
-    return out
-
-
 # --------------------------------------------------------------------------- move tables
 
 
@@ -546,17 +443,14 @@ def _check_cell(name: str, cell: tuple[int, ...], free: NDArray[np.bool_]) -> tu
     return c
 
 
-def _run(
+def _check_search(
     free: NDArray[np.bool_],
-    start: tuple[int, ...],
-    goal: tuple[int, ...],
+    dim: int,
     connectivity: int,
     allowed: tuple[int, int],
     resolution_m: float,
-    stop: NDArray[np.bool_] | None,
-) -> SearchResult:
-    dim = 2 if allowed == (4, 8) else 3
-    free = np.ascontiguousarray(free, dtype=np.bool_)
+) -> None:
+    """The grid's dimension and size, the connectivity and the resolution of a search."""
     if free.ndim != dim:
         raise ScenarioError(f"expected a {dim}D grid, got shape {free.shape}", key="free")
     if connectivity not in allowed:
@@ -567,21 +461,39 @@ def _run(
         raise ScenarioError(f"must be a positive number, got {resolution_m!r}", key="resolution_m")
     if free.size > _MAX_CELLS:
         raise ScenarioError(f"grid of {free.size} cells is too large for A*", key="free")
+
+
+def _stop_mask(
+    stop: NDArray[np.bool_] | None, shape: tuple[int, ...]
+) -> tuple[NDArray[np.bool_], bool]:
+    """The flat ``stop`` mask for the kernels and whether to use it (a dummy when None)."""
+    if stop is None:
+        return np.zeros(1, np.bool_), False
+    stop_arr = np.ascontiguousarray(stop, dtype=np.bool_)
+    if stop_arr.shape != shape:
+        raise ScenarioError(f"shape {stop_arr.shape} differs from the grid's {shape}", key="stop")
+    return stop_arr.reshape(-1), True
+
+
+def _run(
+    free: NDArray[np.bool_],
+    start: tuple[int, ...],
+    goal: tuple[int, ...],
+    connectivity: int,
+    allowed: tuple[int, int],
+    resolution_m: float,
+    stop: NDArray[np.bool_] | None,
+) -> SearchResult:
+    """Check the inputs, run the kernel of the connectivity, trace the path (the length is the
+    kernels' argument lists, one per line)."""
+    dim = 2 if allowed == (4, 8) else 3
+    free = np.ascontiguousarray(free, dtype=np.bool_)
+    _check_search(free, dim, connectivity, allowed, resolution_m)
     s = _check_cell("start", start, free)
     t = _check_cell("goal", goal, free)
     shape3 = free.shape + (1,) * (3 - dim)
     nx, ny, nz = (int(n) for n in shape3)
-    if stop is None:
-        stop_flat = np.zeros(1, np.bool_)
-        use_stop = False
-    else:
-        stop_arr = np.ascontiguousarray(stop, dtype=np.bool_)
-        if stop_arr.shape != free.shape:
-            raise ScenarioError(
-                f"shape {stop_arr.shape} differs from the grid's {free.shape}", key="stop"
-            )
-        stop_flat = stop_arr.reshape(-1)
-        use_stop = True
+    stop_flat, use_stop = _stop_mask(stop, free.shape)
 
     mv = _moves(dim, connectivity, ny, nz)
     s3 = s + (0,) * (3 - dim)
@@ -649,7 +561,8 @@ def _run(
             expanded=int(expanded),
             closed=closed_grid,
         )
-    path = _trace(parent, reached, ny, nz)[:, :dim]
+    flat = trace(parent, reached)
+    path = np.stack(np.unravel_index(flat, (nx, ny, nz)), axis=1).astype(np.int64)[:, :dim]
     return SearchResult(
         found=True,
         path=np.ascontiguousarray(path),
