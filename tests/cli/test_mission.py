@@ -72,7 +72,7 @@ def test_bad_input_exits_2(tmp_path, capsys):
 
 
 def test_failed_mission_exits_4_and_still_writes_json(tmp_path, monkeypatch, capsys):
-    def crash(self, command):
+    def crash(self, command, controller=None):
         raise PlantFailure(ExitStatus.COLLIDED, "forced crash")
 
     monkeypatch.setattr(KinematicPlant, "fly", crash)

@@ -67,7 +67,7 @@ def test_paper_objective_replans_with_algorithm1(tmp_path, capsys):
     assert doc["objective"] == "paper" and doc["plan"]["objective"] == "paper"
     assert "scratch" in [e["method"] for e in doc["replans"]]
     assert set(doc["modes_executed"]) == {"walk"}
-    assert "Algorithm 1 again" in capsys.readouterr().err
+    assert "planning again from here" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
@@ -102,13 +102,13 @@ def test_twin_reaches_the_goal_with_replanning(tmp_path, capsys):
 def test_figure_marks_hidden_obstacles_first_plan_and_sightings():
     import matplotlib.pyplot as plt
 
-    from morphomove.mission.replanning import run_replanning_mpc_mission
+    from morphomove.mission.runner import run_mission
     from morphomove.viz.mission_plot import mission_figure
     from morphomove.world.scenario import load_scenario
 
     sc = load_scenario("hidden-wall")
-    r = run_replanning_mpc_mission(sc, sim="kinematic")
-    fig = mission_figure(r.mission, sc, replanning=r)
+    r = run_mission(sc, "kinematic")
+    fig = mission_figure(r, sc)
     try:
         top = fig.axes[0]
         hidden = [p for p in top.patches if p.get_linestyle() == "--"]

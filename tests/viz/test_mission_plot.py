@@ -1,6 +1,7 @@
 import numpy as np
 
-from morphomove.mission.runner import execute_plan
+from morphomove.mission.runner import run_mission
+from morphomove.planning.base import Planner, PlanningProblem
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.sim.registry import make_plant
 from morphomove.viz.mission_plot import mission_figure, save_mission_plot
@@ -31,8 +32,16 @@ def test_mission_figure(tmp_path):
         0,
         0.0,
     )
-    res = execute_plan(plan, make_plant("kinematic", sc.params, seed=0), sc)
+
+    class Fixed(Planner):
+        name = "fixed"
+
+        def plan(self, problem: PlanningProblem) -> Plan:
+            return plan
+
+    res = run_mission(sc, make_plant("kinematic", sc.params, seed=0), Fixed())
     fig = mission_figure(res, sc)
     assert len(fig.axes) == 3
+    assert len(res.plot().axes) == 3  # the result plots itself with the scenario it ran
     out = save_mission_plot(res, sc, tmp_path / "m.png")
     assert out.read_bytes()[:4] == b"\x89PNG"

@@ -85,6 +85,20 @@ def plant_kind(text: str) -> str:
     return text
 
 
+def walk_controller(text: str) -> str:
+    """argparse ``type`` of ``--controller``: a walk controller registered in
+    :mod:`morphomove.control.base` (the registry is loaded only when the option is given)."""
+    from morphomove.control.base import walk_controller_names
+
+    importlib.import_module("morphomove.control")  # registers the built-in controllers
+    names = walk_controller_names()
+    if text not in names:
+        raise argparse.ArgumentTypeError(
+            f"unknown walk controller {text!r}; choose one of {', '.join(names)}"
+        )
+    return text
+
+
 def add_plant_options(parser: argparse.ArgumentParser, default_sim: str) -> None:
     """The options ``mission`` and ``experiment`` share: ``--sim``, ``--seed``,
     ``--disturbance`` and ``--horizon``, each checked by its argparse type (exit 2 naming the

@@ -13,7 +13,7 @@ import argparse
 import sys
 from typing import Any
 
-from morphomove.cli import add_plant_options, positive_int
+from morphomove.cli import add_plant_options, positive_int, walk_controller
 
 
 def register(sub: Any) -> None:
@@ -29,9 +29,10 @@ def register(sub: Any) -> None:
     p.add_argument("name", metavar="NAME", help="straight-line, complex-xy or paper-table")
     p.add_argument(
         "--controller",
-        choices=("mpc", "open-loop"),
+        type=walk_controller,
         default=None,
-        help="run only this controller (default: both)",
+        help="run only this walk controller (mpc, open-loop or another registered one; "
+        "default: both)",
     )
     add_plant_options(p, "kinematic")
     p.add_argument(

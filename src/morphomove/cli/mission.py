@@ -10,11 +10,11 @@ the mission, JSON and plot still run). The outputs are written even when the mis
 ``status`` says how), except when no route exists at all (exit 3): then, as for ``plan``,
 nothing is written.
 
-A scenario with ``world.hidden_obstacles`` runs the replanning mission
-(:func:`morphomove.mission.replanning.run_replanning_mpc_mission`) with the scenario's
-objective: every sighting and repair is a progress line, the JSON adds ``replans``,
-``executed_plan`` and ``plans``, the plot draws the hidden obstacles dashed and where they were
-seen. ``--no-replan`` keeps the first plan (the robot then meets the hidden obstacles blind).
+A scenario with ``world.hidden_obstacles`` senses them on the way
+(:func:`morphomove.mission.runner.run_mission`, the scenario's objective): every sighting and
+repair is a progress line, the JSON's ``replans``, ``executed_plan`` and ``plans`` hold them, the
+plot draws the hidden obstacles dashed and where they were seen. ``--no-replan`` keeps the first
+plan (the robot then meets the hidden obstacles blind).
 Exit codes: 0 goal reached; 2 invalid input; 3 no path even by flying;
 4 the mission ended without reaching the goal.
 """
@@ -25,7 +25,7 @@ import argparse
 import sys
 from typing import Any
 
-from morphomove.cli import add_plant_options, check_output_paths
+from morphomove.cli import add_plant_options, check_output_paths, walk_controller
 
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
@@ -48,9 +48,10 @@ def register(sub: Any) -> None:
     add_plant_options(p, DEFAULT_SIM)
     p.add_argument(
         "--controller",
-        choices=("mpc", "open-loop"),
+        type=walk_controller,
         default="mpc",
-        help="walk follower (default mpc; open-loop: the paper's 'without MPC')",
+        help="walk controller: mpc (default), open-loop (the paper's 'without MPC') or "
+        "another registered one",
     )
     p.add_argument(
         "--no-replan",
@@ -86,45 +87,16 @@ def summary(result: Any) -> str:
 
 
 def replan_summary(result: Any) -> str:
-    """One line about the sightings of a replanning mission."""
+    """One line about the sightings of a mission on a map with hidden obstacles."""
+    from morphomove.mission.results import describe_legs
+
     if not result.replan:
         return f"replanning off: {len(result.hidden_boxes)} hidden obstacles met blind"
     ev = result.replans
     if not ev:
         return "hidden obstacles: none came within sensor range"
     times = ", ".join(f"{e.method} {e.time_s * 1e3:.2f} ms" for e in ev)
-    return f"sightings: {len(ev)} ({times}); executed: " + " -> ".join(
-        f"{s.mode.value} {s.length_m:.2f} m" for s in result.executed.segments
-    )
-
-
-def _run_replanning(
-    args: argparse.Namespace, scenario: Any, progress: Any, video: Any
-) -> tuple[Any, Any]:
-    """The replanning mission for a scenario with hidden obstacles (module docstring):
-    ``(ReplanningMissionResult or None, MissionResult)``; no first route gives ``None`` and a
-    ``no_path`` mission, as :func:`~morphomove.mission.runner.run_mission` does."""
-    from morphomove.errors import NoPathError
-    from morphomove.mission.replanning import run_replanning_mpc_mission
-    from morphomove.mission.runner import no_path_result
-
-    try:
-        out = run_replanning_mpc_mission(
-            scenario,
-            None,
-            replan=not args.no_replan,
-            sim=args.sim,
-            seed=args.seed,
-            controller=args.controller,
-            disturbance=args.disturbance,
-            horizon=args.horizon,
-            progress=progress,
-            on_plant=video.attach if video else None,
-        )
-    except NoPathError as exc:
-        progress(f"no path: {exc}")
-        return None, no_path_result(exc, args.sim, args.seed, 0.0)
-    return out, out.mission
+    return f"sightings: {len(ev)} ({times}); executed: " + describe_legs(result.executed.segments)
 
 
 class _Video:
@@ -168,6 +140,7 @@ def run(args: argparse.Namespace) -> int:
     from morphomove.errors import MissionFailedError, NoPathError, ScenarioError
     from morphomove.io import write_json
     from morphomove.mission.runner import run_mission
+    from morphomove.mission.sensing import NullObstacleSensor
     from morphomove.status import ExitStatus
     from morphomove.world.scenario import load_scenario
 
@@ -180,35 +153,32 @@ def run(args: argparse.Namespace) -> int:
         print(text, file=sys.stderr, flush=True)
 
     video = _Video(args.video, progress) if getattr(args, "video", None) else None
-    replanning: Any = None
-    if scenario.spec.world.hidden_obstacles:
-        replanning, result = _run_replanning(args, scenario, progress, video)
-    else:
-        result = run_mission(
-            scenario,
-            args.sim,
-            args.seed,
-            args.disturbance,
-            args.controller,
-            args.horizon,
-            progress,
-            on_plant=video.attach if video else None,
-        )
+    result = run_mission(
+        scenario,
+        args.sim,
+        walker=args.controller,
+        obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
+        seed=args.seed,
+        disturbance=args.disturbance,
+        horizon=args.horizon,
+        progress=progress,
+        on_plant=video.attach if video else None,
+    )
     if result.status is ExitStatus.NO_PATH:
         # as `plan`: no route, no output files (a JSON without a plan would break the contract)
         raise NoPathError(result.message)
     print(summary(result))
-    if replanning is not None:
-        print(replan_summary(replanning))
+    if scenario.hidden_boxes:
+        print(replan_summary(result))
     if video is not None:
         video.finish()
     if args.plot:
         from morphomove.viz.mission_plot import save_mission_plot
 
-        save_mission_plot(result, scenario, args.plot, replanning=replanning)
+        save_mission_plot(result, scenario, args.plot)
         print(f"wrote {args.plot}")
     if args.json:
-        write_json(args.json, (replanning or result).to_json())
+        write_json(args.json, result.to_json())
         print(f"wrote {args.json}")
     if video is not None and video.error is not None:
         raise video.error

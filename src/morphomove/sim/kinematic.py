@@ -183,8 +183,6 @@ class KinematicPlantConfig:
         return cls(substep_duration_s=params.walk_substep_time_s)
 
 
-
-
 class KinematicPlant:
     """Stepping model with seeded foot slip, and point-mass flight (implements ``Plant``).
 

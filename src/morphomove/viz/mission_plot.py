@@ -84,13 +84,13 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> No
         pts = result.plans[0].points
         ax_top.plot(pts[:, 0], pts[:, 1], ":", color="0.4", lw=1.2, label="first plan")
         ax_3d.plot(pts[:, 0], pts[:, 1], pts[:, 2], ":", color="0.4", lw=1.0)
-    for n, e in enumerate(result.replans):
-        p = e.position_m
+    for n, ev in enumerate(result.replans):
+        p = ev.position_m
         ax_top.plot(
             p[0], p[1], "D", color="tab:purple", mec="k", ms=7, label="sighting" if n == 0 else None
         )
         ax_top.annotate(
-            f"{e.method} {e.time_s * 1e3:.1f} ms",
+            f"{ev.method} {ev.time_s * 1e3:.1f} ms",
             (p[0], p[1]),
             textcoords="offset points",
             xytext=(6, -12),
@@ -98,7 +98,7 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> No
             color="tab:purple",
         )
         ax_3d.plot([p[0]], [p[1]], [p[2]], "D", color="tab:purple", mec="k", ms=6)
-        for m in e.revealed:  # a line from the robot to the nearest point of what it saw
+        for m in ev.revealed:  # a line from the robot to the nearest point of what it saw
             lo, hi = hidden[m]
             q = np.clip(np.asarray(p, dtype=float), lo, hi)
             ax_top.plot([p[0], q[0]], [p[1], q[1]], "-", color="tab:purple", lw=0.6, alpha=0.6)
@@ -196,9 +196,7 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
     return fig
 
 
-def save_mission_plot(
-    result: MissionResult, scenario: Any, path: str | os.PathLike[str]
-) -> Path:
+def save_mission_plot(result: MissionResult, scenario: Any, path: str | os.PathLike[str]) -> Path:
     """Write :func:`mission_figure` to ``path`` (PNG, atomically)."""
     fig = mission_figure(result, scenario)
     return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=100))

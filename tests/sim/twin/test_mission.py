@@ -18,7 +18,7 @@ from morphomove.world.scenario import builtin_names, load_scenario
 @pytest.mark.slow
 def test_default_mission_walks_flies_and_walks_to_the_goal_on_the_twin():
     sc = load_scenario("paper-barrier")
-    result = run_mission(sc, sim="twin", seed=0)
+    result = run_mission(sc, "twin", seed=0)
     assert result.status is ExitStatus.REACHED, result.message
     assert result.modes_executed == ["walk", "fly", "walk"]
     m = result.metrics

@@ -17,6 +17,8 @@ from morphomove.sim.twin.render import guard_gl
 
 guard_gl()  # before anything imports mujoco: a MUJOCO_GL without its libraries breaks the import
 
+from morphomove.sim.twin.plant import TwinPlant  # noqa: E402 - imports mujoco, after guard_gl()
+
 
 def make_twin_plant(
     params: MorphoGearParams, *, seed: int, disturbance: str = "default", scenario: Any = None
@@ -26,8 +28,6 @@ def make_twin_plant(
     The scenario's obstacle boxes become static geoms and its world size sizes the ground;
     without a scenario the twin stands on an empty 8 x 4 m floor.
     """
-    from morphomove.sim.twin.plant import TwinPlant  # imports mujoco: only after guard_gl()
-
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)
     if scenario is not None:

@@ -1,0 +1,117 @@
+"""Setting a mission up: the checks, the roles from their names, the planning inflation.
+
+:func:`morphomove.mission.runner.run_mission` takes each role (plant, planner, walk controller,
+obstacle sensor) as an object or by its registry name; :func:`resolve_plant` and
+:func:`resolve_walker` turn names into objects. :func:`planning_inflation` picks the obstacle
+inflation for a plant that declares a clearance (the twin's rotor tips): its full clearance
+when the start and goal allow it, else the largest inflation that keeps them valid.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from morphomove.control.base import WalkController, make_walk_controller
+from morphomove.control.mpc import MPCConfig
+from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
+from morphomove.mission.results import MissionResult
+from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
+from morphomove.sim.plant import Plant
+from morphomove.sim.registry import make_plant
+from morphomove.status import ExitStatus
+from morphomove.world.scenario import Scenario
+
+Progress = Callable[[str], None]
+
+DEFAULT_PLANT = "kinematic"
+"""The plant of :func:`~morphomove.mission.runner.run_mission` when none is given."""
+
+DEFAULT_WALKER = "mpc"
+"""The walk controller when none is given: the paper's MPC path follower."""
+
+
+def check_start_on_the_ground(scenario: Scenario) -> None:
+    """A mission starts standing: the plants are reset on the ground, so a start in a cell above
+    the ground layer (which ``plan`` accepts: the robot lands first) is refused."""
+    k = scenario.grid.world_to_cell(scenario.start)[2]
+    if k >= 1:
+        raise ScenarioError(
+            f"a mission starts with the robot standing on the ground, but the start "
+            f"{tuple(scenario.start)} is {scenario.start[2]:g} m up (ground layer: z < "
+            f"{scenario.spec.world.resolution_m:g} m); set its z to 0",
+            "start",
+        )
+
+
+def planning_inflation(truth: Scenario, clearance_m: float, say: Progress) -> float:
+    """The inflation to plan with on a plant that needs ``clearance_m`` (module docstring).
+
+    ``truth`` is the true world (hidden obstacles included), so that the start and goal stay
+    valid once hidden obstacles are revealed.
+    """
+    own = truth.spec.planner.inflation_m
+    if clearance_m <= own:
+        return own
+
+    def valid(by: float) -> bool:
+        try:
+            truth.replace(inflation_m=round(by, 3))
+        except MorphoMoveError:
+            return False
+        return True
+
+    if valid(clearance_m):
+        say(f"planning with obstacles inflated by the plant's clearance, {clearance_m:.2f} m")
+        return round(clearance_m, 3)
+    lo, hi = own, clearance_m  # the start or goal is too close: the largest inflation they allow
+    for _ in range(12):
+        mid = 0.5 * (lo + hi)
+        if valid(mid):
+            lo = mid
+        else:
+            hi = mid
+    if lo <= own or not valid(lo):
+        say(f"planning without the plant's {clearance_m:.2f} m clearance (start or goal too close)")
+        return own
+    say(
+        f"planning with obstacles inflated by {lo:.3f} m: the start or goal is too close to an "
+        f"obstacle for the plant's full clearance of {clearance_m:.2f} m"
+    )
+    return round(lo, 3)
+
+
+def no_path_result(exc: NoPathError, sim: str, seed: int, wall_time_s: float) -> MissionResult:
+    """The result of a mission that found no route: status ``no_path``, no plan, no poses."""
+    return MissionResult(
+        ExitStatus.NO_PATH, None, [], [], [], sim=sim, seed=seed, message=str(exc),
+        wall_time_s=wall_time_s,
+    )  # fmt: skip
+
+
+def resolve_plant(plant: Plant | str | None, truth: Scenario, seed: int, disturbance: str) -> Plant:
+    """``plant`` itself, or the registered plant of that name (default :data:`DEFAULT_PLANT`)
+    built from the true world ``truth`` (hidden obstacles included)."""
+    if plant is None or isinstance(plant, str):
+        return make_plant(
+            plant or DEFAULT_PLANT, truth.params, seed=seed, disturbance=disturbance, scenario=truth
+        )
+    return plant
+
+
+def resolve_walker(
+    walker: WalkController | str | None, scenario: Scenario, mpc: MPCConfig
+) -> WalkController:
+    """``walker`` itself, or the registered walk controller of that name (default
+    :data:`DEFAULT_WALKER`)."""
+    if walker is None or isinstance(walker, str):
+        return make_walk_controller(walker or DEFAULT_WALKER, scenario.params, mpc)
+    return walker
+
+
+def default_sensor(scenario: Scenario) -> ObstacleSensor:
+    """A range sensor (``planner.sensor_range_m``) for a scenario with hidden obstacles, else the
+    null sensor."""
+    hidden = scenario.hidden_boxes
+    if not hidden:
+        return NullObstacleSensor()
+    return RangeObstacleSensor(hidden, scenario.spec.planner.sensor_range_m)

@@ -1,0 +1,40 @@
+"""The public API: every exported name resolves, and importing the package stays cheap."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+import morphomove
+
+
+@pytest.mark.parametrize("name", morphomove.__all__)
+def test_every_exported_name_resolves(name: str) -> None:
+    assert getattr(morphomove, name) is not None
+
+
+def test_unknown_name_is_an_attribute_error() -> None:
+    with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
+        _ = morphomove.nonsense  # type: ignore[attr-defined]
+
+
+def test_import_loads_no_heavy_dependency() -> None:
+    code = (
+        "import sys, morphomove; "
+        "print(sorted(m for m in ('numba', 'casadi', 'mujoco', 'matplotlib') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_a_mission_through_the_facade() -> None:
+    scenario = morphomove.load_scenario("detour")
+    result = morphomove.run_mission(scenario, "kinematic")
+    assert result.status is morphomove.ExitStatus.REACHED
+    assert result.modes_executed == ["walk"]
+
+
+def test_all_lists_exactly_the_lazy_names() -> None:
+    assert sorted(morphomove.__all__) == sorted(["__version__", *morphomove._EXPORTS])

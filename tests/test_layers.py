@@ -1,0 +1,151 @@
+"""The package's layers (architecture guide, "Target design"): no module imports from a higher
+layer, the import graph has no cycle, and project imports sit at module top.
+
+Walks every module's syntax tree (``ast``); nothing is imported.
+
+Allowed below module top, each for a stated reason:
+* ``morphomove.viz`` from a result's ``plot`` method (a result plots itself, importing
+  matplotlib only when asked, as python-control's ``TimeResponseData.plot``);
+* ``morphomove.sim.twin`` from outside the twin (MuJoCo loads only when a twin is built);
+* anything from ``morphomove.cli`` (the command line loads a sub-command's dependencies only
+  when that sub-command runs, so ``morphomove scenarios`` does not load numba, CasADi or MuJoCo);
+* the package facade ``morphomove/__init__.py`` (names resolved lazily on first access).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "morphomove"
+
+LAYERS = [
+    {"errors", "status", "io", "robot"},  # base
+    {"world"},
+    {"planning"},
+    {"gait"},
+    {"control"},
+    {"sim"},
+    {"mission"},
+    {"record"},
+    {"viz"},
+    {"cli", "__main__"},
+]
+
+
+def _layer(top: str) -> int:
+    for i, names in enumerate(LAYERS):
+        if top in names:
+            return i
+    raise AssertionError(f"module morphomove.{top} is in no layer; add it to LAYERS")
+
+
+def _modules() -> list[tuple[str, Path]]:
+    out = []
+    for path in sorted(SRC.rglob("*.py")):
+        rel = path.relative_to(SRC).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out.append((".".join(["morphomove", *parts]), path))
+    return out
+
+
+def _project_imports(path: Path, module: str) -> list[tuple[str, bool, int]]:
+    """``(imported module, at module top, line)`` for every ``morphomove`` import."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    top_level = {id(n) for n in tree.body}
+    for node in tree.body:  # `if TYPE_CHECKING:` blocks count as typing-only, not imports
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for sub in ast.walk(node):
+                top_level.add(id(sub))
+            node.body = []
+    is_pkg = path.name == "__init__.py"
+    out = []
+    for node in ast.walk(tree):
+        names: list[str] = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = module.split(".")
+                base = base if is_pkg else base[:-1]
+                base = base[: len(base) - (node.level - 1)]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            names = [mod]
+        for name in names:
+            if name == "morphomove" or name.startswith("morphomove."):
+                out.append((name, id(node) in top_level, node.lineno))
+    return out
+
+
+MODULES = _modules()
+
+
+def _top(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+@pytest.mark.parametrize(("module", "path"), MODULES, ids=[m for m, _ in MODULES])
+def test_imports_respect_the_layers(module: str, path: Path) -> None:
+    if module == "morphomove":
+        return  # the facade
+    here = _layer(_top(module))
+    for name, at_top, line in _project_imports(path, module):
+        if name == "morphomove":
+            continue
+        there = _layer(_top(name))
+        lazy_ok = (
+            _top(module) == "cli"
+            or _top(name) == "viz"
+            or (
+                name.startswith("morphomove.sim.twin")
+                and not module.startswith("morphomove.sim.twin")
+            )
+        )
+        assert at_top or lazy_ok, f"{module}:{line} imports {name} inside a function"
+        if at_top:
+            assert there <= here, f"{module}:{line} imports the higher layer {name}"
+
+
+def test_no_import_cycles_between_modules() -> None:
+    known = {m for m, _ in MODULES}
+    graph: dict[str, set[str]] = {}
+    for module, path in MODULES:
+        deps = set()
+        for name, at_top, _ in _project_imports(path, module):
+            if not at_top:
+                continue
+            while name not in known and "." in name:  # `from pkg.mod import name`
+                name = name.rsplit(".", 1)[0]
+            if name != module and not module.startswith(name + "."):
+                deps.add(name)
+        graph[module] = deps
+    state: dict[str, int] = {}
+
+    def visit(m: str, trail: list[str]) -> None:
+        state[m] = 1
+        for d in sorted(graph.get(m, ())):
+            if state.get(d) == 1:
+                cycle = [*trail[trail.index(d) :], d] if d in trail else [m, d]
+                raise AssertionError("import cycle: " + " -> ".join(cycle))
+            if d not in state:
+                visit(d, [*trail, d])
+        state[m] = 2
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+
+
+def test_a_higher_layer_import_is_caught(tmp_path: Path) -> None:
+    """The checker itself: a planning module importing the mission layer is found."""
+    bad = tmp_path / "bad.py"
+    bad.write_text("from morphomove.mission.runner import run_mission\n")
+    (name, at_top, _line), *_ = _project_imports(bad, "morphomove.planning.bad")
+    assert at_top and _layer(_top(name)) > _layer("planning")
