@@ -6,6 +6,7 @@ polyline (the ``experiment --json`` contract). Pure functions over arrays.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,22 +87,42 @@ class TrackingMetrics:
         }
 
 
+def metrics_from_errors(
+    cycle_errors_m: Sequence[NDArray[np.float64]],
+    sample_errors_m: Sequence[NDArray[np.float64]],
+    goal_distance_m: float,
+) -> TrackingMetrics | None:
+    """Metrics over one or several walks from their cross-track errors [m] (``None`` when
+    nothing was walked): the walks' cycle-end errors together give the headline figures, their
+    every-sample errors the ``substep_`` ones; ``final_error_m`` is the last walk's last
+    cycle-end error (0 when it ended before a cycle did)."""
+    if not cycle_errors_m:
+        return None
+    ce = np.concatenate(cycle_errors_m)
+    ae = np.concatenate(sample_errors_m)
+    return TrackingMetrics(
+        rmse_m=rmse(ce),
+        max_error_m=float(ce.max()) if ce.size else 0.0,
+        final_error_m=float(cycle_errors_m[-1][-1]) if cycle_errors_m[-1].size else 0.0,
+        substep_rmse_m=rmse(ae),
+        substep_max_error_m=float(ae.max()) if ae.size else 0.0,
+        goal_distance_m=goal_distance_m,
+        samples=int(ce.size),
+    )
+
+
 def tracking_metrics(
     cycle_xy_m: ArrayLike, all_xy_m: ArrayLike, polyline_m: ArrayLike
 ) -> TrackingMetrics:
     """Metrics from the cycle-end positions ``(C, 2)`` and every sample ``(S, 2)`` [m]."""
-    ce = cross_track_errors(cycle_xy_m, polyline_m)
     allxy = np.asarray(all_xy_m, dtype=float)
-    ae = cross_track_errors(allxy, polyline_m)
     poly = np.asarray(polyline_m, dtype=float)
     end = poly.reshape(-1, poly.shape[-1])[-1, :2]
     last = allxy.reshape(-1, allxy.shape[-1])[-1, :2]
-    return TrackingMetrics(
-        rmse_m=rmse(ce),
-        max_error_m=float(ce.max()) if ce.size else 0.0,
-        final_error_m=float(ce[-1]) if ce.size else 0.0,
-        substep_rmse_m=rmse(ae),
-        substep_max_error_m=float(ae.max()) if ae.size else 0.0,
-        goal_distance_m=float(np.linalg.norm(last - end)),
-        samples=int(ce.size),
+    out = metrics_from_errors(
+        [cross_track_errors(cycle_xy_m, polyline_m)],
+        [cross_track_errors(allxy, polyline_m)],
+        float(np.linalg.norm(last - end)),
     )
+    assert out is not None  # one walk given
+    return out

@@ -37,12 +37,10 @@ import numpy as np
 from morphomove.control.base import FlightController, WalkController, walk_settings
 from morphomove.errors import NoPathError, ScenarioError
 from morphomove.mission.loop import MissionLoop
+from morphomove.mission.metrics import metrics_from_errors
 from morphomove.mission.results import (
     MissionResult,
     describe_legs,
-)
-from morphomove.mission.segments import (
-    tracking_metrics,
 )
 from morphomove.mission.sensing import (
     KnownMap,
@@ -177,7 +175,7 @@ def run_mission(
         events=mission.events,
         modes_executed=mission.modes,
         segments=mission.runs,
-        metrics=tracking_metrics(mission.cycle_err, mission.all_err, goal_dist),
+        metrics=metrics_from_errors(mission.cycle_err, mission.all_err, goal_dist),
         sim=sim,
         seed=seed,
         message=mission.message if mission.status is not ExitStatus.REACHED else "",

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from morphomove.control.base import FlightController, WalkController, WalkSettings
 from morphomove.control.commands import BodyPose, FlyCommand
 from morphomove.mission.follower import follow_path
-from morphomove.mission.metrics import TrackingMetrics, cross_track_errors, rmse
+from morphomove.mission.metrics import cross_track_errors, metrics_from_errors, rmse
 from morphomove.mission.results import SegmentRun
 from morphomove.planning.plan import Mode, Segment
 from morphomove.sim.plant import Plant, PlantFailure
@@ -103,28 +103,6 @@ def route_piece(
     return pts
 
 
-def tracking_metrics(
-    cycle_errors: Sequence[NDArray[np.float64]],
-    sample_errors: Sequence[NDArray[np.float64]],
-    goal_distance_m: float,
-) -> TrackingMetrics | None:
-    """Walk metrics over pieces: headline figures at cycle ends, every-sample figures beside
-    them (``None`` when nothing was walked)."""
-    if not cycle_errors:
-        return None
-    ce = np.concatenate(cycle_errors)
-    ae = np.concatenate(sample_errors)
-    return TrackingMetrics(
-        rmse_m=rmse(ce),
-        max_error_m=float(ce.max()) if ce.size else 0.0,
-        final_error_m=float(cycle_errors[-1][-1]) if cycle_errors[-1].size else 0.0,
-        substep_rmse_m=rmse(ae),
-        substep_max_error_m=float(ae.max()) if ae.size else 0.0,
-        goal_distance_m=goal_distance_m,
-        samples=int(ce.size),
-    )
-
-
 def _truncate_at_entry(poses: list[BodyPose], boxes: Sequence[Box]) -> tuple[list[BodyPose], bool]:
     """``poses`` up to the first one inside a box (boundary included), and whether one was."""
     inside = np.flatnonzero(points_in_boxes([p.xyz for p in poses], boxes).any(axis=1))
@@ -155,7 +133,7 @@ def execute_walk(
         "walk",
         first_pose,
         first_pose + len(new),
-        tracking_metrics([ce], [ae], log.goal_distance_m),
+        metrics_from_errors([ce], [ae], log.goal_distance_m),
         ExitStatus.COLLIDED if collided else log.status,
         tuple(int(e) + first_pose for e in ends),
         points_m,
