@@ -1,4 +1,4 @@
-"""Vectorised leg IK (eqs. IK1-IK3) against the same equations in a Python loop (issue 3).
+"""Vectorised leg IK (eqs. IK1-IK3) against the same equations in a Python loop.
 
 Cases:
 

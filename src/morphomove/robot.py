@@ -52,7 +52,7 @@ _ENERGY_POSITIVE = (
     "battery_capacity_ah",
     "battery_voltage_v",
 )
-"""Energy-model fields (issue 6) that must be positive; ``avionics_power_w`` may be 0."""
+"""Energy-model fields that must be positive; ``avionics_power_w`` may be 0."""
 
 
 def _is_number(value: Any) -> bool:
@@ -133,7 +133,7 @@ class MorphoGearParams:
         use the same step length. Explicit configs built in code (a ``KinematicPlantConfig``,
         a ``GaitParams``, a ``WalkSettings`` with a number) still take precedence.
     servo_power_w ... battery_usable_fraction:
-        The rest of the walk/fly energy and time model of issue 6 (servo and avionics power,
+        The rest of the walk/fly energy and time model (servo and avionics power,
         air density, rotor figure of merit, climb efficiency, drag area, cruise and climb
         speeds, take-off and landing durations, battery). Their meaning, sources and the
         derived powers are documented in :mod:`morphomove.planning.costs`.
@@ -156,7 +156,7 @@ class MorphoGearParams:
     body_radius_m: float = 0.15
     body_thickness_m: float = 0.08
     gravity_m_s2: float = 9.81
-    # --- energy / time model of walking and flying (issue 6; morphomove.planning.costs
+    # --- energy / time model of walking and flying (morphomove.planning.costs
     # derives every power, speed and fixed cost from these and documents the derivations).
     walk_step_length_m: float = 0.12
     walk_substep_time_s: float = 1.0
