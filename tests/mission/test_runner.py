@@ -360,3 +360,29 @@ def test_unknown_role_names_are_scenario_errors():
     with pytest.raises(ScenarioError) as info:
         run_mission(sc, "nonsense")
     assert info.value.key == "sim"
+
+
+def test_start_at_the_goal_is_reached_at_once():
+    sc = parse_scenario({**OPEN, "goal": OPEN["start"]})
+    res = run_mission(sc, "kinematic")
+    assert res.status is ExitStatus.REACHED and res.modes_executed == []
+    assert [e.kind for e in res.events] == [EventKind.GOAL_REACHED]
+    assert len(res.poses) == 1 and res.plan is not None
+
+
+def test_a_plant_failure_while_standing_up_ends_the_mission_with_its_status():
+    """A plant that fails in reset (the twin touching an obstacle while settling) ends the
+    mission with that status and a result, instead of escaping the runner."""
+    box = {"box": {"min": [3.0, 1.8, 0.0], "max": [3.2, 2.0, 0.3]}}
+    sc = parse_scenario({**OPEN, "world": {**OPEN["world"], "obstacles": [box]}})
+    plant = make_plant("kinematic", sc.params, seed=0)
+
+    def touching(position_m, yaw_rad=0.0):
+        raise PlantFailure(ExitStatus.COLLIDED, "robot_prop_0 touched obstacle_0 while settling")
+
+    plant.reset = touching  # type: ignore[method-assign]
+    res = run_mission(sc, plant)
+    assert res.status is ExitStatus.COLLIDED
+    assert "world.obstacles.0" in res.message  # the scenario's key, not the geom's name
+    assert res.events[-1].kind is EventKind.FAILURE and res.modes_executed == []
+    assert res.to_json()["status"] == "collided"

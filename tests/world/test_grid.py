@@ -59,6 +59,7 @@ def test_occupancy_matches_the_cell_centre_rule(raw, res, infl):
         want |= inside
         if near.any():
             want[near] = g.occupied.reshape(-1)[near]
+    want |= np.any(centres > np.asarray(g.size_m), axis=1)  # a partial last cell: occupied
     np.testing.assert_array_equal(g.occupied.reshape(-1), want)
     assert not g.occupied.flags.writeable
 

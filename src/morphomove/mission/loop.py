@@ -38,11 +38,11 @@ from morphomove.mission.sensing import (
     Sighting,
     describe_boxes,
 )
-from morphomove.mission.termination import mission_ending, piece_ending
+from morphomove.mission.termination import mission_ending, name_obstacles, piece_ending
 from morphomove.planning.base import Planner, Repair
 from morphomove.planning.costs import plan_extras
 from morphomove.planning.plan import Mode, Plan, Segment
-from morphomove.sim.plant import Plant
+from morphomove.sim.plant import Plant, PlantFailure
 from morphomove.status import ExitStatus
 from morphomove.world.boxes import box_distance_m
 from morphomove.world.grid import Box
@@ -193,33 +193,67 @@ class MissionLoop:
         return rep.plan
 
     # ------------------------------------------------------------------ the loop
-    def run(self, first: Plan, known: KnownMap, max_rounds: int) -> None:
+    def stand_at_start(self) -> bool:
+        """Reset the plant standing at the start; False when that already ended the mission
+        (e.g. the twin touched an obstacle while settling: its status and message, the pose
+        where it happened)."""
         start = self.scenario.start
-        self.poses.append(self.plant.reset(np.array([start[0], start[1], 0.0]), 0.0))
-        plan = first
+        try:
+            self.poses.append(self.plant.reset(np.array([start[0], start[1], 0.0]), 0.0))
+        except PlantFailure as exc:
+            self.poses.append(self.plant.observe())
+            self.end(exc.status, name_obstacles(str(exc), len(self.scenario.boxes)))
+            self.event(EventKind.FAILURE, 0, self.message)
+            return False
+        return True
+
+    def at_goal(self) -> bool:
+        """The mission is over before it started: the robot stands at the goal already."""
+        status, _ = mission_ending(
+            self.poses[-1], self.scenario.goal, self.settings.goal_tolerance_m
+        )
+        return status is ExitStatus.REACHED
+
+    def rounds(self, plan: Plan, known: KnownMap, max_rounds: int) -> None:
+        """Execute, sense and repair until the route is done or the mission ended."""
         step_m = known.scenario.grid.resolution_m / 2
         for _ in range(max_rounds):
-            self.plans.append(replace(plan, extras=plan_extras(plan, self.scenario.params)))
+            self.plans.append(self.costed(plan))
             sight = self.sensor.lookahead(plan.segments, self.plant.observe().xyz, step_m)
             if not self.execute_round(plan, sight) or sight is None:
-                break
+                return
             repaired = self.repair(known, plan, sight)
             if repaired is None:
-                break
+                return
             plan = repaired
+        self.end(ExitStatus.TIMED_OUT, f"more than {max_rounds} planning rounds")
+
+    def finish(self) -> None:
+        """``reached`` within the goal tolerance, else the distance that was left."""
+        status, message = mission_ending(
+            self.poses[-1], self.scenario.goal, self.settings.goal_tolerance_m
+        )
+        last = max(len(self.executed) - 1, 0)
+        if status is ExitStatus.REACHED:
+            goal_dist = float(np.linalg.norm(self.poses[-1].xy - self.scenario.goal[:2]))
+            self.event(EventKind.GOAL_REACHED, last, f"{goal_dist * 100:.2f} cm from the goal")
         else:
-            self.end(ExitStatus.TIMED_OUT, f"more than {max_rounds} planning rounds")
+            self.end(status, message)
+            self.event(EventKind.FAILURE, last, message)
+
+    def run(self, first: Plan, known: KnownMap, max_rounds: int) -> None:
+        """The mission: stand at the start, then the rounds (none when the robot stands at
+        the goal already), then the goal check."""
+        if not self.stand_at_start() or self.at_goal():
+            self.plans.append(self.costed(first))  # the plan made, though never followed
+        else:
+            self.rounds(first, known, max_rounds)
         if self.status is ExitStatus.REACHED:
-            status, message = mission_ending(
-                self.poses[-1], self.scenario.goal, self.settings.goal_tolerance_m
-            )
-            last = max(len(self.executed) - 1, 0)
-            if status is ExitStatus.REACHED:
-                goal_dist = float(np.linalg.norm(self.poses[-1].xy - self.scenario.goal[:2]))
-                self.event(EventKind.GOAL_REACHED, last, f"{goal_dist * 100:.2f} cm from the goal")
-            else:
-                self.end(status, message)
-                self.event(EventKind.FAILURE, last, message)
+            self.finish()
+
+    def costed(self, plan: Plan) -> Plan:
+        """``plan`` with the energy model's figures as its extras (as every round records it)."""
+        return replace(plan, extras=plan_extras(plan, self.scenario.params))
 
     @property
     def true_boxes(self) -> tuple[Box, ...]:

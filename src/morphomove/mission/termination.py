@@ -22,15 +22,21 @@ from morphomove.world.boxes import points_in_boxes
 from morphomove.world.grid import Box
 
 
-def name_hidden(message: str, n_known: int) -> str:
-    """Name hidden obstacles in a plant's message: the plant is built from the true world,
-    where hidden obstacle ``m`` is ordinary obstacle ``n_known + m`` (``world.obstacles.K`` in
-    the kinematic plant's messages, geom ``obstacle_K`` in the twin's)."""
+def name_obstacles(message: str, n_known: int) -> str:
+    """Name obstacles in a plant's message by their scenario keys.
+
+    The plant is built from the true world, where hidden obstacle ``m`` is ordinary obstacle
+    ``n_known + m``; the kinematic plant says ``world.obstacles.K``, the twin names its geom
+    ``obstacle_K``. Known ones become ``world.obstacles.K``, hidden ones ``hidden obstacle m
+    (world.hidden_obstacles.m)``.
+    """
 
     def sub(match: re.Match[str]) -> str:
         k = int(match.group(1))
         if k < n_known:
-            return match.group(0)
+            return (
+                f"world.obstacles.{k}" if match.group(0).startswith("obstacle_") else match.group(0)
+            )
         return f"hidden obstacle {k - n_known} (world.hidden_obstacles.{k - n_known})"
 
     message = re.sub(r"(?:obstacle )?world\.obstacles\.(\d+)", sub, message)
@@ -53,7 +59,7 @@ def plant_failed(run: PieceRun, n_known: int) -> tuple[ExitStatus, str] | None:
     """The plant's or the walk controller's own ending (fell, diverged, timed out, ...)."""
     if run.failure is None:
         return None
-    return run.failure, name_hidden(run.message, n_known)
+    return run.failure, name_obstacles(run.message, n_known)
 
 
 def piece_ending(

@@ -107,8 +107,30 @@ def build_grid(
             "world.resolution_m",
         )
     occupied = rasterise_boxes(shape, resolution_m, boxes, inflation_m)
+    occupied |= outside_cells(shape, resolution_m, size_m)
     occupied.setflags(write=False)
     return VoxelGrid(occupied=occupied, resolution_m=resolution_m, size_m=tuple(size_m))  # type: ignore[arg-type]
+
+
+def outside_cells(
+    shape: tuple[int, int, int], resolution_m: float, size_m: tuple[float, float, float]
+) -> NDArray[np.bool_]:
+    """``(nx, ny, nz)`` bool array: the cells whose centre lies outside the world ``[0, size]``.
+
+    A size that is not a whole number of cells leaves a partial last cell on that axis
+    (``ceil(size / resolution)`` cells); its centre lies beyond the world's edge, so a route
+    through it would leave the world. :func:`build_grid` marks such cells occupied, so the
+    grid's free cells are exactly those whose centre lies in the world.
+    """
+    out = np.zeros(shape, dtype=bool)
+    for axis, (n, size) in enumerate(zip(shape, size_m, strict=True)):
+        centres = (np.arange(n) + 0.5) * resolution_m
+        beyond = centres > size + _EPS * resolution_m
+        if beyond.any():
+            index: list[slice | NDArray[np.bool_]] = [slice(None)] * 3
+            index[axis] = beyond
+            out[tuple(index)] = True
+    return out
 
 
 def rasterise_boxes(
