@@ -58,3 +58,29 @@ def test_segment_box_entry_agrees_with_dense_sampling(a, b):
     if f is not None:
         e = p + f * (q - p)
         assert np.all(e >= np.array(box[0]) - 1e-9) and np.all(e <= np.array(box[1]) + 1e-9)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(*[st.floats(-2, 2, allow_nan=False)] * 6), min_size=1, max_size=6),
+    st.tuples(*[st.floats(-3, 3, allow_nan=False)] * 3),
+    st.tuples(*[st.floats(-3, 3, allow_nan=False)] * 3),
+    st.booleans(),
+)
+def test_many_boxes_entry_equals_one_box_at_a_time(raw, p, q, axis_parallel) -> None:
+    """The vectorised slab test gives exactly the one-box fractions (inf for no entry)."""
+    from morphomove.world.boxes import segment_box_entry, segment_boxes_entry
+
+    boxes = [
+        ((min(a, d), min(b, e), min(c, f)), (max(a, d), max(b, e), max(c, f)))
+        for a, b, c, d, e, f in raw
+    ]
+    p_a, q_a = np.array(p), np.array(q)
+    if axis_parallel:
+        q_a[1:] = p_a[1:]  # a move along x only: the parallel-axis branch
+    lo = np.array([b[0] for b in boxes])
+    hi = np.array([b[1] for b in boxes])
+    many = segment_boxes_entry(p_a, q_a, lo, hi)
+    for k, box in enumerate(boxes):
+        one = segment_box_entry(p_a, q_a, box)
+        assert (one is None and many[k] == np.inf) or one == many[k]

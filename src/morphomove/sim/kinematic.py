@@ -116,7 +116,7 @@ from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.plant import PlantCapabilities, PlantFailure
 from morphomove.status import ExitStatus
-from morphomove.world.boxes import segment_box_entry
+from morphomove.world.boxes import segment_boxes_entry
 from morphomove.world.grid import Box
 from morphomove.world.polyline import simplify_polyline
 
@@ -215,6 +215,8 @@ class KinematicPlant:
         self.config = config if config is not None else KinematicPlantConfig.for_robot(params)
         self.flight = flight if flight is not None else FlightLimits()
         self.obstacles = tuple(obstacles)
+        corners = np.array(self.obstacles, dtype=float).reshape(-1, 2, 3)
+        self._box_lo, self._box_hi = corners[:, 0], corners[:, 1]  # (B, 3) each, for the checks
         self.walk_check_height_m = float(walk_check_height_m)
         self._hit = 0  # index of the obstacle entered, for the failure message
         if self.config.samples_per_substep < 1 or self.config.substep_duration_s <= 0:
@@ -239,14 +241,13 @@ class KinematicPlant:
     ) -> BodyPose | None:
         """The pose where the straight move ``p -> q`` (over ``t0_s .. t1_s``) first enters an
         obstacle, or ``None``; also remembers which obstacle in ``_hit``."""
-        best: tuple[float, int] | None = None
-        for idx, box in enumerate(self.obstacles):
-            f = segment_box_entry(p, q, box)
-            if f is not None and (best is None or f < best[0]):
-                best = (f, idx)
-        if best is None:
+        if not self.obstacles:
             return None
-        f, self._hit = best
+        entry = segment_boxes_entry(p, q, self._box_lo, self._box_hi)
+        self._hit = int(np.argmin(entry))  # the first box entered (lowest index on a tie)
+        f = float(entry[self._hit])
+        if not np.isfinite(f):
+            return None
         e = p + f * (q - p)
         return BodyPose(t0_s + f * (t1_s - t0_s), float(e[0]), float(e[1]), float(e[2]), 0.0)
 

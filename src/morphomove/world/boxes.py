@@ -93,3 +93,31 @@ def segment_box_entry(
         if t0 >= t1:
             return None
     return t0
+
+
+def segment_boxes_entry(
+    p: NDArray[np.float64],
+    q: NDArray[np.float64],
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    tol_m: float = ENTRY_TOL_M,
+) -> NDArray[np.float64]:
+    """:func:`segment_box_entry` for many boxes at once: ``(B,)`` entry fractions, ``inf``
+    where the segment ``p -> q`` (3,) does not enter the box.
+
+    ``lo``, ``hi`` are the boxes' ``(B, 3)`` corners. The same slab arithmetic as the one-box
+    version, so the fractions agree with it exactly (a test checks).
+    """
+    lo_s = np.asarray(lo, dtype=float) + tol_m
+    hi_s = np.asarray(hi, dtype=float) - tol_m
+    d = np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
+    parallel = np.abs(d) < 1e-15
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = (lo_s - p) / d
+        b = (hi_s - p) / d
+    t_lo = np.where(parallel, -np.inf, np.minimum(a, b))
+    t_hi = np.where(parallel, np.inf, np.maximum(a, b))
+    inside_parallel = np.all(~parallel | ((lo_s < p) & (p < hi_s)), axis=1)
+    t0 = np.maximum(0.0, t_lo.max(axis=1))
+    t1 = np.minimum(1.0, t_hi.min(axis=1))
+    return np.where(inside_parallel & (t0 < t1), t0, np.inf)
