@@ -32,7 +32,7 @@ from morphomove.planning.optimal import ModalSearch
 from morphomove.planning.plan import Plan, cells_to_segments
 from morphomove.planning.repair import _move_ok, repair_path
 from morphomove.status import ExitStatus
-from morphomove.world.boxes import box_distance_m
+from morphomove.world.boxes import Box, box_distance_m
 from morphomove.world.grid import rasterise_boxes
 from morphomove.world.scenario import Scenario
 
@@ -75,6 +75,67 @@ class GridMissionResult:
         return out
 
 
+def _maps(
+    scenario: Scenario, hidden: tuple[Box, ...]
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], list[NDArray[np.bool_]]]:
+    """The known map (``world.obstacles``), the true map (with the ``hidden`` boxes) and each
+    hidden box's occupancy, all inflated by ``planner.inflation_m``."""
+    grid = scenario.grid
+    infl = scenario.spec.planner.inflation_m
+    hidden_occ = [rasterise_boxes(grid.shape, grid.resolution_m, [b], infl) for b in hidden]
+    truth = np.array(grid.occupied, copy=True)
+    for occ in hidden_occ:
+        truth |= occ
+    known = np.array(grid.occupied, copy=True)
+    return known, truth, hidden_occ
+
+
+def _sense(
+    scenario: Scenario, hidden: tuple[Box, ...], cell: NDArray[np.int64], seen: list[bool]
+) -> tuple[list[int], tuple[float, float, float]]:
+    """Sensing at ``cell``: the indices of the ``hidden`` boxes not ``seen`` yet within
+    ``planner.sensor_range_m`` of the robot there (Euclidean distance to the box), and the
+    robot's position [m] (on the ground in a ground cell)."""
+    pos = scenario.grid.cell_to_world(cell)
+    if cell[2] == 0:
+        pos[2] = 0.0
+    range_m = scenario.spec.planner.sensor_range_m
+    new = [n for n, b in enumerate(hidden) if not seen[n] and box_distance_m(pos, b) <= range_m]
+    return new, (float(pos[0]), float(pos[1]), float(pos[2]))
+
+
+def _react(
+    sighting: tuple[int, tuple[float, float, float], list[int]],
+    replan: bool,
+    search: ModalSearch,
+    known: NDArray[np.bool_],
+    res: float,
+    path: NDArray[np.int64],
+    idx: int,
+    costs: Any,
+) -> tuple[ReplanEvent, tuple[NDArray[np.int64], int] | None]:
+    """The event of a ``(step, position, new boxes)`` sighting on the updated ``known`` map, and
+    the path and index to go on with: the repaired path from its first cell, the same ones
+    without ``replan``, ``None`` when the repair found no route."""
+    step, position, new = sighting
+    if not replan:
+        return ReplanEvent(step, position, tuple(new), "none", 0, 0.0), (path, idx)
+    rep = repair_path(search, known, res, path, idx, costs)
+    event = ReplanEvent(step, position, tuple(new), rep.method, rep.expanded, rep.time_s)
+    return event, ((rep.path, 0) if rep.found else None)
+
+
+def _move_check(truth: NDArray[np.bool_], path: NDArray[np.int64], idx: int) -> ExitStatus | None:
+    """The move check before leaving ``path[idx]``: ``REACHED`` at the path's end, ``COLLIDED``
+    when the next move enters, or cuts the corner of, an occupied cell of the true map,
+    ``None`` when the robot may move on."""
+    if idx == len(path) - 1:
+        return ExitStatus.REACHED
+    if not _move_ok(truth, path[idx], path[idx + 1]):
+        return ExitStatus.COLLIDED
+    return None
+
+
 def run_grid_mission(
     scenario: Scenario,
     objective: str = "energy",
@@ -107,13 +168,8 @@ def run_grid_mission(
         )
     grid = scenario.grid
     res = grid.resolution_m
-    infl = scenario.spec.planner.inflation_m
-    hidden = list(scenario.hidden_boxes)
-    hidden_occ = [rasterise_boxes(grid.shape, res, [b], infl) for b in hidden]
-    truth = np.array(grid.occupied, copy=True)
-    for occ in hidden_occ:
-        truth |= occ
-    known = np.array(grid.occupied, copy=True)
+    hidden = scenario.hidden_boxes
+    known, truth, hidden_occ = _maps(scenario, hidden)
     costs = edge_costs(energy_model(scenario.params), objective)
     search = ModalSearch(grid.shape)
     start = grid.world_to_cell(scenario.start)
@@ -132,44 +188,27 @@ def run_grid_mission(
     seen = [False] * len(hidden)
     events: list[ReplanEvent] = []
     visited = [path[0]]
-    status = ExitStatus.REACHED
-    range_m = scenario.spec.planner.sensor_range_m
+    status = ExitStatus.TIMED_OUT  # unless the loop ends before max_steps
     for step in range(max_steps):
-        here = path[idx]
-        pos = grid.cell_to_world(here)
-        if here[2] == 0:
-            pos[2] = 0.0
-        new = [n for n, b in enumerate(hidden) if not seen[n] and box_distance_m(pos, b) <= range_m]
+        new, position = _sense(scenario, hidden, path[idx], seen)
         if new:
             for n in new:
                 seen[n] = True
                 known |= hidden_occ[n]
-            position = (float(pos[0]), float(pos[1]), float(pos[2]))
-            if replan:
-                rep = repair_path(search, known, res, path, idx, costs)
-                if not rep.found:
-                    status = ExitStatus.NO_PATH
-                    events.append(
-                        ReplanEvent(
-                            step, position, tuple(new), rep.method, rep.expanded, rep.time_s
-                        )
-                    )
-                    break
-                path, idx = rep.path, 0
-                events.append(
-                    ReplanEvent(step, position, tuple(new), rep.method, rep.expanded, rep.time_s)
-                )
-            else:
-                events.append(ReplanEvent(step, position, tuple(new), "none", 0, 0.0))
-        if idx == len(path) - 1:
-            break
-        if not _move_ok(truth, path[idx], path[idx + 1]):
-            status = ExitStatus.COLLIDED
+            event, going_on = _react(
+                (step, position, new), replan, search, known, res, path, idx, costs
+            )
+            events.append(event)
+            if going_on is None:
+                status = ExitStatus.NO_PATH
+                break
+            path, idx = going_on
+        moved = _move_check(truth, path, idx)
+        if moved is not None:
+            status = moved
             break
         idx += 1
         visited.append(path[idx])
-    else:
-        status = ExitStatus.TIMED_OUT
     cells = np.asarray(visited, dtype=np.int64)
     travelled = Plan(cells_to_segments(cells, res), 0, 0.0, objective)
     if status is ExitStatus.REACHED and tuple(int(v) for v in cells[-1]) != goal:
