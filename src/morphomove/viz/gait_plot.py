@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 import numpy as np
@@ -38,37 +39,24 @@ def _workspace_mask(
     return X, Z, valid.astype(float)
 
 
-def gait_figure(
-    loop: FootLoop, params: MorphoGearParams, ik: LegIK | None = None, n_poses: int = 6
-) -> Figure:
-    """The loop in the leg plane with the limb at ``n_poses`` instants, and the joint angles.
-
-    Parameters
-    ----------
-    loop : the foot loop (:func:`morphomove.gait.trajectory.foot_loop`)
-    params : robot geometry and joint limits
-    ik : the loop's inverse kinematics (computed if not given)
-    n_poses : instants at which the limb is drawn
-    """
-    if ik is None:
-        ik = leg_ik(loop.foot_m, params)
-    fig = Figure(figsize=(12.5, 5.4))
-    ax, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.15, 1.0]})
+def _draw_ground_and_workspace(
+    ax: Any, params: MorphoGearParams, xlim: tuple[float, float], zlim: tuple[float, float]
+) -> None:
+    """The part of the leg plane the limb can reach (shaded), and the ground at z = -H."""
     H = params.body_height_m
-    foot = loop.foot_m
-    st = loop.in_stance
-
-    # ---- leg plane
-    xlim, zlim = (-0.16, 0.38), (-H - 0.04, 0.04)
     X, Z, valid = _workspace_mask(params, xlim, zlim)
     ax.contourf(X, Z, valid, levels=[0.5, 1.5], colors=["#dde8f3"], zorder=0)
     ax.fill([], [], color="#dde8f3", label="reachable within Table I limits")
     ax.axhline(-H, color="0.35", lw=1.2, zorder=1)
     ax.fill_between([-0.2, 0.4], -H - 0.05, -H, color="0.75", zorder=1, lw=0)
-    ring = np.vstack([foot, foot[:1]])
-    ax.plot(ring[:, 0], ring[:, 1], color=SWING_COLOUR, lw=2.2, label="swing (Archimedes spiral)")
-    ax.plot(foot[st, 0], foot[st, 1], color=STANCE_COLOUR, lw=3.2, label="stance (z = -H)")
-    # limb at a few instants, colour = time
+
+
+def _draw_limb_poses(
+    ax: Any, loop: FootLoop, params: MorphoGearParams, ik: LegIK, n_poses: int
+) -> None:
+    """The limb (hip, knee, foot) at ``n_poses`` instants, coloured by time, each foot labelled
+    with its phase."""
+    foot = loop.foot_m
     idx = np.linspace(0, len(foot), n_poses, endpoint=False).astype(int)
     cmap = matplotlib.colormaps.get_cmap("viridis")
     for k, j in enumerate(idx):
@@ -95,9 +83,11 @@ def gait_figure(
             fontsize=8,
             color=col,
         )
-    ax.plot(0, 0, "ks", ms=8, zorder=4)
-    ax.annotate("hip", (0, 0), textcoords="offset points", xytext=(6, 4), fontsize=9)
-    # direction arrows on stance and swing
+
+
+def _draw_direction_arrows(ax: Any, loop: FootLoop) -> None:
+    """An arrow along the loop in the middle of the stance and at 60 % of the swing."""
+    foot, st = loop.foot_m, loop.in_stance
     j_st = int(np.flatnonzero(st)[len(np.flatnonzero(st)) // 2])
     j_sw = int(np.flatnonzero(~st)[int(len(np.flatnonzero(~st)) * 0.6)])
     for j, arrow_colour in ((j_st, STANCE_COLOUR), (j_sw, SWING_COLOUR)):
@@ -107,6 +97,24 @@ def gait_figure(
             foot[j - 1],
             arrowprops={"arrowstyle": "-|>", "color": arrow_colour, "lw": 2},
         )
+
+
+def _draw_leg_plane(
+    ax: Any, loop: FootLoop, params: MorphoGearParams, ik: LegIK, n_poses: int
+) -> None:
+    """Left panel: workspace, ground, the loop (swing and stance), limb poses, hip, arrows."""
+    H = params.body_height_m
+    foot = loop.foot_m
+    st = loop.in_stance
+    xlim, zlim = (-0.16, 0.38), (-H - 0.04, 0.04)
+    _draw_ground_and_workspace(ax, params, xlim, zlim)
+    ring = np.vstack([foot, foot[:1]])
+    ax.plot(ring[:, 0], ring[:, 1], color=SWING_COLOUR, lw=2.2, label="swing (Archimedes spiral)")
+    ax.plot(foot[st, 0], foot[st, 1], color=STANCE_COLOUR, lw=3.2, label="stance (z = -H)")
+    _draw_limb_poses(ax, loop, params, ik, n_poses)
+    ax.plot(0, 0, "ks", ms=8, zorder=4)
+    ax.annotate("hip", (0, 0), textcoords="offset points", xytext=(6, 4), fontsize=9)
+    _draw_direction_arrows(ax, loop)
     ax.set_aspect("equal")
     ax.set_xlim(*xlim)
     ax.set_ylim(*zlim)
@@ -120,8 +128,11 @@ def gait_figure(
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
 
-    # ---- joint angles
+
+def _draw_joint_angles(ax2: Any, loop: FootLoop, params: MorphoGearParams, ik: LegIK) -> None:
+    """Right panel: theta1 and theta2 over the cycle, the joint limits, stance / swing shaded."""
     ph = loop.phase
+    st = loop.in_stance
     for vals, name, line_colour in (
         (ik.theta1_rad, "theta1 (hip)", "tab:green"),
         (ik.theta2_rad, "theta2 (knee)", "tab:purple"),
@@ -140,6 +151,26 @@ def gait_figure(
     ax2.set_title("joint angles, eqs. (IK1)-(IK3); dashed: Table I limits", fontsize=10)
     ax2.legend(loc="lower right", fontsize=8)
     ax2.grid(alpha=0.3)
+
+
+def gait_figure(
+    loop: FootLoop, params: MorphoGearParams, ik: LegIK | None = None, n_poses: int = 6
+) -> Figure:
+    """The loop in the leg plane with the limb at ``n_poses`` instants, and the joint angles.
+
+    Parameters
+    ----------
+    loop : the foot loop (:func:`morphomove.gait.trajectory.foot_loop`)
+    params : robot geometry and joint limits
+    ik : the loop's inverse kinematics (computed if not given)
+    n_poses : instants at which the limb is drawn
+    """
+    if ik is None:
+        ik = leg_ik(loop.foot_m, params)
+    fig = Figure(figsize=(12.5, 5.4))
+    ax, ax2 = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.15, 1.0]})
+    _draw_leg_plane(ax, loop, params, ik, n_poses)
+    _draw_joint_angles(ax2, loop, params, ik)
     fig.tight_layout()
     return fig
 

@@ -11,6 +11,7 @@ built without pyplot (no backend is chosen for the user); files are written atom
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,43 +22,12 @@ from matplotlib.patches import Rectangle
 from morphomove.control.reference import make_path, project
 from morphomove.io import write_atomic
 from morphomove.mission.metrics import cross_track_errors
-from morphomove.mission.results import EventKind, MissionResult
+from morphomove.mission.results import EventKind, MissionResult, SegmentRun
+from morphomove.viz.common import box_edges, frame_3d_view, frame_top_view
 
 __all__ = ["mission_figure", "save_mission_plot"]
 
 COLOURS = {"walk": "tab:blue", "fly": "tab:red"}
-
-
-def _box_edges(lo: Any, hi: Any) -> list[np.ndarray]:
-    x0, y0, z0 = lo
-    x1, y1, z1 = hi
-    c = np.array(
-        [
-            [x0, y0, z0],
-            [x1, y0, z0],
-            [x1, y1, z0],
-            [x0, y1, z0],
-            [x0, y0, z1],
-            [x1, y0, z1],
-            [x1, y1, z1],
-            [x0, y1, z1],
-        ]
-    )
-    pairs = [
-        (0, 1),
-        (1, 2),
-        (2, 3),
-        (3, 0),
-        (4, 5),
-        (5, 6),
-        (6, 7),
-        (7, 4),
-        (0, 4),
-        (1, 5),
-        (2, 6),
-        (3, 7),
-    ]
-    return [c[[a, b]] for a, b in pairs]
 
 
 def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> None:
@@ -76,7 +46,7 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> No
                 label="hidden obstacle" if n == 0 else None,
             )
         )
-        for e in _box_edges(lo, hi):
+        for e in box_edges(lo, hi):
             ax_3d.plot(e[:, 0], e[:, 1], e[:, 2], "--", color="tab:purple", lw=0.8)
     if not hidden:
         return
@@ -104,24 +74,38 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> No
             ax_top.plot([p[0], q[0]], [p[1], q[1]], "-", color="tab:purple", lw=0.6, alpha=0.6)
 
 
-def mission_figure(result: MissionResult, scenario: Any) -> Figure:
-    """Top view, 3D view and walk error of a mission; with hidden obstacles in ``scenario``,
-    also the first plan and the sightings of ``result``."""
-    fig = Figure(figsize=(16, 5.2))
-    ax_top = fig.add_subplot(1, 3, 1)
-    ax_3d = fig.add_subplot(1, 3, 2, projection="3d")
-    ax_err = fig.add_subplot(1, 3, 3)
-    for lo, hi in scenario.boxes:
+def _draw_obstacles(ax_top: Any, ax_3d: Any, boxes: Sequence[Any]) -> None:
+    """The known boxes: filled from above, as edges in 3D."""
+    for lo, hi in boxes:
         ax_top.add_patch(
             Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], color="0.6", alpha=0.6)
         )
-        for e in _box_edges(lo, hi):
+        for e in box_edges(lo, hi):
             ax_3d.plot(e[:, 0], e[:, 1], e[:, 2], color="0.5", lw=0.8)
-    _hidden(ax_top, ax_3d, scenario, result)
-    if result.plan is not None:
-        pts = result.reference
-        ax_top.plot(pts[:, 0], pts[:, 1], "k--", lw=1.2, label="planned path")
-        ax_3d.plot(pts[:, 0], pts[:, 1], pts[:, 2], "k--", lw=1.0)
+
+
+def _draw_walk_error(ax_err: Any, s: SegmentRun, seg: np.ndarray, ref: Any, offset: float) -> float:
+    """The cross-track error of one walk segment against its reference, at every sample and at
+    the gait-cycle ends, along the executed reference from ``offset`` [m]; returns the largest
+    cycle-end error [m] (0 without cycle ends)."""
+    path = make_path(ref)
+    along, hint = [], 0.0
+    for p in seg[:, 1:3]:
+        hint = project(path, p, s_hint_m=hint)
+        along.append(offset + hint)
+    err = cross_track_errors(seg[:, 1:3], ref)
+    ax_err.plot(along, err * 100, "-", color="0.85", lw=0.4)
+    ends = [k - s.first_pose for k in s.cycle_end_poses]
+    if not ends:
+        return 0.0
+    ax_err.plot(np.asarray(along)[ends], err[ends] * 100, ".-", color=COLOURS[s.mode], ms=4, lw=1.0)
+    return float(err[ends].max())
+
+
+def _draw_executed(ax_top: Any, ax_3d: Any, ax_err: Any, result: MissionResult) -> float:
+    """The executed trajectory by phase in the two views, each segment's stretch of the
+    executed reference shaded in the error panel, and the walk error; returns the largest
+    cycle-end error [m]."""
     traj = result.trajectory
     offset = 0.0  # arc length of the executed reference before the current segment [m]
     peak = 0.0  # largest cycle-end error [m]
@@ -133,21 +117,16 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
         ref = s.reference_m if s.reference_m is not None else seg[:, 1:4]
         length = float(np.linalg.norm(np.diff(ref, axis=0), axis=1).sum())
         if s.mode == "walk" and len(seg) > 1:
-            path = make_path(ref)
-            along, hint = [], 0.0
-            for p in seg[:, 1:3]:
-                hint = project(path, p, s_hint_m=hint)
-                along.append(offset + hint)
-            err = cross_track_errors(seg[:, 1:3], ref)
-            ax_err.plot(along, err * 100, "-", color="0.85", lw=0.4)
-            ends = [k - s.first_pose for k in s.cycle_end_poses]
-            if ends:
-                peak = max(peak, float(err[ends].max()))
-                ax_err.plot(np.asarray(along)[ends], err[ends] * 100, ".-", color=c, ms=4, lw=1.0)
+            peak = max(peak, _draw_walk_error(ax_err, s, seg, ref, offset))
         ax_err.axvspan(offset, offset + length, color=c, alpha=0.06)
         offset += length
     for label, c in (("walk", COLOURS["walk"]), ("fly", COLOURS["fly"])):
         ax_top.plot([], [], color=c, label=f"executed: {label}")
+    return peak
+
+
+def _draw_markers(ax_top: Any, ax_3d: Any, result: MissionResult, scenario: Any) -> None:
+    """Take-off (^) and landing (v) events, start (o) and goal (*) in the two views."""
     kinds = {EventKind.TAKE_OFF: ("^", "take-off"), EventKind.LANDING: ("v", "landing")}
     for kind, (marker, label) in kinds.items():
         ev = [e for e in result.events if e.kind is kind]
@@ -160,34 +139,47 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
     ax_top.plot(gl[0], gl[1], "*", color="gold", mec="k", ms=13, label="goal")
     ax_3d.plot([st[0]], [st[1]], [st[2]], "o", color="tab:green")
     ax_3d.plot([gl[0]], [gl[1]], [gl[2]], "*", color="gold", mec="k", ms=11)
-    size = scenario.spec.world.size_m
-    ax_top.set_xlim(0, size[0])
-    ax_top.set_ylim(0, size[1])
-    ax_top.set_aspect("equal")
-    ax_top.set_xlabel("x [m]")
-    ax_top.set_ylabel("y [m]")
-    ax_top.legend(loc="upper left", fontsize=7)
-    ax_top.set_title("top view")
-    ax_3d.set_xlim(0, size[0])
-    ax_3d.set_ylim(0, size[1])
-    ax_3d.set_zlim(0, size[2])
-    ax_3d.set_xlabel("x [m]")
-    ax_3d.set_ylabel("y [m]")
-    ax_3d.set_zlabel("z [m]")
-    ax_3d.set_title("3D")
+
+
+def _finish_error(ax_err: Any, peak_m: float, result: MissionResult) -> None:
+    """Labels, legend, y range (3x the largest cycle-end error) and title of the error panel."""
     m = result.metrics
     ax_err.set_xlabel("distance along the executed reference [m] (blue: walk, red: fly)")
     ax_err.set_ylabel("cross-track error of the walk [cm]")
     ax_err.grid(True, alpha=0.3)
     ax_err.plot([], [], ".-", color=COLOURS["walk"], label="gait-cycle ends")
     ax_err.plot([], [], "-", color="0.85", label="every sample (with the gait's zig-zag, clipped)")
-    if peak > 0:
-        ax_err.set_ylim(0.0, max(3.0 * peak * 100, 1.0))
+    if peak_m > 0:
+        ax_err.set_ylim(0.0, max(3.0 * peak_m * 100, 1.0))
     ax_err.legend(loc="upper right", fontsize=7)
     title = "cross-track error of the walk segments"
     if m is not None:
         title += f"\ncycle ends: RMSE {m.rmse_m * 100:.2f} cm, max {m.max_error_m * 100:.2f} cm"
     ax_err.set_title(title, fontsize=9)
+
+
+def mission_figure(result: MissionResult, scenario: Any) -> Figure:
+    """Top view, 3D view and walk error of a mission; with hidden obstacles in ``scenario``,
+    also the first plan and the sightings of ``result``."""
+    fig = Figure(figsize=(16, 5.2))
+    ax_top = fig.add_subplot(1, 3, 1)
+    ax_3d = fig.add_subplot(1, 3, 2, projection="3d")
+    ax_err = fig.add_subplot(1, 3, 3)
+    _draw_obstacles(ax_top, ax_3d, scenario.boxes)
+    _hidden(ax_top, ax_3d, scenario, result)
+    if result.plan is not None:
+        pts = result.reference
+        ax_top.plot(pts[:, 0], pts[:, 1], "k--", lw=1.2, label="planned path")
+        ax_3d.plot(pts[:, 0], pts[:, 1], pts[:, 2], "k--", lw=1.0)
+    peak = _draw_executed(ax_top, ax_3d, ax_err, result)
+    _draw_markers(ax_top, ax_3d, result, scenario)
+    size = scenario.spec.world.size_m
+    frame_top_view(ax_top, size)
+    ax_top.legend(loc="upper left", fontsize=7)
+    ax_top.set_title("top view")
+    frame_3d_view(ax_3d, size)
+    ax_3d.set_title("3D")
+    _finish_error(ax_err, peak, result)
     fig.suptitle(
         f"{scenario.name}: {' -> '.join(result.modes_executed)}, {result.status.value} "
         f"({result.sim} plant, seed {result.seed})"

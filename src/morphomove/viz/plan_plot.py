@@ -8,6 +8,7 @@ blocky), walk segments in blue, fly segments in red, take-off (^) and landing (v
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +20,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from morphomove.io import write_atomic
 from morphomove.planning.plan import Mode, Plan
+from morphomove.viz.common import box_faces, frame_3d_view, frame_top_view
 
 if TYPE_CHECKING:
     from morphomove.world.scenario import Scenario
@@ -41,41 +43,9 @@ def _transitions(plan: Plan) -> tuple[list[Any], list[Any]]:
     return takeoffs, landings
 
 
-def _box_faces(lo: Any, hi: Any) -> list[list[tuple[float, float, float]]]:
-    x0, y0, z0 = lo
-    x1, y1, z1 = hi
-    v = [
-        (x0, y0, z0),
-        (x1, y0, z0),
-        (x1, y1, z0),
-        (x0, y1, z0),
-        (x0, y0, z1),
-        (x1, y0, z1),
-        (x1, y1, z1),
-        (x0, y1, z1),
-    ]
-    idx = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (2, 3, 7, 6), (1, 2, 6, 5), (0, 3, 7, 4)]
-    return [[v[i] for i in f] for f in idx]
-
-
-def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
-    """The top view (left) and 3D view (right) of ``plan`` in ``scenario``'s world."""
-    sx, sy, sz = scenario.spec.world.size_m
-    boxes = [
-        (np.clip(lo, 0, (sx, sy, sz)), np.clip(hi, 0, (sx, sy, sz))) for lo, hi in scenario.boxes
-    ]
-    takeoffs, landings = _transitions(plan)
-    pts = plan.points
-    start, goal = pts[0], pts[-1]
-
-    fig = Figure(figsize=(13.0, 6.4), layout="constrained")
-    gs = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.1], height_ratios=[2.2, 1.0])
-    top = fig.add_subplot(gs[0, 0])
-    prof = fig.add_subplot(gs[1, 0])
-    # computed_zorder off: the route is drawn over the (transparent) obstacles, not behind them
-    ax3 = fig.add_subplot(gs[:, 1], projection="3d", computed_zorder=False)
-
-    # ---- top view
+def _draw_obstacles_top(top: Any, boxes: list[Any], size_m: Sequence[float]) -> None:
+    """The boxes seen from above, each labelled with its top height when wide enough."""
+    sx, sy = size_m[0], size_m[1]
     for lo, hi in boxes:
         top.add_patch(
             Rectangle(
@@ -100,6 +70,11 @@ def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
             rotation=90 if (hi[1] - lo[1]) > 2.5 * (hi[0] - lo[0]) else 0,
             zorder=2,
         )
+
+
+def _draw_route(top: Any, prof: Any, ax3: Any, plan: Plan) -> float:
+    """Every segment in its mode's colour in the three views (the legend names each mode once);
+    returns the route's length [m], the end of the profile's distance axis."""
     labelled: set[Mode] = set()
     travelled = 0.0
     for seg in plan.segments:
@@ -114,77 +89,85 @@ def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
         ax3.plot(
             seg.points[:, 0], seg.points[:, 1], seg.points[:, 2], color=colour, lw=2.2, zorder=3
         )
+    return travelled
+
+
+def _draw_markers(top: Any, ax3: Any, plan: Plan) -> None:
+    """Take-off (^), landing (v), start (o) and goal (*) in the top and 3D views."""
+    takeoffs, landings = _transitions(plan)
+    pts = plan.points
     markers = [
         (takeoffs, "^", "take-off", "tab:orange"),
         (landings, "v", "landing", "tab:purple"),
-        ([start], "o", "start", "tab:green"),
-        ([goal], "*", "goal", "gold"),
+        ([pts[0]], "o", "start", "tab:green"),
+        ([pts[-1]], "*", "goal", "gold"),
     ]
     for group, marker, label, colour in markers:
         if not group:
             continue
         arr = np.asarray(group)
         size = 220 if marker == "*" else 80
-        top.scatter(
-            arr[:, 0],
-            arr[:, 1],
-            marker=marker,
-            s=size,
-            c=colour,
-            edgecolors="k",
-            label=label,
-            zorder=4,
-        )
-        ax3.scatter(
-            arr[:, 0],
-            arr[:, 1],
-            arr[:, 2],
-            marker=marker,
-            s=size,
-            c=colour,
-            edgecolors="k",
-            depthshade=False,
-            zorder=4,
-        )
-    top.set_xlim(0, sx)
-    top.set_ylim(0, sy)
-    top.set_aspect("equal")
-    top.set_xlabel("x [m]")
-    top.set_ylabel("y [m]")
+        style = {"marker": marker, "s": size, "c": colour, "edgecolors": "k", "zorder": 4}
+        top.scatter(arr[:, 0], arr[:, 1], label=label, **style)
+        ax3.scatter(arr[:, 0], arr[:, 1], arr[:, 2], depthshade=False, **style)
+
+
+def _finish_top(top: Any, size_m: Sequence[float]) -> None:
+    """Frame, grid, legend (above the view) and title of the top view."""
+    frame_top_view(top, size_m)
     top.grid(True, alpha=0.3)
     top.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6, fontsize=8, frameon=False)
     top.set_title("top view (obstacle heights in white)", pad=22, fontsize=10)
 
-    # ---- altitude along the route
+
+def _draw_profile(prof: Any, boxes: list[Any], height_m: float, travelled_m: float) -> None:
+    """The obstacle tops (dashed) behind the altitude along the route, and the profile's frame."""
     wall_tops = [float(hi[2]) for _, hi in boxes]
     for h in sorted(set(wall_tops)):
         prof.axhline(h, color=OBSTACLE_COLOUR, lw=0.8, ls="--")
-    prof.set_xlim(0, max(travelled, 1e-9))
-    prof.set_ylim(0, sz)
+    prof.set_xlim(0, max(travelled_m, 1e-9))
+    prof.set_ylim(0, height_m)
     prof.set_xlabel("distance along the route [m]")
     prof.set_ylabel("z [m]")
     prof.set_title("altitude (dashed: obstacle tops)", fontsize=10)
     prof.grid(True, alpha=0.3)
 
-    # ---- 3D view
-    faces = [f for lo, hi in boxes for f in _box_faces(lo, hi)]
+
+def _draw_3d(ax3: Any, boxes: list[Any], size_m: Sequence[float]) -> None:
+    """The boxes (transparent faces) in the 3D view, and its frame and viewpoint."""
+    faces = [f for lo, hi in boxes for f in box_faces(lo, hi)]
     if faces:
         ax3.add_collection3d(
             Poly3DCollection(
                 faces, facecolor=OBSTACLE_COLOUR, edgecolor="0.35", alpha=0.3, lw=0.4, zorder=1
             )
         )
-    ax3.set_xlim(0, sx)
-    ax3.set_ylim(0, sy)
-    ax3.set_zlim(0, sz)
-    ax3.set_box_aspect((sx, sy, sz), zoom=0.9)  # room for the z label
-    ax3.set_xlabel("x [m]")
-    ax3.set_ylabel("y [m]")
-    ax3.set_zlabel("z [m]")
+    frame_3d_view(ax3, size_m)
+    ax3.set_box_aspect(tuple(size_m), zoom=0.9)  # room for the z label
     ax3.view_init(elev=24, azim=-62)
     for axis in (ax3.xaxis, ax3.yaxis, ax3.zaxis):
         axis.set_major_locator(MaxNLocator(5))
     ax3.set_title("3D view", fontsize=10)
+
+
+def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
+    """The top view (left) and 3D view (right) of ``plan`` in ``scenario``'s world."""
+    size = scenario.spec.world.size_m
+    boxes = [(np.clip(lo, 0, size), np.clip(hi, 0, size)) for lo, hi in scenario.boxes]
+
+    fig = Figure(figsize=(13.0, 6.4), layout="constrained")
+    gs = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.1], height_ratios=[2.2, 1.0])
+    top = fig.add_subplot(gs[0, 0])
+    prof = fig.add_subplot(gs[1, 0])
+    # computed_zorder off: the route is drawn over the (transparent) obstacles, not behind them
+    ax3 = fig.add_subplot(gs[:, 1], projection="3d", computed_zorder=False)
+
+    _draw_obstacles_top(top, boxes, size)
+    travelled = _draw_route(top, prof, ax3, plan)
+    _draw_markers(top, ax3, plan)
+    _finish_top(top, size)
+    _draw_profile(prof, boxes, size[2], travelled)
+    _draw_3d(ax3, boxes, size)
 
     modes = " \u2192 ".join(plan.modes)
     fig.suptitle(
