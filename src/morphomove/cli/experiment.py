@@ -11,9 +11,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 from morphomove.cli import add_plant_options, positive_int, walk_controller
+
+if TYPE_CHECKING:
+    from morphomove.control.base import WalkSettings
+    from morphomove.mission.experiments import ExperimentRun
 
 
 def register(sub: Any) -> None:
@@ -43,7 +48,7 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _line(run: Any) -> str:
+def _line(run: ExperimentRun) -> str:
     m = run.metrics
     return (
         f"{run.name} {run.controller:<9}: RMSE {m.rmse_m * 100:.2f} cm, "
@@ -54,60 +59,62 @@ def _line(run: Any) -> str:
     )
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the experiment(s), print the summary, write the outputs."""
-    from morphomove.cli import check_output_paths
-    from morphomove.control.base import make_walk_controller, walk_settings
-    from morphomove.errors import ScenarioError
+def _progress(text: str) -> None:
+    """A progress line, to stderr."""
+    print(text, file=sys.stderr, flush=True)
+
+
+def _write_outputs(
+    args: argparse.Namespace,
+    plotted: Sequence[ExperimentRun],
+    document: Callable[[], dict[str, Any]],
+) -> None:
+    """``--plot``: the figure of the ``plotted`` runs; ``--json``: ``document()``; a ``wrote``
+    line for each."""
     from morphomove.io import write_json
-    from morphomove.mission.experiments import (
-        CONTROLLERS,
-        comparison_json,
-        experiment_path,
-        paper_table,
-        run_experiment,
-    )
+
+    if args.plot:
+        from morphomove.viz.experiment_plot import save_experiment_plot
+
+        save_experiment_plot(plotted, args.plot)
+        print(f"wrote {args.plot}")
+    if args.json:
+        write_json(args.json, document())
+        print(f"wrote {args.json}")
+
+
+def _paper_table(args: argparse.Namespace, settings: WalkSettings) -> int:
+    """``NAME = paper-table``: print Table III over ``--seeds`` seeds, plot the runs of
+    ``--seed``."""
+    from morphomove.mission.experiments import paper_table
     from morphomove.robot import DEFAULT_PARAMS
-    from morphomove.sim.registry import plant_kinds
-    from morphomove.world.schema import ControllerSpec
 
-    check_output_paths({"--plot": args.plot, "--json": args.json})
-    settings = walk_settings(ControllerSpec(), DEFAULT_PARAMS, args.horizon)
-    if args.sim not in plant_kinds():  # before any work (building a twin plant is not free)
-        raise ScenarioError(
-            f"unknown simulator {args.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
-        )
+    table = paper_table(
+        args.sim,
+        args.seeds,
+        args.seed,
+        args.disturbance,
+        DEFAULT_PARAMS,
+        settings,
+        progress=_progress,
+    )
+    print(table.format())
+    first = [r for r in table.runs if r.seed == args.seed]
+    _write_outputs(args, first, table.to_json)
+    return 0
 
-    def progress(text: str) -> None:
-        print(text, file=sys.stderr, flush=True)
 
-    if args.name == "paper-table":
-        table = paper_table(
-            args.sim,
-            args.seeds,
-            args.seed,
-            args.disturbance,
-            DEFAULT_PARAMS,
-            settings,
-            progress=progress,
-        )
-        print(table.format())
-        if args.plot:
-            from morphomove.viz.experiment_plot import save_experiment_plot
-
-            first = [r for r in table.runs if r.seed == args.seed]
-            save_experiment_plot(first, args.plot)
-            print(f"wrote {args.plot}")
-        if args.json:
-            write_json(args.json, table.to_json())
-            print(f"wrote {args.json}")
-        return 0
+def _experiments(args: argparse.Namespace, settings: WalkSettings) -> list[ExperimentRun]:
+    """Run experiment ``NAME`` with each controller, printing a summary line per run."""
+    from morphomove.control.base import make_walk_controller
+    from morphomove.mission.experiments import CONTROLLERS, experiment_path, run_experiment
+    from morphomove.robot import DEFAULT_PARAMS
 
     experiment_path(args.name)  # unknown name -> exit 2
     controllers = [args.controller] if args.controller else list(CONTROLLERS)
     runs = []
     for ctl in controllers:
-        progress(f"{args.name}: walking with {ctl} on the {args.sim} plant (seed {args.seed})")
+        _progress(f"{args.name}: walking with {ctl} on the {args.sim} plant (seed {args.seed})")
         r = run_experiment(
             args.name,
             ctl,
@@ -120,16 +127,31 @@ def run(args: argparse.Namespace) -> int:
         )
         runs.append(r)
         print(_line(r))
+    return runs
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the experiment(s), print the summary, write the outputs."""
+    from morphomove.cli import check_output_paths
+    from morphomove.control.base import walk_settings
+    from morphomove.errors import ScenarioError
+    from morphomove.mission.experiments import comparison_json
+    from morphomove.robot import DEFAULT_PARAMS
+    from morphomove.sim.registry import plant_kinds
+    from morphomove.world.schema import ControllerSpec
+
+    check_output_paths({"--plot": args.plot, "--json": args.json})
+    settings = walk_settings(ControllerSpec(), DEFAULT_PARAMS, args.horizon)
+    if args.sim not in plant_kinds():  # before any work (building a twin plant is not free)
+        raise ScenarioError(
+            f"unknown simulator {args.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
+        )
+    if args.name == "paper-table":
+        return _paper_table(args, settings)
+    runs = _experiments(args, settings)
     if len(runs) == 2:
         doc = comparison_json(runs)
         imp = doc["improvement_percent"]
         print(f"improvement with MPC: RMSE {imp['rmse']:.2f} %, max error {imp['max_error']:.2f} %")
-    if args.plot:
-        from morphomove.viz.experiment_plot import save_experiment_plot
-
-        save_experiment_plot(runs, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        write_json(args.json, comparison_json(runs))
-        print(f"wrote {args.json}")
+    _write_outputs(args, runs, lambda: comparison_json(runs))
     return 0

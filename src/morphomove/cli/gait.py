@@ -13,7 +13,13 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from morphomove.gait.kinematics import LegIK
+    from morphomove.gait.params import GaitParams
+    from morphomove.gait.trajectory import FootLoop, StanceRange
+    from morphomove.robot import MorphoGearParams
 
 DEFAULT_STEP_LENGTH_M = 0.15
 
@@ -46,38 +52,36 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Compute, print, write; errors propagate as MorphoMoveError (exit 2 for bad input)."""
-    from morphomove.cli import check_output_paths
+def _check(args: argparse.Namespace, a_max_m: float) -> None:
+    """Refuse a step length outside ``(0, a_max]`` and fewer than 2 samples (exit 2)."""
     from morphomove.errors import ParameterError
-    from morphomove.gait.kinematics import leg_ik
-    from morphomove.gait.params import DEFAULT_GAIT
-    from morphomove.gait.trajectory import foot_loop, stance_range
-    from morphomove.io import write_json
-    from morphomove.robot import DEFAULT_PARAMS
 
-    check_output_paths(
-        {"--plot": args.plot, "--schedule-plot": args.schedule_plot, "--json": args.json}
-    )
-    params, gait = DEFAULT_PARAMS, DEFAULT_GAIT
     a = args.step_length
-    if not (math.isfinite(a) and 0.0 < a <= params.a_max_m):
+    if not (math.isfinite(a) and 0.0 < a <= a_max_m):
         raise ParameterError(
-            f"must be in (0, a_max] with a_max = {params.a_max_m:.4f} m "
+            f"must be in (0, a_max] with a_max = {a_max_m:.4f} m "
             f"(paper eq. amax, sqrt((l_F + l_T)^2 - H^2)), got {a}",
             "--step-length",
         )
     if args.samples < 2:
         raise ParameterError(f"must be at least 2, got {args.samples}", "--samples")
-    loop = foot_loop(a, params, gait, samples_per_half=args.samples, leading=True)
-    ik = leg_ik(loop.foot_m, params).require_valid(params, "foot loop")
-    rng = stance_range(params, gait)
 
+
+def _summary(
+    a: float,
+    loop: FootLoop,
+    ik: LegIK,
+    rng: StanceRange,
+    params: MorphoGearParams,
+    samples: int,
+) -> list[str]:
+    """The four summary lines of the loop of step length ``a`` [m]: its size, its stance, its
+    swing and the joint-angle ranges."""
     t1, t2 = [math.degrees(v) for v in ik.theta1_rad], [math.degrees(v) for v in ik.theta2_rad]
     x = loop.foot_m[:, 0]
-    lines = [
+    return [
         f"canter foot loop: a = {a:.4f} m (a_max = {params.a_max_m:.4f} m), "
-        f"{len(x)} samples ({args.samples} per half cycle)",
+        f"{len(x)} samples ({samples} per half cycle)",
         f"stance z = -{params.body_height_m:.3f} m, x {loop.stance_center_m - a / 2:+.4f} .. "
         f"{loop.stance_center_m + a / 2:+.4f} m around x_c = {loop.stance_center_m:+.4f} m "
         f"(feasible x_c {rng.lo_m:+.4f} .. {rng.hi_m:+.4f} m)",
@@ -86,6 +90,42 @@ def run(args: argparse.Namespace) -> int:
         f"theta1 {min(t1):.2f} .. {max(t1):.2f} deg, theta2 {min(t2):.2f} .. {max(t2):.2f} deg "
         f"(limits -90 .. 0 deg)",
     ]
+
+
+def _gait_json(
+    a: float, loop: FootLoop, ik: LegIK, rng: StanceRange, params: MorphoGearParams
+) -> dict[str, Any]:
+    """The ``gait --json`` contract of the loop of step length ``a`` [m]."""
+    return {
+        "a_max_m": params.a_max_m,
+        "step_length_m": a,
+        "foot": loop.foot_m.tolist(),
+        "theta1_rad": ik.theta1_rad.tolist(),
+        "theta2_rad": ik.theta2_rad.tolist(),
+        "limb": "front_left (leading limb of pair 0; a > 0 retracts it in stance)",
+        "phase": loop.phase.tolist(),
+        "in_stance": loop.in_stance.tolist(),
+        "stance_center_m": loop.stance_center_m,
+        "stance_center_range_m": [rng.lo_m, rng.hi_m],
+        "swing_clearance_m": loop.clearance_m,
+        "height_factor": loop.height_factor,
+        "body_height_m": params.body_height_m,
+    }
+
+
+def _write_outputs(
+    args: argparse.Namespace,
+    loop: FootLoop,
+    ik: LegIK,
+    rng: StanceRange,
+    params: MorphoGearParams,
+    gait: GaitParams,
+) -> list[str]:
+    """Write ``--plot``, ``--schedule-plot`` and ``--json``; a ``wrote`` line for each."""
+    from morphomove.io import write_json
+
+    a = args.step_length
+    lines = []
     if args.plot:
         from morphomove.viz.gait_plot import save_gait_plot
 
@@ -99,24 +139,29 @@ def run(args: argparse.Namespace) -> int:
         save_schedule_plot(args.schedule_plot, sched, params)
         lines.append(f"wrote {args.schedule_plot} (4 sub-steps, {sched.duration_s:.1f} s)")
     if args.json:
-        write_json(
-            args.json,
-            {
-                "a_max_m": params.a_max_m,
-                "step_length_m": a,
-                "foot": loop.foot_m.tolist(),
-                "theta1_rad": ik.theta1_rad.tolist(),
-                "theta2_rad": ik.theta2_rad.tolist(),
-                "limb": "front_left (leading limb of pair 0; a > 0 retracts it in stance)",
-                "phase": loop.phase.tolist(),
-                "in_stance": loop.in_stance.tolist(),
-                "stance_center_m": loop.stance_center_m,
-                "stance_center_range_m": [rng.lo_m, rng.hi_m],
-                "swing_clearance_m": loop.clearance_m,
-                "height_factor": loop.height_factor,
-                "body_height_m": params.body_height_m,
-            },
-        )
+        write_json(args.json, _gait_json(a, loop, ik, rng, params))
         lines.append(f"wrote {args.json}")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compute, print, write; errors propagate as MorphoMoveError (exit 2 for bad input)."""
+    from morphomove.cli import check_output_paths
+    from morphomove.gait.kinematics import leg_ik
+    from morphomove.gait.params import DEFAULT_GAIT
+    from morphomove.gait.trajectory import foot_loop, stance_range
+    from morphomove.robot import DEFAULT_PARAMS
+
+    check_output_paths(
+        {"--plot": args.plot, "--schedule-plot": args.schedule_plot, "--json": args.json}
+    )
+    params, gait = DEFAULT_PARAMS, DEFAULT_GAIT
+    _check(args, params.a_max_m)
+    a = args.step_length
+    loop = foot_loop(a, params, gait, samples_per_half=args.samples, leading=True)
+    ik = leg_ik(loop.foot_m, params).require_valid(params, "foot loop")
+    rng = stance_range(params, gait)
+    lines = _summary(a, loop, ik, rng, params, args.samples)
+    lines += _write_outputs(args, loop, ik, rng, params, gait)
     print("\n".join(lines))
     return 0
