@@ -96,3 +96,16 @@ def test_plan_is_frozen_extras_and_cells_included() -> None:
     assert dict(plan.extras) == {"energy_j": 1.0}
     assert more.to_json()["time_s"] == 2.0 and np.array_equal(more.cells, plan.cells)
     assert Plan.from_json(plan.to_json()).cells is None
+
+
+def test_plan_plots_itself() -> None:
+    """A plan plots itself: the three axes of the plan figure (top, profile, 3D)."""
+    import morphomove
+    from morphomove.world.scenario import load_scenario
+
+    sc = load_scenario("paper-barrier")
+    fig = morphomove.plan(sc).plot(sc)
+    top, prof, ax3 = fig.axes
+    assert ax3.name == "3d" and prof.name == top.name == "rectilinear"
+    assert top.get_legend_handles_labels()[1][:2] == ["walk", "fly"]
+    assert prof.get_xlabel() == "distance along the route [m]"

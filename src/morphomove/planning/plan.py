@@ -14,10 +14,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from morphomove.world.scenario import Scenario
 
 
 class Mode(StrEnum):
@@ -251,6 +256,14 @@ class Plan:
         out.update(self.extras)
         out["segments"] = [s.to_json() for s in self.segments]
         return out
+
+    def plot(self, scenario: Scenario) -> Figure:
+        """The plan figure (:func:`morphomove.viz.plan_plot.plan_figure`): top view, altitude
+        along the route and 3D view of the plan in ``scenario``'s world. Imports matplotlib
+        only when called."""
+        from morphomove.viz.plan_plot import plan_figure
+
+        return plan_figure(self, scenario)
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> Plan:
