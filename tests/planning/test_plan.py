@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import morphomove
 from morphomove.planning.plan import Mode, Plan, Segment, cells_to_segments
+from morphomove.world.scenario import load_scenario
 
 
 def test_cells_to_segments_shares_junctions() -> None:
@@ -100,9 +102,6 @@ def test_plan_is_frozen_extras_and_cells_included() -> None:
 
 def test_plan_plots_itself() -> None:
     """A plan plots itself: the three axes of the plan figure (top, profile, 3D)."""
-    import morphomove
-    from morphomove.world.scenario import load_scenario
-
     sc = load_scenario("paper-barrier")
     fig = morphomove.plan(sc).plot(sc)
     top, prof, ax3 = fig.axes
