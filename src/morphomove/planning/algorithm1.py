@@ -111,6 +111,7 @@ def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.column_stack([path2, np.zeros(len(path2), np.int64)])
 
 
+# one function: it transcribes the paper's Algorithm 1 step by step, to read against the paper
 def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequence[float]) -> Plan:
     """Algorithm 1 on a voxel grid: walk where possible, fly over what cannot be walked around.
 

@@ -475,36 +475,25 @@ def _stop_mask(
     return stop_arr.reshape(-1), True
 
 
-def _run(
+def _dispatch(
     free: NDArray[np.bool_],
-    start: tuple[int, ...],
-    goal: tuple[int, ...],
-    connectivity: int,
-    allowed: tuple[int, int],
-    resolution_m: float,
-    stop: NDArray[np.bool_] | None,
-) -> SearchResult:
-    """Check the inputs, run the kernel of the connectivity, trace the path (the length is the
-    kernels' argument lists, one per line)."""
-    dim = 2 if allowed == (4, 8) else 3
-    free = np.ascontiguousarray(free, dtype=np.bool_)
-    _check_search(free, dim, connectivity, allowed, resolution_m)
-    s = _check_cell("start", start, free)
-    t = _check_cell("goal", goal, free)
-    shape3 = free.shape + (1,) * (3 - dim)
-    nx, ny, nz = (int(n) for n in shape3)
-    stop_flat, use_stop = _stop_mask(stop, free.shape)
+    shape3: tuple[int, int, int],
+    start_i: int,
+    goal_i: int,
+    mv: _Moves,
+    res: float,
+    stop: tuple[NDArray[np.bool_], bool],
+    out: tuple[NDArray[np.int32], NDArray[np.float64], NDArray[np.bool_]],
+) -> tuple[int, int, float]:
+    """Run the kernel of ``mv``'s connectivity from flat cell ``start_i`` to ``goal_i`` on the
+    checked grid (viewed as ``shape3``), filling ``out = (parent, g, closed)``.
 
-    mv = _moves(dim, connectivity, ny, nz)
-    s3 = s + (0,) * (3 - dim)
-    t3 = t + (0,) * (3 - dim)
-    start_i = (s3[0] * ny + s3[1]) * nz + s3[2]
-    goal_i = (t3[0] * ny + t3[1]) * nz + t3[2]
+    Returns ``(reached flat index or -1, expanded nodes, scale from the kernel's g to metres)``.
+    """
+    nx, ny, nz = shape3
+    stop_flat, use_stop = stop
+    parent, g, closed = out
     n = free.size
-    parent = np.zeros(n, np.int32)
-    g = np.empty(n, np.float64)
-    closed = np.zeros(n, np.bool_)
-    res = float(resolution_m)
     # the cross-track tie-break key must fit an int64 next to the flat index
     use_tb = (6 * max(shape3) ** 2 + 1) * n < 2**53
     if mv.kind == _H_MANHATTAN:
@@ -526,32 +515,71 @@ def _run(
             g,
             closed,
         )
-        g_scale = res  # that kernel counts steps
-    else:
-        g_scale = 1.0
-        reached, expanded = _search(
-            free.reshape(-1),
-            nx,
-            ny,
-            nz,
-            start_i,
-            goal_i,
-            mv.ddx,
-            mv.ddy,
-            mv.ddz,
-            mv.dflat,
-            mv.unit_cost * res,
-            mv.boxmask,
-            mv.kind,
-            res,
-            stop_flat,
-            use_stop,
-            use_tb,
-            parent,
-            g,
-            closed,
-            np.zeros(n, np.int32),
-        )
+        return reached, expanded, res  # that kernel counts steps
+    reached, expanded = _search(
+        free.reshape(-1),
+        nx,
+        ny,
+        nz,
+        start_i,
+        goal_i,
+        mv.ddx,
+        mv.ddy,
+        mv.ddz,
+        mv.dflat,
+        mv.unit_cost * res,
+        mv.boxmask,
+        mv.kind,
+        res,
+        stop_flat,
+        use_stop,
+        use_tb,
+        parent,
+        g,
+        closed,
+        np.zeros(n, np.int32),
+    )
+    return reached, expanded, 1.0
+
+
+def _run(
+    free: NDArray[np.bool_],
+    start: tuple[int, ...],
+    goal: tuple[int, ...],
+    connectivity: int,
+    allowed: tuple[int, int],
+    resolution_m: float,
+    stop: NDArray[np.bool_] | None,
+) -> SearchResult:
+    """Check the inputs, run the kernel of the connectivity (:func:`_dispatch`), trace the
+    path."""
+    dim = 2 if allowed == (4, 8) else 3
+    free = np.ascontiguousarray(free, dtype=np.bool_)
+    _check_search(free, dim, connectivity, allowed, resolution_m)
+    s = _check_cell("start", start, free)
+    t = _check_cell("goal", goal, free)
+    shape3 = free.shape + (1,) * (3 - dim)
+    nx, ny, nz = (int(n) for n in shape3)
+    stop_mask = _stop_mask(stop, free.shape)
+
+    s3 = s + (0,) * (3 - dim)
+    t3 = t + (0,) * (3 - dim)
+    start_i = (s3[0] * ny + s3[1]) * nz + s3[2]
+    goal_i = (t3[0] * ny + t3[1]) * nz + t3[2]
+    n = free.size
+    parent = np.zeros(n, np.int32)
+    g = np.empty(n, np.float64)
+    closed = np.zeros(n, np.bool_)
+    reached, expanded, g_scale = _dispatch(
+        free,
+        (nx, ny, nz),
+        start_i,
+        goal_i,
+        _moves(dim, connectivity, ny, nz),
+        float(resolution_m),
+        stop_mask,
+        (parent, g, closed),
+    )
     closed_grid = closed.reshape(free.shape)
     if reached < 0:
         return SearchResult(
