@@ -4,6 +4,7 @@ never writes to a real device node."""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import stat
@@ -113,3 +114,50 @@ def test_output_path_problem(tmp_path: Path) -> None:
     assert "directory" in str(output_path_problem(tmp_path))
     assert "not a directory" in str(output_path_problem(afile / "x.json"))
     assert "not a directory" in str(output_path_problem(afile / "deeper" / "x.json"))
+
+
+def test_a_figure_path_needs_a_known_file_ending(tmp_path):
+    from morphomove.io import FIGURE_SUFFIXES
+
+    assert output_path_problem(tmp_path / "fig.png", FIGURE_SUFFIXES) is None
+    assert output_path_problem(tmp_path / "fig.PDF", FIGURE_SUFFIXES) is None
+    for bad in ("fig", "fig.xyz"):
+        problem = output_path_problem(tmp_path / bad, FIGURE_SUFFIXES)
+        assert problem is not None and ".png" in problem
+    assert output_path_problem(tmp_path / "noext") is None  # no suffixes asked for: any name
+
+
+def test_a_name_too_long_for_its_temporary_file_is_refused_up_front(tmp_path):
+    ok, long = "a" * 240 + ".json", "a" * 246 + ".json"  # 245 and 251 bytes
+    assert output_path_problem(tmp_path / ok) is None
+    problem = output_path_problem(tmp_path / long)
+    assert problem is not None and "245 bytes" in problem
+    write_json(tmp_path / ok, {"a": 1})  # the longest accepted name really can be written
+    assert json.loads((tmp_path / ok).read_text()) == {"a": 1}
+
+
+def test_a_symbolic_link_loop_is_named(tmp_path):
+    loop = tmp_path / "loop.json"
+    loop.symlink_to(loop)
+    assert output_path_problem(loop) == "it is a symbolic link loop"
+
+
+def test_a_write_the_disk_refuses_is_an_output_error_naming_the_file(tmp_path):
+    from morphomove.errors import OutputError
+
+    def full(tmp):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    target = tmp_path / "out.json"
+    target.write_text("old")
+    with pytest.raises(OutputError, match=r"cannot write .*out\.json.*No space left"):
+        write_atomic(target, full)
+    assert target.read_text() == "old" and list(tmp_path.iterdir()) == [target]
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full on this system")
+def test_dev_full_is_an_output_error():
+    from morphomove.errors import OutputError
+
+    with pytest.raises(OutputError, match="/dev/full"):
+        write_json("/dev/full", {"a": 1})

@@ -71,3 +71,11 @@ class InvalidPlanError(MorphoMoveError):
 
     Raised by :func:`morphomove.planning.validate.validate_plan`; a planner bug, not bad input.
     """
+
+
+class OutputError(MorphoMoveError):
+    """An output file could not be written (disk full, device error...). Exit code 1.
+
+    The message names the file and the operating system's reason; nothing half-written is left
+    (:func:`morphomove.io.write_atomic`).
+    """

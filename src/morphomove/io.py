@@ -17,13 +17,26 @@ A new file gets the permissions ``open()`` would give it (``0o666`` minus the um
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import Any
+
+from morphomove.errors import OutputError
+
+NAME_MAX_BYTES = 255
+"""The longest file name most file systems take (ext4, XFS, APFS, NTFS)."""
+
+TEMP_NAME_EXTRA_BYTES = 10
+"""What :func:`write_atomic`'s temporary name adds to the target's: a leading dot and
+``mkstemp``'s dot and 8 random characters (``.<stem>.<8 chars><suffix>``)."""
+
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+"""File endings the figure writers accept (each names a matplotlib format)."""
 
 
 def _umask() -> int:
@@ -51,18 +64,37 @@ def _direct_target(path: str | os.PathLike[str]) -> bool:
     return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
 
 
-def output_path_problem(path: str | os.PathLike[str]) -> str | None:
+def output_path_problem(
+    path: str | os.PathLike[str], suffixes: Collection[str] | None = None
+) -> str | None:
     """Why ``path`` cannot be written by :func:`write_atomic`, or ``None`` when it can.
 
-    Checks, without creating anything: the path is not empty, the (symlink-resolved) target is
-    not a directory, every existing component of its folder is a directory, and the nearest
-    existing folder is writable (the missing ones would be created there).
+    Checks, without creating anything: the path is not empty; when ``suffixes`` is given, it
+    ends with one of them (case-insensitive: the writer picks its format from it); it is no
+    symbolic-link loop; its name leaves room for the temporary file's (at most
+    ``NAME_MAX_BYTES - TEMP_NAME_EXTRA_BYTES`` bytes); the (symlink-resolved) target is not a
+    directory; every existing component of its folder is a directory; and the nearest existing
+    folder is writable (the missing ones would be created there).
     """
     if not os.fspath(path):
         return "the path is empty"
+    if suffixes is not None and Path(path).suffix.lower() not in suffixes:
+        shown = Path(path).suffix or "no file ending"
+        return f"{shown!s} is not a known format; use one of {', '.join(suffixes)}"
+    try:
+        os.stat(path)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "it is a symbolic link loop"
     if _direct_target(path):
         return None if os.access(path, os.W_OK) else "it is not writable"
     target = Path(os.path.realpath(path))
+    limit = NAME_MAX_BYTES - TEMP_NAME_EXTRA_BYTES
+    if len(os.fsencode(target.name)) > limit:
+        return (
+            f"its name is {len(os.fsencode(target.name))} bytes long; at most {limit} bytes "
+            "leave room for the temporary file it is written to first"
+        )
     if target.is_dir():
         return "it is a directory"
     folder = target.parent
@@ -84,7 +116,20 @@ def write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -
     file name (matplotlib's ``savefig``) behave as for the real path. Symbolic links are
     resolved first (the link's target is replaced); an existing non-regular target (device,
     FIFO) is handed to ``writer`` directly. Returns the path actually written.
+
+    Raises
+    ------
+    OutputError
+        When the operating system refuses the write (no space left, a device error...), with
+        the file and the reason; the temporary file is removed and an existing target kept.
     """
+    try:
+        return _write_atomic(path, writer)
+    except OSError as exc:  # the disk, not the program: say which file and why
+        raise OutputError(f"cannot write {os.fspath(path)!r}: {exc.strerror or exc}") from exc
+
+
+def _write_atomic(path: str | os.PathLike[str], writer: Callable[[Path], None]) -> Path:
     if _direct_target(path):
         writer(Path(path))  # a device, FIFO or descriptor: a rename would replace the node itself
         return Path(path)
