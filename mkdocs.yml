@@ -1,0 +1,82 @@
+site_name: MorphoMove
+site_description: Bi-modal (walk / fly) path planning, canter-gait locomotion, MPC path following and a MuJoCo digital twin for the MorphoGear multi-limb UAV
+docs_dir: docs
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.arithmatex:
+      generic: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: false
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 2
+
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+
+nav:
+  - Home: index.md
+  - User guide:
+      - Command line: guide/cli.md
+      - Scenario files: guide/scenarios.md
+      - Outputs: guide/outputs.md
+      - Python API: guide/python.md
+  - Models:
+      - Canter gait and inverse kinematics: models/gait.md
+      - Stepping model: models/stepping.md
+      - MPC path follower: models/mpc.md
+      - Kinematic plant: models/kinematic-plant.md
+      - MuJoCo digital twin: models/twin.md
+      - Flight: models/flight.md
+      - Energy, planning and replanning: models/energy.md
+  - Results:
+      - Paper experiments: results/paper.md
+      - Benchmarks: results/benchmarks.md
+      - Missions: results/missions.md
+  - Architecture: architecture.md
+  - API reference:
+      - Overview: reference/index.md
+      - mission.runner: reference/runner.md
+      - mission.results: reference/results.md
+      - mission.sensing: reference/sensing.md
+      - planning.base: reference/planning-base.md
+      - planning.plan: reference/planning-plan.md
+      - control.base: reference/control-base.md
+      - control.commands: reference/control-commands.md
+      - sim.plant: reference/sim-plant.md
+      - sim.registry: reference/sim-registry.md
+      - world.scenario: reference/world-scenario.md
+      - robot: reference/robot.md
