@@ -1,0 +1,253 @@
+"""Regenerate the tables of the documentation's results pages from real runs.
+
+The results pages (``docs/results/*.md``) hold prose written by hand and tables written by this
+script, each table between two markers::
+
+    <!-- generated: missions-kinematic -->
+    (a blank line, the table, a blank line)
+    <!-- end generated -->
+
+Only what lies between the markers is rewritten, so the prose around a table stays as it is
+and no number in a generated table drifts from the code. The runs go through the installed
+command line (:func:`morphomove.cli.main`, in this process, so numba's kernels load once) with
+fixed seeds; wall-clock times are machine-dependent and are kept out of the generated tables
+(benchmark tables, which are timings by nature, carry the machine they were measured on).
+
+Regions and where they come from:
+
+``paper-table-kinematic``, ``paper-seeds-kinematic`` (``docs/results/paper.md``)
+    ``morphomove experiment paper-table --sim kinematic --seeds 10 --json``.
+``missions-kinematic`` (``docs/results/missions.md``)
+    ``morphomove mission NAME --sim kinematic --json`` for every built-in scenario.
+``paper-table-twin``, ``missions-twin`` (only with ``--twin``: MuJoCo runs, 3-5 s each)
+    the same on the twin (``paper-table`` with 3 seeds, as in the README's run).
+``bench-NAME`` (``docs/results/benchmarks.md``, only with ``--bench``)
+    the ``benchmarks/bench_NAME.py --json FILE`` contract, ``{"machine", "rows": [{"case",
+    "ours_s", "peer", "peer_s", "ratio"}, ...]}``; the region's name comes from the file name
+    (``bench_gait.json`` -> ``bench-gait``).
+
+Usage::
+
+    python tools/make_results.py                   # kinematic tables (about 15 s)
+    python tools/make_results.py --twin            # and the twin's (about a minute more)
+    python tools/make_results.py --bench bench_gait.json bench_mpc.json
+    python tools/make_results.py --check [--twin]  # exit 1 if a page would change
+
+Regions that a run does not regenerate (the twin's without ``--twin``, the benchmarks' without
+``--bench``) are left alone and not checked.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import functools
+import io
+import json
+import re
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from morphomove.cli import main as morphomove_main
+from morphomove.world.scenario import builtin_names
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "docs" / "results"
+PAPER_PAGE = RESULTS / "paper.md"
+MISSIONS_PAGE = RESULTS / "missions.md"
+BENCH_PAGE = RESULTS / "benchmarks.md"
+
+KINEMATIC_SEEDS = 10
+TWIN_SEEDS = 3
+
+_REGION = re.compile(
+    r"(<!-- generated: (?P<name>[a-z0-9-]+) -->\n)(?P<body>.*?)(<!-- end generated -->)",
+    re.DOTALL,
+)
+
+
+def run_json(argv: list[str]) -> tuple[int, dict[str, Any]]:
+    """Run ``morphomove ARGV --json TMP`` in this process; return its exit code and the JSON.
+
+    The command's own progress and summary lines are swallowed (they hold wall times).
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.json"
+        sink = io.StringIO()
+        with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+            code = morphomove_main([*argv, "--json", str(out)])
+        if not out.exists():
+            raise SystemExit(
+                f"morphomove {' '.join(argv)} wrote no JSON (exit {code}):\n{sink.getvalue()}"
+            )
+        return code, json.loads(out.read_text())
+
+
+def _cm(metres: float) -> str:
+    return f"{100.0 * metres:.2f} cm"
+
+
+def _mean_std_cm(stats: dict[str, float]) -> str:
+    return f"{100.0 * stats['mean']:.2f} ± {100.0 * stats['std']:.2f} cm"
+
+
+def paper_table(sim: str, seeds: int) -> dict[str, str]:
+    """Table III (mean ± std over the seeds) and the per-seed results of one plant."""
+    _, d = run_json(["experiment", "paper-table", "--sim", sim, "--seeds", str(seeds)])
+    paper, ours = d["paper"], d["ours"]
+    lines = [
+        f"Straight line 0 -> 3.6 m, {sim} plant, seeds {d['seeds'][0]}-{d['seeds'][-1]} "
+        "(mean ± std; errors at the gait-cycle ends).",
+        "",
+        "| | paper RMSE | ours RMSE | paper max | ours max |",
+        "|---|---|---|---|---|",
+    ]
+    for label, key in (("Without MPC", "open-loop"), ("With MPC", "mpc")):
+        lines.append(
+            f"| {label} | {_cm(paper[key]['rmse_m'])} | {_mean_std_cm(ours[key]['rmse_m'])} "
+            f"| {_cm(paper[key]['max_error_m'])} | {_mean_std_cm(ours[key]['max_error_m'])} |"
+        )
+    pi, oi = paper["improvement_percent"], d["improvement_percent"]
+    lines.append(
+        f"| Percentage improvement with MPC | {pi['rmse']:.2f} % | {oi['rmse']:.2f} % "
+        f"| {pi['max_error']:.2f} % | {oi['max_error']:.2f} % |"
+    )
+    runs: dict[tuple[int, str], dict[str, Any]] = {
+        (r["seed"], r["controller"]): r for r in d["per_seed"]
+    }
+    per_seed = [
+        "| seed | MPC RMSE | MPC max | MPC goal distance | open-loop RMSE | open-loop max "
+        "| open-loop goal distance | open-loop status |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for seed in d["seeds"]:
+        m, o = runs[(seed, "mpc")], runs[(seed, "open-loop")]
+        per_seed.append(
+            f"| {seed} | {_cm(m['rmse_m'])} | {_cm(m['max_error_m'])} "
+            f"| {_cm(m['goal_distance_m'])} | {_cm(o['rmse_m'])} | {_cm(o['max_error_m'])} "
+            f"| {_cm(o['goal_distance_m'])} | {o['status']} |"
+        )
+    return {f"paper-table-{sim}": "\n".join(lines), f"paper-seeds-{sim}": "\n".join(per_seed)}
+
+
+def missions(sim: str) -> dict[str, str]:
+    """Every built-in scenario's mission on one plant, seed 0."""
+    lines = [
+        "| scenario | status | modes executed | sightings | simulated | walk RMSE "
+        "| walk max | goal distance |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in builtin_names():
+        _, d = run_json(["mission", name, "--sim", sim, "--seed", "0"])
+        simulated_s = d["trajectory"][-1][0]
+        methods = ", ".join(r["method"] for r in d["replans"]) or "-"
+        lines.append(
+            f"| `{name}` | {d['status']} | {', '.join(d['modes_executed'])} | {methods} "
+            f"| {simulated_s:.1f} s | {_cm(d['rmse_m'])} | {_cm(d['max_error_m'])} "
+            f"| {_cm(d['goal_distance_m'])} |"
+        )
+    return {f"missions-{sim}": "\n".join(lines)}
+
+
+def _significant(value: float) -> str:
+    return f"{value:.3g}"
+
+
+def bench_table(path: Path) -> dict[str, str]:
+    """One benchmark JSON file as a table; the region is named after the file."""
+    d = json.loads(path.read_text())
+    name = "bench-" + path.stem.removeprefix("bench_").replace("_", "-")
+    rows = d["rows"]
+    if rows and all(r["peer"] == "real-time" for r in rows):
+        lines = [
+            "| case | wall [s] | simulated [s] | ratio | times real time |",
+            "|---|---|---|---|---|",
+        ]
+        for r in rows:
+            lines.append(
+                f"| `{r['case']}` | {_significant(r['ours_s'])} | {_significant(r['peer_s'])} "
+                f"| {r['ratio']:.2g} | {1.0 / r['ratio']:.0f} |"
+            )
+    else:
+        lines = ["| case | ours [s] | peer | peer [s] | ratio |", "|---|---|---|---|---|"]
+        for r in rows:
+            lines.append(
+                f"| {r['case']} | {_significant(r['ours_s'])} | {r['peer']} "
+                f"| {_significant(r['peer_s'])} | {_significant(r['ratio'])} |"
+            )
+    lines += ["", f"Measured on: {d['machine']} (timings are machine-dependent)."]
+    return {name: "\n".join(lines)}
+
+
+def fill(text: str, tables: dict[str, str]) -> tuple[str, set[str]]:
+    """``text`` with the regions named in ``tables`` rewritten, and the names found."""
+    found: set[str] = set()
+
+    def replace(match: re.Match[str]) -> str:
+        name = match.group("name")
+        if name not in tables:
+            return match.group(0)
+        found.add(name)
+        return f"{match.group(1)}\n{tables[name]}\n\n{match.group(4)}"
+
+    return _REGION.sub(replace, text), found
+
+
+def generate(twin: bool, bench: Sequence[Path]) -> dict[Path, dict[str, str]]:
+    """The tables to write, per page."""
+    jobs: list[tuple[Path, Callable[[], dict[str, str]]]] = [
+        (PAPER_PAGE, lambda: paper_table("kinematic", KINEMATIC_SEEDS)),
+        (MISSIONS_PAGE, lambda: missions("kinematic")),
+    ]
+    if twin:
+        jobs += [
+            (PAPER_PAGE, lambda: paper_table("twin", TWIN_SEEDS)),
+            (MISSIONS_PAGE, lambda: missions("twin")),
+        ]
+    jobs += [(BENCH_PAGE, functools.partial(bench_table, p)) for p in bench]
+    pages: dict[Path, dict[str, str]] = {}
+    for page, job in jobs:
+        pages.setdefault(page, {}).update(job())
+    return pages
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Regenerate (or, with ``--check``, verify) the generated regions; returns the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--twin", action="store_true", help="also run the MuJoCo twin's tables")
+    parser.add_argument(
+        "--bench",
+        nargs="+",
+        type=Path,
+        default=[],
+        metavar="FILE",
+        help="benchmark JSON files (benchmarks/bench_NAME.py --json FILE)",
+    )
+    parser.add_argument(
+        "--check", action="store_true", help="write nothing; exit 1 if a page would change"
+    )
+    args = parser.parse_args(argv)
+    stale: list[str] = []
+    for page, tables in generate(args.twin, args.bench).items():
+        old = page.read_text()
+        new, found = fill(old, tables)
+        missing = sorted(set(tables) - found)
+        if missing:
+            print(f"{page.relative_to(ROOT)}: no region {', '.join(missing)}", file=sys.stderr)
+            return 2
+        if new == old:
+            print(f"{page.relative_to(ROOT)}: up to date ({', '.join(sorted(tables))})")
+        elif args.check:
+            stale.append(str(page.relative_to(ROOT)))
+            print(f"{page.relative_to(ROOT)}: would change", file=sys.stderr)
+        else:
+            page.write_text(new)
+            print(f"{page.relative_to(ROOT)}: rewrote {', '.join(sorted(tables))}")
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
