@@ -2,6 +2,10 @@ site_name: MorphoMove
 site_description: Bi-modal (walk / fly) path planning, canter-gait locomotion, MPC path following and a MuJoCo digital twin for the MorphoGear multi-limb UAV
 docs_dir: docs
 strict: true
+exclude_docs: |
+  _hooks/
+hooks:
+  - docs/_hooks/sphinx_roles.py
 
 theme:
   name: material
@@ -31,6 +35,8 @@ plugins:
           options:
             docstring_style: numpy
             show_source: false
+            separate_signature: true
+            show_signature_annotations: true
             show_root_heading: false
             show_root_full_path: true
             members_order: source

@@ -28,8 +28,8 @@ Regions and where they come from:
 
 Usage::
 
-    python tools/make_results.py                   # kinematic tables (about 15 s)
-    python tools/make_results.py --twin            # and the twin's (about a minute more)
+    python tools/make_results.py                   # kinematic tables (a few seconds)
+    python tools/make_results.py --twin            # and the twin's (about 45 s more)
     python tools/make_results.py --bench bench_gait.json bench_mpc.json
     python tools/make_results.py --check [--twin]  # exit 1 if a page would change
 
