@@ -15,6 +15,10 @@ fixed seeds; wall-clock times are machine-dependent and are kept out of the gene
 
 Regions and where they come from:
 
+``options-COMMAND`` (``docs/guide/cli.md``)
+    every option of ``morphomove COMMAND`` and its help text, from the argument parser itself
+    (:func:`morphomove.cli.build_parser`).
+
 ``paper-table-kinematic``, ``paper-seeds-kinematic`` (``docs/results/paper.md``)
     ``morphomove experiment paper-table --sim kinematic --seeds 10 --json``.
 ``missions-kinematic`` (``docs/results/missions.md``)
@@ -51,6 +55,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from morphomove.cli import build_parser
 from morphomove.cli import main as morphomove_main
 from morphomove.world.scenario import builtin_names
 
@@ -59,6 +64,7 @@ RESULTS = ROOT / "docs" / "results"
 PAPER_PAGE = RESULTS / "paper.md"
 MISSIONS_PAGE = RESULTS / "missions.md"
 BENCH_PAGE = RESULTS / "benchmarks.md"
+CLI_PAGE = ROOT / "docs" / "guide" / "cli.md"
 
 KINEMATIC_SEEDS = 10
 TWIN_SEEDS = 3
@@ -152,6 +158,35 @@ def missions(sim: str) -> dict[str, str]:
     return {f"missions-{sim}": "\n".join(lines)}
 
 
+def _option_cell(action: argparse.Action) -> str:
+    if not action.option_strings:
+        return f"`{action.metavar or action.dest.upper()}`"
+    names = ", ".join(action.option_strings)
+    if action.nargs == 0:
+        return f"`{names}`"
+    metavar = action.metavar or (
+        "{" + ",".join(map(str, action.choices)) + "}" if action.choices else action.dest.upper()
+    )
+    return f"`{names} {metavar}`"
+
+
+def cli_options() -> dict[str, str]:
+    """One table per sub-command: every option and its help text, from the parser itself."""
+    parser = build_parser()
+    (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    tables = {}
+    for name, command in sub.choices.items():
+        lines = ["| option | meaning |", "|---|---|"]
+        for action in command._actions:
+            if isinstance(action, argparse._HelpAction) or action.help == argparse.SUPPRESS:
+                continue
+            text = (action.help or "") % {"default": action.default, "prog": command.prog}
+            escaped = text.replace("|", "\\|")
+            lines.append(f"| {_option_cell(action)} | {escaped} |")
+        tables[f"options-{name}"] = "\n".join(lines) if len(lines) > 2 else "No options."
+    return tables
+
+
 def _significant(value: float) -> str:
     return f"{value:.3g}"
 
@@ -199,6 +234,7 @@ def fill(text: str, tables: dict[str, str]) -> tuple[str, set[str]]:
 def generate(twin: bool, bench: Sequence[Path]) -> dict[Path, dict[str, str]]:
     """The tables to write, per page."""
     jobs: list[tuple[Path, Callable[[], dict[str, str]]]] = [
+        (CLI_PAGE, cli_options),
         (PAPER_PAGE, lambda: paper_table("kinematic", KINEMATIC_SEEDS)),
         (MISSIONS_PAGE, lambda: missions("kinematic")),
     ]
