@@ -386,3 +386,17 @@ def test_a_plant_failure_while_standing_up_ends_the_mission_with_its_status():
     assert "world.obstacles.0" in res.message  # the scenario's key, not the geom's name
     assert res.events[-1].kind is EventKind.FAILURE and res.modes_executed == []
     assert res.to_json()["status"] == "collided"
+
+
+def test_a_mission_that_runs_out_of_its_wall_clock_budget_ends_timed_out():
+    sc = parse_scenario(OPEN)
+    res = run_mission(sc, "kinematic", max_wall_s=0.0)
+    assert res.status is ExitStatus.TIMED_OUT and "wall-clock budget" in res.message
+    assert res.to_json()["status"] == "timed_out"
+
+
+def test_the_default_wall_clock_budget_grows_with_the_route():
+    from morphomove.mission.setup import WALL_BUDGET_BASE_S, wall_budget_s
+
+    assert wall_budget_s(0.0) == WALL_BUDGET_BASE_S
+    assert wall_budget_s(10.0) > wall_budget_s(1.0) > WALL_BUDGET_BASE_S

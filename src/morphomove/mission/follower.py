@@ -19,6 +19,7 @@ eq. (X); the trajectory keeps every plant sample (several per sub-step).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -69,14 +70,19 @@ class WalkLog:
 
 
 def follow_path(
-    plant: Plant, points_m: ArrayLike, walker: WalkController, settings: WalkSettings
+    plant: Plant,
+    points_m: ArrayLike,
+    walker: WalkController,
+    settings: WalkSettings,
+    deadline_s: float | None = None,
 ) -> WalkLog:
     """Walk ``points_m`` (K, 2|3) [m] from the plant's current pose with ``walker``.
 
     The walker is started with ``settings`` whose ``max_cycles`` is resolved for this path
-    (:meth:`~morphomove.control.base.WalkSettings.cycle_budget`). Never raises for a run that
-    merely goes wrong: plant failures and controller failures end the walk with their status
-    in the :class:`WalkLog`.
+    (:meth:`~morphomove.control.base.WalkSettings.cycle_budget`). ``deadline_s``, a
+    :func:`time.perf_counter` value, ends the walk ``timed_out`` once passed (a mission's
+    wall-clock budget). Never raises for a run that merely goes wrong: plant failures and
+    controller failures end the walk with their status in the :class:`WalkLog`.
     """
     path = make_path(points_m)
     max_cycles = settings.cycle_budget(path.length_m)
@@ -91,6 +97,9 @@ def follow_path(
 
     walking = False  # the plant was left mid-gait by a non-final command
     for cycle in range(max_cycles):
+        if deadline_s is not None and time.perf_counter() > deadline_s:
+            status, message = ExitStatus.TIMED_OUT, "the mission's wall-clock budget ran out"
+            break
         try:
             cmd = walker.command(pose, s)
         except ControlError as exc:

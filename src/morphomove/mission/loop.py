@@ -11,6 +11,7 @@ repair the route from where the robot stands.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -67,10 +68,13 @@ class MissionLoop:
         sensor: ObstacleSensor,
         settings: WalkSettings,
         say: Progress,
+        deadline_s: float | None = None,
     ) -> None:
         self.scenario, self.plant, self.planner = scenario, plant, planner
         self.walker, self.flyer, self.sensor = walker, flyer, sensor
         self.settings, self.say = settings, say
+        self.deadline_s = deadline_s
+        """The mission's wall-clock deadline (a :func:`time.perf_counter` value), or None."""
         self.poses: list[BodyPose] = []
         self.events: list[MissionEvent] = []
         self.modes: list[str] = []
@@ -96,8 +100,18 @@ class MissionLoop:
         self.status, self.message = status, message
 
     # ------------------------------------------------------------------ one round
+    def out_of_time(self) -> bool:
+        """The wall-clock budget ran out: the mission ends ``timed_out`` (said once)."""
+        if self.deadline_s is None or time.perf_counter() <= self.deadline_s:
+            return False
+        self.end(ExitStatus.TIMED_OUT, "the mission's wall-clock budget ran out")
+        self.event(EventKind.FAILURE, max(len(self.executed) - 1, 0), self.message)
+        return True
+
     def execute(self, seg: Segment, pts: NDArray[np.float64], cut: bool) -> bool:
         """Execute one piece; False when it ended the mission."""
+        if self.out_of_time():
+            return False
         k = len(self.executed)
         self.executed.append(Segment(seg.mode, pts))
         first = len(self.poses) - 1
@@ -108,7 +122,14 @@ class MissionLoop:
             self.modes.append("walk")
             self.event(EventKind.WALK_START, k, f"{len(pts)} points, {length:.2f} m")
             run = execute_walk(
-                self.plant, pts, self.walker, self.settings, self.true_boxes, k, first
+                self.plant,
+                pts,
+                self.walker,
+                self.settings,
+                self.true_boxes,
+                k,
+                first,
+                self.deadline_s,
             )
             self.cycle_err.append(run.cycle_errors_m)
             self.all_err.append(run.sample_errors_m)

@@ -54,6 +54,7 @@ from morphomove.mission.setup import (
     planning_inflation,
     resolve_plant,
     resolve_walker,
+    wall_budget_s,
 )
 from morphomove.planning.base import Planner, PlanningProblem, get_planner
 from morphomove.planning.costs import plan_extras
@@ -86,6 +87,7 @@ def run_mission(
     progress: Progress | None = None,
     on_plant: Callable[[Plant], None] | None = None,
     max_rounds: int = MAX_ROUNDS,
+    max_wall_s: float | None = None,
 ) -> MissionResult:
     """Plan ``scenario`` and execute it on a plant (module docstring).
 
@@ -108,6 +110,10 @@ def run_mission(
     horizon : MPC horizon (overrides ``controller.horizon``)
     progress : receives one line per segment, event and sighting
     on_plant : called with a plant built here (e.g. to attach a video recorder)
+    max_wall_s : wall-clock budget of the execution [s]; default
+        :func:`~morphomove.mission.setup.wall_budget_s` of the first route's length. A mission
+        that runs out of it ends ``timed_out`` (a safety net for runs that cannot end, e.g.
+        a step length near zero; no built-in scenario comes near it)
 
     Returns
     -------
@@ -164,7 +170,18 @@ def run_mission(
         f"planned {scenario.name} ({the_planner.name}): {describe_legs(first.segments)} "
         f"({first.planning_time_s:.3f} s)"
     )
-    mission = MissionLoop(scenario, built, the_planner, the_walker, flyer, sensor, settings, say)
+    budget_s = wall_budget_s(first.length_m) if max_wall_s is None else max_wall_s
+    mission = MissionLoop(
+        scenario,
+        built,
+        the_planner,
+        the_walker,
+        flyer,
+        sensor,
+        settings,
+        say,
+        deadline_s=time.perf_counter() + budget_s,
+    )
     mission.run(first, KnownMap(planned, infl), max_rounds)
     goal_dist = float(np.linalg.norm(mission.poses[-1].xy - np.asarray(scenario.goal[:2])))
     travelled = Plan(tuple(mission.executed), 0, 0.0, the_planner.name)

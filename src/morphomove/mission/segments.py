@@ -117,10 +117,12 @@ def execute_walk(
     true_boxes: Sequence[Box],
     index: int,
     first_pose: int,
+    deadline_s: float | None = None,
 ) -> PieceRun:
     """Walk ``points_m`` (K, 3) [m] from the plant's pose; ``index`` numbers the piece,
-    ``first_pose`` is the mission's pose index it starts from."""
-    log = follow_path(plant, points_m, walker, settings)
+    ``first_pose`` is the mission's pose index it starts from, ``deadline_s`` the mission's
+    wall-clock deadline (:func:`~morphomove.mission.follower.follow_path`)."""
+    log = follow_path(plant, points_m, walker, settings, deadline_s)
     new, collided = _truncate_at_entry(log.poses[1:], true_boxes)
     limit = len(new)
     ends = np.array([e for e in log.cycle_end_index[1:] if e <= limit], dtype=int)

@@ -26,6 +26,20 @@ Progress = Callable[[str], None]
 DEFAULT_PLANT = "kinematic"
 """The plant of :func:`~morphomove.mission.runner.run_mission` when none is given."""
 
+WALL_BUDGET_BASE_S = 120.0
+"""Wall-clock budget of every mission [s], plus :data:`WALL_BUDGET_PER_M_S` per metre."""
+
+WALL_BUDGET_PER_M_S = 30.0
+"""Wall-clock budget per metre of the first planned route [s/m]: 20-100 times what the twin
+needs on this 2-core machine (0.3-0.5 s/m), so only a run that cannot end (a step length near
+zero, a horizon in the thousands) meets it."""
+
+
+def wall_budget_s(route_length_m: float) -> float:
+    """The wall-clock budget of a mission whose first route is ``route_length_m`` long [s]."""
+    return WALL_BUDGET_BASE_S + WALL_BUDGET_PER_M_S * route_length_m
+
+
 DEFAULT_WALKER = "mpc"
 """The walk controller when none is given: the paper's MPC path follower."""
 
