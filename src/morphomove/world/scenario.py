@@ -1,16 +1,29 @@
 """Loading scenario files: YAML -> validated :class:`Scenario`, with built-ins by name.
 
 Every problem is a :class:`~morphomove.errors.ScenarioError` that names the key (dotted path,
-list indices included: ``world.obstacles.2.box``) and says what is wrong. Checks, in order:
-the file is readable, is YAML, is a non-empty mapping; the schema (unknown keys, types,
-lengths, finite and positive numbers, box corners ordered); robot overrides; the grid fits the
+list indices included: ``world.obstacles.2.box``), says what is wrong and, for a file, on which
+line. Checks, in order: the file is readable, is YAML, is a non-empty mapping; the schema
+(unknown keys, types, lengths, finite and positive numbers, box corners ordered) and the
+``robot:`` keys, all of whose problems are reported at once; robot values; the grid fits the
 cell limit; start and goal lie inside the world, on free cells, and outside every inflated box.
+
+A message with several problems reads::
+
+    planner.inflaton_m: unknown key; did you mean 'inflation_m'? (line 10)
+      world.resolution_m: Input should be greater than 0 (got -0.1) (line 4)
+
+(the error's ``key`` is the first one's). Offending values are shown cut short
+(:func:`shown`) and the message stays under :data:`MESSAGE_LIMIT_CHARS`, however large or
+deeply aliased the input.
 """
 
 from __future__ import annotations
 
+import difflib
 import re
-from dataclasses import dataclass, replace
+import reprlib
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -23,7 +36,13 @@ from morphomove.errors import ParameterError, ScenarioError
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.world.boxes import point_in_box
 from morphomove.world.grid import Box, VoxelGrid, build_grid
-from morphomove.world.schema import ControllerSpec, PlannerSpec, ScenarioSpec, WorldSpec
+from morphomove.world.schema import (
+    ControllerSpec,
+    PlannerSpec,
+    ScenarioSpec,
+    WorldSpec,
+    allowed_keys,
+)
 
 BUILTIN_PACKAGE = "morphomove.world.scenarios"
 
@@ -134,45 +153,214 @@ _SECTION_OF: dict[str, str] = {
 unique across the sections and the top level, a test checks it)."""
 
 
-def _format_loc(loc: tuple[int | str, ...]) -> str:
-    return ".".join(str(p) for p in loc) or "<root>"
+Lines = Mapping[str, int]
+"""YAML line (1-based) of each key and list element, by dotted path (``world.obstacles.2``)."""
+
+MESSAGE_LIMIT_CHARS = 900
+"""Longest message of a :class:`ScenarioError` listing several problems: the problems that do
+not fit are counted (``(and 12 more problems)``), so a file with thousands of bad values still
+gives a message a person can read."""
+
+_SHORT = reprlib.Repr()
+_SHORT.maxstring = _SHORT.maxother = _SHORT.maxlong = 40
+_SHORT.maxlist = _SHORT.maxtuple = _SHORT.maxset = 6
+_SHORT.maxdict = 3
+_SHORT.maxlevel = 2
+SHOWN_VALUE_CHARS = 60
+"""Longest offending input value shown in a message (:func:`shown`)."""
 
 
-def _validation_to_error(exc: ValidationError) -> ScenarioError:
-    errors = exc.errors()
-    # an unknown key explains the other errors of its mapping best (e.g. a misspelt "box")
-    first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-    loc = tuple(p for p in first["loc"] if not (isinstance(p, str) and p.startswith("function-")))
-    msg = first["msg"]
-    kind = first["type"]
-    if kind == "extra_forbidden":
-        msg = "unknown key"
-    elif kind == "missing" and loc and isinstance(loc[-1], int):
+def shown(value: object) -> str:
+    """``repr(value)`` cut to at most :data:`SHOWN_VALUE_CHARS` characters, in bounded time
+    (:mod:`reprlib`: a few elements and levels of a list or mapping, however large it is)."""
+    text = _SHORT.repr(value)
+    return text if len(text) <= SHOWN_VALUE_CHARS else text[: SHOWN_VALUE_CHARS - 3] + "..."
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """One problem of a scenario: the dotted key path, what is wrong, the YAML line."""
+
+    key: str
+    message: str
+    line: int | None = None
+    unknown: bool = False
+    """An unknown key: listed first, it explains the other problems of its mapping best."""
+
+    def text(self, with_key: bool = True) -> str:
+        where = f" (line {self.line})" if self.line is not None else ""
+        return f"{self.key}: {self.message}{where}" if with_key else f"{self.message}{where}"
+
+
+def _format_loc(loc: Sequence[int | str]) -> str:
+    parts = (str(p) if len(str(p)) <= 40 else str(p)[:37] + "..." for p in loc)
+    return ".".join(parts) or "<root>"
+
+
+def _line_of(lines: Lines | None, loc: Sequence[int | str]) -> int | None:
+    """The line of ``loc``, else of its nearest ancestor in ``lines`` (a missing key: the
+    mapping that lacks it), else None."""
+    if not lines:
+        return None
+    for n in range(len(loc), 0, -1):
+        line = lines.get(".".join(str(p) for p in loc[:n]))
+        if line is not None:
+            return line
+    return None
+
+
+LISTED_PROBLEMS = 50
+"""Problems of each kind (unknown keys, other schema problems, robot keys) worked out in full;
+the others are only counted, so a list of 100,000 bad values costs no more than 50."""
+
+
+def _scenario_error(
+    problems: Sequence[_Problem], unlisted: int = 0, kind: type[ScenarioError] = ScenarioError
+) -> ScenarioError:
+    """One error of class ``kind`` for all ``problems`` (and ``unlisted`` more, only counted).
+
+    The message is ``KEY: problem (line N)``, then the other problems one per line, indented,
+    as many as fit in :data:`MESSAGE_LIMIT_CHARS`, then how many were left out. Unknown keys
+    come first (they explain the other problems of their mapping best), then the others, each
+    group by line; ``key`` is the first problem's.
+    """
+    problems = sorted(problems, key=lambda p: (not p.unknown, p.line or 0))
+    first = problems[0]
+    parts = [first.text(with_key=False)]
+    size = len(first.text())
+    left = unlisted
+    for n, problem in enumerate(problems[1:], start=1):
+        entry = "  " + problem.text()
+        if size + len(entry) + 40 > MESSAGE_LIMIT_CHARS:
+            left += len(problems) - n
+            break
+        parts.append(entry)
+        size += len(entry) + 1
+    if left:
+        parts.append(f"  (and {left} more problem{'s' if left > 1 else ''})")
+    return kind("\n".join(parts), first.key)
+
+
+def _unknown_key(
+    loc: tuple[int | str, ...], allowed: Sequence[str], what: str, listed: str = ""
+) -> tuple[str, str | None]:
+    """``what`` with a "did you mean" over ``allowed`` (and that name); with no close name,
+    the allowed names, or ``listed`` (where to find them) when it is given."""
+    close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+    if close:
+        return f"{what}; did you mean {close[0]!r}?", close[0]
+    return f"{what}; {listed or 'expected one of ' + ', '.join(allowed)}", None
+
+
+def _describe(error: Any) -> tuple[tuple[int | str, ...], str]:
+    """The location and the message of one pydantic error (not an unknown key)."""
+    loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    msg, kind = error["msg"], error["type"]
+    if kind == "missing" and loc and isinstance(loc[-1], int):
         # a list that is too short: name the list, not the absent element
-        got = first.get("input")
+        got = error.get("input")
         n = len(got) if isinstance(got, list | tuple) else "?"
-        msg = f"too few values: got {n} ({got!r}), value number {loc[-1] + 1} is missing"
-        loc = loc[:-1]
-    elif kind == "missing":
-        msg = "required key is missing"
-    elif kind == "value_error":
-        msg = msg.removeprefix("Value error, ")
-    elif "input" in first:
+        return loc[:-1], (
+            f"too few values: got {n} ({shown(got)}), value number {loc[-1] + 1} is missing"
+        )
+    if kind == "missing":
+        return loc, "required key is missing"
+    if kind == "value_error":
+        return loc, msg.removeprefix("Value error, ")
+    if "input" in error:
         msg = msg.replace("a valid tuple", "a list").replace("a valid dictionary", "a mapping")
-        msg = f"{msg} (got {first['input']!r})"
-    more = len(exc.errors()) - 1
-    if more:
-        msg += f" (and {more} more problem{'s' if more > 1 else ''})"
-    return ScenarioError(msg, _format_loc(loc))
+        return loc, f"{msg} (got {shown(error['input'])})"
+    return loc, msg
+
+
+def _schema_problems(exc: ValidationError, lines: Lines | None) -> tuple[list[_Problem], int]:
+    """The problems pydantic found (the first :data:`LISTED_PROBLEMS` unknown keys and others)
+    and how many more there are. Each unknown key has a "did you mean" over the keys its
+    mapping allows; a required key reported missing because it was misspelt is not repeated."""
+    errors = exc.errors(include_url=False, include_context=False)
+    extra = [e for e in errors if e["type"] == "extra_forbidden"]
+    rest = [e for e in errors if e["type"] != "extra_forbidden"]
+    problems: list[_Problem] = []
+    suggested: set[tuple[int | str, ...]] = set()
+    for error in extra[:LISTED_PROBLEMS]:
+        loc = tuple(error["loc"])
+        message, close = _unknown_key(loc, allowed_keys(loc[:-1]), "unknown key")
+        if close is not None:
+            suggested.add((*loc[:-1], close))
+        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc), unknown=True))
+    for error in rest[:LISTED_PROBLEMS]:
+        if error["type"] == "missing" and tuple(error["loc"]) in suggested:
+            continue
+        loc, message = _describe(error)
+        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc)))
+    unlisted = max(0, len(extra) - LISTED_PROBLEMS) + max(0, len(rest) - LISTED_PROBLEMS)
+    return problems, unlisted
+
+
+_ROBOT_FIELDS: dict[str, object] = {
+    f.name: getattr(DEFAULT_PARAMS, f.name) for f in fields(MorphoGearParams)
+}
+
+
+def _robot_problems(robot: Any, lines: Lines | None) -> tuple[list[_Problem], int]:
+    """Unknown ``robot:`` keys (with a "did you mean") and values of the wrong shape (a list
+    where a number is due, a list of the wrong length), the first :data:`LISTED_PROBLEMS`, and
+    how many more there are. The values themselves are checked by
+    :meth:`MorphoGearParams.with_overrides`; checking the shapes first keeps nested or huge
+    inputs out of its messages."""
+    if not isinstance(robot, dict):
+        return [], 0  # the schema reports it
+    problems: list[_Problem] = []
+    unlisted = 0
+    for key, value in robot.items():
+        default = _ROBOT_FIELDS.get(key) if isinstance(key, str) else None
+        if default is None:
+            problem = "unknown"
+        elif isinstance(default, tuple):
+            flat = isinstance(value, list) and not any(isinstance(v, list | dict) for v in value)
+            if flat and len(value) == len(default):
+                continue
+            problem = f"must be a list of {len(default)} numbers, got "
+        elif isinstance(value, list | dict):
+            problem = "must be a number, got "
+        else:
+            continue
+        if len(problems) == LISTED_PROBLEMS:
+            unlisted += 1
+            continue
+        loc = ("robot", key)
+        if problem == "unknown":
+            message, _ = _unknown_key(
+                loc, sorted(_ROBOT_FIELDS), "unknown robot parameter",
+                "see morphomove.robot.MorphoGearParams",
+            )  # fmt: skip
+        else:
+            message = problem + shown(value)
+        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc), default is None))
+    return problems, unlisted
+
+
+def _with_line(exc: ScenarioError, lines: Lines | None) -> ScenarioError:
+    """``exc`` (same class) with the YAML line of its key appended, when known."""
+    line = _line_of(lines, exc.key.split(".")) if exc.key else None
+    if line is None:
+        return exc
+    message = str(exc).removeprefix(f"{exc.key}: ")
+    return type(exc)(f"{message} (line {line})", exc.key)
 
 
 class _DuplicateKeyError(Exception):
     def __init__(self, key: object, line: int) -> None:
         self.key, self.line = key, line
-        super().__init__(f"key {key!r} appears twice in one mapping (line {line})")
+        super().__init__(f"key {shown(key)} appears twice in one mapping (line {line})")
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+_SafeLoader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader where PyYAML was built with it (about eight times faster on a long
+list), else the pure-Python one; both build the same nodes with the same line marks."""
+
+
+class _UniqueKeyLoader(_SafeLoader):  # type: ignore[valid-type,misc]
     """A safe YAML loader that refuses duplicate keys (PyYAML would keep the last silently)."""
 
 
@@ -238,15 +426,36 @@ def _read_source(source: str | Path) -> tuple[str, str]:
         text = resources.files(BUILTIN_PACKAGE).joinpath(f"{name}.yaml").read_text("utf-8")
         return text, name
     if path.exists():
-        raise ScenarioError(f"{str(path)!r} is not a file")
+        raise ScenarioError(f"{shown(str(path))} is not a file")
+    close = difflib.get_close_matches(name, builtin_names(), n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
     raise ScenarioError(
-        f"{name!r} is neither a scenario file nor a built-in scenario; "
-        f"built-ins: {', '.join(builtin_names())}"
+        f"{shown(name)} is neither a scenario file nor a built-in scenario; "
+        f"{hint}built-ins: {', '.join(builtin_names())}"
     )
 
 
-def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
-    """Validate an already-parsed mapping (e.g. from YAML) into a :class:`Scenario`."""
+def parse_scenario(data: Any, source: str = "<memory>", *, lines: Lines | None = None) -> Scenario:
+    """Validate an already-parsed mapping (e.g. from YAML) into a :class:`Scenario`.
+
+    Parameters
+    ----------
+    data : mapping
+        The scenario file's content.
+    source : str
+        Where it came from, for the messages and :attr:`Scenario.name`.
+    lines : mapping, optional
+        The YAML line of each key by dotted path (what :func:`load_scenario` records); the
+        messages then end with ``(line N)``.
+
+    Raises
+    ------
+    ScenarioError
+        One error for all the problems of the schema and the ``robot:`` keys at once (one per
+        line, ``KEY: problem (line N)``, unknown keys with a "did you mean"); its ``key`` is
+        the first one's. The checks that need a valid file (robot values, controller against
+        robot, cell limit, start and goal) report the first problem they meet.
+    """
     if data is None:
         raise ScenarioError(f"scenario {source!r} is empty")
     if not isinstance(data, dict):
@@ -254,20 +463,32 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
             f"scenario {source!r} must be a mapping of keys (world, start, goal, ...), "
             f"got {type(data).__name__}"
         )
+    robot, robot_unlisted = _robot_problems(data.get("robot"), lines)
     try:
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as exc:
-        raise _validation_to_error(exc) from None
+        schema, unlisted = _schema_problems(exc, lines)
+        raise _scenario_error(schema + robot, unlisted + robot_unlisted) from None
+    if robot:
+        raise _scenario_error(robot, robot_unlisted, ParameterError)
     try:
-        params = DEFAULT_PARAMS.with_overrides(spec.robot) if spec.robot else DEFAULT_PARAMS
+        params = _robot_params(spec)
+        params = _check_controller(spec, params)
+        scenario = Scenario(spec=spec, params=params, source=source)
+        _check_endpoints(scenario)
+    except ScenarioError as exc:
+        raise _with_line(exc, lines) from None
+    return scenario
+
+
+def _robot_params(spec: ScenarioSpec) -> MorphoGearParams:
+    """The default robot with the ``robot:`` overrides."""
+    try:
+        return DEFAULT_PARAMS.with_overrides(spec.robot) if spec.robot else DEFAULT_PARAMS
     except ParameterError:
         raise
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"invalid robot override: {exc}", "robot") from None
-    params = _check_controller(spec, params)
-    scenario = Scenario(spec=spec, params=params, source=source)
-    _check_endpoints(scenario)
-    return scenario
 
 
 def _check_controller(spec: ScenarioSpec, params: MorphoGearParams) -> MorphoGearParams:
@@ -350,14 +571,75 @@ def _check_endpoints(scenario: Scenario) -> None:
 
 
 def load_scenario(source: str | Path) -> Scenario:
-    """Load a scenario from a YAML file path or a built-in name (see :func:`builtin_names`)."""
+    """Load a scenario from a YAML file path or a built-in name (see :func:`builtin_names`).
+
+    Raises
+    ------
+    ScenarioError
+        Naming the key and its line in the file (:func:`parse_scenario`).
+    """
     text, origin = _read_source(source)
+    loader = _UniqueKeyLoader(text)  # a SafeLoader subclass: safe
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader subclass: safe
+        node = loader.get_single_node()
+        data = None if node is None else loader.construct_document(node)
     except _DuplicateKeyError as exc:
-        raise ScenarioError(f"{origin!r}: {exc}", str(exc.key)) from None
+        raise ScenarioError(f"{origin!r}: {exc}", _format_loc((str(exc.key),))) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise ScenarioError(f"{origin!r} is not valid YAML{where}") from None
-    return parse_scenario(data, origin)
+    finally:
+        loader.dispose()
+    return parse_scenario(data, origin, lines=None if node is None else _NodeLines(node))
+
+
+class _NodeLines(Mapping[str, int]):
+    """The lines of the keys under a YAML node (:func:`_node_lines`), worked out on first use:
+    only a scenario with a problem needs them."""
+
+    def __init__(self, root: yaml.Node) -> None:
+        self._root = root
+        self._lines: dict[str, int] | None = None
+
+    def _table(self) -> dict[str, int]:
+        if self._lines is None:
+            self._lines = _node_lines(self._root)
+        return self._lines
+
+    def __getitem__(self, path: str) -> int:
+        return self._table()[path]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._table())
+
+    def __len__(self) -> int:
+        return len(self._table())
+
+
+def _node_lines(root: yaml.Node) -> dict[str, int]:
+    """The line of every key and list element under ``root``, by dotted path.
+
+    A node reached again through a YAML alias is not walked again: its own keys keep the
+    lines (and paths) of its first use, so a nest of aliases costs its size in the file, not
+    its size once expanded (:func:`_line_of` falls back to the nearest recorded ancestor).
+    """
+    lines: dict[str, int] = {}
+    seen: set[int] = set()
+    stack: list[tuple[str, yaml.Node]] = [("", root)]
+    while stack:
+        path, node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            children = [(k.value, k, v) for k, v in node.value if isinstance(k, yaml.ScalarNode)]
+        elif isinstance(node, yaml.SequenceNode):
+            children = [(str(i), v, v) for i, v in enumerate(node.value)]
+        else:
+            continue
+        for name, marked, child in children:
+            child_path = f"{path}.{name}" if path else str(name)
+            lines.setdefault(child_path, marked.start_mark.line + 1)
+            stack.append((child_path, child))
+    return lines

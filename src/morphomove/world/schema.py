@@ -11,7 +11,8 @@ Sections: ``name``, ``description``, ``world`` (size, resolution, obstacles), ``
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -146,3 +147,43 @@ class ScenarioSpec(_Model):
     planner: PlannerSpec = PlannerSpec()
     robot: dict[str, Any] = Field(default_factory=dict)
     controller: ControllerSpec = ControllerSpec()
+
+
+def section_model(loc: Sequence[int | str]) -> type[BaseModel] | None:
+    """The model of the mapping at ``loc`` in a scenario file, or None when it has none.
+
+    Parameters
+    ----------
+    loc : sequence of str and int
+        Keys and list indices from the top of the file, as in a pydantic error's ``loc``:
+        ``("world", "obstacles", 0, "box")`` is :class:`BoxSpec`, ``()`` is
+        :class:`ScenarioSpec`. The ``robot`` mapping (checked against the robot's parameters,
+        not a model) and unknown keys give None.
+    """
+    model: type[BaseModel] | None = ScenarioSpec
+    for part in loc:
+        if model is None:
+            return None
+        if isinstance(part, int):  # an element of a list of models: the model already
+            continue
+        field = model.model_fields.get(part)
+        model = None if field is None else _model_in(field.annotation)
+    return model
+
+
+def allowed_keys(loc: Sequence[int | str]) -> list[str]:
+    """The keys the mapping at ``loc`` accepts (:func:`section_model`), in schema order; empty
+    when the schema does not list them."""
+    model = section_model(loc)
+    return [] if model is None else list(model.model_fields)
+
+
+def _model_in(annotation: Any) -> type[BaseModel] | None:
+    """The model inside a field's type (itself, ``X | None``, ``tuple[X, ...]``), else None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in get_args(annotation):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
