@@ -11,7 +11,14 @@ from pathlib import Path
 
 import pytest
 
-from morphomove.cli import check_output_paths, horizon_int, main, non_negative_int
+from morphomove.cli import (
+    check_output_paths,
+    horizon_int,
+    main,
+    non_negative_float,
+    non_negative_int,
+    planner_name,
+)
 from morphomove.errors import ScenarioError
 
 
@@ -49,6 +56,27 @@ def test_argument_types() -> None:
             non_negative_int(bad)
     with pytest.raises(argparse.ArgumentTypeError):
         horizon_int("1")
+    assert non_negative_float("0") == 0.0 and non_negative_float("0.25") == 0.25
+    for bad in ("-0.1", "nan", "inf", "x"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            non_negative_float(bad)
+
+
+def test_planner_name_is_checked_against_the_registry() -> None:
+    from morphomove.planning.base import planner_names
+
+    for name in planner_names():
+        assert planner_name(name) == name
+    with pytest.raises(argparse.ArgumentTypeError, match="choose one of distance, energy"):
+        planner_name("teleport")
+
+
+@pytest.mark.parametrize("command", ["plan", "mission"])
+def test_objective_is_a_usage_error_in_plan_and_mission(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = _usage_error([command, "paper-barrier", "--objective", "nope"], capsys)
+    assert "--objective" in err and "unknown planner 'nope'" in err
 
 
 def test_bad_output_path_fails_before_any_output(

@@ -49,6 +49,7 @@ def test_no_path_exits_3_and_writes_nothing(tmp_path, capsys):
         (["--horizon", "1"], "--horizon"),
         (["--sim", "unity"], "--sim"),
         (["--sim", "kinematic", "--video", "v.mp4"], "--video"),
+        (["--objective", "nope"], "--objective"),
     ],
 )
 def test_bad_options_exit_2_before_any_work(argv, named, tmp_path, capsys):
@@ -93,3 +94,25 @@ def test_a_start_in_the_air_is_refused_for_missions(tmp_path, capsys):
     assert "start" in capsys.readouterr().err
     assert not out.exists()
     assert main(["plan", str(sc)]) == 0  # planning from the air is fine: it lands first
+
+
+def test_objective_option_picks_the_planner(tmp_path):
+    out = tmp_path / "m.json"
+    argv = ["mission", "paper-barrier", "--objective", "energy", "--sim", "kinematic"]
+    assert main([*argv, "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "reached"
+    assert doc["objective"] == "energy" and doc["plan"]["objective"] == "energy"
+
+
+def test_help_names_both_default_plants(capsys):
+    from morphomove.cli.mission import DEFAULT_SIM, PYTHON_DEFAULT_SIM
+    from morphomove.mission.setup import DEFAULT_PLANT
+
+    assert PYTHON_DEFAULT_SIM == DEFAULT_PLANT  # the help names run_mission's default
+    with pytest.raises(SystemExit) as info:
+        main(["mission", "--help"])
+    assert info.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"default here: {DEFAULT_SIM}" in text and DEFAULT_SIM == "twin"
+    assert f"run_mission() called from Python defaults to {DEFAULT_PLANT}" in text

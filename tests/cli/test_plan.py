@@ -170,3 +170,74 @@ def test_every_bad_input_through_the_cli(tmp_path, capsys, text, key, words):
     prefix = "morphomove plan: error: " + (f"{key}: " if key else "")
     assert err.startswith(prefix) and words in err and "Traceback" not in err
     assert not out.exists()
+
+
+def _plan_json(tmp_path, *options: str) -> dict:
+    out = tmp_path / "p.json"
+    assert main(["plan", "paper-barrier", *options, "--json", str(out)]) == 0
+    return json.loads(out.read_text())
+
+
+def test_plan_json_records_the_inflation(tmp_path):
+    assert _plan_json(tmp_path)["inflation_m"] == 0.0  # paper-barrier's planner.inflation_m
+
+
+def test_plan_sim_plans_the_route_the_mission_takes(tmp_path, capsys):
+    plain = _plan_json(tmp_path)
+    kinematic = _plan_json(tmp_path, "--sim", "kinematic")
+    assert kinematic["inflation_m"] == 0.11 != plain["inflation_m"]  # the plant's clearance
+    assert kinematic["segments"] != plain["segments"]
+    assert "inflated by the plant's clearance, 0.11 m" in capsys.readouterr().err
+    out = tmp_path / "m.json"
+    assert main(["mission", "paper-barrier", "--sim", "kinematic", "--json", str(out)]) == 0
+    mission = json.loads(out.read_text())
+    assert mission["inflation_m"] == kinematic["inflation_m"]
+    assert mission["plan"]["segments"] == kinematic["segments"]
+
+
+def test_plan_clearance_option(tmp_path, capsys):
+    doc = _plan_json(tmp_path, "--clearance-m", "0.3")
+    assert doc["inflation_m"] == 0.3
+    assert "0.30 m" in capsys.readouterr().err
+    # a clearance at or below the scenario's own inflation changes nothing
+    assert (
+        _plan_json(tmp_path, "--clearance-m", "0")["segments"] == _plan_json(tmp_path)["segments"]
+    )
+
+
+@pytest.mark.slow
+def test_plan_sim_twin_uses_the_twins_clearance(tmp_path):
+    pytest.importorskip("mujoco")
+    assert _plan_json(tmp_path, "--sim", "twin")["inflation_m"] == 0.665
+
+
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["--clearance-m", "-0.1"], "--clearance-m"),
+        (["--clearance-m", "nan"], "--clearance-m"),
+        (["--clearance-m", "wide"], "--clearance-m"),
+        (["--sim", "unity"], "--sim"),
+        (["--sim", "kinematic", "--clearance-m", "0.2"], "not allowed with"),
+    ],
+)
+def test_bad_clearance_options_exit_2(argv, named, tmp_path, capsys):
+    out = tmp_path / "p.json"
+    with pytest.raises(SystemExit) as info:
+        main(["plan", "paper-barrier", *argv, "--json", str(out)])
+    assert info.value.code == 2
+    assert named in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_several_problems_through_the_cli(tmp_path, capsys):
+    path = tmp_path / "two.yaml"
+    path.write_text(
+        "world:\n  size_m: [4, 2, 2]\n  resolution_m: -0.1\n"
+        "start: [0, 0, 0]\ngoal: [1, 1, 0]\nplanner: {objectve: energy}\n"
+    )
+    assert main(["plan", str(path)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "morphomove plan: error: planner.objectve: unknown key; did you mean 'objective'? (line 6)",
+        "  world.resolution_m: Input should be greater than 0 (got -0.1) (line 3)",
+    ]

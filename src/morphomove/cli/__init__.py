@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 import traceback
@@ -62,6 +63,18 @@ def int_at_least(minimum: int, why: str = "") -> Callable[[str], int]:
     return parse
 
 
+def non_negative_float(text: str) -> float:
+    """argparse ``type``: a finite number >= 0 (``plan --clearance-m``); else exit 2 naming the
+    option."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
+
+
 HORIZON_MIN = 2
 """Smallest usable MPC horizon: the paper applies two sub-steps (one per diagonal pair) per gait
 cycle, and the follower applies the first two of the N predicted ones, so N = 1 would only ever
@@ -85,6 +98,20 @@ def plant_kind(text: str) -> str:
     return text
 
 
+def planner_name(text: str) -> str:
+    """argparse ``type`` of ``--objective`` (``plan``, ``mission``): a registered planner name
+    (:func:`morphomove.planning.base.planner_names`). Looked up only when the option is given,
+    so building the parser does not import the planners (numba, scipy)."""
+    from morphomove.planning.base import planner_names
+
+    names = planner_names()
+    if text not in names:
+        raise argparse.ArgumentTypeError(
+            f"unknown planner {text!r}; choose one of {', '.join(names)}"
+        )
+    return text
+
+
 def walk_controller(text: str) -> str:
     """argparse ``type`` of ``--controller``: a walk controller registered in
     :mod:`morphomove.control.base` (the registry is loaded only when the option is given)."""
@@ -99,15 +126,17 @@ def walk_controller(text: str) -> str:
     return text
 
 
-def add_plant_options(parser: argparse.ArgumentParser, default_sim: str) -> None:
+def add_plant_options(
+    parser: argparse.ArgumentParser, default_sim: str, sim_help: str | None = None
+) -> None:
     """The options ``mission`` and ``experiment`` share: ``--sim``, ``--seed``,
     ``--disturbance`` and ``--horizon``, each checked by its argparse type (exit 2 naming the
-    option before any work)."""
+    option before any work). ``sim_help`` replaces the help of ``--sim``."""
     parser.add_argument(
         "--sim",
         type=plant_kind,
         default=default_sim,
-        help=f"plant: kinematic or twin ({default_sim})",
+        help=sim_help or f"plant: kinematic or twin ({default_sim})",
     )
     parser.add_argument(
         "--seed", type=non_negative_int, default=0, help="seed of the plant's disturbance (0)"

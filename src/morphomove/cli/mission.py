@@ -1,14 +1,17 @@
-"""``morphomove mission [SCENARIO] [--sim kinematic|twin] [--json OUT] [--plot OUT.png]
-[--video OUT.mp4] [--seed N] [--disturbance default|none]``: plan and execute a walk/fly mission.
+"""``morphomove mission [SCENARIO] [--sim kinematic|twin] [--objective NAME] [--json OUT]
+[--plot OUT.png] [--video OUT.mp4] [--seed N] [--disturbance default|none]``: plan and execute a
+walk/fly mission.
 
 The default scenario is ``paper-barrier`` (the paper's Unity mission: walk, fly over a wall that
 cannot be walked around, land, walk to the goal). Progress (one line per segment and event) goes
 to stderr, a summary to stdout. The default plant is the MuJoCo digital twin
-(:mod:`morphomove.sim.twin`); ``--video`` records it with MuJoCo's offscreen renderer (twin
-only; needs an OpenGL backend and the ``video`` extra, else it fails with what to install while
-the mission, JSON and plot still run). The outputs are written even when the mission fails (their
-``status`` says how), except when no route exists at all (exit 3): then, as for ``plan``,
-nothing is written.
+(:mod:`morphomove.sim.twin`), while :func:`~morphomove.mission.runner.run_mission` called from
+Python defaults to the kinematic plant; ``--video`` records the twin with MuJoCo's offscreen
+renderer (twin only; needs an OpenGL backend and the ``video`` extra, else it fails with what to
+install while the mission, JSON and plot still run). ``--objective`` picks the planner (default:
+the scenario's ``planner.objective``). The outputs are written even when the mission fails
+(their ``status`` says how), except when no route exists at all (exit 3): then, as for
+``plan``, nothing is written.
 
 A scenario with ``world.hidden_obstacles`` senses them on the way
 (:func:`morphomove.mission.runner.run_mission`, the scenario's objective): every sighting and
@@ -25,10 +28,16 @@ import argparse
 import sys
 from typing import Any
 
-from morphomove.cli import add_plant_options, check_output_paths, walk_controller
+from morphomove.cli import add_plant_options, check_output_paths, planner_name, walk_controller
 
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
+"""The command line's plant: the twin is what ``mission`` is for."""
+
+PYTHON_DEFAULT_SIM = "kinematic"
+""":data:`morphomove.mission.setup.DEFAULT_PLANT`, the plant of ``run_mission`` without one,
+named in the help (a test keeps them equal; importing ``mission.setup`` to read it would load
+CasADi before ``--help`` could print)."""
 
 
 def register(sub: Any) -> None:
@@ -45,7 +54,20 @@ def register(sub: Any) -> None:
         default=DEFAULT_SCENARIO,
         help=f"scenario YAML file or built-in name (default {DEFAULT_SCENARIO})",
     )
-    add_plant_options(p, DEFAULT_SIM)
+    add_plant_options(
+        p,
+        DEFAULT_SIM,
+        f"plant: kinematic or twin (default here: {DEFAULT_SIM}, the MuJoCo digital twin; "
+        f"run_mission() called from Python defaults to {PYTHON_DEFAULT_SIM}, "
+        "morphomove.mission.setup.DEFAULT_PLANT)",
+    )
+    p.add_argument(
+        "--objective",
+        type=planner_name,
+        default=None,
+        help="planner: paper, energy, time, distance or another registered one (default: the "
+        "scenario's planner.objective)",
+    )
     p.add_argument(
         "--controller",
         type=walk_controller,
@@ -156,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
     result = run_mission(
         scenario,
         args.sim,
+        planner=getattr(args, "objective", None),
         walker=args.controller,
         obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
         seed=args.seed,

@@ -1,32 +1,31 @@
-"""``morphomove plan SCENARIO [--objective NAME] [--json OUT] [--plot OUT.png]``.
+"""``morphomove plan SCENARIO [--objective NAME] [--sim KIND | --clearance-m X] [--json OUT]
+[--plot OUT.png]``.
 
 Loads the scenario (a file or a built-in name), plans it (default objective: the scenario's
 ``planner.objective``, ``paper`` = Algorithm 1), prints a short summary on stdout, and writes
-the ``plan --json`` contract and / or a figure. Exit codes: 0 planned; 2 invalid scenario;
-3 no path even by flying. Output files are written whole or not at all, and only once the
-plan exists (the figure first, then the JSON).
+the ``plan --json`` contract (with ``inflation_m``, the obstacle inflation planned with) and /
+or a figure. Exit codes: 0 planned; 2 invalid scenario; 3 no path even by flying. Output files
+are written whole or not at all, and only once the plan exists (the figure first, then the
+JSON).
 
-Only the plan path is imported unless ``--plot`` is given: matplotlib stays out of it.
+``--sim kinematic|twin`` plans the route a ``mission --sim`` would take first: the obstacles
+inflated by that plant's declared clearance as far as the start and goal allow
+(:func:`morphomove.mission.setup.planning_inflation`, on the true world when some obstacles are
+hidden), falling back to the scenario's own inflation when the clearance leaves no route.
+``--clearance-m X`` does the same for a clearance given directly. Without either, the plan is
+on the scenario's ``planner.inflation_m``, as before. What the clearance changed goes to stderr.
+
+Only the plan path is imported unless ``--plot`` is given: matplotlib stays out of it (and
+MuJoCo unless ``--sim twin``: the twin is built to read its clearance).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
-
-def planner_name(text: str) -> str:
-    """argparse ``type`` of ``--objective``: a registered planner name
-    (:func:`morphomove.planning.base.planner_names`). Looked up only when the option is given,
-    so building the parser does not import the planners (numba, scipy)."""
-    from morphomove.planning.base import planner_names
-
-    names = planner_names()
-    if text not in names:
-        raise argparse.ArgumentTypeError(
-            f"unknown planner {text!r}; choose one of {', '.join(names)}"
-        )
-    return text
+from morphomove.cli import non_negative_float, planner_name, plant_kind
 
 
 def register(sub: Any) -> None:
@@ -48,6 +47,21 @@ def register(sub: Any) -> None:
         "--no-shortcut",
         action="store_true",
         help="keep the grid path of the energy/time/distance objectives (planner.shortcut: false)",
+    )
+    clearance = p.add_mutually_exclusive_group()
+    clearance.add_argument(
+        "--sim",
+        type=plant_kind,
+        default=None,
+        help="plan as a mission on this plant does: obstacles inflated by its declared "
+        "clearance (kinematic or twin; default: no plant, the scenario's planner.inflation_m)",
+    )
+    clearance.add_argument(
+        "--clearance-m",
+        type=non_negative_float,
+        default=None,
+        metavar="X",
+        help="plan as a mission on a plant that needs X m of clearance from the obstacles",
     )
     p.add_argument("--json", metavar="OUT", default=None, help="write the plan as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a figure of the plan")
@@ -72,18 +86,56 @@ def summary(name: str, plan: Any) -> str:
     )
 
 
+def planned_with_clearance(
+    scenario: Any, sim: str | None, clearance_m: float | None, objective: str | None
+) -> tuple[Any, Any]:
+    """The scenario as planned (obstacle inflation applied) and its plan.
+
+    With neither ``sim`` nor ``clearance_m``: the scenario itself. Otherwise the inflation a
+    mission would plan with (:func:`morphomove.mission.setup.planning_inflation` on the true
+    world) for ``clearance_m``, or for the declared clearance of plant ``sim``; when that
+    inflation leaves no route, the scenario's own, as the mission does
+    (:func:`morphomove.mission.runner.run_mission`).
+    """
+    from morphomove.errors import NoPathError
+    from morphomove.planning.base import plan
+
+    if sim is None and clearance_m is None:
+        return scenario, plan(scenario, objective)
+    from morphomove.mission.setup import planning_inflation, resolve_plant
+
+    def say(text: str) -> None:
+        print(text, file=sys.stderr, flush=True)
+
+    truth = scenario.true_world() if scenario.hidden_boxes else scenario
+    if clearance_m is None:
+        clearance_m = resolve_plant(sim, truth, 0, "default").capabilities.clearance_m
+    inflation_m = planning_inflation(truth, clearance_m, say)
+    own = scenario.spec.planner.inflation_m
+    if inflation_m == own:
+        return scenario, plan(scenario, objective)
+    inflated = scenario.replace(inflation_m=inflation_m)
+    try:
+        return inflated, plan(inflated, objective)
+    except NoPathError:
+        say("no route with the plant's clearance; planning with the scenario's inflation")
+        return scenario, plan(scenario, objective)
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan and report; errors propagate as MorphoMoveError (exit code from the class)."""
     from morphomove.cli import check_output_paths
     from morphomove.io import write_json
-    from morphomove.planning.base import plan
     from morphomove.world.scenario import load_scenario
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     scenario = load_scenario(args.scenario)
     if getattr(args, "no_shortcut", False):
         scenario = scenario.replace(shortcut=False)
-    result = plan(scenario, args.objective)
+    scenario, result = planned_with_clearance(
+        scenario, getattr(args, "sim", None), getattr(args, "clearance_m", None), args.objective
+    )
+    result = result.with_extras({"inflation_m": scenario.spec.planner.inflation_m})
     print(summary(scenario.name, result))
     if args.plot:
         from morphomove.viz.plan_plot import save_plan_plot
