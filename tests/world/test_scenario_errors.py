@@ -203,3 +203,18 @@ def test_section_models_and_their_keys():
     assert section_model(("robot",)) is None and section_model(("nope",)) is None
     assert allowed_keys(("world", "obstacles", 0, "box")) == ["min", "max"]
     assert "resolution_m" in allowed_keys(("world",)) and allowed_keys(("start",)) == []
+
+
+def test_line_table_is_the_same_with_libyaml_and_pure_python():
+    import yaml
+
+    from morphomove.world.scenario import _node_lines
+
+    if not hasattr(yaml, "CSafeLoader"):
+        pytest.skip("PyYAML built without libyaml")
+    tables = [
+        _node_lines(yaml.compose(GOOD, Loader=loader))
+        for loader in (yaml.SafeLoader, yaml.CSafeLoader)
+    ]
+    assert tables[0] == tables[1]
+    assert tables[0]["world.resolution_m"] == 4 and tables[0]["world.obstacles.0.box.max"] == 6

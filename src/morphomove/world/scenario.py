@@ -355,12 +355,12 @@ class _DuplicateKeyError(Exception):
         super().__init__(f"key {shown(key)} appears twice in one mapping (line {line})")
 
 
-_SafeLoader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_SafeLoader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """libyaml's safe loader where PyYAML was built with it (about eight times faster on a long
 list), else the pure-Python one; both build the same nodes with the same line marks."""
 
 
-class _UniqueKeyLoader(_SafeLoader):  # type: ignore[valid-type,misc]
+class _UniqueKeyLoader(_SafeLoader):
     """A safe YAML loader that refuses duplicate keys (PyYAML would keep the last silently)."""
 
 
