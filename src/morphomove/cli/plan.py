@@ -97,12 +97,11 @@ def planned_with_clearance(
     inflation leaves no route, the scenario's own, as the mission does
     (:func:`morphomove.mission.runner.run_mission`).
     """
-    from morphomove.errors import NoPathError
     from morphomove.planning.base import plan
 
     if sim is None and clearance_m is None:
         return scenario, plan(scenario, objective)
-    from morphomove.mission.setup import planning_inflation, resolve_plant
+    from morphomove.mission.setup import plan_inflated, planning_inflation, resolve_plant
 
     def say(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
@@ -111,15 +110,7 @@ def planned_with_clearance(
     if clearance_m is None:
         clearance_m = resolve_plant(sim, truth, 0, "default").capabilities.clearance_m
     inflation_m = planning_inflation(truth, clearance_m, say)
-    own = scenario.spec.planner.inflation_m
-    if inflation_m == own:
-        return scenario, plan(scenario, objective)
-    inflated = scenario.replace(inflation_m=inflation_m)
-    try:
-        return inflated, plan(inflated, objective)
-    except NoPathError:
-        say("no route with the plant's clearance; planning with the scenario's inflation")
-        return scenario, plan(scenario, objective)
+    return plan_inflated(scenario, inflation_m, lambda sc: plan(sc, objective), say)
 
 
 def run(args: argparse.Namespace) -> int:

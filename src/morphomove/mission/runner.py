@@ -51,6 +51,7 @@ from morphomove.mission.setup import (
     check_start_on_the_ground,
     default_sensor,
     no_path_result,
+    plan_inflated,
     planning_inflation,
     resolve_plant,
     resolve_walker,
@@ -152,20 +153,14 @@ def run_mission(
         )
     the_planner.warm_up()
     t0 = time.perf_counter()
-    own = scenario.spec.planner.inflation_m
     try:
-        planned = scenario.replace(inflation_m=infl) if infl != own else scenario
-        try:
-            first = the_planner.plan(PlanningProblem.from_scenario(planned))
-        except NoPathError:
-            if infl <= own:
-                raise
-            say("no route with the plant's clearance; planning with the scenario's inflation")
-            infl, planned = own, scenario
-            first = the_planner.plan(PlanningProblem.from_scenario(planned))
+        planned, first = plan_inflated(
+            scenario, infl, lambda sc: the_planner.plan(PlanningProblem.from_scenario(sc)), say
+        )
     except NoPathError as exc:
         say(f"no path: {exc}")
         return no_path_result(exc, sim, seed, time.perf_counter() - t0)
+    infl = planned.spec.planner.inflation_m
     say(
         f"planned {scenario.name} ({the_planner.name}): {describe_legs(first.segments)} "
         f"({first.planning_time_s:.3f} s)"

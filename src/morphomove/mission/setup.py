@@ -16,6 +16,7 @@ from morphomove.control.mpc import MPCConfig
 from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
 from morphomove.mission.results import MissionResult
 from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
+from morphomove.planning.plan import Plan
 from morphomove.sim.plant import Plant
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
@@ -92,6 +93,29 @@ def planning_inflation(truth: Scenario, clearance_m: float, say: Progress) -> fl
         f"obstacle for the plant's full clearance of {clearance_m:.2f} m"
     )
     return round(lo, 3)
+
+
+def plan_inflated(
+    scenario: Scenario, inflation_m: float, plan_fn: Callable[[Scenario], Plan], say: Progress
+) -> tuple[Scenario, Plan]:
+    """``(scenario as planned, plan)``: ``plan_fn`` on ``scenario`` with its obstacles inflated
+    by ``inflation_m`` (from :func:`planning_inflation`); when that leaves no route, on the
+    scenario's own inflation (said on ``say``), as a mission does.
+
+    Raises
+    ------
+    NoPathError
+        When there is no route with the scenario's own inflation either.
+    """
+    own = scenario.spec.planner.inflation_m
+    planned = scenario.replace(inflation_m=inflation_m) if inflation_m != own else scenario
+    try:
+        return planned, plan_fn(planned)
+    except NoPathError:
+        if inflation_m <= own:
+            raise
+        say("no route with the plant's clearance; planning with the scenario's inflation")
+        return scenario, plan_fn(scenario)
 
 
 def no_path_result(exc: NoPathError, sim: str, seed: int, wall_time_s: float) -> MissionResult:

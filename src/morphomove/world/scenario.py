@@ -83,7 +83,7 @@ class Scenario:
     @property
     def hidden_boxes(self) -> tuple[Box, ...]:
         """``world.hidden_obstacles`` as ``(min, max)`` corner pairs [m] (unknown to the planner
-        until sensed; :mod:`morphomove.mission.replanning`)."""
+        until sensed; :mod:`morphomove.mission.sensing`)."""
         return tuple((o.box.min, o.box.max) for o in self.spec.world.hidden_obstacles)
 
     @cached_property

@@ -6,7 +6,7 @@ here; the CLI never repeats them.
 
 Sections: ``name``, ``description``, ``world`` (size, resolution, obstacles), ``start``,
 ``goal``, ``planner``, ``robot`` (overrides of :class:`~morphomove.robot.MorphoGearParams`),
-``controller`` (MPC settings). Later issues add their own sections here.
+``controller`` (MPC settings).
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ class WorldSpec(_Model):
     max_cells: StrictPositiveInt = 50_000_000
     hidden_obstacles: tuple[ObstacleSpec, ...] = ()
     """Obstacles unknown to the planner, revealed during a mission once within
-    ``planner.sensor_range_m`` (:mod:`morphomove.mission.replanning`)."""
+    ``planner.sensor_range_m`` (:mod:`morphomove.mission.sensing`)."""
 
 
 PlannerName = Annotated[str, Field(strict=True, min_length=1)]
