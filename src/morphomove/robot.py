@@ -20,9 +20,10 @@ Conventions
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 from morphomove.errors import ParameterError
 
@@ -39,25 +40,100 @@ def _deg(value: float) -> float:
     return math.radians(value)
 
 
-_ENERGY_POSITIVE = (
-    "walk_step_length_m",
-    "walk_substep_time_s",
-    "servo_power_w",
-    "air_density_kg_m3",
-    "drag_area_m2",
-    "fly_speed_m_s",
-    "climb_speed_m_s",
-    "takeoff_time_s",
-    "landing_time_s",
-    "battery_capacity_ah",
-    "battery_voltage_v",
-)
-"""Energy-model fields that must be positive; ``avionics_power_w`` may be 0."""
+class ParamRange(NamedTuple):
+    """The physical range ``[low, high]`` of a number (each element of a tuple), its unit and
+    why the range is what it is."""
+
+    low: float
+    high: float
+    unit: str
+    why: str
+
+    def problem(self, value: float) -> str | None:
+        """Why ``value`` lies outside the range, or None when it lies inside."""
+        if self.low <= value <= self.high:
+            return None
+        unit = f" {self.unit}" if self.unit else ""
+        return (
+            f"must be between {self.low:g} and {self.high:g}{unit} ({self.why}), "
+            f"got {_number(value)}"
+        )
+
+
+_LIMB_M = ParamRange(0.01, 2.0, "m", "legs and frame of a 10 kg class robot")
+_ANGLE_RAD = ParamRange(-math.pi, math.pi, "rad", "a joint limit is an angle")
+_FRACTION = ParamRange(0.01, 1.0, "", "an efficiency: above 0 and at most 1")
+_DURATION_S = ParamRange(0.1, 600.0, "s", "a manoeuvre of the robot: 0.1 s to 10 min")
+
+PARAM_RANGES: dict[str, ParamRange] = {
+    "body_height_m": _LIMB_M,
+    "femur_m": _LIMB_M,
+    "tibia_m": _LIMB_M,
+    "theta0_range_rad": _ANGLE_RAD,
+    "theta1_range_rad": _ANGLE_RAD,
+    "theta2_range_rad": _ANGLE_RAD,
+    "mass_kg": ParamRange(6.0, 100.0, "kg", "a 10 kg class multirotor; legs and 12 rotors: 5.8 kg"),
+    "hip_radius_m": _LIMB_M,
+    "limb_azimuth_rad": ParamRange(-2 * math.pi, 2 * math.pi, "rad", "one turn either way"),
+    "rotor_count": ParamRange(4, 12, "", "quadcopter to dodecacopter"),
+    "rotor_arm_m": ParamRange(0.05, 5.0, "m", "motor distance of a 10 kg class frame"),
+    "propeller_diameter_m": ParamRange(0.05, 2.0, "m", "2 to 80 inch; MorphoGear has 13 inch"),
+    "body_radius_m": _LIMB_M,
+    "body_thickness_m": _LIMB_M,
+    "gravity_m_s2": ParamRange(1.0, 30.0, "m/s^2", "the Moon (1.6) to Jupiter (24.8)"),
+    "walk_step_length_m": ParamRange(0.001, 2.0, "m", "1 mm up; at most a_max, checked apart"),
+    "walk_substep_time_s": ParamRange(0.01, 60.0, "s", "a servo move: 10 ms to a minute"),
+    "servo_power_w": ParamRange(0.01, 1000.0, "W", "one joint servo: 10 mW to 1 kW"),
+    "avionics_power_w": ParamRange(0.0, 1000.0, "W", "computers and sensors: none to 1 kW"),
+    "air_density_kg_m3": ParamRange(0.01, 10.0, "kg/m^3", "Mars (0.02) up; sea level 1.225"),
+    "rotor_figure_of_merit": _FRACTION,
+    "climb_efficiency": _FRACTION,
+    "drag_area_m2": ParamRange(0.001, 10.0, "m^2", "frontal area of a 10 kg class robot"),
+    "fly_speed_m_s": ParamRange(0.1, 50.0, "m/s", "multirotor cruise speeds"),
+    "climb_speed_m_s": ParamRange(0.1, 20.0, "m/s", "multirotor climb speeds"),
+    "takeoff_time_s": _DURATION_S,
+    "landing_time_s": _DURATION_S,
+    "battery_capacity_ah": ParamRange(0.1, 1000.0, "Ah", "a drone battery"),
+    "battery_voltage_v": ParamRange(1.0, 1000.0, "V", "one cell (3.7 V) to a 1 kV pack"),
+    "battery_usable_fraction": _FRACTION,
+}
+"""The physical range of every :class:`MorphoGearParams` field (a test checks that each field
+has one), enforced on construction: a ``robot:`` override outside its range is an error naming
+the key. Within them every derived power, energy and time of the energy model
+(:func:`morphomove.planning.costs.energy_model`) is finite, and the MuJoCo twin's mass budget
+(legs 2.9 kg, up to 12 motors and arms 2.9 kg) leaves a base (``mass_kg >= 6``)."""
+
+DIAGONAL_ANGLE_RANGE_RAD = (math.radians(5.0), math.radians(85.0))
+"""Range of theta, the azimuth of pair 0's diagonal (paper eq. X, the first of
+``limb_azimuth_rad``): the gait's net forward speed ``2 a cos(theta)`` per cycle and its
+sideways sub-step ``a sin(theta)`` are both positive only strictly between 0 and 90 deg (45 deg
+on MorphoGear)."""
+
+_SHORT = reprlib.Repr()
+_SHORT.maxstring = _SHORT.maxother = _SHORT.maxlong = 24
+"""Offending values in messages, cut short (an override may be a huge string or integer)."""
+
+
+def _number(value: float) -> str:
+    """``value`` for a message, short even for an integer of hundreds of digits."""
+    return f"{value:g}" if isinstance(value, float) else _SHORT.repr(value)
+
+
+def _range_problem(name: str, value: Any) -> str | None:
+    """Why ``value`` (a number, or a tuple of them) lies outside ``PARAM_RANGES[name]``."""
+    for v in value if isinstance(value, tuple) else (value,):
+        problem = PARAM_RANGES[name].problem(v)
+        if problem is not None:
+            return problem
+    return None
 
 
 def _is_number(value: Any) -> bool:
-    """A real int or float (``bool`` is an ``int`` subclass in Python: refused) that is finite."""
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    """A real int or float (``bool`` is an ``int`` subclass in Python: refused) that is finite
+    (an int always is; ``math.isfinite`` would overflow on one of hundreds of digits)."""
+    if isinstance(value, bool):
+        return False
+    return isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
 
 
 def _type_problem(annotation: str, value: Any) -> str | None:
@@ -68,21 +144,19 @@ def _type_problem(annotation: str, value: Any) -> str | None:
     field cannot slip through unchecked.
     """
     if annotation == "float":
-        return None if _is_number(value) else f"must be a finite number, got {value!r}"
+        return None if _is_number(value) else f"must be a finite number, got {_SHORT.repr(value)}"
     if annotation == "int":
         ok = isinstance(value, int) and not isinstance(value, bool)
-        return None if ok else f"must be an integer, got {value!r}"
+        return None if ok else f"must be an integer, got {_SHORT.repr(value)}"
     if annotation.startswith("tuple[") and set(annotation[6:-1].split(", ")) == {"float"}:
         n = len(annotation[6:-1].split(", "))
         if not isinstance(value, tuple) or len(value) != n:
-            return f"must be a list of {n} numbers, got {value!r}"
+            return f"must be a list of {n} numbers, got {_SHORT.repr(value)}"
         bad = [v for v in value if not _is_number(v)]
-        return f"must hold finite numbers only, got {bad[0]!r} in {value!r}" if bad else None
+        if bad:
+            return f"must hold finite numbers only, got {_SHORT.repr(bad[0])} in {value!r}"
+        return None
     raise TypeError(f"no type check for annotation {annotation!r}")
-
-
-_ENERGY_FRACTIONS = ("rotor_figure_of_merit", "climb_efficiency", "battery_usable_fraction")
-"""Energy-model efficiencies, each in (0, 1]."""
 
 
 @dataclass(frozen=True)
@@ -179,24 +253,10 @@ class MorphoGearParams:
             problem = _type_problem(str(f.type), getattr(self, f.name))
             if problem is not None:
                 raise ParameterError(problem, f.name)
-        positive = (
-            "body_height_m",
-            "femur_m",
-            "tibia_m",
-            "mass_kg",
-            "hip_radius_m",
-            "rotor_arm_m",
-            "propeller_diameter_m",
-            "body_radius_m",
-            "body_thickness_m",
-            "gravity_m_s2",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ParameterError(f"must be a positive finite number, got {value!r}", name)
-        if self.rotor_count < 3:
-            raise ParameterError(f"must be at least 3, got {self.rotor_count}", "rotor_count")
+        for f in fields(self):  # then the physical ranges (PARAM_RANGES)
+            problem = _range_problem(f.name, getattr(self, f.name))
+            if problem is not None:
+                raise ParameterError(problem, f.name)
         reach = self.femur_m + self.tibia_m
         if self.body_height_m >= reach:
             raise ParameterError(
@@ -227,19 +287,14 @@ class MorphoGearParams:
                 f"needs exactly four finite azimuths [rad], got {self.limb_azimuth_rad!r}",
                 "limb_azimuth_rad",
             )
-        for name in _ENERGY_POSITIVE:
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ParameterError(f"must be a positive finite number, got {value!r}", name)
-        av = self.avionics_power_w
-        if not isinstance(av, (int, float)) or not math.isfinite(av) or av < 0:
+        low, high = DIAGONAL_ANGLE_RANGE_RAD
+        if not low <= self.limb_azimuth_rad[0] <= high:
             raise ParameterError(
-                f"must be a non-negative finite number, got {av!r}", "avionics_power_w"
+                f"the first azimuth (pair 0's diagonal, theta of paper eq. X) must be between "
+                f"{low:.4f} and {high:.4f} rad (5 to 85 deg) so that the canter gait moves "
+                f"forward, got {_number(self.limb_azimuth_rad[0])}",
+                "limb_azimuth_rad",
             )
-        for name in _ENERGY_FRACTIONS:
-            value = getattr(self, name)
-            if not 0.0 < value <= 1.0:
-                raise ParameterError(f"must be a fraction in (0, 1], got {value!r}", name)
         if self.walk_step_length_m > self.a_max_m:
             raise ParameterError(
                 f"must not exceed a_max = {self.a_max_m:.4f} m, got {self.walk_step_length_m!r}",

@@ -355,47 +355,67 @@ class _DuplicateKeyError(Exception):
         super().__init__(f"key {shown(key)} appears twice in one mapping (line {line})")
 
 
-_SafeLoader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-"""libyaml's safe loader where PyYAML was built with it (about eight times faster on a long
-list), else the pure-Python one; both build the same nodes with the same line marks."""
-
-
-class _UniqueKeyLoader(_SafeLoader):
-    """A safe YAML loader that refuses duplicate keys (PyYAML would keep the last silently)."""
+_MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
-    loader.flatten_mapping(node)
-    seen: set[Any] = set()
-    for key_node, _ in node.value:
+    """A mapping whose own keys are unique, with YAML 1.1 merge keys: ``<<: *base`` or
+    ``<<: [*a, *b]`` takes the keys of those mappings (an earlier one wins over a later one)
+    that the mapping does not set itself. PyYAML's own merge lets a later mapping of the list
+    win; :func:`_check_nodes` has refused unhashable keys already."""
+    merged: dict[Any, Any] = {}
+    own: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        if key_node.tag == _MERGE_TAG:
+            sources = (
+                value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
+            )
+            for source in sources:
+                if not isinstance(source, yaml.MappingNode):
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping", node.start_mark,
+                        f"expected a mapping for merging, but found {source.id}",
+                        source.start_mark,
+                    )  # fmt: skip
+                for key, value in loader.construct_object(source, deep=True).items():
+                    merged.setdefault(key, value)
+            continue
         key = loader.construct_object(key_node, deep=True)
-        try:
-            dup = key in seen
-        except TypeError:  # an unhashable key: let the default constructor report it
-            break
-        if dup:
+        if key in own:
             raise _DuplicateKeyError(key, key_node.start_mark.line + 1)
-        seen.add(key)
-    return dict(loader.construct_pairs(node, deep=True))
+        own[key] = loader.construct_object(value_node, deep=True)
+    return {**merged, **own}
 
 
-# YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` (no dot) as a string, a classic pitfall
-_UniqueKeyLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+][0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
+_YAML12_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+][0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
 )
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-    _construct_mapping,
-)
+"""YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` (no dot) as a string, a classic pitfall."""
+
+
+def _scenario_loader(base: Any) -> Any:
+    """A safe YAML loader on ``base`` (PyYAML's ``CSafeLoader`` or ``SafeLoader``) that refuses
+    duplicate keys (PyYAML would keep the last silently), merges ``<<`` keys the YAML 1.1 way
+    (:func:`_construct_mapping`) and reads YAML 1.2 floats."""
+    loader: Any = type(f"Scenario{base.__name__}", (base,), {"__doc__": _scenario_loader.__doc__})
+    loader.add_implicit_resolver("tag:yaml.org,2002:float", _YAML12_FLOAT, list("-+0123456789."))
+    loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+    return loader
+
+
+LOADERS: dict[str, Any] = {"python": _scenario_loader(yaml.SafeLoader)}
+"""The scenario loaders by name: ``python`` (pure-Python PyYAML) and, where PyYAML was built
+with libyaml, ``libyaml``; both build the same nodes with the same line marks."""
+if hasattr(yaml, "CSafeLoader"):
+    LOADERS["libyaml"] = _scenario_loader(yaml.CSafeLoader)
+_LOADER: Any = LOADERS.get("libyaml", LOADERS["python"])
+"""The loader :func:`load_scenario` uses: libyaml's where there is one (about eight times
+faster on a long list), else the pure-Python one."""
 
 
 def builtin_names() -> list[str]:
@@ -579,19 +599,176 @@ def load_scenario(source: str | Path) -> Scenario:
         Naming the key and its line in the file (:func:`parse_scenario`).
     """
     text, origin = _read_source(source)
-    loader = _UniqueKeyLoader(text)  # a SafeLoader subclass: safe
+    _check_nesting(text, origin, _LOADER)
+    loader = _LOADER(text)  # a SafeLoader subclass: safe
     try:
         node = loader.get_single_node()
+        if node is not None:
+            _check_nodes(node, origin)
         data = None if node is None else loader.construct_document(node)
     except _DuplicateKeyError as exc:
         raise ScenarioError(f"{origin!r}: {exc}", _format_loc((str(exc.key),))) from None
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ScenarioError(f"{origin!r} is not valid YAML{where}") from None
+        raise ScenarioError(f"{origin!r} is not valid YAML: {_yaml_problem(exc)}") from None
+    except ScenarioError:
+        raise
+    except (ValueError, OverflowError) as exc:  # a scalar its constructor cannot convert
+        raise ScenarioError(f"{origin!r}: cannot read a value: {str(exc)[:120]}") from None
     finally:
         loader.dispose()
     return parse_scenario(data, origin, lines=None if node is None else _NodeLines(node))
+
+
+MAX_DEPTH = 64
+"""Deepest nesting of mappings and lists in a scenario file, aliases expanded (a scenario
+needs 5: ``world.obstacles.0.box.min``); deeper ones are refused before they are built, so no
+recursion limit is ever reached."""
+
+MAX_NODES = 1_000_000
+"""Most YAML nodes (keys, values, list elements) a scenario file may expand to through its
+aliases: about 80,000 obstacles; a nest of aliases (a "billion laughs") is refused before it is
+built."""
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """PyYAML's reason for ``exc`` and its position, e.g. ``mapping values are not allowed
+    here (line 3, column 7)``, cut short."""
+    problem = getattr(exc, "problem", None)
+    if problem is None:  # e.g. a ReaderError (a control character): its text says where
+        return shown(str(exc)).strip("'\"")
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+    context = getattr(exc, "context", None)
+    return f"{context + ': ' if context else ''}{problem}"[:200] + where
+
+
+def _at(mark: Any) -> str:
+    """`` (line N)`` of a YAML mark, empty without one."""
+    return f" (line {mark.line + 1})" if mark is not None else ""
+
+
+def _check_nesting(text: str, origin: str, loader: Any) -> None:
+    """Refuse nesting deeper than :data:`MAX_DEPTH`, naming the key where it goes too deep, from
+    the parser's events: before the composer (recursive in pure-Python PyYAML) builds nodes.
+
+    ``frames`` holds, for each open mapping, ``[key, expecting a key]`` and for each open list
+    ``[index, None]``; an event is a key, a value or a list element of the innermost one.
+    """
+    frames: list[list[Any]] = []
+    try:
+        for event in yaml.parse(text, Loader=loader):
+            if isinstance(event, yaml.CollectionEndEvent):
+                frames.pop()
+                continue
+            if not isinstance(event, yaml.NodeEvent):
+                continue  # stream and document events
+            if frames:
+                frame = frames[-1]
+                if frame[1] is None:  # a list element
+                    frame[0] += 1
+                elif frame[1]:  # a key
+                    frame[0] = getattr(event, "value", "?")
+                frame[1] = None if frame[1] is None else not frame[1]
+            if isinstance(event, yaml.CollectionStartEvent):
+                if len(frames) == MAX_DEPTH:
+                    raise ScenarioError(
+                        f"mappings and lists nest deeper than {MAX_DEPTH} levels"
+                        f"{_at(event.start_mark)}",
+                        _key_of(tuple(str(f[0]) for f in frames)),
+                    )
+                is_map = isinstance(event, yaml.MappingStartEvent)
+                frames.append(["?", True] if is_map else [-1, None])
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{origin!r} is not valid YAML: {_yaml_problem(exc)}") from None
+
+
+def _check_nodes(root: yaml.Node, origin: str) -> None:
+    """Refuse, before anything is built: a key that is a mapping or a list (unhashable), text
+    that is not valid Unicode (a lone surrogate such as ``"\\ud800"``), a structure that
+    contains itself through an alias, and aliases that expand beyond :data:`MAX_DEPTH` levels
+    or :data:`MAX_NODES` nodes.
+
+    One depth-first walk that visits each node once (an aliased node is measured once and its
+    measure reused), so a nest of aliases costs its size in the file, not expanded.
+    """
+    measured: dict[int, tuple[int, int]] = {}  # node id -> (depth, nodes) once expanded
+    open_ids: set[int] = set()  # the nodes whose subtree is being walked: the ancestors
+    stack: list[tuple[yaml.Node, tuple[str, ...], bool]] = [(root, (), False)]
+    while stack:
+        node, loc, done = stack.pop()
+        children = _child_nodes(node, loc, origin)
+        if done:
+            open_ids.discard(id(node))
+            depth = 1 + max((measured[id(c)][0] for _, c in children), default=0)
+            size = 1 + sum(measured[id(c)][1] for _, c in children)
+            if depth > MAX_DEPTH or size > MAX_NODES:
+                what = f"{depth} levels deep" if depth > MAX_DEPTH else f"{size:,} nodes"
+                raise ScenarioError(
+                    f"its aliases expand to {what}, more than the limit of "
+                    f"{MAX_DEPTH if depth > MAX_DEPTH else MAX_NODES:,}"
+                    f" (line {node.start_mark.line + 1})",
+                    _key_of(loc),
+                )
+            measured[id(node)] = (depth, size)
+            continue
+        if id(node) in measured:
+            continue
+        if isinstance(node, yaml.ScalarNode):
+            _check_text(node, loc)
+            measured[id(node)] = (1, 1)
+            continue
+        open_ids.add(id(node))
+        stack.append((node, loc, True))
+        for child_loc, child in children:
+            if id(child) in open_ids:
+                raise ScenarioError(
+                    "an alias refers to a mapping or list that contains it (a recursive "
+                    f"structure) (line {child.start_mark.line + 1})",
+                    _key_of(child_loc),
+                )
+            if id(child) not in measured:
+                stack.append((child, child_loc, False))
+
+
+def _child_nodes(
+    node: yaml.Node, loc: tuple[str, ...], origin: str
+) -> list[tuple[tuple[str, ...], yaml.Node]]:
+    """The keys and values of a mapping node, the elements of a list node, with their paths."""
+    if isinstance(node, yaml.SequenceNode):
+        return [((*loc, str(i)), child) for i, child in enumerate(node.value)]
+    if not isinstance(node, yaml.MappingNode):
+        return []
+    out: list[tuple[tuple[str, ...], yaml.Node]] = []
+    for key, value in node.value:
+        if not isinstance(key, yaml.ScalarNode):
+            raise ScenarioError(
+                f"{origin!r}: a key must be a plain value, not a "
+                f"{'mapping' if isinstance(key, yaml.MappingNode) else 'list'} "
+                f"(line {key.start_mark.line + 1})",
+                _key_of(loc),
+            )
+        name = key.value.encode("utf-8", "backslashreplace").decode("utf-8")
+        out.append(((*loc, name), key))
+        out.append(((*loc, name), value))
+    return out
+
+
+def _key_of(loc: tuple[str, ...]) -> str | None:
+    """The dotted key of ``loc`` for an error, None at the top, cut to 200 characters."""
+    key = _format_loc(loc) if loc else None
+    return key if key is None or len(key) <= 200 else "..." + key[-197:]
+
+
+def _check_text(node: yaml.ScalarNode, loc: tuple[str, ...]) -> None:
+    try:
+        node.value.encode("utf-8")
+    except UnicodeEncodeError:
+        escaped = node.value.encode("utf-8", "backslashreplace").decode("utf-8")
+        raise ScenarioError(
+            f"text {shown(escaped)} is not valid Unicode (a lone surrogate such as \\ud800 "
+            f"has no UTF-8 form) (line {node.start_mark.line + 1})",
+            _key_of(loc),
+        ) from None
 
 
 class _NodeLines(Mapping[str, int]):

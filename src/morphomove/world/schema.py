@@ -14,15 +14,78 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
-FiniteFloat = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-PositiveFloat = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0.0)]
-NonNegativeFloat = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0)]
+from morphomove.robot import ParamRange
+
+# Every number has a physical range (documented beside it: why that range). A value outside
+# it is an error naming its key at load, so no derived value (cells per axis, an inflated box's
+# cell index, an MPC of N stages) can overflow, allocate without bound or run for hours. The
+# sign checks (> 0, >= 0) come first and keep their own messages.
+COORD_RANGE_M = ParamRange(-1e6, 1e6, "m", "1000 km either way, far beyond any world a grid holds")
+"""A position or box corner on one axis [m]: small enough that ``corner / resolution`` stays
+a modest integer."""
+WORLD_SIZE_RANGE_M = ParamRange(0.01, 1e4, "m", "a 1 cm test box to a 10 km site")
+"""Extent of the world on each axis [m]."""
+RESOLUTION_RANGE_M = ParamRange(0.001, 10.0, "m", "1 mm, far below a 0.12 m step, to 10 m")
+"""Cell edge [m]."""
+MAX_CELLS_RANGE = ParamRange(
+    1, 200_000_000, "cells", "a 200 MB grid whose planners need several times that"
+)
+"""``world.max_cells``: about what a workstation holds (the default is 50 million)."""
+INFLATION_RANGE_M = ParamRange(0.0, 10.0, "m", "ten times MorphoGear's ~1 m span")
+"""Obstacle growth [m]."""
+SENSOR_RANGE_M = ParamRange(0.01, 100.0, "m", "1 cm to a 100 m lidar")
+"""Range of the obstacle sensor [m]."""
+HORIZON_RANGE = ParamRange(2, 50, "sub-steps", "up to 25 gait cycles; the paper uses 3")
+"""MPC horizon N: at least two sub-steps (:data:`MIN_HORIZON`, checked first with its own
+reason) and at most 50, 6 m ahead at 0.12 m per sub-step; the QP grows with N (N = 500 takes
+tens of seconds) and the paper uses N = 3 (Table II)."""
+WEIGHT_RANGE = ParamRange(1e-6, 1e6, "", "twelve decades around the paper's 3 and 0.2")
+"""MPC weights Q and R (only their ratio matters; beyond this the QP is badly conditioned)."""
+STEP_RANGE_M = ParamRange(0.001, 10.0, "m", "1 mm up; a_max is checked against the robot")
+"""A sub-step length or bound [m]: a shorter one makes a walk of millions of sub-steps."""
+TOLERANCE_RANGE_M = ParamRange(0.001, 1.0, "m", "1 mm to 1 m, beyond that a region")
+"""Goal tolerance [m]."""
+
+
+def _within(rng: ParamRange) -> AfterValidator:
+    """A validator refusing values outside ``rng`` (:meth:`ParamRange.problem`)."""
+
+    def check(value: float) -> float:
+        problem = rng.problem(value)
+        if problem is not None:
+            raise ValueError(problem)
+        return value
+
+    return AfterValidator(check)
+
+
+_STRICT_FINITE = Field(strict=True, allow_inf_nan=False)
+Coord = Annotated[float, _STRICT_FINITE, _within(COORD_RANGE_M)]
 StrictBool = Annotated[bool, Field(strict=True)]
-StrictPositiveInt = Annotated[int, Field(strict=True, gt=0)]
-Vec3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
-PositiveVec3 = tuple[PositiveFloat, PositiveFloat, PositiveFloat]
+Vec3 = tuple[Coord, Coord, Coord]
+SizeFloat = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(WORLD_SIZE_RANGE_M)
+]
+SizeVec3 = tuple[SizeFloat, SizeFloat, SizeFloat]
+Resolution = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(RESOLUTION_RANGE_M)
+]
+MaxCells = Annotated[int, Field(strict=True, gt=0), _within(MAX_CELLS_RANGE)]
+Inflation = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, ge=0.0), _within(INFLATION_RANGE_M)
+]
+SensorRange = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(SENSOR_RANGE_M)
+]
+Tolerance = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(TOLERANCE_RANGE_M)
+]
+Weight = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(WEIGHT_RANGE)]
+StepLength = Annotated[
+    float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(STEP_RANGE_M)
+]
 
 
 class _Model(BaseModel):
@@ -52,10 +115,13 @@ class ObstacleSpec(_Model):
 class WorldSpec(_Model):
     """``world:``: the extent [0, size] on each axis, the cubic cell size and the obstacles."""
 
-    size_m: PositiveVec3
-    resolution_m: PositiveFloat
+    size_m: SizeVec3
+    """Extent [m] on each axis, :data:`WORLD_SIZE_RANGE_M`."""
+    resolution_m: Resolution
+    """Cell edge [m], :data:`RESOLUTION_RANGE_M`."""
     obstacles: tuple[ObstacleSpec, ...] = ()
-    max_cells: StrictPositiveInt = 50_000_000
+    max_cells: MaxCells = 50_000_000
+    """Refuse bigger grids before allocating them, :data:`MAX_CELLS_RANGE`."""
     hidden_obstacles: tuple[ObstacleSpec, ...] = ()
     """Obstacles unknown to the planner, revealed during a mission once within
     ``planner.sensor_range_m`` (:mod:`morphomove.mission.sensing`)."""
@@ -71,14 +137,16 @@ registered with :func:`~morphomove.planning.base.register_planner` is accepted."
 class PlannerSpec(_Model):
     """``planner:``: obstacle inflation for the robot's footprint and the planning objective."""
 
-    inflation_m: NonNegativeFloat = 0.0
+    inflation_m: Inflation = 0.0
+    """Obstacle growth for the robot's footprint [m], :data:`INFLATION_RANGE_M`."""
     objective: PlannerName = "paper"
     """The planner (``paper``: Algorithm 1; ``energy``, ``time``, ``distance``: the optimal
     search; or any registered name)."""
     shortcut: StrictBool = True
     """Line-of-sight shortcutting of the energy / time / distance plans."""
-    sensor_range_m: PositiveFloat = 1.5
-    """Range at which hidden obstacles are revealed during a replanning mission [m]."""
+    sensor_range_m: SensorRange = 1.5
+    """Range at which hidden obstacles are revealed during a replanning mission [m],
+    :data:`SENSOR_RANGE_M`."""
 
 
 QPSolver = Literal["daqp", "qpoases", "osqp", "qrqp", "highs"]
@@ -106,23 +174,27 @@ class ControllerSpec(_Model):
     ``robot.walk_step_length_m`` is an error (two sources for one number).
     """
 
-    horizon: StrictPositiveInt = 3
-    q_diag: tuple[PositiveFloat, PositiveFloat] = (3.0, 3.0)
-    r: PositiveFloat = 0.2
-    bound_m: PositiveFloat | None = None
-    """Bound on each sub-step length along its diagonal [m]; null: a_max (eq. amax)."""
+    horizon: Annotated[int, Field(strict=True, gt=0)] = 3
+    """MPC horizon N [sub-steps], :data:`HORIZON_RANGE`."""
+    q_diag: tuple[Weight, Weight] = (3.0, 3.0)
+    """State weight Q = diag(q_x, q_y), each in :data:`WEIGHT_RANGE`."""
+    r: Weight = 0.2
+    """Input weight R, in :data:`WEIGHT_RANGE`."""
+    bound_m: StepLength | None = None
+    """Bound on each sub-step length along its diagonal [m]; null: a_max (eq. amax). At least
+    :data:`STEP_RANGE_M`."""
     penalise: Literal["cycle_end", "all"] = "cycle_end"
     """Which predicted positions the MPC cost penalises (:mod:`morphomove.control.mpc`)."""
     solver: QPSolver = "daqp"
     """CasADi ``conic`` plugin for the MPC's QP."""
     on_failure: Literal["raise", "hold"] = "raise"
     """A failed MPC solve ends the walk (``raise``) or holds still (``hold``)."""
-    step_length_m: PositiveFloat | None = None
+    step_length_m: StepLength | None = None
     """Nominal sub-step length of the walk follower [m]; null: the robot's
     ``walk_step_length_m`` (0.12 m by default). See the class docstring for how it reaches the
-    energy model."""
-    goal_tolerance_m: PositiveFloat = 0.05
-    """Distance from the goal that counts as reached [m]."""
+    energy model. At least :data:`STEP_RANGE_M`."""
+    goal_tolerance_m: Tolerance = 0.05
+    """Distance from the goal that counts as reached [m], :data:`TOLERANCE_RANGE_M`."""
 
     @field_validator("horizon")
     @classmethod
@@ -133,6 +205,9 @@ class ControllerSpec(_Model):
                 "sub-steps (one per diagonal pair) per gait cycle, as in the paper, so N = 1 "
                 "would only ever step pair 0"
             )
+        problem = HORIZON_RANGE.problem(value)
+        if problem is not None:
+            raise ValueError(problem)
         return value
 
 
