@@ -702,6 +702,8 @@ def _check_nodes(root: yaml.Node, origin: str) -> None:
             depth = 1 + max((measured[id(c)][0] for _, c in children), default=0)
             size = 1 + sum(measured[id(c)][1] for _, c in children)
             if depth > MAX_DEPTH or size > MAX_NODES:
+                while loc and loc[-1].isdigit():  # name the key, not an element of its list
+                    loc = loc[:-1]
                 what = f"{depth} levels deep" if depth > MAX_DEPTH else f"{size:,} nodes"
                 raise ScenarioError(
                     f"its aliases expand to {what}, more than the limit of "
