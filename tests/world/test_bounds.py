@@ -310,3 +310,14 @@ def test_nesting_at_the_limit_loads_as_far_as_the_schema(tmp_path, loader):
 def test_every_builtin_loads_with_both_loaders(loader):
     for name in builtin_names():
         load_scenario(name)
+
+
+def test_text_without_a_utf8_form_is_refused_in_a_scenario_built_in_code():
+    data = yaml.load(GOOD, Loader=LOADERS["python"])
+    for key in ("name", "description"):
+        with pytest.raises(ScenarioError) as info:
+            parse_scenario({**data, key: "wall\ud800"})
+        assert info.value.key == key and "not valid Unicode" in str(info.value)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario({**data, "planner": {"objective": "\udc80"}})
+    assert info.value.key == "planner.objective"

@@ -127,7 +127,23 @@ class WorldSpec(_Model):
     ``planner.sensor_range_m`` (:mod:`morphomove.mission.sensing`)."""
 
 
-PlannerName = Annotated[str, Field(strict=True, min_length=1)]
+def _encodable(text: str) -> str:
+    """Refuse text with no UTF-8 form (a lone surrogate such as ``"\\ud800"``): it could not
+    be printed or written to a JSON file later."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError(
+            "is not valid Unicode (a lone surrogate such as \\ud800 has no UTF-8 form)"
+        ) from None
+    return text
+
+
+Text = Annotated[str, AfterValidator(_encodable)]
+"""A string that can be printed and written (the YAML loader refuses other text already; this
+covers scenarios built in code)."""
+
+PlannerName = Annotated[str, Field(strict=True, min_length=1), AfterValidator(_encodable)]
 """A planner's registered name. Checked against the planner registry when it is looked up
 (:func:`morphomove.planning.base.get_planner`, an error on key ``planner.objective`` naming the
 choices), not here: the registry lives in the planning layer, above the world, and any planner
@@ -214,8 +230,8 @@ class ControllerSpec(_Model):
 class ScenarioSpec(_Model):
     """The whole scenario file."""
 
-    name: str | None = None
-    description: str | None = None
+    name: Text | None = None
+    description: Text | None = None
     world: WorldSpec
     start: Vec3
     goal: Vec3
