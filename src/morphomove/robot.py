@@ -1,8 +1,10 @@
 """MorphoGear's physical parameters (paper Table I and the MorphoGear AIM-2023 paper).
 
-:class:`MorphoGearParams` is frozen and validated on construction: impossible geometry (a body
-height at or beyond the fully stretched limb, non-positive lengths, empty joint ranges) raises
-:class:`~morphomove.errors.ParameterError` instead of producing NaNs downstream.
+:class:`MorphoGearParams` is frozen and validated on construction: a value outside its
+physical range (:data:`PARAM_RANGES`, e.g. 6 to 100 kg, 4 to 12 rotors) or impossible geometry
+(a body height at or beyond the fully stretched limb, empty joint ranges, a diagonal that does
+not move the gait forward) raises :class:`~morphomove.errors.ParameterError` naming the field
+instead of producing NaNs or infinities downstream.
 
 Conventions
 -----------

@@ -2,10 +2,15 @@
 
 Every problem is a :class:`~morphomove.errors.ScenarioError` that names the key (dotted path,
 list indices included: ``world.obstacles.2.box``), says what is wrong and, for a file, on which
-line. Checks, in order: the file is readable, is YAML, is a non-empty mapping; the schema
-(unknown keys, types, lengths, finite and positive numbers, box corners ordered) and the
-``robot:`` keys, all of whose problems are reported at once; robot values; the grid fits the
-cell limit; start and goal lie inside the world, on free cells, and outside every inflated box.
+line. Checks, in order: the file is readable; is YAML (PyYAML's reason and position kept), nests
+at most :data:`MAX_DEPTH` levels, has no list or mapping as a key, no text without a UTF-8
+form, no alias that contains itself or expands beyond :data:`MAX_DEPTH` levels or
+:data:`MAX_NODES` nodes, all before the Python objects are built; is a non-empty mapping; the
+schema (unknown keys, types, lengths, finite numbers within their physical ranges, box corners
+ordered) and the ``robot:`` keys, all of whose problems are reported at once; robot values
+(:data:`morphomove.robot.PARAM_RANGES`); the grid fits the cell limit (before it is
+allocated); start and goal lie inside the world, on free cells, and outside every inflated
+box. YAML merge keys (``<<: *base``) are read the YAML 1.1 way (:func:`_construct_mapping`).
 
 A message with several problems reads::
 
