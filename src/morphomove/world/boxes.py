@@ -112,7 +112,7 @@ def segment_boxes_entry(
     hi_s = np.asarray(hi, dtype=float) - tol_m
     d = np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
     parallel = np.abs(d) < 1e-15
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # inf: no entry that way
         a = (lo_s - p) / d
         b = (hi_s - p) / d
     t_lo = np.where(parallel, -np.inf, np.minimum(a, b))
