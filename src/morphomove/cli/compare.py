@@ -4,7 +4,8 @@ Plans a suite of scenarios (the built-ins plus ``N`` seeded random worlds of
 :mod:`morphomove.world.random_worlds`) with every objective and compares each plan's energy,
 time and length under the model of :mod:`morphomove.planning.costs` against the paper's
 Algorithm 1 on the same scenario. Every plan is checked with
-:func:`~morphomove.planning.validate.validate_plan`. Progress goes to stderr; the summary table
+:func:`~morphomove.planning.validate.validate_plan`. Progress goes to stderr (a bar with ETA on
+a terminal, :mod:`morphomove.progress`; a one-line notice when the planning kernels compile); the summary table
 to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done; 2 bad arguments.
 """
 
@@ -12,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -214,29 +214,38 @@ def _warm_up() -> None:
         plan(tiny, obj)
 
 
+def _row_line(row: dict[str, Any], objectives: list[str]) -> str:
+    """The progress line of one scenario: the paper's energy, the others' ratios to it."""
+    parts = []
+    ref = row["results"]["paper"]
+    for obj in objectives:
+        r = row["results"][obj]
+        if r["status"] != "ok":
+            parts.append(f"{obj} no path")
+        elif obj == "paper" or ref["status"] != "ok":
+            parts.append(f"{obj} {r['energy_j'] / 1e3:.1f} kJ")
+        else:
+            parts.append(f"{obj} {r['energy_j'] / ref['energy_j']:.3f}")
+    return ", ".join(parts)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the comparison; print the table; write JSON / figure."""
     from morphomove.io import write_json
+    from morphomove.progress import ProgressReporter, notice_first_compile
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     objectives = parse_objectives(args.objectives)
     suite = build_suite(args.random, args.seed, not args.no_shortcut)
+    notice_first_compile()
     _warm_up()
     rows = []
-    for n, scenario in enumerate(suite, 1):
-        row = compare_scenario(scenario, objectives)
-        rows.append(row)
-        parts = []
-        ref = row["results"]["paper"]
-        for obj in objectives:
-            r = row["results"][obj]
-            if r["status"] != "ok":
-                parts.append(f"{obj} no path")
-            elif obj == "paper" or ref["status"] != "ok":
-                parts.append(f"{obj} {r['energy_j'] / 1e3:.1f} kJ")
-            else:
-                parts.append(f"{obj} {r['energy_j'] / ref['energy_j']:.3f}")
-        print(f"[{n}/{len(suite)}] {scenario.name}: " + ", ".join(parts), file=sys.stderr)
+    with ProgressReporter("compare", total=len(suite)) as bar:
+        for n, scenario in enumerate(suite, 1):
+            row = compare_scenario(scenario, objectives)
+            rows.append(row)
+            bar.say(f"[{n}/{len(suite)}] {scenario.name}: {_row_line(row, objectives)}")
+            bar.advance()
     summary = summarise(rows, objectives)
     print(format_table(summary, len(rows)))
     payload = {

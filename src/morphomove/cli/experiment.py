@@ -3,7 +3,8 @@
 
 NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8) or ``paper-table``
 (Table III over ``--seeds K`` seeds, the paper's figures beside ours). Without ``--controller``
-both controllers run. A summary goes to stdout, progress to stderr. Exit 0 when the runs
+both controllers run. A summary goes to stdout, progress to stderr (``paper-table``: a bar with
+ETA on a terminal, :mod:`morphomove.progress`). Exit 0 when the runs
 completed (whatever their errors); 2 for bad input.
 """
 
@@ -86,18 +87,25 @@ def _write_outputs(
 def _paper_table(args: argparse.Namespace, settings: WalkSettings) -> int:
     """``NAME = paper-table``: print Table III over ``--seeds`` seeds, plot the runs of
     ``--seed``."""
-    from morphomove.mission.experiments import paper_table
+    from morphomove.mission.experiments import CONTROLLERS, paper_table
+    from morphomove.progress import ProgressReporter
     from morphomove.robot import DEFAULT_PARAMS
 
-    table = paper_table(
-        args.sim,
-        args.seeds,
-        args.seed,
-        args.disturbance,
-        DEFAULT_PARAMS,
-        settings,
-        progress=_progress,
-    )
+    with ProgressReporter("paper-table", total=args.seeds * len(CONTROLLERS)) as bar:
+
+        def progress(text: str) -> None:  # one call per seed x controller
+            bar.say(text)
+            bar.advance()
+
+        table = paper_table(
+            args.sim,
+            args.seeds,
+            args.seed,
+            args.disturbance,
+            DEFAULT_PARAMS,
+            settings,
+            progress=progress,
+        )
     print(table.format())
     first = [r for r in table.runs if r.seed == args.seed]
     _write_outputs(args, first, table.to_json)
