@@ -5,8 +5,9 @@ Plans a suite of scenarios (the built-ins plus ``N`` seeded random worlds of
 time and length under the model of :mod:`morphomove.planning.costs` against the paper's
 Algorithm 1 on the same scenario. Every plan is checked with
 :func:`~morphomove.planning.validate.validate_plan`. Progress goes to stderr (a bar with ETA on
-a terminal, :mod:`morphomove.progress`; a one-line notice when the planning kernels compile); the summary table
-to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done; 2 bad arguments.
+a terminal, :mod:`morphomove.progress`; a one-line notice when the planning kernels compile);
+the summary table to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done;
+2 bad arguments.
 """
 
 from __future__ import annotations
