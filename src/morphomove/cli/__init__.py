@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 from morphomove import __version__
 from morphomove.errors import MorphoMoveError, ScenarioError
 
-COMMAND_MODULES = ("scenarios", "plan", "gait", "mission", "experiment", "compare")
+COMMAND_MODULES = ("scenarios", "plan", "gait", "mission", "experiment", "compare", "view")
 """Sub-command modules, in help order. A module that does not exist yet is skipped."""
 
 

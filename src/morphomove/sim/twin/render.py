@@ -20,6 +20,10 @@ Encoding: mp4 (H.264) through the ffmpeg binary shipped by the ``imageio-ffmpeg`
 ``video`` extra: ``pip install -e '.[video]'``). Frames stream to a temporary file in the
 target folder, which replaces the target only when the video is complete (written whole or not
 at all, like every output file).
+
+What a frame shows (:class:`VideoRecorder`): the robot from a follow camera, obstacles between
+the camera and the robot see-through, the planned path as a thin line in the scene, and the
+simulated time, the mode (walk / fly) and the height in the top-left corner.
 """
 
 from __future__ import annotations
@@ -29,10 +33,17 @@ import ctypes.util
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from PIL import Image, ImageDraw, ImageFont
+
 from morphomove.errors import SimulatorUnavailableError
+from morphomove.world.boxes import segment_box_entry
+from morphomove.world.grid import Box
 
 GL_BACKENDS = ("egl", "osmesa")
 """Headless backends that work without a display."""
@@ -82,15 +93,24 @@ def gl_backend_problem(backend: str) -> str | None:
 def guard_gl() -> str | None:
     """Before mujoco's first import: switch rendering off if ``MUJOCO_GL``'s libraries are
     missing, so that ``import mujoco`` (and with it the twin) still works; return the reason.
+
+    With no ``MUJOCO_GL`` and no display (``DISPLAY``, ``WAYLAND_DISPLAY``) it chooses ``egl``
+    first, so that a recorder made after the twin was imported still finds a headless backend.
     """
     global _gl_problem
     if "mujoco" not in sys.modules and _gl_problem is None:
         backend = os.environ.get("MUJOCO_GL", "").strip().lower()
+        if not backend and _no_display():  # MuJoCo's default (glfw) cannot render headless
+            os.environ["MUJOCO_GL"] = backend = "egl"
         problem = gl_backend_problem(backend)
         if problem is not None:
             os.environ["MUJOCO_GL"] = "disabled"
             _gl_problem = problem
     return _gl_problem
+
+
+def _no_display() -> bool:
+    return not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def prepare_gl() -> str:
@@ -117,20 +137,72 @@ def _encoder() -> Any:
     return imageio_ffmpeg
 
 
+FrameCallback = Callable[[int], None]
+"""Called after every rendered frame with the number of frames so far (a progress bar's step)."""
+
+XRAY_ALPHA = 0.2
+"""Opacity of an obstacle that stands between the camera and the robot (see-through)."""
+
+PATH_RGBA = (0.1, 0.75, 0.25, 0.9)
+"""Colour of the planned path drawn in the scene."""
+
+PATH_WIDTH_M = 0.012
+"""Radius of the path's capsules [m]."""
+
+ROTOR_ON_N = 1e-6
+"""A rotor thrust above this [N] means the robot is flying (the overlay's mode)."""
+
+
+def obstacle_boxes(model: Any) -> dict[int, Box]:
+    """The twin's obstacle boxes by geom id (geoms named ``obstacle_*``), world frame [m]."""
+    import mujoco
+
+    out: dict[int, Box] = {}
+    for gid in range(model.ngeom):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, gid) or ""
+        if name.startswith("obstacle_") and model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_BOX:
+            pos, half = model.geom_pos[gid], model.geom_size[gid]
+            out[gid] = (tuple(pos - half), tuple(pos + half))
+    return out
+
+
+def occluding(camera_m: ArrayLike, target_m: ArrayLike, boxes: dict[int, Box]) -> list[int]:
+    """Ids of the ``boxes`` that the straight segment camera -> target passes through."""
+    p, q = np.asarray(camera_m, dtype=float), np.asarray(target_m, dtype=float)
+    return [gid for gid, box in boxes.items() if segment_box_entry(p, q, box, 0.0) is not None]
+
+
 class VideoRecorder:
     """Frame hook for :meth:`TwinPlant.set_frame_hook`: renders every ``speed / fps`` simulated
     seconds and streams the frames into ``path`` (mp4).
 
+    The camera. ``camera=None`` (default) is a free camera that follows the robot's base from
+    behind and above (``distance_m`` away, looking down by ``elevation_deg``, from the -x -y
+    side as the model's ``chase`` camera). Keeping the robot in view: every frame, each
+    obstacle box that the segment from the camera to the robot's base passes through is drawn
+    see-through (its scene geom's alpha set to :data:`XRAY_ALPHA`; the model and the physics
+    are untouched). We chose see-through obstacles over a camera that rises over them because
+    the view then stays steady (no jump of the camera when a wall comes between) and the robot
+    stays the same size on screen; the wall is still drawn, faintly, so the landing behind it
+    reads as such. Those frames are counted in :attr:`xray_frames`; frames where an opaque
+    obstacle hides the base cannot occur with ``xray=True`` (:attr:`occluded_frames`, which
+    counts them when ``xray=False``, e.g. for the model's cameras).
+
     Parameters
     ----------
-    model : the plant's ``MjModel``
+    model : the plant's ``MjModel`` (its offscreen buffer is enlarged to the frame size)
     path : output ``.mp4``
     fps : frames per second of the video
-    speed : simulated seconds per video second (8: the video plays 8x faster than real time;
-        software rendering takes about 0.1 s a frame, so the default 80 s mission, 251 frames,
-        rendered in 27 s here)
-    width, height : frame size [px]
-    camera : camera name in the model (``"chase"`` follows the robot)
+    speed : simulated seconds per video second (8: the video plays 8x faster than real time)
+    width, height : frame size [px] (1280 x 720: the legs stay visible)
+    camera : a camera name in the model (``"chase"``, ``"side"``), or ``None``: the follow
+        camera described above
+    distance_m, elevation_deg, azimuth_deg : the follow camera's placement
+    xray : draw obstacles between camera and robot see-through
+    plan_points_m : ``(K, 3)`` planned path (the plan's points, ``z`` = the feet's height as
+        in the plan), drawn as a line of thin capsules; :meth:`set_path` replaces it
+    overlay : write time, mode and height into the frame's top-left corner
+    on_frame : called with the frame count after every frame (e.g. a progress bar's step)
     """
 
     def __init__(
@@ -140,9 +212,16 @@ class VideoRecorder:
         *,
         fps: int = 25,
         speed: float = 8.0,
-        width: int = 640,
-        height: int = 360,
-        camera: str = "chase",
+        width: int = 1280,
+        height: int = 720,
+        camera: str | None = None,
+        distance_m: float = 2.6,
+        elevation_deg: float = -24.0,
+        azimuth_deg: float = 45.0,
+        xray: bool = True,
+        plan_points_m: ArrayLike | None = None,
+        overlay: bool = True,
+        on_frame: FrameCallback | None = None,
     ) -> None:
         backend = prepare_gl()
         if _gl_problem is not None:
@@ -154,6 +233,8 @@ class VideoRecorder:
         ffmpeg = _encoder()
         import mujoco
 
+        model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
+        model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
         try:
             self.renderer = mujoco.Renderer(model, height, width)
         except Exception as exc:  # any GL failure means: no usable backend here
@@ -162,6 +243,19 @@ class VideoRecorder:
                 f"{exc}. Install an OpenGL backend, e.g. Debian 'libegl1 libegl-mesa0' "
                 "(MUJOCO_GL=egl) or 'libosmesa6' (MUJOCO_GL=osmesa)"
             ) from None
+        self.model = model
+        self.camera = self._camera(model, camera, distance_m, elevation_deg, azimuth_deg)
+        self.base_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+        self.boxes = obstacle_boxes(model)
+        self.xray = xray
+        self.overlay = overlay
+        self.on_frame = on_frame
+        self.path_m: NDArray[np.float64] = np.zeros((0, 3))
+        if plan_points_m is not None:
+            self.set_path(plan_points_m)
+        self.font = ImageFont.load_default(size=max(12, height // 30))
+        self.xray_frames = 0
+        self.occluded_frames = 0
         self.target = Path(path)
         self.target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(
@@ -169,7 +263,6 @@ class VideoRecorder:
         )
         os.close(fd)
         self.tmp = Path(tmp)
-        self.camera = camera
         self.period_s = speed / fps
         self.next_t_s = 0.0
         self.frames = 0
@@ -183,14 +276,98 @@ class VideoRecorder:
         )
         self._writer.send(None)  # start the generator
 
+    @staticmethod
+    def _camera(
+        model: Any, name: str | None, distance_m: float, elevation_deg: float, azimuth_deg: float
+    ) -> Any:
+        """A model camera's name, or a free ``MjvCamera`` placed as the follow camera."""
+        import mujoco
+
+        if name is not None:
+            return name
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.distance = distance_m
+        cam.elevation = elevation_deg
+        cam.azimuth = azimuth_deg
+        return cam
+
+    def set_path(self, points_m: ArrayLike) -> None:
+        """Draw the polyline ``points_m`` ``(K, 3)`` [m] (plan coordinates) from now on."""
+        pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
+        self.path_m = pts
+
+    def camera_position_m(self) -> NDArray[np.float64]:
+        """Where the last rendered frame's camera stood [m] (the mean of the scene's two eyes)."""
+        cams = self.renderer.scene.camera
+        return np.mean([np.asarray(cams[0].pos), np.asarray(cams[1].pos)], axis=0)
+
+    def render_frame(self, data: Any) -> NDArray[np.uint8]:
+        """One frame of ``data`` as an ``(height, width, 3)`` image (no encoding, no count)."""
+        import mujoco
+
+        base_m = np.asarray(data.xpos[self.base_id], dtype=float)
+        if not isinstance(self.camera, str):
+            self.camera.lookat[:] = base_m
+        self.renderer.update_scene(data, camera=self.camera)
+        scene = self.renderer.scene
+        hidden = occluding(self.camera_position_m(), base_m, self.boxes)
+        if hidden and self.xray:
+            self.xray_frames += 1
+            wanted = set(hidden)
+            for k in range(scene.ngeom):
+                g = scene.geoms[k]
+                if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in wanted:
+                    g.rgba[3] = XRAY_ALPHA
+        elif hidden:
+            self.occluded_frames += 1
+        self._add_path(scene)
+        frame = self.renderer.render()
+        if self.overlay:
+            frame = self._draw_overlay(frame, data, base_m)
+        return frame
+
+    def _add_path(self, scene: Any) -> None:
+        """Append the path's segments to the scene as thin capsules (user geoms)."""
+        import mujoco
+
+        rgba = np.array(PATH_RGBA, dtype=np.float32)
+        for a, b in zip(self.path_m[:-1], self.path_m[1:], strict=True):
+            if scene.ngeom >= scene.maxgeom:
+                return
+            g = scene.geoms[scene.ngeom]
+            mujoco.mjv_initGeom(
+                g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba
+            )
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, PATH_WIDTH_M, a, b)
+            scene.ngeom += 1
+
+    def _draw_overlay(
+        self, frame: NDArray[np.uint8], data: Any, base_m: NDArray[np.float64]
+    ) -> NDArray[np.uint8]:
+        """Write time, mode and height into the frame's top-left corner (Pillow)."""
+        flying = bool(np.any(np.asarray(data.ctrl)[12:] > ROTOR_ON_N))
+        text = (
+            f"t = {data.time:6.2f} s   {'fly ' if flying else 'walk'}   "
+            f"x {base_m[0]:5.2f}  y {base_m[1]:5.2f}  z {base_m[2]:4.2f} m"
+        )
+        image = Image.fromarray(frame)
+        draw = ImageDraw.Draw(image)
+        pad = self.font.size // 2 if hasattr(self.font, "size") else 6
+        left, top, right, bottom = draw.textbbox((2 * pad, 2 * pad), text, font=self.font)
+        draw.rectangle((left - pad, top - pad, right + pad, bottom + pad), fill=(0, 0, 0))
+        draw.text((2 * pad, 2 * pad), text, font=self.font, fill=(255, 255, 255))
+        return np.asarray(image)
+
     def __call__(self, model: Any, data: Any) -> None:
         """Render a frame if the simulated time reached the next frame's time."""
         if data.time + 1e-9 < self.next_t_s:
             return
-        self.renderer.update_scene(data, camera=self.camera)
-        self._writer.send(self.renderer.render())
+        self._writer.send(np.ascontiguousarray(self.render_frame(data)))
         self.frames += 1
         self.next_t_s = data.time + self.period_s
+        if self.on_frame is not None:
+            self.on_frame(self.frames)
 
     def close(self) -> Path:
         """Finish the file and move it onto the target; return the target path."""

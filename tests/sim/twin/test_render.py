@@ -1,0 +1,132 @@
+"""The video recorder: 1280 x 720 frames with the time / mode overlay, the planned path in the
+scene, and the robot kept in view (no opaque obstacle between camera and robot) through a
+walk-fly-walk mission. Rendering runs in a subprocess (``MUJOCO_GL`` must be set before mujoco
+is first imported)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from morphomove.sim.twin.render import occluding
+
+FRAME_SNIPPET = """
+import json, sys
+import numpy as np
+from morphomove.sim.twin.render import prepare_gl
+prepare_gl()
+import imageio_ffmpeg
+from morphomove.control.commands import WalkCommand
+from morphomove.robot import DEFAULT_PARAMS
+from morphomove.sim.twin.plant import TwinPlant
+from morphomove.sim.twin.render import VideoRecorder
+plant = TwinPlant(DEFAULT_PARAMS, seed=0)
+counted = []
+rec = VideoRecorder(plant.model, sys.argv[1], speed=8.0, on_frame=counted.append,
+                    plan_points_m=[[1.0, 2.0, 0.0], [1.4, 2.4, 0.0]])
+plant.set_frame_hook(rec)
+plant.reset(np.array([1.0, 2.0, 0.0]))
+plant.walk(WalkCommand(np.array([0.1, 0.1]), 0))
+with_overlay = rec.render_frame(plant.data)
+rec.overlay = False
+without = rec.render_frame(plant.data)
+rec.set_path(np.zeros((0, 3)))
+no_path = rec.render_frame(plant.data)
+rec.close()
+reader = imageio_ffmpeg.read_frames(sys.argv[1])
+meta = next(reader)
+first = np.frombuffer(next(reader), dtype=np.uint8)
+h, w = with_overlay.shape[:2]
+corner = np.abs(with_overlay[: h // 10, : w // 3].astype(int) - without[: h // 10, : w // 3])
+rest = np.abs(with_overlay[h // 5 :].astype(int) - without[h // 5 :])
+print(json.dumps({
+    "size": list(meta["size"]), "frame_bytes": int(first.size), "shape": list(with_overlay.shape),
+    "frames": rec.frames, "callbacks": counted,
+    "overlay_changed": int((corner.sum(axis=2) > 60).sum()), "rest_changed": int(rest.max()),
+    "path_changed": int((np.abs(without.astype(int) - no_path).sum(axis=2) > 60).sum()),
+}))
+"""
+
+MISSION_SNIPPET = """
+import json, sys
+import numpy as np
+from morphomove.sim.twin.render import prepare_gl
+prepare_gl()
+from morphomove.mission.runner import run_mission
+from morphomove.world.scenario import load_scenario
+from morphomove.sim.twin.render import XRAY_ALPHA, VideoRecorder, occluding
+
+class Checked(VideoRecorder):
+    '''After every frame: each obstacle on the camera -> robot segment was drawn see-through.'''
+    opaque_between = 0
+    def render_frame(self, data):
+        frame = super().render_frame(data)
+        base = np.asarray(data.xpos[self.base_id])
+        between = set(occluding(self.camera_position_m(), base, self.boxes))
+        scene = self.renderer.scene
+        for k in range(scene.ngeom):
+            g = scene.geoms[k]
+            if g.objtype == 5 and g.objid in between and g.rgba[3] > XRAY_ALPHA + 1e-6:
+                self.opaque_between += 1
+        return frame
+
+recs = {}
+def attach(plant):
+    kw = dict(width=320, height=180, speed=16.0)
+    recs["r"] = r = Checked(plant.model, sys.argv[1], **kw)
+    plant.set_frame_hook(r)
+result = run_mission(load_scenario("paper-barrier"), "twin", seed=0, on_plant=attach)
+r = recs["r"]
+r.close()
+print(json.dumps({"status": result.status.value, "modes": result.modes_executed,
+                  "frames": r.frames, "xray": r.xray_frames, "occluded": r.occluded_frames,
+                  "opaque_between": r.opaque_between}))
+"""
+
+
+def _run(snippet: str, out: Path) -> dict:
+    pytest.importorskip("imageio_ffmpeg")
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    proc = subprocess.run(
+        [sys.executable, "-c", snippet, str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.splitlines()[-1])
+
+
+@pytest.mark.slow
+def test_video_is_1280x720_with_an_overlay_and_the_path(tmp_path: Path) -> None:
+    got = _run(FRAME_SNIPPET, tmp_path / "walk.mp4")
+    assert got["size"] == [1280, 720] and got["frame_bytes"] == 1280 * 720 * 3
+    assert got["shape"] == [720, 1280, 3]
+    assert got["callbacks"] == list(range(1, got["frames"] + 1))  # one call per frame
+    assert got["overlay_changed"] > 500  # the text box in the top-left corner
+    assert got["rest_changed"] == 0  # and nothing else
+    assert got["path_changed"] > 100  # the planned path is drawn
+
+
+@pytest.mark.slow
+def test_the_robot_stays_in_view_through_walk_fly_walk(tmp_path: Path) -> None:
+    got = _run(MISSION_SNIPPET, tmp_path / "m.mp4")
+    assert got["status"] == "reached" and got["modes"] == ["walk", "fly", "walk"]
+    assert got["frames"] > 100
+    assert got["xray"] > 0  # the wall came between camera and robot (the landing) ...
+    assert got["opaque_between"] == 0 and got["occluded"] == 0  # ... and was see-through
+
+
+def test_the_occlusion_check_finds_a_wall_between() -> None:
+    wall = {7: ((3.0, 0.0, 0.0), (3.2, 4.0, 1.0))}
+    assert occluding(np.array([2.0, 2.0, 0.5]), np.array([4.0, 2.0, 0.3]), wall) == [7]
+    assert occluding(np.array([2.0, 2.0, 2.0]), np.array([4.0, 2.0, 1.5]), wall) == []
+    assert occluding(np.array([1.0, 2.0, 0.5]), np.array([2.5, 2.0, 0.3]), wall) == []
