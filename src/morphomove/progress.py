@@ -141,9 +141,9 @@ PLANNING_KERNEL_MODULES = ("astar", "optimal", "heap")
 """Modules of ``morphomove.planning`` whose ``@njit(cache=True)`` kernels numba compiles on the
 first run (their cache files live in the ``__pycache__`` beside them)."""
 
-FIRST_COMPILE_S = 20
-"""About how long the first compilation of the planning kernels takes here [s] (measured on a
-2-core machine: ``compare`` took 22 s with an empty cache, 3 s with a warm one)."""
+FIRST_COMPILE_S = 10
+"""About how long the first compilation of the planning kernels takes [s] (measured on a 2-core
+machine: ``compare --random 0`` took 12 s with an empty cache, 2.5 s with a warm one)."""
 
 
 def planning_kernels_cached(package_dir: Path | None = None) -> bool:
