@@ -193,7 +193,9 @@ class VideoRecorder:
     model : the plant's ``MjModel`` (its offscreen buffer is enlarged to the frame size)
     path : output ``.mp4``
     fps : frames per second of the video
-    speed : simulated seconds per video second (8: the video plays 8x faster than real time)
+    speed : simulated seconds per video second (8: the video plays 8x faster than real time;
+        software rendering takes about 0.35 s a 1280 x 720 frame, so the default 80 s mission,
+        248 frames, rendered in about 95 s here)
     width, height : frame size [px] (1280 x 720: the legs stay visible)
     camera : a camera name in the model (``"chase"``, ``"side"``), or ``None``: the follow
         camera described above
@@ -243,6 +245,10 @@ class VideoRecorder:
                 f"{exc}. Install an OpenGL backend, e.g. Debian 'libegl1 libegl-mesa0' "
                 "(MUJOCO_GL=egl) or 'libosmesa6' (MUJOCO_GL=osmesa)"
             ) from None
+        # the floor's mirror image is a second pass over the scene (about 40 % of a frame's
+        # software rendering at 1280 x 720) and adds nothing readable; shadows stay (they show
+        # the feet's contact and the height in flight)
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         self.model = model
         self.camera = self._camera(model, camera, distance_m, elevation_deg, azimuth_deg)
         self.base_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
