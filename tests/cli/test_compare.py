@@ -103,3 +103,13 @@ def test_plan_no_shortcut_flag(tmp_path: Path) -> None:
     assert sum(len(s["points"]) for s in short["segments"]) < sum(
         len(s["points"]) for s in raw["segments"]
     )
+
+
+def test_compare_progress_is_plain_lines_when_not_a_terminal(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["compare", "--random", "0", "--objectives", "energy"]) == 0
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if not line.startswith("compiling the planning")]
+    assert lines and all(line.startswith("[") for line in lines)
+    assert "\x1b" not in err

@@ -50,3 +50,10 @@ def test_bad_names_exit_2(tmp_path, capsys):
         main(["experiment", "paper-table", "--seeds", "0"])
     assert info.value.code == 2
     assert "--seeds" in capsys.readouterr().err
+
+
+def test_paper_table_progress_is_plain_lines_when_not_a_terminal(capsys):
+    assert main(["experiment", "paper-table", "--seeds", "1"]) == 0
+    err = capsys.readouterr().err
+    assert err.splitlines()[0].startswith("seed 0 mpc: RMSE")
+    assert len(err.splitlines()) == 2 and "\x1b" not in err  # one line per run, no bar

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from morphomove.sim.twin.render import occluding
+from morphomove.sim.twin.render import occluding, video_frames
 
 FRAME_SNIPPET = """
 import json, sys
@@ -130,3 +130,9 @@ def test_the_occlusion_check_finds_a_wall_between() -> None:
     assert occluding(np.array([2.0, 2.0, 0.5]), np.array([4.0, 2.0, 0.3]), wall) == [7]
     assert occluding(np.array([2.0, 2.0, 2.0]), np.array([4.0, 2.0, 1.5]), wall) == []
     assert occluding(np.array([1.0, 2.0, 0.5]), np.array([2.5, 2.0, 0.3]), wall) == []
+
+
+def test_frames_of_a_duration() -> None:
+    assert video_frames(0.0) == 1
+    assert video_frames(79.3) == 248  # the default mission: 248 frames at 25 fps, 8x
+    assert video_frames(4.0, fps=25, speed=4.0) == 26

@@ -153,6 +153,14 @@ ROTOR_ON_N = 1e-6
 """A rotor thrust above this [N] means the robot is flying (the overlay's mode)."""
 
 
+def video_frames(duration_s: float, fps: int = 25, speed: float = 8.0) -> int:
+    """Frames a :class:`VideoRecorder` renders over ``duration_s`` simulated seconds (one at
+    t = 0, then one every ``speed / fps`` s): the total of a progress bar over the frames,
+    e.g. from the plan's estimated time ``plan.extras["time_s"]`` (an estimate: frames fall on
+    control ticks)."""
+    return int(max(duration_s, 0.0) / (speed / fps) + 1e-9) + 1
+
+
 def obstacle_boxes(model: Any) -> dict[int, Box]:
     """The twin's obstacle boxes by geom id (geoms named ``obstacle_*``), world frame [m]."""
     import mujoco
