@@ -400,3 +400,9 @@ def test_the_default_wall_clock_budget_grows_with_the_route():
 
     assert wall_budget_s(0.0) == WALL_BUDGET_BASE_S
     assert wall_budget_s(10.0) > wall_budget_s(1.0) > WALL_BUDGET_BASE_S
+
+
+def test_on_plan_sees_the_first_plan_before_it_is_executed():
+    seen = []
+    res = run_mission(parse_scenario(OPEN), "kinematic", on_plan=seen.append)
+    assert len(seen) == 1 and seen[0].segments == res.plan.segments

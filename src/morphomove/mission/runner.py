@@ -87,6 +87,7 @@ def run_mission(
     horizon: int | None = None,
     progress: Progress | None = None,
     on_plant: Callable[[Plant], None] | None = None,
+    on_plan: Callable[[Plan], None] | None = None,
     max_rounds: int = MAX_ROUNDS,
     max_wall_s: float | None = None,
 ) -> MissionResult:
@@ -111,6 +112,7 @@ def run_mission(
     horizon : MPC horizon (overrides ``controller.horizon``)
     progress : receives one line per segment, event and sighting
     on_plant : called with a plant built here (e.g. to attach a video recorder)
+    on_plan : called with the first plan before it is executed (e.g. to draw it in a video)
     max_wall_s : wall-clock budget of the execution [s]; default
         :func:`~morphomove.mission.setup.wall_budget_s` of the first route's length. A mission
         that runs out of it ends ``timed_out`` (a safety net for runs that cannot end, e.g.
@@ -161,6 +163,8 @@ def run_mission(
         say(f"no path: {exc}")
         return no_path_result(exc, sim, seed, time.perf_counter() - t0)
     infl = planned.spec.planner.inflation_m
+    if on_plan is not None:
+        on_plan(first)
     say(
         f"planned {scenario.name} ({the_planner.name}): {describe_legs(first.segments)} "
         f"({first.planning_time_s:.3f} s)"
