@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from morphomove.io import output_path_problem, write_atomic, write_json
+from morphomove.errors import OutputError
+from morphomove.io import Outputs, hold_signals, output_path_problem, write_atomic, write_json
 
 
 @pytest.fixture
@@ -26,6 +27,7 @@ def umask_027() -> Iterator[None]:
 
 
 def test_write_json_whole_and_atomic(tmp_path: Path) -> None:
+    (tmp_path / "sub").mkdir()
     out = tmp_path / "sub" / "x.json"
     write_json(out, {"a": 1})
     assert json.loads(out.read_text()) == {"a": 1}
@@ -108,7 +110,8 @@ def test_descriptor_alias_is_written_into(tmp_path: Path) -> None:
 def test_output_path_problem(tmp_path: Path) -> None:
     afile = tmp_path / "afile"
     afile.write_text("")
-    assert output_path_problem(tmp_path / "a" / "b" / "c.json") is None
+    assert "/a' does not exist" in str(output_path_problem(tmp_path / "a" / "c.json"))
+    assert "/b' does not exist" in str(output_path_problem(tmp_path / "a" / "b" / "c.json"))
     assert output_path_problem(afile) is None
     assert output_path_problem("/dev/null") is None
     assert "directory" in str(output_path_problem(tmp_path))
@@ -161,3 +164,73 @@ def test_dev_full_is_an_output_error():
 
     with pytest.raises(OutputError, match="/dev/full"):
         write_json("/dev/full", {"a": 1})
+
+
+def test_a_missing_folder_is_not_created(tmp_path):
+    out = tmp_path / "missing" / "x.json"
+    with pytest.raises(OutputError, match=r"missing/x\.json.*No such file"):
+        write_json(out, [1])
+    assert list(tmp_path.iterdir()) == []
+
+
+def _fig(tmp: Path) -> None:
+    tmp.write_bytes(b"new figure")
+
+
+def test_outputs_are_renamed_together_when_every_one_is_complete(tmp_path):
+    plot, doc = tmp_path / "p.png", tmp_path / "d.json"
+    with Outputs():
+        assert write_atomic(plot, _fig) == plot
+        write_json(doc, {"a": 1})
+        assert not plot.exists() and not doc.exists()  # rendered, not yet renamed
+        assert len([p for p in tmp_path.iterdir() if p.name.startswith(".")]) == 2
+    assert plot.read_bytes() == b"new figure" and json.loads(doc.read_text()) == {"a": 1}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json", "p.png"]
+
+
+@pytest.mark.parametrize("failure", [ValueError, KeyboardInterrupt])
+def test_a_later_failure_replaces_none_of_the_earlier_outputs(tmp_path, failure):
+    plot, doc = tmp_path / "p.png", tmp_path / "d.json"
+    plot.write_bytes(b"old figure")
+    doc.write_text("old json")
+
+    def broken(tmp: Path) -> None:
+        tmp.write_text("half")
+        raise failure("writer died")
+
+    with pytest.raises(failure), Outputs():
+        write_atomic(plot, _fig)
+        write_atomic(doc, broken)
+    assert plot.read_bytes() == b"old figure" and doc.read_text() == "old json"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.json", "p.png"]  # no temp left
+
+
+def test_an_os_error_in_a_later_output_is_an_output_error_and_keeps_the_earlier(tmp_path):
+    plot = tmp_path / "p.png"
+    plot.write_bytes(b"old figure")
+    with pytest.raises(OutputError, match="missing"), Outputs() as outputs:
+        outputs.write(plot, _fig)
+        outputs.write(tmp_path / "missing" / "d.json", _fig)
+    assert plot.read_bytes() == b"old figure" and list(tmp_path.iterdir()) == [plot]
+
+
+def test_a_fifo_in_a_transaction_is_written_at_once(tmp_path):
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        with Outputs():
+            write_json(fifo, [5])
+            assert json.loads(os.read(reader, 65536)) == [5]
+    finally:
+        os.close(reader)
+
+
+def test_held_signals_are_delivered_after_the_block():
+    import signal
+
+    with pytest.raises(KeyboardInterrupt), hold_signals():
+        signal.raise_signal(signal.SIGINT)
+        reached = True  # the block ran to its end before the interrupt
+    assert reached
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored

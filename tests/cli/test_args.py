@@ -113,11 +113,63 @@ def test_directory_output_is_exit_2_in_every_command(
 
 def test_check_output_paths(tmp_path: Path) -> None:
     (tmp_path / "f").write_text("")
-    check_output_paths({"--json": str(tmp_path / "new" / "deeper" / "x.json"), "--plot": None})
+    check_output_paths({"--json": str(tmp_path / "x.json"), "--plot": None})
     check_output_paths({"--json": "/dev/null", "--plot": "/dev/null"})  # checked, not written
     with pytest.raises(ScenarioError, match="--plot"):
         check_output_paths({"--plot": str(tmp_path / "f" / "sub" / "x.png")})
     with pytest.raises(ScenarioError, match=r"--plot.*also the --json"):
-        check_output_paths({"--json": str(tmp_path / "a"), "--plot": str(tmp_path / "a")})
+        check_output_paths({"--json": str(tmp_path / "a.png"), "--plot": str(tmp_path / "a.png")})
     with pytest.raises(ScenarioError, match=r"--json.*empty"):
         check_output_paths({"--json": ""})
+    with pytest.raises(ScenarioError, match=r"--json.*does not exist"):
+        check_output_paths({"--json": str(tmp_path / "new" / "deeper" / "x.json")})
+    with pytest.raises(ScenarioError, match=r"--video.*\.mp4"):
+        check_output_paths({"--video": str(tmp_path / "v.avi")})
+    with pytest.raises(ScenarioError, match=r"--video.*regular file"):
+        check_output_paths({"--video": "/dev/null"})
+    with pytest.raises(ScenarioError, match=r"--schedule-plot.*\.png"):
+        check_output_paths({"--schedule-plot": str(tmp_path / "s")})
+
+
+LONG_NAME = "a" * 245 + ".json"
+"""A legal 250-byte file name whose temporary name (10 bytes more) would not fit."""
+
+
+@pytest.mark.parametrize(
+    ("argv", "option", "says"),
+    [
+        (["plan", "{sc}", "--plot", "plan"], "--plot", "no file ending is not a known format"),
+        (["plan", "{sc}", "--plot", "x.xyz"], "--plot", ".xyz is not a known format"),
+        (["plan", "{sc}", "--plot", "/nonexistent/dir/x.png"], "--plot", "does not exist"),
+        (["gait", "--plot", "noext"], "--plot", "use one of .png"),
+        (["mission", "--sim", "kinematic", "--plot", "mplot"], "--plot", "not a known format"),
+        (["mission", "--video", "v.mkv"], "--video", "use one of .mp4"),
+        (["plan", "{sc}", "--json", LONG_NAME], "--json", "250 bytes long"),
+        (["mission", "--sim", "kinematic", "--json", "loop.json"], "--json", "link loop"),
+    ],
+)
+def test_a_bad_output_path_is_exit_2_naming_the_option_before_any_work(
+    argv: list[str],
+    option: str,
+    says: str,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import morphomove.world.scenario as scenario_module
+
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the command started its work before checking its outputs")
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(scenario_module, "load_scenario", no_work)
+    (tmp_path / "loop.json").symlink_to(tmp_path / "loop.json")
+    good = tmp_path / "good.json"
+    argv = [a.format(sc="paper-barrier") for a in argv] + (
+        ["--json", str(good)] if "--json" not in argv else []
+    )
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert option in err and says in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.json"]  # nothing written
+    assert not Path("/nonexistent").exists()

@@ -57,3 +57,17 @@ def test_schedule_plot(tmp_path, capsys):
     assert main(["gait", "--step-length", "0.1", "--schedule-plot", str(png)]) == 0
     assert "4 sub-steps, 7.0 s" in capsys.readouterr().out
     assert png.stat().st_size > 10_000
+
+
+def test_a_failing_json_replaces_no_earlier_output(tmp_path, capsys, monkeypatch):
+    import morphomove.cli.gait as gait_cli
+
+    png, sched, out = tmp_path / "g.png", tmp_path / "s.png", tmp_path / "g.json"
+    for path in (png, sched, out):
+        path.write_text("old")
+    monkeypatch.setattr(gait_cli, "_gait_json", lambda *args: {"bad": float("nan")})
+    argv = ["gait", "--plot", str(png), "--schedule-plot", str(sched), "--json", str(out)]
+    assert main(argv) == 1
+    assert [p.read_text() for p in (png, sched, out)] == ["old"] * 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json", "g.png", "s.png"]
+    assert "wrote" not in capsys.readouterr().out

@@ -1,7 +1,39 @@
-from morphomove.cli import main
+import signal
+
+import pytest
+
+from morphomove.cli import EXIT_SIGINT, EXIT_SIGTERM, main
 
 
 def test_scenarios_lists_builtins(capsys):
     assert main(["scenarios"]) == 0
     out = capsys.readouterr().out
     assert "paper-barrier" in out
+
+
+@pytest.mark.parametrize(
+    ("sig", "code", "name"),
+    [(signal.SIGINT, EXIT_SIGINT, "SIGINT"), (signal.SIGTERM, EXIT_SIGTERM, "SIGTERM")],
+)
+def test_a_signal_ends_the_command_with_its_exit_code(monkeypatch, capsys, sig, code, name):
+    import morphomove.cli.scenarios as scenarios
+
+    cleaned = []
+
+    def interrupted(args):
+        try:
+            signal.raise_signal(sig)
+        finally:
+            cleaned.append(True)  # the way out runs every cleanup
+        raise AssertionError("the signal did not end the command")
+
+    before = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(scenarios, "run", interrupted)
+    assert main(["scenarios"]) == code
+    assert cleaned == [True]
+    assert capsys.readouterr().err == f"morphomove scenarios: interrupted ({name})\n"
+    assert signal.getsignal(signal.SIGTERM) is before  # the previous handler is back
+
+
+def test_signal_exit_codes_are_the_shells():
+    assert (EXIT_SIGINT, EXIT_SIGTERM) == (130, 143)  # 128 + the signal's number

@@ -1,10 +1,14 @@
 import json
+import os
+import subprocess
+import sys
 
 import pytest
 
 from morphomove.cli import main
 from morphomove.sim.kinematic import KinematicPlant
 from morphomove.sim.plant import PlantFailure
+from morphomove.sim.twin.render import GL_PACKAGES
 from morphomove.status import ExitStatus
 
 NO_PATH = """
@@ -116,3 +120,60 @@ def test_help_names_both_default_plants(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert f"default here: {DEFAULT_SIM}" in text and DEFAULT_SIM == "twin"
     assert f"run_mission() called from Python defaults to {DEFAULT_PLANT}" in text
+
+
+NO_GL_SNIPPET = """
+import ctypes.util, sys
+ctypes.util.find_library = lambda name: None  # this machine has no OpenGL library at all
+from morphomove.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("backend", ["egl", "osmesa"])
+def test_video_without_an_opengl_backend_fails_clearly_before_the_mission(tmp_path, backend):
+    out, video = tmp_path / "m.json", tmp_path / "v.mp4"
+    args = ["mission", "detour", "--video", str(video), "--json", str(out)]
+    proc = subprocess.run(
+        [sys.executable, "-c", NO_GL_SNIPPET, *args],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "MUJOCO_GL": backend},
+        timeout=300,
+        check=False,
+    )
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    assert "no OpenGL backend" in proc.stderr and GL_PACKAGES[backend] in proc.stderr
+    assert "internal error" not in proc.stderr
+    assert "walk_start" not in proc.stderr and "planning" not in proc.stderr  # nothing ran
+    assert list(tmp_path.iterdir()) == []  # no JSON, no video, no temporary file
+
+
+def test_video_without_an_encoder_fails_before_any_work(tmp_path, monkeypatch, capsys):
+    import morphomove.mission.runner as runner
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the mission ran before the video was checked")
+
+    monkeypatch.setenv("MUJOCO_GL", os.environ.get("MUJOCO_GL") or "egl")  # restored after
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    monkeypatch.setattr(runner, "run_mission", no_work)
+    out, video = tmp_path / "m.json", tmp_path / "v.mp4"
+    assert main(["mission", "--video", str(video), "--json", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "--video needs an mp4 encoder" in err and "'video' extra" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failing_json_replaces_no_earlier_output(tmp_path, monkeypatch, capsys):
+    from morphomove.mission.results import MissionResult
+
+    png, out = tmp_path / "m.png", tmp_path / "m.json"
+    png.write_bytes(b"old figure")
+    out.write_text("old json")
+    monkeypatch.setattr(MissionResult, "to_json", lambda self: {"bad": float("nan")})
+    argv = ["mission", "detour", "--sim", "kinematic", "--plot", str(png), "--json", str(out)]
+    assert main(argv) == 1
+    assert png.read_bytes() == b"old figure" and out.read_text() == "old json"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json", "m.png"]
+    assert "wrote" not in capsys.readouterr().out

@@ -241,3 +241,14 @@ def test_several_problems_through_the_cli(tmp_path, capsys):
         "morphomove plan: error: planner.objectve: unknown key; did you mean 'objective'? (line 6)",
         "  world.resolution_m: Input should be greater than 0 (got -0.1) (line 3)",
     ]
+
+
+def test_a_failing_json_replaces_no_earlier_output(tmp_path, capsys, monkeypatch):
+    png, out = tmp_path / "p.png", tmp_path / "p.json"
+    png.write_bytes(b"old figure")
+    out.write_text("old json")
+    monkeypatch.setattr(Plan, "to_json", lambda self: {"bad": float("nan")})  # invalid JSON
+    assert main(["plan", "pen", "--plot", str(png), "--json", str(out)]) == 1
+    assert png.read_bytes() == b"old figure" and out.read_text() == "old json"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json", "p.png"]  # no temp left
+    assert "wrote" not in capsys.readouterr().out

@@ -59,6 +59,7 @@ def test_walk_only_plan_has_no_take_off_marker():
 
 def test_save_writes_a_png(tmp_path, barrier):
     sc, plan = barrier
+    (tmp_path / "sub").mkdir()
     out = save_plan_plot(plan, sc, tmp_path / "sub" / "plan.png")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in out.parent.iterdir()) == ["plan.png"]  # no temporary left

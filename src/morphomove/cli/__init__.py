@@ -6,7 +6,9 @@ package exposing ``register(subparsers)``, which adds its parser and sets ``func
 ``morphomove scenarios`` stay fast.
 
 Exit codes: 0 success; 2 invalid input; 3 no path even by flying; 4 mission did not reach the
-goal; 1 any other failure. They come from :attr:`MorphoMoveError.exit_code`.
+goal; 1 any other failure. They come from :attr:`MorphoMoveError.exit_code`. SIGINT (Ctrl-C)
+and SIGTERM end a command cleanly (no temporary file or half-written output is left) with a
+one-line message and exit code 130 or 143 (128 + the signal's number, as a shell reports them).
 """
 
 from __future__ import annotations
@@ -15,12 +17,17 @@ import argparse
 import importlib
 import math
 import os
+import signal
 import sys
+import threading
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Iterator, Sequence
+from contextlib import contextmanager
+from types import FrameType
 
 from morphomove import __version__
 from morphomove.errors import MorphoMoveError, ScenarioError
+from morphomove.io import FIGURE_SUFFIXES, is_direct_target, output_path_problem
 
 COMMAND_MODULES = ("scenarios", "plan", "gait", "mission", "experiment", "compare")
 """Sub-command modules, in help order. A module that does not exist yet is skipped."""
@@ -155,6 +162,19 @@ def add_plant_options(
     )
 
 
+OUTPUT_SUFFIXES: dict[str, Collection[str]] = {
+    "--plot": FIGURE_SUFFIXES,
+    "--schedule-plot": FIGURE_SUFFIXES,
+    "--video": (".mp4",),
+}
+"""File endings an output option needs (the writer picks its format from it); an option not
+listed here (``--json``) takes any name."""
+
+IN_PLACE_OPTIONS = ("--video",)
+"""Outputs that must go to a regular file: ffmpeg finishes an mp4 by seeking back into it, and
+the finished file is renamed onto the target, which would replace a device node."""
+
+
 def check_output_paths(options: dict[str, str | None]) -> None:
     """Check every output path before any work, so no command stops half-way through its outputs.
 
@@ -166,18 +186,22 @@ def check_output_paths(options: dict[str, str | None]) -> None:
     Raises
     ------
     ScenarioError
-        (exit 2) naming the option, when a target is a directory, an existing part of its
-        folder is not a directory, the nearest existing folder is not writable, or two options
-        name the same file. Existing non-regular targets (``/dev/stdout``, a FIFO) are fine:
-        :func:`morphomove.io.write_atomic` writes into them directly.
+        (exit 2) naming the option, for every problem of
+        :func:`morphomove.io.output_path_problem` (a missing file ending of
+        :data:`OUTPUT_SUFFIXES`, a name leaving no room for the temporary file, a link loop, a
+        directory, a missing or read-only folder), and when two options name the same file.
+        Existing non-regular targets (``/dev/stdout``, a FIFO) are fine and need no file ending
+        (a figure is then PNG): :func:`morphomove.io.write_atomic` writes into them directly;
+        except for :data:`IN_PLACE_OPTIONS`.
     """
-    from morphomove.io import output_path_problem
-
     seen: dict[str, str] = {}
     for option, path in options.items():
         if path is None:
             continue
-        problem = output_path_problem(path)
+        direct = bool(path) and is_direct_target(path)
+        if direct and option in IN_PLACE_OPTIONS:
+            raise ScenarioError(f"cannot write {path!r}: it must be a regular file", option)
+        problem = output_path_problem(path, None if direct else OUTPUT_SUFFIXES.get(option))
         if problem is not None:
             raise ScenarioError(f"cannot write {path!r}: {problem}", option)
         real = os.path.realpath(path)
@@ -187,6 +211,37 @@ def check_output_paths(options: dict[str, str | None]) -> None:
                 f"{path!r} is also the {seen[real]} output; give each output its own file", option
             )
         seen[real] = option
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised by the handler :func:`main` installs: a ``BaseException`` like
+    ``KeyboardInterrupt``, so that no ``except Exception`` swallows it and every cleanup on the
+    way out (temporary output files, the video's partial file) runs."""
+
+
+def _raise_terminated(signum: int, frame: FrameType | None) -> None:
+    raise Terminated
+
+
+@contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """Make SIGTERM raise :class:`Terminated` in the block (main thread only); restore the
+    previous handler after."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+EXIT_SIGINT = 128 + signal.SIGINT
+"""Exit code after SIGINT (130)."""
+
+EXIT_SIGTERM = 128 + signal.SIGTERM
+"""Exit code after SIGTERM (143)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -216,13 +271,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        with _sigterm_raises():
+            return int(args.func(args))
     except MorphoMoveError as exc:
         print(f"morphomove {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
-        print("morphomove: interrupted", file=sys.stderr)
-        return 130
+        print(f"morphomove {args.command}: interrupted (SIGINT)", file=sys.stderr)
+        return EXIT_SIGINT
+    except Terminated:
+        print(f"morphomove {args.command}: interrupted (SIGTERM)", file=sys.stderr)
+        return EXIT_SIGTERM
     except BrokenPipeError:  # e.g. `morphomove scenarios | head`: the reader left, not a bug
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

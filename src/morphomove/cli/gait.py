@@ -121,26 +121,28 @@ def _write_outputs(
     params: MorphoGearParams,
     gait: GaitParams,
 ) -> list[str]:
-    """Write ``--plot``, ``--schedule-plot`` and ``--json``; a ``wrote`` line for each."""
-    from morphomove.io import write_json
+    """Write ``--plot``, ``--schedule-plot`` and ``--json``, all or none
+    (:class:`morphomove.io.Outputs`); a ``wrote`` line for each."""
+    from morphomove.io import Outputs, write_json
 
     a = args.step_length
     lines = []
-    if args.plot:
-        from morphomove.viz.gait_plot import save_gait_plot
+    with Outputs():
+        if args.plot:
+            from morphomove.viz.gait_plot import save_gait_plot
 
-        save_gait_plot(args.plot, loop, params, ik)
-        lines.append(f"wrote {args.plot}")
-    if args.schedule_plot:
-        from morphomove.gait.schedule import build_schedule
-        from morphomove.viz.gait_plot import save_schedule_plot
+            save_gait_plot(args.plot, loop, params, ik)
+            lines.append(f"wrote {args.plot}")
+        if args.schedule_plot:
+            from morphomove.gait.schedule import build_schedule
+            from morphomove.viz.gait_plot import save_schedule_plot
 
-        sched = build_schedule([a] * 4, 0, params, gait)
-        save_schedule_plot(args.schedule_plot, sched, params)
-        lines.append(f"wrote {args.schedule_plot} (4 sub-steps, {sched.duration_s:.1f} s)")
-    if args.json:
-        write_json(args.json, _gait_json(a, loop, ik, rng, params))
-        lines.append(f"wrote {args.json}")
+            sched = build_schedule([a] * 4, 0, params, gait)
+            save_schedule_plot(args.schedule_plot, sched, params)
+            lines.append(f"wrote {args.schedule_plot} (4 sub-steps, {sched.duration_s:.1f} s)")
+        if args.json:
+            write_json(args.json, _gait_json(a, loop, ik, rng, params))
+            lines.append(f"wrote {args.json}")
     return lines
 
 

@@ -7,11 +7,13 @@ cannot be walked around, land, walk to the goal). Progress (one line per segment
 to stderr, a summary to stdout. The default plant is the MuJoCo digital twin
 (:mod:`morphomove.sim.twin`), while :func:`~morphomove.mission.runner.run_mission` called from
 Python defaults to the kinematic plant; ``--video`` records the twin with MuJoCo's offscreen
-renderer (twin only; needs an OpenGL backend and the ``video`` extra, else it fails with what to
-install while the mission, JSON and plot still run). ``--objective`` picks the planner (default:
-the scenario's ``planner.objective``). The outputs are written even when the mission fails
-(their ``status`` says how), except when no route exists at all (exit 3): then, as for
-``plan``, nothing is written.
+renderer (twin only; needs an OpenGL backend and the ``video`` extra: both are checked before
+any work, and a missing one exits 1 with what to install). ``--objective`` picks the planner
+(default: the scenario's ``planner.objective``). The outputs are written even when the mission
+fails (their ``status`` says how), except when no route exists at all (exit 3): then, as for
+``plan``, nothing is written. They are rendered first and renamed together
+(:class:`morphomove.io.Outputs`): all of them or none; an interrupt (Ctrl-C, SIGTERM) leaves
+none and no temporary file.
 
 A scenario with ``world.hidden_obstacles`` senses them on the way
 (:func:`morphomove.mission.runner.run_mission`, the scenario's objective): every sighting and
@@ -19,13 +21,17 @@ repair is a progress line, the JSON's ``replans``, ``executed_plan`` and ``plans
 plot draws the hidden obstacles dashed and where they were seen. ``--no-replan`` keeps the first
 plan (the robot then meets the hidden obstacles blind).
 Exit codes: 0 goal reached; 2 invalid input; 3 no path even by flying;
-4 the mission ended without reaching the goal.
+4 the mission ended without reaching the goal; 1 another failure, e.g. ``--video`` without an
+OpenGL backend or encoder.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
+import os
 import sys
+from pathlib import Path
 from typing import Any
 
 from morphomove.cli import add_plant_options, check_output_paths, planner_name, walk_controller
@@ -33,6 +39,10 @@ from morphomove.cli import add_plant_options, check_output_paths, planner_name, 
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
 """The command line's plant: the twin is what ``mission`` is for."""
+
+HEADLESS_GL = "egl"
+"""``MUJOCO_GL`` for ``--video`` when none is set (:func:`morphomove.sim.twin.render.prepare_gl`
+picks the same, but importing it imports mujoco, which reads ``MUJOCO_GL`` only then)."""
 
 PYTHON_DEFAULT_SIM = "kinematic"
 """:data:`morphomove.mission.setup.DEFAULT_PLANT`, the plant of ``run_mission`` without one,
@@ -83,7 +93,11 @@ def register(sub: Any) -> None:
     p.add_argument("--json", metavar="OUT", default=None, help="write the mission as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a figure")
     p.add_argument(
-        "--video", metavar="OUT.mp4", default=None, help="record the twin to an mp4 (twin only)"
+        "--video",
+        metavar="OUT.mp4",
+        default=None,
+        help="record the twin to an mp4 (twin only; an OpenGL backend and the 'video' extra "
+        "are checked before any work, exit 1 when missing)",
     )
     p.set_defaults(func=run)
 
@@ -122,59 +136,121 @@ def replan_summary(result: Any) -> str:
 
 
 class _Video:
-    """``--video``: attach a :class:`~morphomove.sim.twin.render.VideoRecorder` to the plant.
+    """``--video``: checked before any work, recorded on the plant, written with the other
+    outputs (:class:`morphomove.io.Outputs`) or dropped.
 
-    A missing backend or encoder is remembered (and said on stderr) instead of stopping the
-    mission; the command then fails with that message after the other outputs are written.
+    The check starts a :class:`~morphomove.sim.twin.render.VideoRecorder` on an empty model,
+    exactly as the mission's will start (the OpenGL backend, MuJoCo's offscreen renderer, the
+    ffmpeg encoder of ``imageio-ffmpeg``), and drops it: a missing one raises
+    :class:`~morphomove.errors.SimulatorUnavailableError` (exit 1) saying what to install,
+    before the mission plans anything.
     """
 
-    def __init__(self, path: str, say: Any) -> None:
-        from morphomove.sim.twin.render import prepare_gl
+    def __init__(self, path: str) -> None:
+        if not os.environ.get("MUJOCO_GL", "").strip():
+            # prepare_gl's choice, made before its package (morphomove.sim.twin) imports mujoco
+            os.environ["MUJOCO_GL"] = HEADLESS_GL
+        from morphomove.io import hold_signals
+        from morphomove.sim.twin.render import VideoRecorder, prepare_gl
 
-        prepare_gl()  # before anything imports mujoco
+        prepare_gl()  # a backend without its libraries is switched off (the recorder says so)
+        import mujoco
+
         self.path = path
-        self.say = say
         self.recorder: Any = None
-        self.error: Exception | None = None
+        self.frames = 0
+        probe = mujoco.MjModel.from_xml_string("<mujoco/>")
+        quiet = logging.getLogger("imageio_ffmpeg")  # its warning about a video of no frames
+        level = quiet.level
+        quiet.setLevel(logging.ERROR)
+        try:
+            with hold_signals():  # the recorder's temporary file is dropped, even on Ctrl-C
+                VideoRecorder(probe, path).abort()
+        finally:
+            quiet.setLevel(level)
 
     def attach(self, plant: Any) -> None:
+        """Record ``plant`` (the twin): every frame goes to the recorder's temporary file."""
         from morphomove.errors import SimulatorUnavailableError
+        from morphomove.io import hold_signals
         from morphomove.sim.twin.render import VideoRecorder
 
         if not plant.capabilities.renders:
-            self.error = SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
-        else:
-            try:
-                self.recorder = VideoRecorder(plant.model, self.path)
-                plant.set_frame_hook(self.recorder)
-            except SimulatorUnavailableError as exc:
-                self.error = exc
-        if self.error is not None:
-            self.say(f"video: {self.error}")
+            raise SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
+        with hold_signals():  # self.recorder holds the temporary file before any interrupt
+            self.recorder = VideoRecorder(plant.model, self.path)
+        plant.set_frame_hook(self.recorder)
 
-    def finish(self) -> None:
+    def write(self, outputs: Any) -> bool:
+        """Finish the video into its place in ``outputs``; False when nothing was recorded."""
+        if self.recorder is None:
+            return False
+        outputs.write(self.path, self._finish_into)
+        return True
+
+    def _finish_into(self, tmp: Any) -> None:
+        recorder, self.recorder = self.recorder, None
+        try:
+            recorder.close(tmp)
+        except BaseException:
+            recorder.tmp.unlink(missing_ok=True)
+            raise
+        self.frames = recorder.frames
+
+    def drop(self) -> None:
+        """Remove the partial video, if one is still being recorded (a failure, an interrupt)."""
         if self.recorder is not None:
-            print(f"wrote {self.recorder.close()} ({self.recorder.frames} frames)")
+            recorder, self.recorder = self.recorder, None
+            recorder.abort()
+
+
+def _write_outputs(
+    args: argparse.Namespace, result: Any, scenario: Any, video: _Video | None
+) -> list[str]:
+    """Write ``--video``, ``--plot`` and ``--json``, all or none; a ``wrote`` line for each."""
+    from morphomove.io import Outputs, write_json
+
+    lines = []
+    with Outputs() as outputs:
+        if video is not None and video.write(outputs):
+            lines.append(f"wrote {Path(args.video)} ({video.frames} frames)")
+        if args.plot:
+            from morphomove.viz.mission_plot import save_mission_plot
+
+            save_mission_plot(result, scenario, args.plot)
+            lines.append(f"wrote {args.plot}")
+        if args.json:
+            write_json(args.json, result.to_json())
+            lines.append(f"wrote {args.json}")
+    return lines
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, execute, report, write; exit 0 / 3 / 4 by the mission's status."""
-    from morphomove.errors import MissionFailedError, NoPathError, ScenarioError
-    from morphomove.io import write_json
-    from morphomove.mission.runner import run_mission
-    from morphomove.mission.sensing import NullObstacleSensor
-    from morphomove.status import ExitStatus
+    from morphomove.errors import ScenarioError
     from morphomove.world.scenario import load_scenario
 
     if args.video and args.sim != "twin":
         raise ScenarioError("recording needs the MuJoCo twin (--sim twin)", "--video")
     check_output_paths({"--json": args.json, "--plot": args.plot, "--video": args.video})
     scenario = load_scenario(args.scenario)
+    video = _Video(args.video) if getattr(args, "video", None) else None
+    try:
+        return _execute(args, scenario, video)
+    finally:
+        if video is not None:
+            video.drop()
+
+
+def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> int:
+    from morphomove.errors import MissionFailedError, NoPathError
+    from morphomove.mission.runner import run_mission
+    from morphomove.mission.sensing import NullObstacleSensor
+    from morphomove.status import ExitStatus
 
     def progress(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
-    video = _Video(args.video, progress) if getattr(args, "video", None) else None
     result = run_mission(
         scenario,
         args.sim,
@@ -193,18 +269,9 @@ def run(args: argparse.Namespace) -> int:
     print(summary(result))
     if scenario.hidden_boxes:
         print(replan_summary(result))
-    if video is not None:
-        video.finish()
-    if args.plot:
-        from morphomove.viz.mission_plot import save_mission_plot
-
-        save_mission_plot(result, scenario, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        write_json(args.json, result.to_json())
-        print(f"wrote {args.json}")
-    if video is not None and video.error is not None:
-        raise video.error
+    lines = _write_outputs(args, result, scenario, video)
+    if lines:
+        print("\n".join(lines))
     if not result.status.ok:
         raise MissionFailedError(f"{result.status.value}: {result.message}")
     return 0

@@ -4,9 +4,10 @@
 Loads the scenario (a file or a built-in name), plans it (default objective: the scenario's
 ``planner.objective``, ``paper`` = Algorithm 1), prints a short summary on stdout, and writes
 the ``plan --json`` contract (with ``inflation_m``, the obstacle inflation planned with) and /
-or a figure. Exit codes: 0 planned; 2 invalid scenario; 3 no path even by flying. Output files
-are written whole or not at all, and only once the plan exists (the figure first, then the
-JSON).
+or a figure. Exit codes: 0 planned; 2 invalid scenario or output path (checked before any
+work); 3 no path even by flying. Output files are written whole or not at all, and only once
+the plan exists: both are rendered first and renamed together (:class:`morphomove.io.Outputs`),
+so a failing JSON leaves an earlier figure of the same name untouched.
 
 ``--sim kinematic|twin`` plans the route a ``mission --sim`` would take first: the obstacles
 inflated by that plant's declared clearance as far as the start and goal allow
@@ -116,7 +117,7 @@ def planned_with_clearance(
 def run(args: argparse.Namespace) -> int:
     """Plan and report; errors propagate as MorphoMoveError (exit code from the class)."""
     from morphomove.cli import check_output_paths
-    from morphomove.io import write_json
+    from morphomove.io import Outputs, write_json
     from morphomove.world.scenario import load_scenario
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
@@ -128,12 +129,14 @@ def run(args: argparse.Namespace) -> int:
     )
     result = result.with_extras({"inflation_m": scenario.spec.planner.inflation_m})
     print(summary(scenario.name, result))
-    if args.plot:
-        from morphomove.viz.plan_plot import save_plan_plot
+    with Outputs():
+        if args.plot:
+            from morphomove.viz.plan_plot import save_plan_plot
 
-        save_plan_plot(result, scenario, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        write_json(args.json, result.to_json())
-        print(f"wrote {args.json}")
+            save_plan_plot(result, scenario, args.plot)
+        if args.json:
+            write_json(args.json, result.to_json())
+    for path in (args.plot, args.json):
+        if path:
+            print(f"wrote {path}")
     return 0

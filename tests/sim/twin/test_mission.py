@@ -10,7 +10,6 @@ import pytest
 
 from morphomove.mission.experiments import run_experiment
 from morphomove.mission.runner import run_mission
-from morphomove.sim.twin.render import GL_PACKAGES
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import builtin_names, load_scenario
 
@@ -97,31 +96,3 @@ def test_video_without_an_encoder_is_a_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
     with pytest.raises(SimulatorUnavailableError, match="video"):
         render.VideoRecorder(None, "x.mp4")
-
-
-NO_GL_SNIPPET = """
-import ctypes.util, sys
-ctypes.util.find_library = lambda name: None  # this machine has no OpenGL library at all
-from morphomove.cli import main
-sys.exit(main(sys.argv[1:]))
-"""
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("backend", ["egl", "osmesa"])
-def test_video_without_an_opengl_backend_fails_clearly_after_the_mission(tmp_path, backend):
-    out, video = tmp_path / "m.json", tmp_path / "v.mp4"
-    args = ["mission", "detour", "--video", str(video), "--json", str(out)]
-    proc = subprocess.run(
-        [sys.executable, "-c", NO_GL_SNIPPET, *args],
-        capture_output=True,
-        text=True,
-        env={**os.environ, "MUJOCO_GL": backend},
-        timeout=300,
-        check=False,
-    )
-    assert proc.returncode == 1, proc.stderr[-2000:]
-    assert "no OpenGL backend" in proc.stderr and GL_PACKAGES[backend] in proc.stderr
-    assert "internal error" not in proc.stderr
-    assert json.loads(out.read_text())["status"] == "reached"  # the mission itself ran
-    assert not video.exists()

@@ -192,8 +192,9 @@ class VideoRecorder:
         self.frames += 1
         self.next_t_s = data.time + self.period_s
 
-    def close(self) -> Path:
-        """Finish the file and move it onto the target; return the target path."""
+    def close(self, target: str | os.PathLike[str] | None = None) -> Path:
+        """Finish the file and rename it onto ``target`` (default: the recorder's path; a
+        rename, so in the same file system); return the path written."""
         self._writer.close()
         self.renderer.close()
         if self.frames == 0:
@@ -202,8 +203,9 @@ class VideoRecorder:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(self.tmp, 0o666 & ~umask)  # mkstemp made it private; give it the usual mode
-        os.replace(self.tmp, self.target)
-        return self.target
+        dest = self.target if target is None else Path(target)
+        os.replace(self.tmp, dest)
+        return dest
 
     def abort(self) -> None:
         """Drop the partial file (the target is left untouched)."""
