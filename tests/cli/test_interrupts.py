@@ -27,6 +27,10 @@ MISSION = (
 START_TIMEOUT_S = 240.0
 """Longest wait for the mission's first ``walk_start`` line (imports, planning, MPC setup)."""
 
+IN_WALK_S = 0.2
+"""How long after ``walk_start`` the signal is sent: inside the walk's MPC solves (CasADi
+swallows an interrupt there; the command must still end), well before the mission's end."""
+
 EXIT_TIMEOUT_S = 60.0
 """Longest wait for the command to end after the signal."""
 
@@ -117,6 +121,7 @@ def test_an_interrupted_mission_cleans_up(
     )
     try:
         _wait_for_line(proc, "walk_start", START_TIMEOUT_S)
+        time.sleep(IN_WALK_S)
         proc.send_signal(sig)
         rest = proc.communicate(timeout=EXIT_TIMEOUT_S)[1]
     finally:

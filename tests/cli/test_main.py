@@ -1,3 +1,4 @@
+import contextlib
 import signal
 
 import pytest
@@ -37,3 +38,35 @@ def test_a_signal_ends_the_command_with_its_exit_code(monkeypatch, capsys, sig, 
 
 def test_signal_exit_codes_are_the_shells():
     assert (EXIT_SIGINT, EXIT_SIGTERM) == (130, 143)  # 128 + the signal's number
+
+
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_swallowed_on_the_way_still_ends_the_command(monkeypatch, capsys, sig, code):
+    """As CasADi's solvers do: they catch the interrupt of a solve and return."""
+    import morphomove.cli.scenarios as scenarios
+    from morphomove.cli import Terminated, raise_if_interrupted
+
+    reached = []
+
+    def swallowing(args):
+        with contextlib.suppress(KeyboardInterrupt, Terminated):  # swallowed
+            signal.raise_signal(sig)
+        reached.append("after the solve")
+        raise_if_interrupted()  # the command's next safe point
+        reached.append("too far")
+        return 0
+
+    monkeypatch.setattr(scenarios, "run", swallowing)
+    assert main(["scenarios"]) == code
+    assert reached == ["after the solve"]
+    assert "interrupted" in capsys.readouterr().err
+
+    def swallowing_to_the_end(args):
+        with contextlib.suppress(KeyboardInterrupt, Terminated):
+            signal.raise_signal(sig)
+        return 0
+
+    monkeypatch.setattr(scenarios, "run", swallowing_to_the_end)
+    assert main(["scenarios"]) == code  # never raised again: still reported as interrupted
+    monkeypatch.undo()
+    assert main(["scenarios"]) == 0  # a fresh run starts with no signal recorded

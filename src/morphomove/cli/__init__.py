@@ -219,22 +219,48 @@ class Terminated(BaseException):
     way out (temporary output files, the video's partial file) runs."""
 
 
-def _raise_terminated(signum: int, frame: FrameType | None) -> None:
-    raise Terminated
-
-
 @contextmanager
-def _sigterm_raises() -> Iterator[None]:
-    """Make SIGTERM raise :class:`Terminated` in the block (main thread only); restore the
-    previous handler after."""
+def _signals_end_the_command(caught: list[int]) -> Iterator[None]:
+    """In the block, SIGTERM raises :class:`Terminated` and SIGINT ``KeyboardInterrupt`` (when
+    its handler is Python's default; an ignored SIGINT stays ignored), each recorded in
+    ``caught`` first; the previous handlers are restored after. Main thread only.
+
+    The record tells :func:`main` that an error raised while unwinding came from the signal:
+    CasADi turns an interrupt during a solve into its own exception, for one.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+
+    def on_sigterm(signum: int, frame: FrameType | None) -> None:
+        caught.append(signum)
+        raise Terminated
+
+    def on_sigint(signum: int, frame: FrameType | None) -> None:
+        caught.append(signum)
+        raise KeyboardInterrupt
+
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, on_sigterm)}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, on_sigint)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+
+
+_caught: list[int] = []
+"""Signals caught while the running command runs (by :func:`main`'s handlers), first first."""
+
+
+def raise_if_interrupted() -> None:
+    """Raise again the interrupt of a signal caught but swallowed on the way: CasADi's solvers
+    catch the exception raised in a solve and return a solution; the command then carried on.
+    ``KeyboardInterrupt`` for SIGINT, :class:`Terminated` for SIGTERM. Commands call it at their
+    safe points (a progress line, before writing outputs)."""
+    if _caught:
+        raise Terminated if _caught[0] == signal.SIGTERM else KeyboardInterrupt
 
 
 EXIT_SIGINT = 128 + signal.SIGINT
@@ -270,18 +296,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``morphomove`` console script; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    caught = _caught
+    caught.clear()
     try:
-        with _sigterm_raises():
-            return int(args.func(args))
+        with _signals_end_the_command(caught):
+            code = int(args.func(args))
+        if caught:  # swallowed on the way and never raised again: still an interrupted run
+            return _interrupted(args.command, caught[0])
+        return code
+    except KeyboardInterrupt:
+        return _interrupted(args.command, caught[0] if caught else signal.SIGINT)
+    except Terminated:
+        return _interrupted(args.command, signal.SIGTERM)
     except MorphoMoveError as exc:
+        if caught:
+            return _interrupted(args.command, caught[0])
         print(f"morphomove {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print(f"morphomove {args.command}: interrupted (SIGINT)", file=sys.stderr)
-        return EXIT_SIGINT
-    except Terminated:
-        print(f"morphomove {args.command}: interrupted (SIGTERM)", file=sys.stderr)
-        return EXIT_SIGTERM
     except BrokenPipeError:  # e.g. `morphomove scenarios | head`: the reader left, not a bug
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -289,12 +320,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # a bug, not bad input: say so briefly, traceback on --debug
         if args.debug:
             traceback.print_exc()
+        if caught:  # raised while unwinding from the signal (e.g. CasADi's own interrupt)
+            return _interrupted(args.command, caught[0])
         print(
             f"morphomove {args.command}: internal error: {type(exc).__name__}: {exc} "
             "(run with --debug for the traceback)",
             file=sys.stderr,
         )
         return 1
+
+
+def _interrupted(command: str, signum: int) -> int:
+    """Say which signal ended ``command``; its exit code (130 or 143)."""
+    name = signal.Signals(signum).name
+    print(f"morphomove {command}: interrupted ({name})", file=sys.stderr)
+    return EXIT_SIGTERM if signum == signal.SIGTERM else EXIT_SIGINT
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -34,7 +34,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from morphomove.cli import add_plant_options, check_output_paths, planner_name, walk_controller
+from morphomove.cli import (
+    add_plant_options,
+    check_output_paths,
+    planner_name,
+    raise_if_interrupted,
+    walk_controller,
+)
 
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
@@ -179,7 +185,12 @@ class _Video:
             raise SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
         with hold_signals():  # self.recorder holds the temporary file before any interrupt
             self.recorder = VideoRecorder(plant.model, self.path)
-        plant.set_frame_hook(self.recorder)
+        plant.set_frame_hook(self._frame)
+
+    def _frame(self, model: Any, data: Any) -> None:
+        raise_if_interrupted()  # every frame is a safe point (solvers swallow interrupts)
+        if self.recorder is not None:
+            self.recorder(model, data)
 
     def write(self, outputs: Any) -> bool:
         """Finish the video into its place in ``outputs``; False when nothing was recorded."""
@@ -250,6 +261,7 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
 
     def progress(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
+        raise_if_interrupted()  # an interrupt a solver swallowed ends the mission here
 
     result = run_mission(
         scenario,
@@ -269,6 +281,7 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
     print(summary(result))
     if scenario.hidden_boxes:
         print(replan_summary(result))
+    raise_if_interrupted()
     lines = _write_outputs(args, result, scenario, video)
     if lines:
         print("\n".join(lines))
