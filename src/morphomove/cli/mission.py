@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -45,10 +44,6 @@ from morphomove.cli import (
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
 """The command line's plant: the twin is what ``mission`` is for."""
-
-HEADLESS_GL = "egl"
-"""``MUJOCO_GL`` for ``--video`` when none is set (:func:`morphomove.sim.twin.render.prepare_gl`
-picks the same, but importing it imports mujoco, which reads ``MUJOCO_GL`` only then)."""
 
 PYTHON_DEFAULT_SIM = "kinematic"
 """:data:`morphomove.mission.setup.DEFAULT_PLANT`, the plant of ``run_mission`` without one,
@@ -153,9 +148,7 @@ class _Video:
     """
 
     def __init__(self, path: str) -> None:
-        if not os.environ.get("MUJOCO_GL", "").strip():
-            # prepare_gl's choice, made before its package (morphomove.sim.twin) imports mujoco
-            os.environ["MUJOCO_GL"] = HEADLESS_GL
+        # importing the twin package chooses a headless MUJOCO_GL (egl) before mujoco loads
         from morphomove.io import hold_signals
         from morphomove.sim.twin.render import VideoRecorder, prepare_gl
 
@@ -165,6 +158,8 @@ class _Video:
         self.path = path
         self.recorder: Any = None
         self.frames = 0
+        self.bar: Any = None
+        """A :class:`~morphomove.progress.ProgressReporter` over the frames, when one is set."""
         probe = mujoco.MjModel.from_xml_string("<mujoco/>")
         quiet = logging.getLogger("imageio_ffmpeg")  # its warning about a video of no frames
         level = quiet.level
@@ -184,8 +179,23 @@ class _Video:
         if not plant.capabilities.renders:
             raise SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
         with hold_signals():  # self.recorder holds the temporary file before any interrupt
-            self.recorder = VideoRecorder(plant.model, self.path)
+            self.recorder = VideoRecorder(plant.model, self.path, on_frame=self._count)
         plant.set_frame_hook(self._frame)
+
+    def _count(self, frames: int) -> None:
+        if self.bar is not None:
+            self.bar.advance()
+
+    def show_plan(self, plan: Any, params: Any) -> None:
+        """Draw the first plan in the video; size the progress bar by its estimated time."""
+        from morphomove.planning.costs import plan_extras
+        from morphomove.sim.twin.render import video_frames
+
+        if self.recorder is not None:
+            self.recorder.set_path(plan.points)
+            if self.bar is not None:
+                duration = plan_extras(plan, params)["time_s"]
+                self.bar.set_total(video_frames(duration, self.recorder.fps, self.recorder.speed))
 
     def _frame(self, model: Any, data: Any) -> None:
         raise_if_interrupted()  # every frame is a safe point (solvers swallow interrupts)
@@ -257,24 +267,38 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
     from morphomove.errors import MissionFailedError, NoPathError
     from morphomove.mission.runner import run_mission
     from morphomove.mission.sensing import NullObstacleSensor
+    from morphomove.progress import ProgressReporter
     from morphomove.status import ExitStatus
 
+    # with --video, a bar over the frames (on a terminal) and the event lines above it
+    bar = ProgressReporter("video frames") if video is not None else None
+    if video is not None:
+        video.bar = bar
+
     def progress(text: str) -> None:
-        print(text, file=sys.stderr, flush=True)
+        if bar is not None:
+            bar.say(text)
+        else:
+            print(text, file=sys.stderr, flush=True)
         raise_if_interrupted()  # an interrupt a solver swallowed ends the mission here
 
-    result = run_mission(
-        scenario,
-        args.sim,
-        planner=getattr(args, "objective", None),
-        walker=args.controller,
-        obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
-        seed=args.seed,
-        disturbance=args.disturbance,
-        horizon=args.horizon,
-        progress=progress,
-        on_plant=video.attach if video else None,
-    )
+    try:
+        result = run_mission(
+            scenario,
+            args.sim,
+            planner=getattr(args, "objective", None),
+            walker=args.controller,
+            obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
+            seed=args.seed,
+            disturbance=args.disturbance,
+            horizon=args.horizon,
+            progress=progress,
+            on_plant=video.attach if video else None,
+            on_plan=(lambda plan: video.show_plan(plan, scenario.params)) if video else None,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
     if result.status is ExitStatus.NO_PATH:
         # as `plan`: no route, no output files (a JSON without a plan would break the contract)
         raise NoPathError(result.message)

@@ -277,6 +277,7 @@ class VideoRecorder:
         )
         os.close(fd)
         self.tmp = Path(tmp)
+        self.fps, self.speed = fps, speed
         self.period_s = speed / fps
         self.next_t_s = 0.0
         self.frames = 0
