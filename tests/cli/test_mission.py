@@ -109,17 +109,16 @@ def test_objective_option_picks_the_planner(tmp_path):
     assert doc["objective"] == "energy" and doc["plan"]["objective"] == "energy"
 
 
-def test_help_names_both_default_plants(capsys):
-    from morphomove.cli.mission import DEFAULT_SIM, PYTHON_DEFAULT_SIM
+def test_the_command_and_the_python_api_default_to_the_same_plant(capsys):
+    from morphomove.cli.mission import DEFAULT_SIM
     from morphomove.mission.setup import DEFAULT_PLANT
 
-    assert PYTHON_DEFAULT_SIM == DEFAULT_PLANT  # the help names run_mission's default
+    assert DEFAULT_SIM == DEFAULT_PLANT == "twin"
     with pytest.raises(SystemExit) as info:
         main(["mission", "--help"])
     assert info.value.code == 0
     text = " ".join(capsys.readouterr().out.split())
-    assert f"default here: {DEFAULT_SIM}" in text and DEFAULT_SIM == "twin"
-    assert f"run_mission() called from Python defaults to {DEFAULT_PLANT}" in text
+    assert "default twin, the MuJoCo digital twin, as for run_mission()" in text
 
 
 NO_GL_SNIPPET = """

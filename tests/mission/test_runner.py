@@ -119,21 +119,21 @@ def test_no_path_gives_no_path_status():
         {"box": {"min": [2.0, 0.0, 0.0], "max": [2.2, 2.0, 2.0]}},
     ]
     sc = parse_scenario({**OPEN, "world": {**OPEN["world"], "obstacles": walls}})
-    res = run_mission(sc)
+    res = run_mission(sc, "kinematic")
     assert res.status is ExitStatus.NO_PATH and res.plan is None
 
 
 @pytest.mark.slow
 def test_paper_mission_walks_flies_over_the_wall_and_walks_on():
     sc = load_scenario("paper-barrier")
-    res = run_mission(sc, seed=1)
+    res = run_mission(sc, "kinematic", seed=1)
     assert res.status is ExitStatus.REACHED
     assert res.modes_executed == ["walk", "fly", "walk"]
     traj = res.trajectory
     inside = (traj[:, 1] >= 3.5) & (traj[:, 1] <= 3.8) & (traj[:, 3] <= 1.2)
     assert not inside.any()
     a = res.to_json()
-    b = run_mission(sc, seed=1).to_json()
+    b = run_mission(sc, "kinematic", seed=1).to_json()
     for d in (a, b):  # wall times are the only thing allowed to differ
         d.pop("wall_time_s", None)
         for p in (d["plan"], d["executed_plan"], *d["plans"]):
@@ -143,9 +143,9 @@ def test_paper_mission_walks_flies_over_the_wall_and_walks_on():
 
 def test_mpc_mission_walks_around_the_hidden_wall_only_with_replanning() -> None:
     sc = parse_scenario(_scenario([WALL]))
-    blind = run_mission(sc, planner="energy", obstacle_sensor=NullObstacleSensor())
+    blind = run_mission(sc, "kinematic", planner="energy", obstacle_sensor=NullObstacleSensor())
     assert blind.status is ExitStatus.COLLIDED
-    ok = run_mission(sc, planner="energy")
+    ok = run_mission(sc, "kinematic", planner="energy")
     assert ok.status is ExitStatus.REACHED, ok.message
     assert [e.method for e in ok.replans] == ["repair"]
     assert set(ok.modes_executed) == {"walk"}
@@ -171,7 +171,7 @@ def test_mpc_mission_takes_off_over_a_hidden_barrier_and_repairs_in_the_air() ->
         {"box": {"min": [4.0, 0.0, 0.0], "max": [4.2, 6.0, 1.0]}},  # across the world
         {"box": {"min": [5.5, 2.5, 0.0], "max": [6.0, 3.5, 1.9]}},  # seen in flight
     ]
-    r = run_mission(parse_scenario(_scenario(hidden)), planner="energy")
+    r = run_mission(parse_scenario(_scenario(hidden)), "kinematic", planner="energy")
     assert r.status is ExitStatus.REACHED, r.message
     assert "fly" in r.modes_executed
     assert [e.revealed for e in r.replans] == [(0,), (1,)]
@@ -183,9 +183,9 @@ def test_paper_objective_replans_with_algorithm1_and_keeps_walking() -> None:
     so the robot walks around the wall's end (Algorithm 1 prefers walking). Its grid path is
     not shortcut and hugs the wall's corner, hence an inflation larger than the gait's zig-zag."""
     sc = parse_scenario(_scenario([WALL], inflation_m=0.15))
-    blind = run_mission(sc, planner="paper", obstacle_sensor=NullObstacleSensor())
+    blind = run_mission(sc, "kinematic", planner="paper", obstacle_sensor=NullObstacleSensor())
     assert blind.status is ExitStatus.COLLIDED
-    ok = run_mission(sc, planner="paper")
+    ok = run_mission(sc, "kinematic", planner="paper")
     assert ok.status is ExitStatus.REACHED, ok.message
     assert ok.objective == "paper" and ok.plans[0].objective == "paper"
     assert [e.method for e in ok.replans] == ["scratch"]
@@ -193,13 +193,13 @@ def test_paper_objective_replans_with_algorithm1_and_keeps_walking() -> None:
     assert set(ok.modes_executed) == {"walk"}
     # the scenario's objective is the default
     sc_paper = parse_scenario(_scenario([WALL], objective="paper"))
-    assert run_mission(sc_paper).objective == "paper"
+    assert run_mission(sc_paper, "kinematic").objective == "paper"
 
 
 def test_sensor_range_must_exceed_the_inflation() -> None:
     sc = parse_scenario(_scenario([WALL], inflation_m=0.3, sensor_range_m=0.25))
     with pytest.raises(ScenarioError) as info:
-        run_mission(sc)
+        run_mission(sc, "kinematic")
     assert info.value.key == "planner.sensor_range_m"
 
 
@@ -229,7 +229,7 @@ def test_plant_clearance_inflates_hidden_obstacles_and_falls_back_when_blocked(m
     from morphomove.sim.plant import PlantCapabilities
 
     monkeypatch.setattr(KinematicPlant, "capabilities", PlantCapabilities("kinematic", 0.3))
-    r = run_mission(parse_scenario(_scenario([WALL])), planner="energy")
+    r = run_mission(parse_scenario(_scenario([WALL])), "kinematic", planner="energy")
     assert r.status is ExitStatus.REACHED and r.inflation_m == pytest.approx(0.3)
     xy = np.array([[p.x_m, p.y_m] for p in r.poses])
     near_end = np.hypot(
@@ -242,7 +242,7 @@ def test_plant_clearance_inflates_hidden_obstacles_and_falls_back_when_blocked(m
         {"box": {"min": [4.0, 0.0, 0.0], "max": [4.2, 2.75, 2.0]}},
         {"box": {"min": [4.0, 3.25, 0.0], "max": [4.2, 6.0, 2.0]}},
     ]
-    r = run_mission(parse_scenario(low), planner="energy")
+    r = run_mission(parse_scenario(low), "kinematic", planner="energy")
     assert r.inflation_m == 0.0 and r.status is ExitStatus.REACHED, r.message
 
 
@@ -274,7 +274,7 @@ def test_replanning_mission_never_enters_a_hidden_wall(x, gap_lo, gap, door, obj
     else:
         hidden = [{"box": {"min": [x, 0.0, 0.0], "max": [x + 0.2, 6.0, 1.0]}}]
     sc = parse_scenario(_scenario(hidden, inflation_m=0.15, objective=objective))
-    r = run_mission(sc)
+    r = run_mission(sc, "kinematic")
     assert r.status is ExitStatus.REACHED, r.message
     assert r.replans  # the wall lies across the route, so the robot comes within range
     if not door:
@@ -291,7 +291,9 @@ def test_replanning_mission_never_enters_a_hidden_wall(x, gap_lo, gap, door, obj
 
 def test_obstacle_in_range_at_the_start_is_sensed_before_moving() -> None:
     near = {"box": {"min": [2.0, 0.0, 0.0], "max": [2.2, 4.6, 1.0]}}  # 1 m ahead, range 1.5
-    r = run_mission(parse_scenario(_scenario([near], inflation_m=0.15)), planner="energy")
+    r = run_mission(
+        parse_scenario(_scenario([near], inflation_m=0.15)), "kinematic", planner="energy"
+    )
     assert r.status is ExitStatus.REACHED, r.message
     first = r.replans[0]
     assert first.step == 0 and first.t_s == 0.0 and first.method == "repair"

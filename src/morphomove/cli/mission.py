@@ -5,10 +5,10 @@ walk/fly mission.
 The default scenario is ``paper-barrier`` (the paper's Unity mission: walk, fly over a wall that
 cannot be walked around, land, walk to the goal). Progress (one line per segment and event) goes
 to stderr, a summary to stdout. The default plant is the MuJoCo digital twin
-(:mod:`morphomove.sim.twin`), while :func:`~morphomove.mission.runner.run_mission` called from
-Python defaults to the kinematic plant; ``--video`` records the twin with MuJoCo's offscreen
-renderer (twin only; needs an OpenGL backend and the ``video`` extra: both are checked before
-any work, and a missing one exits 1 with what to install). ``--objective`` picks the planner
+(:mod:`morphomove.sim.twin`), as for :func:`~morphomove.mission.runner.run_mission`;
+``--video`` records the twin with MuJoCo's offscreen renderer (twin only; needs an OpenGL
+backend and the ``video`` extra: both are checked before any work, and a missing one exits 1
+with what to install). ``--objective`` picks the planner
 (default: the scenario's ``planner.objective``). The outputs are written even when the mission
 fails (their ``status`` says how), except when no route exists at all (exit 3): then, as for
 ``plan``, nothing is written. They are rendered first and renamed together
@@ -45,10 +45,8 @@ DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
 """The command line's plant: the twin is what ``mission`` is for."""
 
-PYTHON_DEFAULT_SIM = "kinematic"
-""":data:`morphomove.mission.setup.DEFAULT_PLANT`, the plant of ``run_mission`` without one,
-named in the help (a test keeps them equal; importing ``mission.setup`` to read it would load
-CasADi before ``--help`` could print)."""
+"""(:data:`morphomove.mission.setup.DEFAULT_PLANT`, ``run_mission``'s default, is the same, a test
+keeps them equal; importing ``mission.setup`` here would load CasADi before ``--help`` prints.)"""
 
 
 def register(sub: Any) -> None:
@@ -68,9 +66,8 @@ def register(sub: Any) -> None:
     add_plant_options(
         p,
         DEFAULT_SIM,
-        f"plant: kinematic or twin (default here: {DEFAULT_SIM}, the MuJoCo digital twin; "
-        f"run_mission() called from Python defaults to {PYTHON_DEFAULT_SIM}, "
-        "morphomove.mission.setup.DEFAULT_PLANT)",
+        f"plant: kinematic or twin (default {DEFAULT_SIM}, the MuJoCo digital twin, as for "
+        "run_mission() in Python; kinematic is the fast stand-in)",
     )
     p.add_argument(
         "--objective",

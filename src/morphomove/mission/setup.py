@@ -24,8 +24,9 @@ from morphomove.world.scenario import Scenario
 
 Progress = Callable[[str], None]
 
-DEFAULT_PLANT = "kinematic"
-"""The plant of :func:`~morphomove.mission.runner.run_mission` when none is given."""
+DEFAULT_PLANT = "twin"
+"""The plant of :func:`~morphomove.mission.runner.run_mission` when none is given: the MuJoCo
+digital twin, as for ``morphomove mission`` (``"kinematic"`` is the fast stand-in)."""
 
 WALL_BUDGET_BASE_S = 120.0
 """Wall-clock budget of every mission [s], plus :data:`WALL_BUDGET_PER_M_S` per metre."""
