@@ -93,16 +93,21 @@ horizon_int = int_at_least(
 """argparse ``type`` of ``--horizon``."""
 
 
+def _registered(text: str, names: list[str], what: str) -> str:
+    """``text`` if it is one of a registry's ``names``, else argparse's usage error (exit 2
+    naming the option) listing them."""
+    if text not in names:
+        raise argparse.ArgumentTypeError(
+            f"unknown {what} {text!r}; choose one of {', '.join(names)}"
+        )
+    return text
+
+
 def plant_kind(text: str) -> str:
     """argparse ``type`` of ``--sim``: a plant name known to :mod:`morphomove.sim.registry`."""
     from morphomove.sim.registry import plant_kinds
 
-    kinds = plant_kinds()
-    if text not in kinds:
-        raise argparse.ArgumentTypeError(
-            f"unknown plant {text!r}; choose one of {', '.join(kinds)}"
-        )
-    return text
+    return _registered(text, plant_kinds(), "plant")
 
 
 def planner_name(text: str) -> str:
@@ -111,12 +116,7 @@ def planner_name(text: str) -> str:
     so building the parser does not import the planners (numba, scipy)."""
     from morphomove.planning.base import planner_names
 
-    names = planner_names()
-    if text not in names:
-        raise argparse.ArgumentTypeError(
-            f"unknown planner {text!r}; choose one of {', '.join(names)}"
-        )
-    return text
+    return _registered(text, planner_names(), "planner")
 
 
 def walk_controller(text: str) -> str:
@@ -125,12 +125,18 @@ def walk_controller(text: str) -> str:
     from morphomove.control.base import walk_controller_names
 
     importlib.import_module("morphomove.control")  # registers the built-in controllers
-    names = walk_controller_names()
-    if text not in names:
-        raise argparse.ArgumentTypeError(
-            f"unknown walk controller {text!r}; choose one of {', '.join(names)}"
-        )
-    return text
+    return _registered(text, walk_controller_names(), "walk controller")
+
+
+def add_objective_option(parser: argparse.ArgumentParser) -> None:
+    """``--objective NAME`` (``plan``, ``mission``): the planner (:func:`planner_name`)."""
+    parser.add_argument(
+        "--objective",
+        type=planner_name,
+        default=None,
+        help="planner: paper, energy, time, distance or another registered one (default: the "
+        "scenario's planner.objective)",
+    )
 
 
 def add_plant_options(

@@ -34,9 +34,9 @@ from pathlib import Path
 from typing import Any
 
 from morphomove.cli import (
+    add_objective_option,
     add_plant_options,
     check_output_paths,
-    planner_name,
     raise_if_interrupted,
     walk_controller,
 )
@@ -69,13 +69,7 @@ def register(sub: Any) -> None:
         f"plant: kinematic or twin (default {DEFAULT_SIM}, the MuJoCo digital twin, as for "
         "run_mission() in Python; kinematic is the fast stand-in)",
     )
-    p.add_argument(
-        "--objective",
-        type=planner_name,
-        default=None,
-        help="planner: paper, energy, time, distance or another registered one (default: the "
-        "scenario's planner.objective)",
-    )
+    add_objective_option(p)
     p.add_argument(
         "--controller",
         type=walk_controller,

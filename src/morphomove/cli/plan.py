@@ -26,7 +26,7 @@ import argparse
 import sys
 from typing import Any
 
-from morphomove.cli import non_negative_float, planner_name, plant_kind
+from morphomove.cli import add_objective_option, non_negative_float, plant_kind
 
 
 def register(sub: Any) -> None:
@@ -37,13 +37,7 @@ def register(sub: Any) -> None:
         description="Plan a walk/fly route for a scenario and print a summary.",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file or built-in name")
-    p.add_argument(
-        "--objective",
-        type=planner_name,
-        default=None,
-        help="planner: paper, energy, time, distance or another registered one (default: the "
-        "scenario's planner.objective)",
-    )
+    add_objective_option(p)
     p.add_argument(
         "--no-shortcut",
         action="store_true",
