@@ -171,6 +171,10 @@ class Stat:
         """Mean and std of ``values``."""
         return cls(statistics.fmean(values), statistics.pstdev(values) if len(values) > 1 else 0.0)
 
+    def to_json(self) -> dict[str, float]:
+        """``{"mean", "std"}``."""
+        return {"mean": self.mean, "std": self.std}
+
 
 @dataclass(frozen=True, eq=False)
 class PaperTable:
@@ -214,15 +218,9 @@ class PaperTable:
         first_mpc = next(r for r in self.runs if r.controller == "mpc")
         stats = {
             ctl: {
-                "rmse_m": {"mean": self.rmse_m[ctl].mean, "std": self.rmse_m[ctl].std},
-                "max_error_m": {
-                    "mean": self.max_error_m[ctl].mean,
-                    "std": self.max_error_m[ctl].std,
-                },
-                "final_error_m": {
-                    "mean": self.final_error_m[ctl].mean,
-                    "std": self.final_error_m[ctl].std,
-                },
+                "rmse_m": self.rmse_m[ctl].to_json(),
+                "max_error_m": self.max_error_m[ctl].to_json(),
+                "final_error_m": self.final_error_m[ctl].to_json(),
             }
             for ctl in CONTROLLERS
         }
