@@ -8,6 +8,7 @@ UnicodeEncodeError, NaN in the JSON) or hung (an MPC of a million stages); now i
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -22,18 +23,8 @@ from morphomove.world.scenario import (
     parse_scenario,
 )
 
-GOOD = """\
-name: tiny
-world:
-  size_m: [4.0, 2.0, 2.0]
-  resolution_m: 0.1
-  obstacles:
-    - box: {min: [1.5, 0.0, 0.0], max: [1.8, 2.0, 1.0]}
-start: [0.5, 1.0, 0.0]
-goal: [3.5, 1.0, 0.0]
-planner:
-  inflation_m: 0.0
-"""
+GOOD = (Path(__file__).parent / "data" / "tiny.yaml").read_text(encoding="utf-8")
+"""A small valid scenario (a 4 x 2 m world with one wall), shared by the loader tests."""
 
 HIDDEN = "  hidden_obstacles:\n    - box: {min: [2.5, 0.0, 0.0], max: [2.6, 2.0, 1.0]}\n"
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 import yaml
@@ -10,18 +11,8 @@ import yaml
 from morphomove.errors import GridTooLargeError, ScenarioError
 from morphomove.world.scenario import builtin_descriptions, builtin_names, load_scenario
 
-GOOD = """\
-name: tiny
-world:
-  size_m: [4.0, 2.0, 2.0]
-  resolution_m: 0.1
-  obstacles:
-    - box: {min: [1.5, 0.0, 0.0], max: [1.8, 2.0, 1.0]}
-start: [0.5, 1.0, 0.0]
-goal: [3.5, 1.0, 0.0]
-planner:
-  inflation_m: 0.0
-"""
+GOOD = (Path(__file__).parent / "data" / "tiny.yaml").read_text(encoding="utf-8")
+"""A small valid scenario (a 4 x 2 m world with one wall), shared by the loader tests."""
 
 # (id, text, key named in the error (or None when there is none), words in the message)
 BAD: list[tuple[str, str, str | None, str]] = [

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -20,18 +21,8 @@ from morphomove.world.scenario import (
 )
 from morphomove.world.schema import BoxSpec, ScenarioSpec, WorldSpec, allowed_keys, section_model
 
-GOOD = """\
-name: tiny
-world:
-  size_m: [4.0, 2.0, 2.0]
-  resolution_m: 0.1
-  obstacles:
-    - box: {min: [1.5, 0.0, 0.0], max: [1.8, 2.0, 1.0]}
-start: [0.5, 1.0, 0.0]
-goal: [3.5, 1.0, 0.0]
-planner:
-  inflation_m: 0.0
-"""
+GOOD = (Path(__file__).parent / "data" / "tiny.yaml").read_text(encoding="utf-8")
+"""A small valid scenario (a 4 x 2 m world with one wall), shared by the loader tests."""
 
 
 def _error(tmp_path, text: str) -> ScenarioError:
