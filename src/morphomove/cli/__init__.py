@@ -128,6 +128,22 @@ def walk_controller(text: str) -> str:
     return _registered(text, walk_controller_names(), "walk controller")
 
 
+def add_scenario_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
+    """The ``SCENARIO`` argument: a YAML file or a built-in name; optional when ``default``."""
+    if default is None:
+        parser.add_argument(
+            "scenario", metavar="SCENARIO", help="scenario YAML file or built-in name"
+        )
+    else:
+        parser.add_argument(
+            "scenario",
+            metavar="SCENARIO",
+            nargs="?",
+            default=default,
+            help=f"scenario YAML file or built-in name (default {default})",
+        )
+
+
 def add_objective_option(parser: argparse.ArgumentParser) -> None:
     """``--objective NAME`` (``plan``, ``mission``): the planner (:func:`planner_name`)."""
     parser.add_argument(

@@ -36,6 +36,7 @@ from typing import Any
 from morphomove.cli import (
     add_objective_option,
     add_plant_options,
+    add_scenario_argument,
     check_output_paths,
     raise_if_interrupted,
     walk_controller,
@@ -43,10 +44,9 @@ from morphomove.cli import (
 
 DEFAULT_SCENARIO = "paper-barrier"
 DEFAULT_SIM = "twin"
-"""The command line's plant: the twin is what ``mission`` is for."""
-
-"""(:data:`morphomove.mission.setup.DEFAULT_PLANT`, ``run_mission``'s default, is the same, a test
-keeps them equal; importing ``mission.setup`` here would load CasADi before ``--help`` prints.)"""
+"""The command line's plant: the twin is what ``mission`` is for. It equals
+:data:`morphomove.mission.setup.DEFAULT_PLANT`, ``run_mission``'s default (a test keeps them
+equal; importing ``mission.setup`` here would load CasADi before ``--help`` prints)."""
 
 
 def register(sub: Any) -> None:
@@ -56,13 +56,7 @@ def register(sub: Any) -> None:
         help="plan and execute a walk/fly mission (MPC walking, flight over obstacles)",
         description="Plan a scenario with Algorithm 1 and execute it on a simulated plant.",
     )
-    p.add_argument(
-        "scenario",
-        metavar="SCENARIO",
-        nargs="?",
-        default=DEFAULT_SCENARIO,
-        help=f"scenario YAML file or built-in name (default {DEFAULT_SCENARIO})",
-    )
+    add_scenario_argument(p, DEFAULT_SCENARIO)
     add_plant_options(
         p,
         DEFAULT_SIM,

@@ -26,7 +26,12 @@ import argparse
 import sys
 from typing import Any
 
-from morphomove.cli import add_objective_option, non_negative_float, plant_kind
+from morphomove.cli import (
+    add_objective_option,
+    add_scenario_argument,
+    non_negative_float,
+    plant_kind,
+)
 
 
 def register(sub: Any) -> None:
@@ -36,7 +41,7 @@ def register(sub: Any) -> None:
         help="plan a walk/fly route (the paper's Algorithm 1)",
         description="Plan a walk/fly route for a scenario and print a summary.",
     )
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario YAML file or built-in name")
+    add_scenario_argument(p)
     add_objective_option(p)
     p.add_argument(
         "--no-shortcut",

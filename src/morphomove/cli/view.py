@@ -15,6 +15,8 @@ import os
 import sys
 from typing import Any
 
+from morphomove.cli import add_scenario_argument
+
 DEFAULT_SCENARIO = "paper-barrier"
 
 NO_DISPLAY = "morphomove view needs a display; use --video on mission to record one instead"
@@ -28,13 +30,7 @@ def register(sub: Any) -> None:
         help="open MuJoCo's interactive viewer on a scenario's digital twin (needs a display)",
         description="Show the scenario's MuJoCo twin, the robot at the start, in a live window.",
     )
-    p.add_argument(
-        "scenario",
-        metavar="SCENARIO",
-        nargs="?",
-        default=DEFAULT_SCENARIO,
-        help=f"scenario YAML file or built-in name (default {DEFAULT_SCENARIO})",
-    )
+    add_scenario_argument(p, DEFAULT_SCENARIO)
     p.set_defaults(func=run)
 
 
