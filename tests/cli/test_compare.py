@@ -27,6 +27,10 @@ def test_compare_json_and_summary(tmp_path: Path, capsys: pytest.CaptureFixture[
     captured = capsys.readouterr()
     assert "[1/" in captured.err  # progress on stderr
     assert "objective" in captured.out
+    from morphomove.viz.compare_plot import compare_figure
+
+    ticks = [t.get_text() for t in compare_figure(data).axes[0].get_xticklabels()]
+    assert sorted(ticks) == sorted(names)  # every scenario named on the x axis
 
 
 def test_compare_bad_objective_exit_2(capsys: pytest.CaptureFixture[str]) -> None:

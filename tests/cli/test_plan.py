@@ -252,3 +252,11 @@ def test_a_failing_json_replaces_no_earlier_output(tmp_path, capsys, monkeypatch
     assert png.read_bytes() == b"old figure" and out.read_text() == "old json"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.json", "p.png"]  # no temp left
     assert "wrote" not in capsys.readouterr().out
+
+
+def test_plan_says_when_the_planning_kernels_compile(monkeypatch, capsys):
+    import morphomove.progress as progress
+
+    monkeypatch.setattr(progress, "planning_kernels_cached", lambda package_dir=None: False)
+    assert main(["plan", "detour"]) == 0
+    assert "compiling the planning kernels (first run only" in capsys.readouterr().err

@@ -45,3 +45,29 @@ def test_mission_figure(tmp_path):
     assert len(res.plot().axes) == 3  # the result plots itself with the scenario it ran
     out = save_mission_plot(res, sc, tmp_path / "m.png")
     assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_failed_mission_marks_where_it_ended():
+    from morphomove.mission.sensing import NullObstacleSensor
+
+    sc = parse_scenario(
+        {
+            "world": {
+                "size_m": [8.0, 6.0, 2.0],
+                "resolution_m": 0.1,
+                "hidden_obstacles": [{"box": {"min": [4.0, 1.0, 0.0], "max": [4.2, 5.0, 1.0]}}],
+            },
+            "start": [1.0, 3.0, 0.0],
+            "goal": [7.0, 3.0, 0.0],
+        }
+    )
+    res = run_mission(sc, "kinematic", obstacle_sensor=NullObstacleSensor())  # blind: collides
+    assert res.status.value == "collided"
+    labels = [ln.get_label() for ln in mission_figure(res, sc).axes[0].get_lines()]
+    assert "collided" in labels
+    ok_sc = parse_scenario(SC)
+    ok = run_mission(ok_sc, "kinematic")
+    assert ok.status.value == "reached"
+    assert "collided" not in [
+        ln.get_label() for ln in mission_figure(ok, ok_sc).axes[0].get_lines()
+    ]

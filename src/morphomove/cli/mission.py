@@ -252,10 +252,11 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
     from morphomove.errors import MissionFailedError, NoPathError
     from morphomove.mission.runner import run_mission
     from morphomove.mission.sensing import NullObstacleSensor
-    from morphomove.progress import ProgressReporter
+    from morphomove.progress import ProgressReporter, notice_first_compile
     from morphomove.status import ExitStatus
 
     # with --video, a bar over the frames (on a terminal) and the event lines above it
+    notice_first_compile()
     bar = ProgressReporter("video frames") if video is not None else None
     if video is not None:
         video.bar = bar

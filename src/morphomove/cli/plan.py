@@ -117,10 +117,12 @@ def run(args: argparse.Namespace) -> int:
     """Plan and report; errors propagate as MorphoMoveError (exit code from the class)."""
     from morphomove.cli import check_output_paths
     from morphomove.io import Outputs, write_json
+    from morphomove.progress import notice_first_compile
     from morphomove.world.scenario import load_scenario
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     scenario = load_scenario(args.scenario)
+    notice_first_compile()
     if getattr(args, "no_shortcut", False):
         scenario = scenario.replace(shortcut=False)
     scenario, result = planned_with_clearance(

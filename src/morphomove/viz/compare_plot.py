@@ -55,6 +55,8 @@ def compare_figure(payload: dict[str, Any]) -> Figure:
                 alpha=0.8,
             )
         ax.axhline(1.0, color="k", lw=1, label="paper (Algorithm 1)")
+        names = [payload["scenarios"][int(i)]["name"] for i in order]
+        ax.set_xticks(np.arange(n), names, rotation=90, fontsize=6)
         ax.set_xlabel("scenario (sorted by energy-objective ratio)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)

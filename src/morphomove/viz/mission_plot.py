@@ -126,7 +126,8 @@ def _draw_executed(ax_top: Any, ax_3d: Any, ax_err: Any, result: MissionResult) 
 
 
 def _draw_markers(ax_top: Any, ax_3d: Any, result: MissionResult, scenario: Any) -> None:
-    """Take-off (^) and landing (v) events, start (o) and goal (*) in the two views."""
+    """Take-off (^) and landing (v) events, where a failed mission ended (X), start (o) and
+    goal (*) in the two views."""
     kinds = {EventKind.TAKE_OFF: ("^", "take-off"), EventKind.LANDING: ("v", "landing")}
     for kind, (marker, label) in kinds.items():
         ev = [e for e in result.events if e.kind is kind]
@@ -134,6 +135,11 @@ def _draw_markers(ax_top: Any, ax_3d: Any, result: MissionResult, scenario: Any)
             p = np.array([e.position_m for e in ev])
             ax_top.plot(p[:, 0], p[:, 1], marker, color="k", ms=8, label=label)
             ax_3d.plot(p[:, 0], p[:, 1], p[:, 2], marker, color="k", ms=7)
+    failures = [e for e in result.events if e.kind is EventKind.FAILURE]
+    if failures:  # where the mission ended without reaching the goal (a collision, a fall...)
+        p = np.array(failures[-1].position_m)
+        ax_top.plot(p[0], p[1], "X", color="tab:red", mec="k", ms=11, label=result.status.value)
+        ax_3d.plot([p[0]], [p[1]], [p[2]], "X", color="tab:red", mec="k", ms=9)
     st, gl = scenario.start, scenario.goal
     ax_top.plot(st[0], st[1], "o", color="tab:green", ms=8, label="start")
     ax_top.plot(gl[0], gl[1], "*", color="gold", mec="k", ms=13, label="goal")
