@@ -312,3 +312,29 @@ def test_text_without_a_utf8_form_is_refused_in_a_scenario_built_in_code():
     with pytest.raises(ScenarioError) as info:
         parse_scenario({**data, "planner": {"objective": "\udc80"}})
     assert info.value.key == "planner.objective"
+
+
+def test_the_node_limit_counts_what_aliases_add_not_what_the_file_writes(
+    monkeypatch, tmp_path: Path
+) -> None:
+    """A big world written out in full loads; the same growth through aliases is refused."""
+    monkeypatch.setattr(scenario_module, "MAX_NODES", 1000)
+    boxes = "".join(
+        f"    - box: {{min: [{1 + 0.01 * i:.2f}, 3.0, 0.0], "
+        f"max: [{1.005 + 0.01 * i:.3f}, 3.1, 0.5]}}\n"
+        for i in range(200)
+    )  # 200 boxes: about 2,600 nodes written
+    text = (
+        "world:\n  size_m: [8.0, 4.0, 2.0]\n  resolution_m: 0.1\n  obstacles:\n"
+        + boxes
+        + "start: [0.5, 0.5, 0.0]\ngoal: [7.5, 0.5, 0.0]\n"
+    )
+    big = tmp_path / "big.yaml"
+    big.write_text(text)
+    assert len(load_scenario(big).boxes) == 200
+    bomb = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+    bomb += "c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b, *b]\nname: x\n"  # 1,000+ added
+    bombed = tmp_path / "bomb.yaml"
+    bombed.write_text(bomb)
+    with pytest.raises(ScenarioError, match="more than the limit of 1,000"):
+        load_scenario(bombed)

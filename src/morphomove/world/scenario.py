@@ -630,9 +630,9 @@ needs 5: ``world.obstacles.0.box.min``); deeper ones are refused before they are
 recursion limit is ever reached."""
 
 MAX_NODES = 1_000_000
-"""Most YAML nodes (keys, values, list elements) a scenario file may expand to through its
-aliases: about 80,000 obstacles; a nest of aliases (a "billion laughs") is refused before it is
-built."""
+"""Most YAML nodes (keys, values, list elements) a scenario file's aliases may add to those
+written in it (about 80,000 obstacles' worth); a nest of aliases (a "billion laughs") is refused
+before it is built. A file that writes its nodes out (100,000 obstacles, say) is not limited."""
 
 
 def _yaml_problem(exc: yaml.YAMLError) -> str:
@@ -706,7 +706,8 @@ def _check_nodes(root: yaml.Node, origin: str) -> None:
             open_ids.discard(id(node))
             depth = 1 + max((measured[id(c)][0] for _, c in children), default=0)
             size = 1 + sum(measured[id(c)][1] for _, c in children)
-            if depth > MAX_DEPTH or size > MAX_NODES:
+            added = size - len(measured)  # beyond the distinct nodes walked so far: by aliases
+            if depth > MAX_DEPTH or added > MAX_NODES:
                 while loc and loc[-1].isdigit():  # name the key, not an element of its list
                     loc = loc[:-1]
                 what = f"{depth} levels deep" if depth > MAX_DEPTH else f"{size:,} nodes"
