@@ -12,8 +12,8 @@ repair the route from where the robot stands.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,7 +49,8 @@ from morphomove.world.boxes import box_distance_m
 from morphomove.world.grid import Box
 from morphomove.world.scenario import Scenario
 
-Progress = Callable[[str], None]
+if TYPE_CHECKING:
+    from morphomove.progress import Say
 
 
 INSIDE_REVEALED = "the robot stands inside the inflated cells of a revealed obstacle"
@@ -67,7 +68,7 @@ class MissionLoop:
         flyer: FlightController | None,
         sensor: ObstacleSensor,
         settings: WalkSettings,
-        say: Progress,
+        say: Say,
         deadline_s: float | None = None,
     ) -> None:
         self.scenario, self.plant, self.planner = scenario, plant, planner

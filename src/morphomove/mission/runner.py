@@ -31,6 +31,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -64,7 +65,9 @@ from morphomove.sim.plant import Plant
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario
 
-Progress = Callable[[str], None]
+if TYPE_CHECKING:
+    from morphomove.progress import Say
+
 
 MAX_ROUNDS = 50
 """Safety bound on planning rounds (one per sighting)."""
@@ -85,7 +88,7 @@ def run_mission(
     seed: int = 0,
     disturbance: str = "default",
     horizon: int | None = None,
-    progress: Progress | None = None,
+    progress: Say | None = None,
     on_plant: Callable[[Plant], None] | None = None,
     on_plan: Callable[[Plan], None] | None = None,
     max_rounds: int = MAX_ROUNDS,

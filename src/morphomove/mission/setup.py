@@ -10,6 +10,7 @@ when the start and goal allow it, else the largest inflation that keeps them val
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from morphomove.control.base import WalkController, make_walk_controller
 from morphomove.control.mpc import MPCConfig
@@ -22,7 +23,9 @@ from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario
 
-Progress = Callable[[str], None]
+if TYPE_CHECKING:
+    from morphomove.progress import Say
+
 
 DEFAULT_PLANT = "twin"
 """The plant of :func:`~morphomove.mission.runner.run_mission` when none is given: the MuJoCo
@@ -59,7 +62,7 @@ def check_start_on_the_ground(scenario: Scenario) -> None:
         )
 
 
-def planning_inflation(truth: Scenario, clearance_m: float, say: Progress) -> float:
+def planning_inflation(truth: Scenario, clearance_m: float, say: Say) -> float:
     """The inflation to plan with on a plant that needs ``clearance_m`` (module docstring).
 
     ``truth`` is the true world (hidden obstacles included), so that the start and goal stay
@@ -97,7 +100,7 @@ def planning_inflation(truth: Scenario, clearance_m: float, say: Progress) -> fl
 
 
 def plan_inflated(
-    scenario: Scenario, inflation_m: float, plan_fn: Callable[[Scenario], Plan], say: Progress
+    scenario: Scenario, inflation_m: float, plan_fn: Callable[[Scenario], Plan], say: Say
 ) -> tuple[Scenario, Plan]:
     """``(scenario as planned, plan)``: ``plan_fn`` on ``scenario`` with its obstacles inflated
     by ``inflation_m`` (from :func:`planning_inflation`); when that leaves no route, on the
