@@ -1,9 +1,6 @@
 """Missions and experiments on the twin (through the plant registry), and the video recorder."""
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -50,49 +47,3 @@ def test_straight_line_with_mpc_on_the_twin_meets_table_iii():
     # the same twin without feedback drifts by much more (the physics' own open-loop error)
     ol = run_experiment("straight-line", "open-loop", sim="twin", seed=1)
     assert ol.metrics.rmse_m > 5 * mpc.metrics.rmse_m
-
-
-VIDEO_SNIPPET = """
-import sys, numpy as np
-from morphomove.sim.twin.render import prepare_gl
-prepare_gl()
-from morphomove.robot import DEFAULT_PARAMS
-from morphomove.control.commands import WalkCommand
-from morphomove.sim.twin.plant import TwinPlant
-from morphomove.sim.twin.render import VideoRecorder
-plant = TwinPlant(DEFAULT_PARAMS, seed=0)
-rec = VideoRecorder(plant.model, sys.argv[1], width=320, height=180, speed=4.0)
-plant.set_frame_hook(rec)
-plant.reset(np.array([1.0, 2.0, 0.0]))
-plant.walk(WalkCommand(np.array([0.1, 0.1]), 0))
-print(rec.close(), rec.frames)
-"""
-
-
-@pytest.mark.slow
-def test_video_recorder_writes_an_mp4(tmp_path):
-    pytest.importorskip("imageio_ffmpeg")
-    out = tmp_path / "walk.mp4"
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-    proc = subprocess.run(
-        [sys.executable, "-c", VIDEO_SNIPPET, str(out)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    frames = int(proc.stdout.split()[-1])
-    assert frames >= 20  # 4.6 s simulated at 4x and 25 fps
-    data = out.read_bytes()
-    assert data[4:8] == b"ftyp" and len(data) > 1000
-
-
-def test_video_without_an_encoder_is_a_clear_error(monkeypatch):
-    from morphomove.errors import SimulatorUnavailableError
-    from morphomove.sim.twin import render
-
-    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
-    with pytest.raises(SimulatorUnavailableError, match="video"):
-        render.VideoRecorder(None, "x.mp4")

@@ -90,7 +90,9 @@ print(json.dumps({"status": result.status.value, "modes": result.modes_executed,
 """
 
 
-def _run(snippet: str, out: Path) -> dict:
+def _run_snippet(snippet: str, out: Path) -> str:
+    """Run ``snippet`` (rendering needs a fresh process: MUJOCO_GL is read at mujoco's import)
+    with the output path as its argument; its stdout."""
     pytest.importorskip("imageio_ffmpeg")
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     proc = subprocess.run(
@@ -102,7 +104,11 @@ def _run(snippet: str, out: Path) -> dict:
         check=False,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    return json.loads(proc.stdout.splitlines()[-1])
+    return proc.stdout
+
+
+def _run(snippet: str, out: Path) -> dict:
+    return json.loads(_run_snippet(snippet, out).splitlines()[-1])
 
 
 @pytest.mark.slow
@@ -136,3 +142,38 @@ def test_frames_of_a_duration() -> None:
     assert video_frames(0.0) == 1
     assert video_frames(79.3) == 248  # the default mission: 248 frames at 25 fps, 8x
     assert video_frames(4.0, fps=25, speed=4.0) == 26
+
+
+VIDEO_SNIPPET = """
+import sys, numpy as np
+from morphomove.sim.twin.render import prepare_gl
+prepare_gl()
+from morphomove.robot import DEFAULT_PARAMS
+from morphomove.control.commands import WalkCommand
+from morphomove.sim.twin.plant import TwinPlant
+from morphomove.sim.twin.render import VideoRecorder
+plant = TwinPlant(DEFAULT_PARAMS, seed=0)
+rec = VideoRecorder(plant.model, sys.argv[1], width=320, height=180, speed=4.0)
+plant.set_frame_hook(rec)
+plant.reset(np.array([1.0, 2.0, 0.0]))
+plant.walk(WalkCommand(np.array([0.1, 0.1]), 0))
+print(rec.close(), rec.frames)
+"""
+
+
+@pytest.mark.slow
+def test_video_recorder_writes_an_mp4(tmp_path):
+    out = tmp_path / "walk.mp4"
+    frames = int(_run_snippet(VIDEO_SNIPPET, out).split()[-1])
+    assert frames >= 20  # 4.6 s simulated at 4x and 25 fps
+    data = out.read_bytes()
+    assert data[4:8] == b"ftyp" and len(data) > 1000
+
+
+def test_video_without_an_encoder_is_a_clear_error(monkeypatch):
+    from morphomove.errors import SimulatorUnavailableError
+    from morphomove.sim.twin import render
+
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    with pytest.raises(SimulatorUnavailableError, match="video"):
+        render.VideoRecorder(None, "x.mp4")
