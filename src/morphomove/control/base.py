@@ -180,12 +180,15 @@ WalkControllerFactory = Callable[["MorphoGearParams", "MPCConfig"], WalkControll
 @dataclass(frozen=True)
 class FlightState:
     """What a flight controller sees of the body: position [m], velocity [m/s], rotation
-    matrix (3, 3) body to world, angular velocity [rad/s] in the body frame."""
+    matrix (3, 3) body to world, angular velocity [rad/s] in the body frame, and the limbs'
+    joint angles ``(12,)`` [rad] (limb-major, as the twin's actuators; ``None``: the standing
+    pose) so that a model-based controller sees where the centre of mass is."""
 
     position_m: NDArray[np.float64]
     velocity_m_s: NDArray[np.float64]
     rotation: NDArray[np.float64]
     omega_rad_s: NDArray[np.float64]
+    joint_angles_rad: NDArray[np.float64] | None = None
 
 
 @runtime_checkable
