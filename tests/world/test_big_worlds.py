@@ -1,5 +1,5 @@
 """Big worlds load fast and exactly: a plain list of boxes is built straight from its YAML nodes
-(:func:`morphomove.world.scenario._box_list`) into the values the generic constructor builds,
+(:func:`morphomove.world.safe_yaml.box_list`) into the values the generic constructor builds,
 so the schema validates them with the same messages and lines; anything else (aliases, merge
 keys, numbers only PyYAML reads) takes the generic constructor."""
 
@@ -11,8 +11,9 @@ import pytest
 import yaml
 
 from morphomove.errors import ScenarioError
-from morphomove.world import scenario as scenario_module
-from morphomove.world.scenario import LOADERS, load_scenario
+from morphomove.world import safe_yaml
+from morphomove.world.safe_yaml import LOADERS
+from morphomove.world.scenario import load_scenario
 
 HEAD = "world:\n  size_m: [8.0, 4.0, 2.0]\n  resolution_m: 0.1\n  obstacles:\n"
 TAIL = "start: [0.5, 0.5, 0.0]\ngoal: [7.5, 0.5, 0.0]\n"
@@ -29,10 +30,10 @@ def _boxes(n: int) -> list[str]:
 
 def _fast_values(text: str) -> tuple[object, int]:
     """The loader's value of ``text`` and how many lists it built straight from the nodes."""
-    loader = scenario_module._LOADER(text)
+    loader = safe_yaml.LOADER(text)
     try:
         node = loader.get_single_node()
-        built = scenario_module._check_nodes(node, "test", may_alias=True)
+        built = safe_yaml.check_nodes(node, "test", may_alias=True)
         loader.constructed_objects.update(built)
         return loader.construct_document(node), len(built)
     finally:
@@ -100,7 +101,7 @@ def test_a_bad_box_deep_in_a_long_list_is_named_with_its_line(tmp_path):
 
 
 def test_aliased_boxes_still_count_against_the_node_limit(monkeypatch, tmp_path):
-    monkeypatch.setattr(scenario_module, "MAX_NODES", 1000)
+    monkeypatch.setattr(safe_yaml, "MAX_NODES", 1000)
     first = "    - &b {box: {min: [1.0, 3.0, 0.0], max: [1.1, 3.1, 0.5]}}\n"
     path = tmp_path / "aliased.yaml"
     path.write_text(HEAD + first + "    - *b\n" * 100 + TAIL, encoding="utf-8")

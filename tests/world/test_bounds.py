@@ -14,14 +14,9 @@ import pytest
 import yaml
 
 from morphomove.errors import ScenarioError
-from morphomove.world import scenario as scenario_module
-from morphomove.world.scenario import (
-    LOADERS,
-    MAX_DEPTH,
-    builtin_names,
-    load_scenario,
-    parse_scenario,
-)
+from morphomove.world import safe_yaml
+from morphomove.world.safe_yaml import LOADERS, MAX_DEPTH
+from morphomove.world.scenario import builtin_names, load_scenario, parse_scenario
 
 GOOD = (Path(__file__).parent / "data" / "tiny.yaml").read_text(encoding="utf-8")
 """A small valid scenario (a 4 x 2 m world with one wall), shared by the loader tests."""
@@ -201,7 +196,7 @@ def _load_error(tmp_path, text: str) -> tuple[ScenarioError, float]:
 @pytest.fixture(params=sorted(LOADERS))
 def loader(request, monkeypatch):
     """Run the test with each YAML loader (libyaml's and the pure-Python one)."""
-    monkeypatch.setattr(scenario_module, "_LOADER", LOADERS[request.param])
+    monkeypatch.setattr(safe_yaml, "LOADER", LOADERS[request.param])
     return request.param
 
 
@@ -236,7 +231,7 @@ def test_a_lone_surrogate_is_refused_naming_the_key(tmp_path, monkeypatch):
     """The pure-Python loader reads ``"\\ud800"`` into a string no encoder can print: refused
     at load, naming the key. libyaml refuses the escape itself, as invalid YAML."""
     text = GOOD.replace("name: tiny", 'name: "tiny\\ud800"')
-    monkeypatch.setattr(scenario_module, "_LOADER", LOADERS["python"])
+    monkeypatch.setattr(safe_yaml, "LOADER", LOADERS["python"])
     err, _ = _load_error(tmp_path, text)
     assert err.key == "name"
     assert "not valid Unicode" in str(err) and "(line 1)" in str(err)
@@ -245,7 +240,7 @@ def test_a_lone_surrogate_is_refused_naming_the_key(tmp_path, monkeypatch):
     assert key_err.key == "robot.mass\\udfff"
     str(key_err).encode("utf-8")
     if "libyaml" in LOADERS:
-        monkeypatch.setattr(scenario_module, "_LOADER", LOADERS["libyaml"])
+        monkeypatch.setattr(safe_yaml, "LOADER", LOADERS["libyaml"])
         err, _ = _load_error(tmp_path, text)
         assert "not valid YAML" in str(err) and "(line 1, column" in str(err)
 
@@ -337,7 +332,7 @@ def test_the_node_limit_counts_what_aliases_add_not_what_the_file_writes(
     monkeypatch, tmp_path: Path
 ) -> None:
     """A big world written out in full loads; the same growth through aliases is refused."""
-    monkeypatch.setattr(scenario_module, "MAX_NODES", 1000)
+    monkeypatch.setattr(safe_yaml, "MAX_NODES", 1000)
     boxes = "".join(
         f"    - box: {{min: [{1 + 0.01 * i:.2f}, 3.0, 0.0], "
         f"max: [{1.005 + 0.01 * i:.3f}, 3.1, 0.5]}}\n"

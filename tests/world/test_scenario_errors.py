@@ -12,13 +12,8 @@ from pathlib import Path
 import pytest
 
 from morphomove.errors import ParameterError, ScenarioError
-from morphomove.world.scenario import (
-    MESSAGE_LIMIT_CHARS,
-    SHOWN_VALUE_CHARS,
-    load_scenario,
-    parse_scenario,
-    shown,
-)
+from morphomove.world.problems import MESSAGE_LIMIT_CHARS, SHOWN_VALUE_CHARS, shown
+from morphomove.world.scenario import load_scenario, parse_scenario
 from morphomove.world.schema import BoxSpec, ScenarioSpec, WorldSpec, allowed_keys, section_model
 
 GOOD = (Path(__file__).parent / "data" / "tiny.yaml").read_text(encoding="utf-8")
@@ -199,12 +194,12 @@ def test_section_models_and_their_keys():
 def test_line_table_is_the_same_with_libyaml_and_pure_python():
     import yaml
 
-    from morphomove.world.scenario import _node_lines
+    from morphomove.world.safe_yaml import node_lines
 
     if not hasattr(yaml, "CSafeLoader"):
         pytest.skip("PyYAML built without libyaml")
     tables = [
-        _node_lines(yaml.compose(GOOD, Loader=loader))
+        node_lines(yaml.compose(GOOD, Loader=loader))
         for loader in (yaml.SafeLoader, yaml.CSafeLoader)
     ]
     assert tables[0] == tables[1]

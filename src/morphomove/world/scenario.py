@@ -2,35 +2,30 @@
 
 Every problem is a :class:`~morphomove.errors.ScenarioError` that names the key (dotted path,
 list indices included: ``world.obstacles.2.box``), says what is wrong and, for a file, on which
-line. Checks, in order: the file is readable; is YAML (PyYAML's reason and position kept), nests
-at most :data:`MAX_DEPTH` levels, has no list or mapping as a key, no text without a UTF-8
-form, no alias that contains itself or expands beyond :data:`MAX_DEPTH` levels or
-:data:`MAX_NODES` nodes, all before the Python objects are built; is a non-empty mapping; the
-schema (unknown keys, types, lengths, finite numbers within their physical ranges, box corners
+line. Checks, in order: the file is readable; is YAML, safely read
+(:mod:`morphomove.world.safe_yaml`: PyYAML's reason and position kept, bounded nesting and
+aliases, no unhashable keys or text without a UTF-8 form, all before the Python objects are
+built; merge keys ``<<: *base`` read the YAML 1.1 way); is a non-empty mapping; the schema
+(unknown keys, types, lengths, finite numbers within their physical ranges, box corners
 ordered) and the ``robot:`` keys, all of whose problems are reported at once; robot values
 (:data:`morphomove.robot.PARAM_RANGES`); the grid fits the cell limit (before it is
 allocated); start and goal lie inside the world, on free cells, and outside every inflated
-box. YAML merge keys (``<<: *base``) are read the YAML 1.1 way (:func:`_construct_mapping`).
+box.
 
 A message with several problems reads::
 
     planner.inflaton_m: unknown key; did you mean 'inflation_m'? (line 10)
       world.resolution_m: Input should be greater than 0 (got -0.1) (line 4)
 
-(the error's ``key`` is the first one's). Offending values are shown cut short
-(:func:`shown`) and the message stays under :data:`MESSAGE_LIMIT_CHARS`, however large or
-deeply aliased the input.
+(the error's ``key`` is the first one's; :mod:`morphomove.world.problems` folds the problems
+into one message of bounded length, however large or deeply aliased the input).
 """
 
 from __future__ import annotations
 
 import difflib
-import gc
-import re
-import reprlib
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
-from dataclasses import dataclass, fields, replace
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -45,12 +40,20 @@ from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.world.boxes import points_in_boxes
 from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
+from morphomove.world.problems import (
+    Lines,
+    robot_problems,
+    scenario_error,
+    schema_problems,
+    shown,
+    with_line,
+)
+from morphomove.world.safe_yaml import collector_paused, read_yaml
 from morphomove.world.schema import (
     ControllerSpec,
     PlannerSpec,
     ScenarioSpec,
     WorldSpec,
-    allowed_keys,
 )
 from morphomove.world.spatial import BoxIndex, ground_layer
 
@@ -218,271 +221,6 @@ _SECTION_OF: dict[str, str] = {
 unique across the sections and the top level, a test checks it)."""
 
 
-Lines = Mapping[str, int]
-"""YAML line (1-based) of each key and list element, by dotted path (``world.obstacles.2``)."""
-
-MESSAGE_LIMIT_CHARS = 900
-"""Longest message of a :class:`ScenarioError` listing several problems: the problems that do
-not fit are counted (``(and 12 more problems)``), so a file with thousands of bad values still
-gives a message a person can read."""
-
-_SHORT = reprlib.Repr()
-_SHORT.maxstring = _SHORT.maxother = _SHORT.maxlong = 40
-_SHORT.maxlist = _SHORT.maxtuple = _SHORT.maxset = 6
-_SHORT.maxdict = 3
-_SHORT.maxlevel = 2
-SHOWN_VALUE_CHARS = 60
-"""Longest offending input value shown in a message (:func:`shown`)."""
-
-
-def shown(value: object) -> str:
-    """``repr(value)`` cut to at most :data:`SHOWN_VALUE_CHARS` characters, in bounded time
-    (:mod:`reprlib`: a few elements and levels of a list or mapping, however large it is)."""
-    text = _SHORT.repr(value)
-    return text if len(text) <= SHOWN_VALUE_CHARS else text[: SHOWN_VALUE_CHARS - 3] + "..."
-
-
-@dataclass(frozen=True)
-class _Problem:
-    """One problem of a scenario: the dotted key path, what is wrong, the YAML line."""
-
-    key: str
-    message: str
-    line: int | None = None
-    unknown: bool = False
-    """An unknown key: listed first, it explains the other problems of its mapping best."""
-
-    def text(self, with_key: bool = True) -> str:
-        where = f" (line {self.line})" if self.line is not None else ""
-        return f"{self.key}: {self.message}{where}" if with_key else f"{self.message}{where}"
-
-
-def _format_loc(loc: Sequence[int | str]) -> str:
-    parts = (str(p) if len(str(p)) <= 40 else str(p)[:37] + "..." for p in loc)
-    return ".".join(parts) or "<root>"
-
-
-def _line_of(lines: Lines | None, loc: Sequence[int | str]) -> int | None:
-    """The line of ``loc``, else of its nearest ancestor in ``lines`` (a missing key: the
-    mapping that lacks it), else None."""
-    if not lines:
-        return None
-    for n in range(len(loc), 0, -1):
-        line = lines.get(".".join(str(p) for p in loc[:n]))
-        if line is not None:
-            return line
-    return None
-
-
-LISTED_PROBLEMS = 50
-"""Problems of each kind (unknown keys, other schema problems, robot keys) worked out in full;
-the others are only counted, so a list of 100,000 bad values costs no more than 50."""
-
-
-def _scenario_error(
-    problems: Sequence[_Problem], unlisted: int = 0, kind: type[ScenarioError] = ScenarioError
-) -> ScenarioError:
-    """One error of class ``kind`` for all ``problems`` (and ``unlisted`` more, only counted).
-
-    The message is ``KEY: problem (line N)``, then the other problems one per line, indented,
-    as many as fit in :data:`MESSAGE_LIMIT_CHARS`, then how many were left out. Unknown keys
-    come first (they explain the other problems of their mapping best), then the others, each
-    group by line; ``key`` is the first problem's.
-    """
-    problems = sorted(problems, key=lambda p: (not p.unknown, p.line or 0))
-    first = problems[0]
-    parts = [first.text(with_key=False)]
-    size = len(first.text())
-    left = unlisted
-    for n, problem in enumerate(problems[1:], start=1):
-        entry = "  " + problem.text()
-        if size + len(entry) + 40 > MESSAGE_LIMIT_CHARS:
-            left += len(problems) - n
-            break
-        parts.append(entry)
-        size += len(entry) + 1
-    if left:
-        parts.append(f"  (and {left} more problem{'s' if left > 1 else ''})")
-    return kind("\n".join(parts), first.key)
-
-
-def _unknown_key(
-    loc: tuple[int | str, ...], allowed: Sequence[str], what: str, listed: str = ""
-) -> tuple[str, str | None]:
-    """``what`` with a "did you mean" over ``allowed`` (and that name); with no close name,
-    the allowed names, or ``listed`` (where to find them) when it is given."""
-    close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
-    if close:
-        return f"{what}; did you mean {close[0]!r}?", close[0]
-    return f"{what}; {listed or 'expected one of ' + ', '.join(allowed)}", None
-
-
-def _describe(error: Any) -> tuple[tuple[int | str, ...], str]:
-    """The location and the message of one pydantic error (not an unknown key)."""
-    loc = tuple(p for p in error["loc"] if not (isinstance(p, str) and p.startswith("function-")))
-    msg, kind = error["msg"], error["type"]
-    if kind == "missing" and loc and isinstance(loc[-1], int):
-        # a list that is too short: name the list, not the absent element
-        got = error.get("input")
-        n = len(got) if isinstance(got, list | tuple) else "?"
-        return loc[:-1], (
-            f"too few values: got {n} ({shown(got)}), value number {loc[-1] + 1} is missing"
-        )
-    if kind == "missing":
-        return loc, "required key is missing"
-    if kind == "value_error":
-        return loc, msg.removeprefix("Value error, ")
-    if "input" in error:
-        msg = msg.replace("a valid tuple", "a list").replace("a valid dictionary", "a mapping")
-        return loc, f"{msg} (got {shown(error['input'])})"
-    return loc, msg
-
-
-def _schema_problems(exc: ValidationError, lines: Lines | None) -> tuple[list[_Problem], int]:
-    """The problems pydantic found (the first :data:`LISTED_PROBLEMS` unknown keys and others)
-    and how many more there are. Each unknown key has a "did you mean" over the keys its
-    mapping allows; a required key reported missing because it was misspelt is not repeated."""
-    errors = exc.errors(include_url=False, include_context=False)
-    extra = [e for e in errors if e["type"] == "extra_forbidden"]
-    rest = [e for e in errors if e["type"] != "extra_forbidden"]
-    problems: list[_Problem] = []
-    suggested: set[tuple[int | str, ...]] = set()
-    for error in extra[:LISTED_PROBLEMS]:
-        loc = tuple(error["loc"])
-        message, close = _unknown_key(loc, allowed_keys(loc[:-1]), "unknown key")
-        if close is not None:
-            suggested.add((*loc[:-1], close))
-        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc), unknown=True))
-    for error in rest[:LISTED_PROBLEMS]:
-        if error["type"] == "missing" and tuple(error["loc"]) in suggested:
-            continue
-        loc, message = _describe(error)
-        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc)))
-    unlisted = max(0, len(extra) - LISTED_PROBLEMS) + max(0, len(rest) - LISTED_PROBLEMS)
-    return problems, unlisted
-
-
-_ROBOT_FIELDS: dict[str, object] = {
-    f.name: getattr(DEFAULT_PARAMS, f.name) for f in fields(MorphoGearParams)
-}
-
-
-def _robot_problems(robot: Any, lines: Lines | None) -> tuple[list[_Problem], int]:
-    """Unknown ``robot:`` keys (with a "did you mean") and values of the wrong shape (a list
-    where a number is due, a list of the wrong length), the first :data:`LISTED_PROBLEMS`, and
-    how many more there are. The values themselves are checked by
-    :meth:`MorphoGearParams.with_overrides`; checking the shapes first keeps nested or huge
-    inputs out of its messages."""
-    if not isinstance(robot, dict):
-        return [], 0  # the schema reports it
-    problems: list[_Problem] = []
-    unlisted = 0
-    for key, value in robot.items():
-        default = _ROBOT_FIELDS.get(key) if isinstance(key, str) else None
-        if default is None:
-            problem = "unknown"
-        elif isinstance(default, tuple):
-            flat = isinstance(value, list) and not any(isinstance(v, list | dict) for v in value)
-            if flat and len(value) == len(default):
-                continue
-            problem = f"must be a list of {len(default)} numbers, got "
-        elif isinstance(value, list | dict):
-            problem = "must be a number, got "
-        else:
-            continue
-        if len(problems) == LISTED_PROBLEMS:
-            unlisted += 1
-            continue
-        loc = ("robot", key)
-        if problem == "unknown":
-            message, _ = _unknown_key(
-                loc, sorted(_ROBOT_FIELDS), "unknown robot parameter",
-                "see morphomove.robot.MorphoGearParams",
-            )  # fmt: skip
-        else:
-            message = problem + shown(value)
-        problems.append(_Problem(_format_loc(loc), message, _line_of(lines, loc), default is None))
-    return problems, unlisted
-
-
-def _with_line(exc: ScenarioError, lines: Lines | None) -> ScenarioError:
-    """``exc`` (same class) with the YAML line of its key appended, when known."""
-    line = _line_of(lines, exc.key.split(".")) if exc.key else None
-    if line is None:
-        return exc
-    message = str(exc).removeprefix(f"{exc.key}: ")
-    return type(exc)(f"{message} (line {line})", exc.key)
-
-
-class _DuplicateKeyError(Exception):
-    def __init__(self, key: object, line: int) -> None:
-        self.key, self.line = key, line
-        super().__init__(f"key {shown(key)} appears twice in one mapping (line {line})")
-
-
-_MERGE_TAG = "tag:yaml.org,2002:merge"
-
-
-def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[Any, Any]:
-    """A mapping whose own keys are unique, with YAML 1.1 merge keys: ``<<: *base`` or
-    ``<<: [*a, *b]`` takes the keys of those mappings (an earlier one wins over a later one)
-    that the mapping does not set itself. PyYAML's own merge lets a later mapping of the list
-    win; :func:`_check_nodes` has refused unhashable keys already."""
-    merged: dict[Any, Any] = {}
-    own: dict[Any, Any] = {}
-    for key_node, value_node in node.value:
-        if key_node.tag == _MERGE_TAG:
-            sources = (
-                value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
-            )
-            for source in sources:
-                if not isinstance(source, yaml.MappingNode):
-                    raise yaml.constructor.ConstructorError(
-                        "while constructing a mapping", node.start_mark,
-                        f"expected a mapping for merging, but found {source.id}",
-                        source.start_mark,
-                    )  # fmt: skip
-                for key, value in loader.construct_object(source, deep=True).items():
-                    merged.setdefault(key, value)
-            continue
-        key = loader.construct_object(key_node, deep=True)
-        if key in own:
-            raise _DuplicateKeyError(key, key_node.start_mark.line + 1)
-        own[key] = loader.construct_object(value_node, deep=True)
-    return {**merged, **own}
-
-
-_YAML12_FLOAT = re.compile(
-    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+][0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""",
-    re.X,
-)
-"""YAML 1.2 floats: PyYAML (YAML 1.1) reads ``1e-3`` (no dot) as a string, a classic pitfall."""
-
-
-def _scenario_loader(base: Any) -> Any:
-    """A safe YAML loader on ``base`` (PyYAML's ``CSafeLoader`` or ``SafeLoader``) that refuses
-    duplicate keys (PyYAML would keep the last silently), merges ``<<`` keys the YAML 1.1 way
-    (:func:`_construct_mapping`) and reads YAML 1.2 floats."""
-    loader: Any = type(f"Scenario{base.__name__}", (base,), {"__doc__": _scenario_loader.__doc__})
-    loader.add_implicit_resolver("tag:yaml.org,2002:float", _YAML12_FLOAT, list("-+0123456789."))
-    loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-    return loader
-
-
-LOADERS: dict[str, Any] = {"python": _scenario_loader(yaml.SafeLoader)}
-"""The scenario loaders by name: ``python`` (pure-Python PyYAML) and, where PyYAML was built
-with libyaml, ``libyaml``; both build the same nodes with the same line marks."""
-if hasattr(yaml, "CSafeLoader"):
-    LOADERS["libyaml"] = _scenario_loader(yaml.CSafeLoader)
-_LOADER: Any = LOADERS.get("libyaml", LOADERS["python"])
-"""The loader :func:`load_scenario` uses: libyaml's where there is one (about eight times
-faster on a long list), else the pure-Python one."""
-
-
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios shipped with the package, sorted."""
     root = resources.files(BUILTIN_PACKAGE)
@@ -548,21 +286,21 @@ def parse_scenario(data: Any, source: str = "<memory>", *, lines: Lines | None =
             f"scenario {source!r} must be a mapping of keys (world, start, goal, ...), "
             f"got {type(data).__name__}"
         )
-    robot, robot_unlisted = _robot_problems(data.get("robot"), lines)
+    robot, robot_unlisted = robot_problems(data.get("robot"), lines)
     try:
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as exc:
-        schema, unlisted = _schema_problems(exc, lines)
-        raise _scenario_error(schema + robot, unlisted + robot_unlisted) from None
+        schema, unlisted = schema_problems(exc, lines)
+        raise scenario_error(schema + robot, unlisted + robot_unlisted) from None
     if robot:
-        raise _scenario_error(robot, robot_unlisted, ParameterError)
+        raise scenario_error(robot, robot_unlisted, ParameterError)
     try:
         params = _robot_params(spec)
         params = _check_controller(spec, params)
         scenario = Scenario(spec=spec, params=params, source=source)
         _check_endpoints(scenario)
     except ScenarioError as exc:
-        raise _with_line(exc, lines) from None
+        raise with_line(exc, lines) from None
     return scenario
 
 
@@ -698,11 +436,11 @@ def _cell_blocked(
 def load_scenario(source: str | Path) -> Scenario:
     """Load a scenario from a YAML file path or a built-in name (see :func:`builtin_names`).
 
-    The file is composed into YAML nodes by libyaml where PyYAML has it (:data:`_LOADER`),
-    checked in one walk over the nodes (:func:`_check_nodes`: nesting, keys, text, aliases),
-    built into Python values (a plain list of obstacle boxes in one go, :func:`_box_list`) and
+    The file is composed into YAML nodes by libyaml where PyYAML has it, checked in one walk
+    over the nodes (nesting, keys, text, aliases), built into Python values (a plain list of
+    obstacle boxes in one go; :func:`~morphomove.world.safe_yaml.read_yaml`) and
     validated (:func:`parse_scenario`), with Python's cyclic garbage collector paused
-    (:func:`_collector_paused`): a world of 100,000 boxes loads in a few seconds.
+    (:func:`collector_paused`): a world of 100,000 boxes loads in a few seconds.
 
     Raises
     ------
@@ -710,380 +448,8 @@ def load_scenario(source: str | Path) -> Scenario:
         Naming the key and its line in the file (:func:`parse_scenario`).
     """
     text, origin = _read_source(source)
-    with _collector_paused():
-        data, lines = _read_yaml(text, origin)
+    with collector_paused():
+        data, lines = read_yaml(text, origin)
         scenario = parse_scenario(data, origin, lines=lines)
         del data, lines  # the nodes and the raw values, freed before the collector runs again
     return scenario
-
-
-def _read_yaml(text: str, origin: str) -> tuple[Any, Lines | None]:
-    """The Python value of the YAML ``text`` and the lines of its keys (:class:`_NodeLines`),
-    after the checks of :func:`_check_nodes`."""
-    if issubclass(_LOADER, yaml.composer.Composer):
-        # the pure-Python composer recurses once per level: measure the nesting first, from
-        # the parser's events. libyaml refuses more than 1000 levels itself, and its composer
-        # has no Python recursion limit, so its nodes are measured by _check_nodes alone.
-        _check_nesting(text, origin, _LOADER)
-    loader = _LOADER(text)  # a SafeLoader or CSafeLoader subclass: safe
-    try:
-        try:
-            node = loader.get_single_node()
-        except yaml.YAMLError as exc:
-            if getattr(exc, "problem", None) == "exceeded maximum nesting depth":
-                # libyaml's limit of 1000 levels: name the key where it passes MAX_DEPTH (its
-                # scanner reads far ahead, so from the pure-Python parser's events)
-                _check_nesting(text, origin, LOADERS["python"])
-            raise
-        if node is None:
-            return None, None
-        loader.constructed_objects.update(_check_nodes(node, origin, may_alias="&" in text))
-        return loader.construct_document(node), _NodeLines(node)
-    except _DuplicateKeyError as exc:
-        raise ScenarioError(f"{origin!r}: {exc}", _format_loc((str(exc.key),))) from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{origin!r} is not valid YAML: {_yaml_problem(exc)}") from None
-    except ScenarioError:
-        raise
-    except (ValueError, OverflowError, IndexError) as exc:  # a scalar its constructor cannot read
-        raise ScenarioError(f"{origin!r}: cannot read a value: {str(exc)[:120]}") from None
-    finally:
-        loader.dispose()
-
-
-@contextmanager
-def _collector_paused() -> Iterator[None]:
-    """Python's cyclic garbage collector off in the block (as it was after).
-
-    Composing a long file allocates millions of YAML nodes, lists and dicts, none of them in a
-    reference cycle (a recursive alias is refused before its value is built); each allocation
-    burst would start a collection that walks all of them again, which made composing alone
-    five times slower. Reference counting still frees everything as usual.
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
-MAX_DEPTH = 64
-"""Deepest nesting of mappings and lists in a scenario file, aliases expanded (a scenario
-needs 5: ``world.obstacles.0.box.min``); deeper ones are refused before they are built, so no
-recursion limit is ever reached."""
-
-MAX_NODES = 1_000_000
-"""Most YAML nodes (keys, values, list elements) a scenario file's aliases may add to those
-written in it (about 80,000 obstacles' worth); a nest of aliases (a "billion laughs") is refused
-before it is built. A file that writes its nodes out (100,000 obstacles, say) is not limited."""
-
-
-def _yaml_problem(exc: yaml.YAMLError) -> str:
-    """PyYAML's reason for ``exc`` and its position, e.g. ``mapping values are not allowed
-    here (line 3, column 7)``, cut short."""
-    problem = getattr(exc, "problem", None)
-    if problem is None:  # e.g. a ReaderError (a control character): its text says where
-        return shown(str(exc)).strip("'\"")
-    mark = getattr(exc, "problem_mark", None)
-    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-    context = getattr(exc, "context", None)
-    return f"{context + ': ' if context else ''}{problem}"[:200] + where
-
-
-def _at(mark: Any) -> str:
-    """`` (line N)`` of a YAML mark, empty without one."""
-    return f" (line {mark.line + 1})" if mark is not None else ""
-
-
-def _check_nesting(text: str, origin: str, loader: Any) -> None:
-    """Refuse nesting deeper than :data:`MAX_DEPTH`, naming the key where it goes too deep, from
-    the parser's events: before the composer (recursive in pure-Python PyYAML) builds nodes.
-
-    ``frames`` holds, for each open mapping, ``[key, expecting a key]`` and for each open list
-    ``[index, None]``; an event is a key, a value or a list element of the innermost one.
-    """
-    frames: list[list[Any]] = []
-    try:
-        for event in yaml.parse(text, Loader=loader):
-            if isinstance(event, yaml.CollectionEndEvent):
-                frames.pop()
-                continue
-            if not isinstance(event, yaml.NodeEvent):
-                continue  # stream and document events
-            if frames:
-                frame = frames[-1]
-                if frame[1] is None:  # a list element
-                    frame[0] += 1
-                elif frame[1]:  # a key
-                    frame[0] = getattr(event, "value", "?")
-                frame[1] = None if frame[1] is None else not frame[1]
-            if isinstance(event, yaml.CollectionStartEvent):
-                if len(frames) == MAX_DEPTH:
-                    raise ScenarioError(
-                        f"mappings and lists nest deeper than {MAX_DEPTH} levels"
-                        f"{_at(event.start_mark)}",
-                        _key_of(tuple(str(f[0]) for f in frames)),
-                    )
-                is_map = isinstance(event, yaml.MappingStartEvent)
-                frames.append(["?", True] if is_map else [-1, None])
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{origin!r} is not valid YAML: {_yaml_problem(exc)}") from None
-
-
-def _check_nodes(root: yaml.Node, origin: str, may_alias: bool = True) -> dict[yaml.Node, Any]:
-    """Refuse, before anything is built: mappings and lists nested deeper than
-    :data:`MAX_DEPTH` levels, a key that is a mapping or a list (unhashable), text that is not
-    valid Unicode (a lone surrogate such as ``"\\ud800"``), a structure that contains itself
-    through an alias, and aliases that expand beyond :data:`MAX_DEPTH` levels or
-    :data:`MAX_NODES` nodes.
-
-    One depth-first walk that visits each node once (an aliased node is measured once and its
-    measure reused), so a nest of aliases costs its size in the file, not expanded. A plain
-    list of boxes at ``world.obstacles`` or ``world.hidden_obstacles`` (:func:`_box_list`) is
-    measured and built in one go; ``may_alias`` False (the text has no ``&``, so no anchor and
-    no alias) spares that check of its nodes.
-
-    Returns
-    -------
-    dict
-        The values built here, by node (for the constructor's ``constructed_objects``).
-    """
-    built: dict[yaml.Node, Any] = {}
-    measured: dict[int, tuple[int, int]] = {}  # node id -> (levels, nodes) once expanded
-    distinct = 0  # nodes measured so far, each counted once however often it is aliased
-    open_ids: set[int] = set()  # the nodes whose subtree is being walked: the ancestors
-    Children = list[tuple[tuple[str, ...], yaml.Node]]
-    # (node, its path, its level of nesting (the top collection is 1), its children once
-    # expanded: None on the way down)
-    stack: list[tuple[yaml.Node, tuple[str, ...], int, Children | None]] = [(root, (), 1, None)]
-    while stack:
-        node, loc, level, children = stack.pop()
-        if children is not None:  # its subtree is measured
-            open_ids.discard(id(node))
-            depth = 1 + max((measured[id(c)][0] for _, c in children), default=0)
-            size = 1 + sum(measured[id(c)][1] for _, c in children)
-            distinct += 1
-            added = size - distinct  # beyond the distinct nodes walked so far: by aliases
-            if depth > MAX_DEPTH or added > MAX_NODES:
-                while loc and loc[-1].isdigit():  # name the key, not an element of its list
-                    loc = loc[:-1]
-                what = f"{depth} levels deep" if depth > MAX_DEPTH else f"{size:,} nodes"
-                raise ScenarioError(
-                    f"its aliases expand to {what}, more than the limit of "
-                    f"{MAX_DEPTH if depth > MAX_DEPTH else MAX_NODES:,}"
-                    f" (line {node.start_mark.line + 1})",
-                    _key_of(loc),
-                )
-            measured[id(node)] = (depth, size)
-            continue
-        if id(node) in measured:
-            continue
-        if isinstance(node, yaml.ScalarNode):
-            _check_text(node, loc)
-            measured[id(node)] = (0, 1)
-            distinct += 1
-            continue
-        if level > MAX_DEPTH:
-            raise ScenarioError(
-                f"mappings and lists nest deeper than {MAX_DEPTH} levels{_at(node.start_mark)}",
-                _key_of(loc),
-            )
-        if loc in _BOX_LISTS:
-            boxes = _box_list(node, may_alias)
-            if boxes is not None:
-                built[node] = boxes
-                measured[id(node)] = (_BOX_LIST_LEVELS, 1 + _BOX_NODES * len(boxes))
-                distinct += 1 + _BOX_NODES * len(boxes)
-                continue
-        children = _child_nodes(node, loc, origin)
-        open_ids.add(id(node))
-        stack.append((node, loc, level, children))
-        for child_loc, child in children:
-            if id(child) in open_ids:
-                raise ScenarioError(
-                    "an alias refers to a mapping or list that contains it (a recursive "
-                    f"structure) (line {child.start_mark.line + 1})",
-                    _key_of(child_loc),
-                )
-            if id(child) not in measured:
-                stack.append((child, child_loc, level + 1, None))
-    return built
-
-
-_BOX_LISTS = {("world", "obstacles"), ("world", "hidden_obstacles")}
-"""Where a scenario file has lists of boxes, the long lists of a big world."""
-
-_BOX_NODES = 13
-"""YAML nodes of one element ``{box: {min: [x, y, z], max: [x, y, z]}}`` of a box list."""
-
-_BOX_LIST_LEVELS = 4
-"""Levels of nesting of a box list: the list, an element, its box, a corner."""
-
-_STR_TAG = "tag:yaml.org,2002:str"
-_FLOAT_TAG = "tag:yaml.org,2002:float"
-_INT_TAG = "tag:yaml.org,2002:int"
-
-
-def _int(text: str) -> int:
-    """``int(text)`` where PyYAML reads the same integer, else ValueError: a leading zero is
-    octal to PyYAML (``012`` is 10, ``0_12`` too), decimal to ``int``."""
-    digits = text.lstrip("+-")
-    if digits.startswith("0") and len(digits) > 1:
-        raise ValueError(f"{text!r} is octal, hexadecimal or binary to YAML 1.1")
-    return int(text)
-
-
-def _box_list(node: yaml.Node, may_alias: bool) -> list[dict[str, Any]] | None:
-    """The value of a plain list of boxes, built straight from its nodes, else None.
-
-    Plain: every element is ``{box: {min: [x, y, z], max: [x, y, z]}}`` written out (no
-    alias, merge key or tag beyond the implicit ones) with numbers that Python's ``float`` and
-    ``int`` read as PyYAML's constructor does (no ``0x1F``, ``1:30`` or ``.inf``). The value
-    is then what the constructor would build, nested dicts and lists, and is validated by the
-    schema like any other (same messages, same lines); a list that is not plain (a typo in a
-    key, an alias, a string) is left to the constructor. A quarter of the time of the generic
-    constructor, which dispatches on every one of the 13 nodes of a box.
-    """
-    if not isinstance(node, yaml.SequenceNode):
-        return None
-    scalars: list[yaml.ScalarNode] = []
-    keys: list[tuple[str, str]] = []
-    seen: list[yaml.Node] = []
-    mapping, sequence, scalar = yaml.MappingNode, yaml.SequenceNode, yaml.ScalarNode
-    for element in node.value:
-        if type(element) is not mapping or len(element.value) != 1:
-            return None
-        ((box_key, box),) = element.value
-        if type(box_key) is not scalar or box_key.value != "box" or type(box) is not mapping:
-            return None
-        if len(box.value) != 2:
-            return None
-        (k0, v0), (k1, v1) = box.value
-        if type(k0) is not scalar or type(k1) is not scalar:
-            return None
-        if type(v0) is not sequence or type(v1) is not sequence:
-            return None
-        if len(v0.value) != 3 or len(v1.value) != 3:
-            return None
-        keys.append((k0.value, k1.value))
-        scalars += v0.value
-        scalars += v1.value
-        if box_key.tag != _STR_TAG or k0.tag != _STR_TAG or k1.tag != _STR_TAG:
-            return None
-        if may_alias:
-            seen += (element, box_key, box, k0, k1, v0, v1)
-    if any(type(s) is not scalar for s in scalars):
-        return None
-    if not all(k in (("min", "max"), ("max", "min")) for k in keys):
-        return None
-    if may_alias and len({id(n) for n in seen + scalars}) != len(seen) + len(scalars):
-        return None  # an aliased node: measured by the walk, its aliases counted
-    tags = {s.tag for s in scalars}
-    try:
-        if tags == {_FLOAT_TAG}:
-            numbers: list[Any] = list(map(float, [s.value for s in scalars]))
-        elif tags <= {_FLOAT_TAG, _INT_TAG}:
-            numbers = [float(s.value) if s.tag == _FLOAT_TAG else _int(s.value) for s in scalars]
-        else:
-            return None
-    except ValueError:  # a form only PyYAML reads (.inf, 0x1F, 1:30) or none reads
-        return None
-    out: list[dict[str, Any]] = []
-    for n, (first, second) in enumerate(keys):
-        values = numbers[6 * n : 6 * n + 6]
-        out.append({"box": {first: values[:3], second: values[3:]}})
-    return out
-
-
-def _child_nodes(
-    node: yaml.Node, loc: tuple[str, ...], origin: str
-) -> list[tuple[tuple[str, ...], yaml.Node]]:
-    """The keys and values of a mapping node, the elements of a list node, with their paths."""
-    if isinstance(node, yaml.SequenceNode):
-        return [((*loc, str(i)), child) for i, child in enumerate(node.value)]
-    if not isinstance(node, yaml.MappingNode):
-        return []
-    out: list[tuple[tuple[str, ...], yaml.Node]] = []
-    for key, value in node.value:
-        if not isinstance(key, yaml.ScalarNode):
-            raise ScenarioError(
-                f"{origin!r}: a key must be a plain value, not a "
-                f"{'mapping' if isinstance(key, yaml.MappingNode) else 'list'} "
-                f"(line {key.start_mark.line + 1})",
-                _key_of(loc),
-            )
-        name = key.value.encode("utf-8", "backslashreplace").decode("utf-8")
-        out.append(((*loc, name), key))
-        out.append(((*loc, name), value))
-    return out
-
-
-def _key_of(loc: tuple[str, ...]) -> str | None:
-    """The dotted key of ``loc`` for an error, None at the top, cut to 200 characters."""
-    key = _format_loc(loc) if loc else None
-    return key if key is None or len(key) <= 200 else "..." + key[-197:]
-
-
-def _check_text(node: yaml.ScalarNode, loc: tuple[str, ...]) -> None:
-    try:
-        node.value.encode("utf-8")
-    except UnicodeEncodeError:
-        escaped = node.value.encode("utf-8", "backslashreplace").decode("utf-8")
-        raise ScenarioError(
-            f"text {shown(escaped)} is not valid Unicode (a lone surrogate such as \\ud800 "
-            f"has no UTF-8 form) (line {node.start_mark.line + 1})",
-            _key_of(loc),
-        ) from None
-
-
-class _NodeLines(Mapping[str, int]):
-    """The lines of the keys under a YAML node (:func:`_node_lines`), worked out on first use:
-    only a scenario with a problem needs them."""
-
-    def __init__(self, root: yaml.Node) -> None:
-        self._root = root
-        self._lines: dict[str, int] | None = None
-
-    def _table(self) -> dict[str, int]:
-        if self._lines is None:
-            self._lines = _node_lines(self._root)
-        return self._lines
-
-    def __getitem__(self, path: str) -> int:
-        return self._table()[path]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._table())
-
-    def __len__(self) -> int:
-        return len(self._table())
-
-
-def _node_lines(root: yaml.Node) -> dict[str, int]:
-    """The line of every key and list element under ``root``, by dotted path.
-
-    A node reached again through a YAML alias is not walked again: its own keys keep the
-    lines (and paths) of its first use, so a nest of aliases costs its size in the file, not
-    its size once expanded (:func:`_line_of` falls back to the nearest recorded ancestor).
-    """
-    lines: dict[str, int] = {}
-    seen: set[int] = set()
-    stack: list[tuple[str, yaml.Node]] = [("", root)]
-    while stack:
-        path, node = stack.pop()
-        if id(node) in seen:
-            continue
-        seen.add(id(node))
-        if isinstance(node, yaml.MappingNode):
-            children = [(k.value, k, v) for k, v in node.value if isinstance(k, yaml.ScalarNode)]
-        elif isinstance(node, yaml.SequenceNode):
-            children = [(str(i), v, v) for i, v in enumerate(node.value)]
-        else:
-            continue
-        for name, marked, child in children:
-            child_path = f"{path}.{name}" if path else str(name)
-            lines.setdefault(child_path, marked.start_mark.line + 1)
-            stack.append((child_path, child))
-    return lines
