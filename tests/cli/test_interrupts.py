@@ -58,6 +58,13 @@ def _video_problem() -> str | None:
     return None
 
 
+def _default_sigint() -> None:
+    """In the child before it starts: SIGINT to its default, so that Python installs its
+    handler. A test run started in the background of a shell without job control inherits
+    SIGINT ignored, and an ignored SIGINT stays ignored (the command line keeps it so)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _wait_for_line(proc: subprocess.Popen[str], needle: str, timeout_s: float) -> list[str]:
     """Read ``proc``'s stderr until a line holds ``needle``; the lines read. Fails on timeout
     or when the process ends first."""
@@ -118,6 +125,7 @@ def test_an_interrupted_mission_cleans_up(
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_sigint,
     )
     try:
         _wait_for_line(proc, "walk_start", START_TIMEOUT_S)
