@@ -346,12 +346,16 @@ def test_gusts_push_the_base_only_when_on():
     assert calm.sim.wind is None
     windy = TwinPlant(DEFAULT_PARAMS, seed=0, imperfections=Imperfections.only("gusts", "rough"))
     windy.reset(np.array([1.0, 2.0, 0.0]))
-    forces = []
+    forces, vertical = [], []
     for _ in range(500):
         windy.sim.advance(TICK, "test")
         forces.append(windy.data.xfrc_applied[windy.sim.index.base_body, :2].copy())
+        vertical.append(float(windy.data.xfrc_applied[windy.sim.index.base_body, 2]))
     f = np.array(forces)
-    assert np.abs(f).max() > 0.05 and np.all(windy.data.xfrc_applied[:, 2:] == 0.0)
+    assert np.abs(f).max() > 0.05 and np.all(windy.data.xfrc_applied[:, 3:] == 0.0)
+    # rough gusts are horizontal: the vertical drag comes only from the body's own small motion
+    # relative to the air (the drag uses the air's velocity relative to the body)
+    assert np.abs(vertical).max() < 0.01 * np.abs(f).max()
     # the same seed blows the same wind after a reset
     again = TwinPlant(DEFAULT_PARAMS, seed=0, imperfections=Imperfections.only("gusts", "rough"))
     again.reset(np.array([1.0, 2.0, 0.0]))

@@ -14,6 +14,9 @@ the standing pose. The phases are one function each:
 3. :func:`ramp_down`: the thrust ramps to zero over :attr:`~.physics.TwinConfig.thrust_ramp_s`
    while the attitude loop keeps the body level;
 4. rotors off, and the robot settles on its legs.
+
+:func:`hover` holds a point in the air for a time, optionally moving the limbs (a reach) while
+the controller holds the body.
 """
 
 from __future__ import annotations
@@ -148,6 +151,26 @@ def ramp_down(flight: FlightRun, end_m: NDArray[np.float64]) -> None:
         scale = max(0.0, 1.0 - (d.time - t_touch) / cfg.thrust_ramp_s)
         flight.control(hold, scale=scale, integrate=False)
         flight.tick("landing")
+
+
+def hover(
+    flight: FlightRun,
+    position_m: NDArray[np.float64],
+    duration_s: float,
+    joints: Callable[[float], NDArray[np.float64]] | None = None,
+) -> None:
+    """Hold the body at ``position_m`` (3,) [m] for ``duration_s`` [s] of simulated time; with
+    ``joints``, command the servos ``joints(t)`` (4, 3) [rad] every tick, ``t`` since the
+    hover began (a limb reaching while the flight controller holds the body)."""
+    sim = flight.sim
+    d = sim.data
+    ref = RefPoint(np.asarray(position_m, dtype=float).copy(), np.zeros(3), np.zeros(3))
+    t0 = float(d.time)
+    while d.time - t0 < duration_s - 1e-9:
+        if joints is not None:
+            sim.servos.command(joints(float(d.time) - t0))
+        flight.control(ref)
+        flight.tick("hovering")
 
 
 def fly_path(

@@ -13,7 +13,8 @@ cause alone draws the same values as it does with every other cause on.
 Where each takes effect: the geometry (link lengths, mounting tilts, battery, foot friction) in
 :func:`~morphomove.sim.twin.model.build_mjcf`; the servo chain (zero offsets, quantisation,
 latency, speed limit, backlash) and the rotors (motor lag, thrust factors) in
-:mod:`morphomove.sim.twin.actuators`; wind in :mod:`morphomove.sim.twin.physics`; the flight
+:mod:`morphomove.sim.twin.actuators`; wind (:meth:`Imperfections.wind`, the model of
+:mod:`morphomove.sim.wind`) in :mod:`morphomove.sim.twin.physics`; the flight
 controller's model and the initial pose in :mod:`morphomove.sim.twin.plant`.
 """
 
@@ -26,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.sim import hardware as hw
+from morphomove.sim.wind import WindParams
 
 CAUSE_FIELDS: dict[str, tuple[str, ...]] = {
     "servo_gain": ("servo_kp_nm_rad", "servo_stall_torque_nm"),
@@ -41,7 +43,7 @@ CAUSE_FIELDS: dict[str, tuple[str, ...]] = {
     "motor_lag": ("motor_time_constant_s",),
     "thrust_spread": ("thrust_spread",),
     "vehicle_estimate": ("mass_estimate_error", "inertia_estimate_error"),
-    "gusts": ("gust_sigma_m_s",),
+    "gusts": ("gust_sigma_m_s", "gust_vertical_sigma_m_s", "wind_mean_m_s"),
     "initial_pose": ("pose_jitter_m", "yaw_jitter_rad"),
 }
 """The fields of :class:`Imperfections` each cause sets."""
@@ -76,8 +78,10 @@ class Imperfections:
     thrust_spread : half-width of each rotor's relative thrust error
     mass_estimate_error : half-width of the flight controller's relative mass error
     inertia_estimate_error : half-width of its relative error on each principal inertia
-    gust_sigma_m_s : std of the horizontal wind per axis [m/s] (0: still air)
-    gust_time_s : correlation time of the wind [s]
+    gust_sigma_m_s : std of the horizontal gusts per axis [m/s] (0: none)
+    gust_vertical_sigma_m_s : std of the vertical gust [m/s] (0: none)
+    gust_time_s : correlation time of the gusts [s]
+    wind_mean_m_s : (3,) mean wind, world frame [m/s] (all zero with no gust: still air)
     pose_jitter_m : half-width of the initial position error per axis [m]
     yaw_jitter_rad : half-width of the initial heading error [rad]
     """
@@ -100,7 +104,9 @@ class Imperfections:
     mass_estimate_error: float = 0.0
     inertia_estimate_error: float = 0.0
     gust_sigma_m_s: float = 0.0
+    gust_vertical_sigma_m_s: float = 0.0
     gust_time_s: float = hw.GUST_TIME_S
+    wind_mean_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     pose_jitter_m: float = 0.0
     yaw_jitter_rad: float = 0.0
 
@@ -126,6 +132,14 @@ class Imperfections:
             return ROUGH_IMPERFECTIONS
         raise ValueError(
             f"unknown imperfection level {name!r}; choose one of {', '.join(hw.LEVELS)}"
+        )
+
+    def wind(self) -> WindParams:
+        """The wind of these magnitudes (:mod:`morphomove.sim.wind`): the mean, the horizontal
+        and vertical gust std, the correlation time."""
+        h = self.gust_sigma_m_s
+        return WindParams(
+            self.wind_mean_m_s, (h, h, self.gust_vertical_sigma_m_s), self.gust_time_s
         )
 
     @classmethod

@@ -13,7 +13,7 @@ plant facade (:mod:`morphomove.sim.twin.plant`) all drive the physics through it
 Every tick, before the physics steps, the servo and rotor chains of
 :mod:`morphomove.sim.twin.actuators` turn the loops' latest commands into the model's ``ctrl``
 (:attr:`TwinSim.servos`, :attr:`TwinSim.rotors`) and the wind (:class:`Wind`, when the run has
-any) pushes on the base.
+any: :mod:`morphomove.sim.wind`) pushes on the base.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from morphomove.sim.twin.actuators import N_SERVOS, Rotors, Servos
 from morphomove.sim.twin.imperfections import ImperfectionDraw
 from morphomove.sim.twin.model import TIMESTEP_S
 from morphomove.sim.twin.state import TwinIndex, body_pose
+from morphomove.sim.wind import Gusts, WindParams, drag_force_n
 
 
 @dataclass(frozen=True)
@@ -65,48 +66,44 @@ class TwinConfig:
 
 
 class Wind:
-    """Horizontal wind on the base: a first-order Gauss-Markov velocity per axis, seeded.
-
-    ``v(t + dt) = a v(t) + sigma sqrt(1 - a^2) n`` with ``a = exp(-dt / T)`` (exact for the
-    process ``dv = -v / T dt + sigma sqrt(2 / T) dW``), stationary from the start; the force is
-    the drag ``0.5 rho C_D A |v| v`` of the still-standing body (its own speed is not
-    subtracted: the robot walks at < 0.2 m/s and flies at <= 0.8 m/s here).
+    """The run's wind on the base: :class:`~morphomove.sim.wind.Gusts` (a mean plus seeded
+    Dryden-type gusts) pushing through the drag :func:`~morphomove.sim.wind.drag_force_n` of
+    the air relative to the base.
 
     Parameters
     ----------
-    sigma_m_s : std of the wind per axis [m/s]
-    time_s : correlation time [s]
+    params : mean, gust std per axis, correlation time
     drag_area_m2 : ``C_D A`` of the robot [m^2] (``MorphoGearParams.drag_area_m2``)
     air_density_kg_m3 : air density [kg/m^3]
-    seed : the run's wind seed
+    seed : the run's wind seed (:attr:`~.imperfections.ImperfectionDraw.gust_seed`)
     """
 
     def __init__(
         self,
-        sigma_m_s: float,
-        time_s: float,
+        params: WindParams,
         drag_area_m2: float,
         air_density_kg_m3: float,
         seed: int,
     ) -> None:
-        self.sigma_m_s, self.time_s = sigma_m_s, time_s
-        self.half_rho_cda = 0.5 * air_density_kg_m3 * drag_area_m2
+        self.params = params
+        self.drag_area_m2, self.air_density_kg_m3 = drag_area_m2, air_density_kg_m3
         self.seed = seed
         self.reset()
 
     def reset(self) -> None:
         """Restart the wind from its seed (a stationary start)."""
-        self.rng = np.random.default_rng(self.seed)
-        self.velocity_m_s: NDArray[np.float64] = self.sigma_m_s * self.rng.standard_normal(2)
+        self.gusts = Gusts(self.params, np.random.default_rng(self.seed))
 
-    def step(self, tick_s: float) -> NDArray[np.float64]:
-        """Advance the wind by ``tick_s`` [s]; return the (3,) force on the base [N]."""
-        a = math.exp(-tick_s / self.time_s)
-        noise = self.rng.standard_normal(2)
-        self.velocity_m_s = a * self.velocity_m_s + self.sigma_m_s * math.sqrt(1 - a * a) * noise
-        v = self.velocity_m_s
-        f = self.half_rho_cda * float(np.hypot(v[0], v[1])) * v
-        return np.array([f[0], f[1], 0.0])
+    @property
+    def velocity_m_s(self) -> NDArray[np.float64]:
+        """(3,) the wind now [m/s]."""
+        return self.gusts.velocity_m_s
+
+    def step(self, tick_s: float, body_velocity_m_s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance the wind by ``tick_s`` [s]; return the (3,) drag on the base [N] of a base
+        moving at ``body_velocity_m_s`` [m/s]."""
+        w = self.gusts.step(tick_s)
+        return drag_force_n(w, body_velocity_m_s, self.drag_area_m2, self.air_density_kg_m3)
 
 
 class TwinSim:
@@ -169,7 +166,9 @@ class TwinSim:
         self.servos.apply(self.data, tick_s)
         self.rotors.apply(self.data, tick_s)
         if self.wind is not None:
-            self.data.xfrc_applied[self.index.base_body, :3] = self.wind.step(tick_s)
+            self.data.xfrc_applied[self.index.base_body, :3] = self.wind.step(
+                tick_s, self.data.qvel[0:3]
+            )
         nstep = max(1, round(tick_s / TIMESTEP_S))
         mujoco.mj_step(self.model, self.data, nstep=nstep)
         safety.check(

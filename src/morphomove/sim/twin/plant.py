@@ -66,6 +66,7 @@ from the same generator.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
@@ -74,23 +75,25 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController, make_flight_controller
-from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
+from morphomove.control.base import FlightController, FlightState, make_flight_controller
+from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand, WalkCommand
 from morphomove.control.flight import ReferenceLimits, VehicleParams
+from morphomove.errors import ParameterError
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
-from morphomove.sim.plant import FrameHook, PlantCapabilities
+from morphomove.sim.plant import FrameHook, PlantCapabilities, PlantFailure
 from morphomove.sim.sensors import PoseSensor, Sensing, TrueState
 from morphomove.sim.twin.actuators import rotor_layout
-from morphomove.sim.twin.flight import fly_path
+from morphomove.sim.twin.flight import FlightRun, fly_path, hover
 from morphomove.sim.twin.imperfections import Imperfections, draw
 from morphomove.sim.twin.model import DEFAULT_FOOT, FootModel, build_model, layout
 from morphomove.sim.twin.odometry import LegOdometry
 from morphomove.sim.twin.physics import TwinConfig, TwinSim, Wind
 from morphomove.sim.twin.state import (
     body_pose,
+    composite_com_m,
     composite_inertia,
     feet_on_ground,
     index_model,
@@ -100,6 +103,7 @@ from morphomove.sim.twin.state import (
     tilt_rad,
 )
 from morphomove.sim.twin.walk import stream, walk_schedule
+from morphomove.status import ExitStatus
 from morphomove.world.grid import Box
 
 TWIN_STANCE_CENTER_M = 0.055
@@ -159,13 +163,20 @@ class TwinPlant:
     foot : the feet's geometry (:class:`~morphomove.sim.twin.model.FootModel`; default
         :data:`~morphomove.sim.twin.model.DEFAULT_FOOT`); their sliding friction is the draw's
         per-foot value (``imperfections.foot_friction_range``)
+    flight_controller : the registered flight controller :meth:`fly` and :meth:`hover` use
+        when given none (:func:`~morphomove.control.base.flight_controller_names`)
+
+    Raises
+    ------
+    ScenarioError
+        An unknown ``flight_controller`` (key ``controller.flight``).
 
     Attributes
     ----------
     sim : the physics (:class:`~morphomove.sim.twin.physics.TwinSim`: ``data``, ``index``,
         ``advance``, ``history``)
     vehicle, rotors : what a flight controller for this twin is built with
-    flight_controller : the controller :meth:`fly` uses when it is given none (cascaded)
+    flight_controller : the controller :meth:`fly` and :meth:`hover` use when given none
     flight_limits : speed and acceleration limits of the flight reference
     imperfections, draw : the magnitudes and this plant's draw of them
     foot : the feet it was built with
@@ -186,6 +197,7 @@ class TwinPlant:
         imperfections: Imperfections | None = None,
         sensor: str | PoseSensor = "mocap",
         foot: FootModel = DEFAULT_FOOT,
+        flight_controller: str = "cascaded",
     ) -> None:
         self.params = params
         self.foot = foot
@@ -199,15 +211,10 @@ class TwinPlant:
         self.draw = drawn = draw(imp, self.rng, params.rotor_count)
         model = build_model(params, boxes, world_size_m, drawn, foot)
         self.layout = layout(params)
+        wind_params = imp.wind()
         wind = None
-        if imp.gust_sigma_m_s > 0:
-            wind = Wind(
-                imp.gust_sigma_m_s,
-                imp.gust_time_s,
-                params.drag_area_m2,
-                params.air_density_kg_m3,
-                drawn.gust_seed,
-            )
+        if not wind_params.calm:  # still air: no drag at all (the ideal twin is unchanged)
+            wind = Wind(wind_params, params.drag_area_m2, params.air_density_kg_m3, drawn.gust_seed)
         index = index_model(model, self.layout)
         self.sim = TwinSim(model, index, config, params.body_height_m, drawn, wind)
         self.gait_state: GaitState | None = None
@@ -219,7 +226,9 @@ class TwinPlant:
             inertia_kg_m2=composite_inertia(model, self._stand) * drawn.inertia_factor,
             gravity_m_s2=params.gravity_m_s2,
         )
-        self.flight_controller = make_flight_controller("cascaded", self.vehicle, self.rotors)
+        self.flight_controller = make_flight_controller(
+            flight_controller, self.vehicle, self.rotors
+        )
         # the propeller tips (0.565 m for MorphoGear) plus the margin, 0.665 m in all
         clearance = robot_radius_m(model, self.sim.index, self._stand) + CLEARANCE_MARGIN_M
         self.flight_limits = ReferenceLimits()
@@ -288,6 +297,22 @@ class TwinPlant:
         """One sensing tick (after every control tick, :attr:`TwinSim.sense`)."""
         odo = self._odometry.read(self.sim.data) if self._odometry is not None else None
         self.sensing.tick(self._true_state(), odo)
+
+    def flight_state(self) -> FlightState:
+        """What the flight controller sees: the estimated state, with the limbs' joint angles
+        (12,) [rad] as the servo encoders read them (so a model-based controller sees the
+        centre of mass move when a limb does)."""
+        joints = self.sim.data.qpos[self.sim.servos.qpos_adr]
+        return replace(self.sensing.flight_state(), joint_angles_rad=np.array(joints))
+
+    def joint_angles_rad(self) -> NDArray[np.float64]:
+        """(4, 3) the limbs' joint angles now [rad] (the servo encoders)."""
+        return np.array(self.sim.data.qpos[self.sim.servos.qpos_adr]).reshape(4, 3)
+
+    def com_offset_m(self) -> NDArray[np.float64]:
+        """(3,) where the robot's centre of mass is in the body frame now, from the model in
+        the current joint pose [m] (:func:`~morphomove.sim.twin.state.composite_com_m`)."""
+        return composite_com_m(self.sim.model, self.joint_angles_rad())
 
     def observe(self) -> BodyPose:
         """The estimated body pose (z above the standing height, see the module docstring):
@@ -373,9 +398,64 @@ class TwinPlant:
             land=command.land,
             yaw_rad=self._yaw_hold,
             limits=self.flight_limits,
-            state=self.sensing.flight_state,
+            state=self.flight_state,
         )
         return out
+
+    def hover(
+        self,
+        duration_s: float,
+        position_m: Sequence[float] | None = None,
+        *,
+        reach: ReachCommand | None = None,
+        controller: FlightController | None = None,
+    ) -> list[BodyPose]:
+        """Hover in the air for ``duration_s`` [s], a limb reaching if asked.
+
+        The robot must be airborne (after ``fly`` with ``land=False``). The body is held at
+        ``position_m`` (plan coordinates, z above the standing height; ``None``: where the
+        robot believes it is). ``reach``: the limb moves as the command says from the pose it
+        holds (the standing pose after a flight), the servos streaming its joint targets every
+        tick; a reach longer than the hover is cut off where the hover ends. ``controller``:
+        ``None``: :attr:`flight_controller`; it is *not* reset, the hover continues the
+        flight. Returns the sampled true poses.
+
+        Raises
+        ------
+        ParameterError
+            A reach outside the joint ranges (:meth:`ReachCommand.check`) or a non-positive
+            ``duration_s`` (key ``hover.duration_s``).
+        PlantFailure
+            ``fell`` / ``diverged`` / ``collided`` as every flight; a robot standing on the
+            ground (``control_failed``).
+        """
+        if not (math.isfinite(duration_s) and duration_s > 0):
+            raise ParameterError(f"must be positive, got {duration_s}", "hover.duration_s")
+        if reach is not None:
+            reach.check(self.params)
+        if self.feet_on_ground() > 0:
+            raise PlantFailure(
+                ExitStatus.CONTROL_FAILED, "hover needs the robot airborne (fly first)"
+            )
+        ctrl = controller if controller is not None else self.flight_controller
+        if position_m is None:
+            hold = self.flight_state().position_m
+        else:
+            hold = np.asarray(position_m, dtype=float) + np.array([0.0, 0.0, self.sim.stand_z_m])
+        joints = None
+        if reach is not None:
+            start = self.sim.servos.target_rad.reshape(4, 3)
+            cmd = reach
+
+            def joints(t_s: float) -> NDArray[np.float64]:
+                return cmd.joints_at(t_s, start)
+
+        flight = FlightRun(
+            self.sim, ctrl, self._yaw_hold, self.flight_state, next_sample_s=float(self.data.time)
+        )
+        hover(flight, hold, duration_s, joints)
+        self.sim.record(flight.out)
+        return flight.out
 
     def walk(self, command: WalkCommand) -> list[BodyPose]:
         """Execute the sub-steps by streaming the gait's joint targets to the servos.

@@ -126,6 +126,14 @@ def _standing_data(model: Any, standing_rad: NDArray[np.float64]) -> Any:
     return d
 
 
+def composite_com_m(model: Any, joints_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(3,) centre of mass of the whole robot, level at the origin in the joint pose
+    ``joints_rad`` (4, 3) [rad], body axes [m] (forward kinematics of the model)."""
+    d = _standing_data(model, joints_rad)
+    masses = model.body_mass
+    return np.asarray((masses[:, None] * d.xipos).sum(0) / masses.sum() - d.qpos[0:3])
+
+
 def composite_inertia(model: Any, standing_rad: NDArray[np.float64]) -> NDArray[np.float64]:
     """(3,) principal moments of the whole robot standing in the joint pose ``standing_rad``
     (4, 3) [rad], about its centre of mass, body axes [kg m^2]."""
