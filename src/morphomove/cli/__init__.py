@@ -161,6 +161,27 @@ def walk_controller(text: str) -> str:
     return _registered(text, walk_controller_names(), "walk controller")
 
 
+def flight_controller(text: str) -> str:
+    """argparse ``type`` of ``--flight-controller``: a flight controller registered in
+    :mod:`morphomove.control.base` (the registry is loaded only when the option is given)."""
+    from morphomove.control.base import flight_controller_names
+
+    importlib.import_module("morphomove.control")  # registers the built-in controllers
+    return _registered(text, flight_controller_names(), "flight controller")
+
+
+def add_flight_controller_option(parser: argparse.ArgumentParser, help_default: str) -> None:
+    """``--flight-controller NAME`` (``mission``, ``experiment``): the flight controller of the
+    twin's flights (:func:`flight_controller`); ``help_default`` says what ``None`` means."""
+    parser.add_argument(
+        "--flight-controller",
+        type=flight_controller,
+        default=None,
+        metavar="NAME",
+        help=f"flight controller: cascaded, mpc or another registered one ({help_default})",
+    )
+
+
 def add_scenario_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
     """The ``SCENARIO`` argument: a YAML file or a built-in name; optional when ``default``."""
     if default is None:

@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from morphomove.cli import (
+    add_flight_controller_option,
     add_objective_option,
     add_plant_options,
     add_scenario_argument,
@@ -75,6 +76,7 @@ def register(sub: Any) -> None:
         help="walk controller: mpc (default), open-loop (the paper's 'without MPC') or "
         "another registered one",
     )
+    add_flight_controller_option(p, "default: the scenario's controller.flight, cascaded")
     p.add_argument(
         "--no-replan",
         action="store_true",
@@ -321,6 +323,7 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
             disturbance=args.disturbance,
             sensor=args.sensor,
             horizon=args.horizon,
+            flight_controller=args.flight_controller,
             progress=progress,
             on_plant=_on_plant(video, recorder, live),
             on_plan=_on_plan(video, live, scenario),

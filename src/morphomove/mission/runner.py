@@ -90,6 +90,7 @@ def run_mission(
     disturbance: str | None = None,
     sensor: str | PoseSensor | None = None,
     horizon: int | None = None,
+    flight_controller: str | None = None,
     progress: Say | None = None,
     on_plant: Callable[[Plant], None] | None = None,
     on_plan: Callable[[Plan], None] | None = None,
@@ -113,11 +114,14 @@ def run_mission(
         (default: the scenario's ``planner.objective``)
     walker : WalkController, or a name of
         :func:`~morphomove.control.base.walk_controller_names` (default ``mpc``)
-    flyer : FlightController for the plant's flights (default: the plant's own)
+    flyer : FlightController for the plant's flights (default: the plant's own, the one named by
+        ``flight_controller``)
     obstacle_sensor : default: a range sensor (``planner.sensor_range_m``) for a scenario with
         ``world.hidden_obstacles``, else the null sensor; pass
         :class:`~morphomove.mission.sensing.NullObstacleSensor` for a blind run
     horizon : MPC horizon (overrides ``controller.horizon``)
+    flight_controller : the registered flight controller the plant is built with (overrides
+        ``controller.flight``; ignored for a plant given as an object)
     progress : receives one line per segment, event and sighting
     on_plant : called with a plant built here (e.g. to attach a video recorder)
     on_plan : called with the first plan before it is executed (e.g. to draw it in a video)
@@ -141,7 +145,7 @@ def run_mission(
     check_start_on_the_ground(scenario)
     hidden = scenario.hidden_boxes
     truth = scenario.true_world() if hidden else scenario
-    built = resolve_plant(plant, truth, seed, disturbance, sensor)
+    built = resolve_plant(plant, truth, seed, disturbance, sensor, flight_controller)
     if on_plant is not None and built is not plant:
         on_plant(built)
     sim = built.capabilities.name

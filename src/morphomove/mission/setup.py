@@ -19,7 +19,7 @@ from morphomove.mission.results import MissionResult
 from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
 from morphomove.planning.plan import Plan
 from morphomove.sim.plant import Plant
-from morphomove.sim.registry import make_plant
+from morphomove.sim.registry import check_flight_controller, make_plant
 from morphomove.sim.sensors import PoseSensor, make_sensor
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario
@@ -137,18 +137,21 @@ def resolve_plant(
     seed: int,
     disturbance: str | None = None,
     sensor: str | PoseSensor | None = None,
+    flight_controller: str | None = None,
 ) -> Plant:
     """``plant`` itself, or the registered plant of that name (default :data:`DEFAULT_PLANT`)
     built from the true world ``truth`` (hidden obstacles included).
 
     ``disturbance`` and ``sensor`` (the CLI's ``--disturbance`` and ``--sensor``) override the
-    scenario's ``simulator:`` section; ``None``: the scenario's.
+    scenario's ``simulator:`` section, ``flight_controller`` (``--flight-controller``) its
+    ``controller.flight``; ``None``: the scenario's.
 
     Raises
     ------
     ScenarioError
         An unknown sensor name, on key ``simulator.sensor`` when it comes from the scenario
-        (``sensor`` when given here).
+        (``sensor`` when given here); an unknown flight controller, on ``controller.flight``
+        (``flight_controller`` when given here).
     """
     if plant is None or isinstance(plant, str):
         spec = truth.spec.simulator
@@ -157,6 +160,12 @@ def resolve_plant(
             if sensor is None
             else make_sensor(sensor, "sensor")
         )
+        if flight_controller is None:
+            flyer = truth.spec.controller.flight
+            check_flight_controller(flyer, "controller.flight")
+        else:
+            flyer = flight_controller
+            check_flight_controller(flyer, "flight_controller")
         return make_plant(
             plant or DEFAULT_PLANT,
             truth.params,
@@ -164,6 +173,7 @@ def resolve_plant(
             disturbance=disturbance if disturbance is not None else spec.disturbance,
             sensor=the_sensor,
             scenario=truth,
+            flight_controller=flyer,
         )
     return plant
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from morphomove.control.base import flight_controller_names
 from morphomove.errors import ScenarioError
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
@@ -25,8 +26,10 @@ from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor, make_sensor
 
 PlantFactory = Callable[..., Plant]
 """``factory(params, *, seed: int, disturbance: str, sensor: str | PoseSensor, scenario=None,
-cause: str | None = None) -> Plant``; ``cause`` is one of the kind's :func:`plant_causes`
-(checked by :func:`make_plant` before the factory is called)."""
+cause: str | None = None, flight_controller: str = "cascaded") -> Plant``; ``cause`` is one of
+the kind's :func:`plant_causes` and ``flight_controller`` a registered flight controller
+(:func:`~morphomove.control.base.flight_controller_names`), both checked by :func:`make_plant`
+before the factory is called; a plant whose flights need no controller ignores it."""
 
 DISTURBANCES = LEVELS
 """The ``disturbance`` levels every plant accepts, ``("none", "default", "rough")``: the levels
@@ -34,6 +37,9 @@ of :mod:`morphomove.sim.hardware` (``none`` the ideal plant, ``default`` the nom
 ``rough`` its documented worst case). The
 kinematic plant maps them onto :meth:`~morphomove.sim.kinematic.SlipModel.level`, the twin onto
 :meth:`~morphomove.sim.twin.imperfections.Imperfections.level`."""
+
+DEFAULT_FLIGHT_CONTROLLER = "cascaded"
+"""The flight controller a plant flies with when none is named (``controller.flight``)."""
 
 _REGISTRY: dict[str, PlantFactory] = {}
 _CAUSES: dict[str, tuple[str, ...]] = {}
@@ -95,9 +101,12 @@ def make_plant(
     sensor: str | PoseSensor = DEFAULT_SENSOR,
     scenario: Any = None,
     cause: str | None = None,
+    flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
 ) -> Plant:
     """Build a plant of ``kind`` ("kinematic", "twin", ...) sensing with ``sensor`` (a name of
-    :func:`~morphomove.sim.sensors.sensor_names` or a sensor object).
+    :func:`~morphomove.sim.sensors.sensor_names` or a sensor object), flying with the
+    registered flight controller ``flight_controller`` (the twin; the kinematic plant flies its
+    paths exactly and needs none).
 
     ``cause`` (one of :func:`plant_causes` of ``kind``) turns on that disturbance cause of the
     ``disturbance`` level alone, every other one off (an ablation); ``None``: all of them.
@@ -105,8 +114,8 @@ def make_plant(
     Raises
     ------
     ScenarioError
-        Unknown ``kind``, ``disturbance``, ``sensor`` or ``cause``, or a negative ``seed`` (CLI
-        exit 2).
+        Unknown ``kind``, ``disturbance``, ``sensor``, ``cause`` or ``flight_controller`` (key
+        ``controller.flight``), or a negative ``seed`` (CLI exit 2).
     """
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         # numpy's default_rng would refuse it later with a bare ValueError (CLI exit 1)
@@ -117,9 +126,17 @@ def make_plant(
             "disturbance",
         )
     make_sensor(sensor)  # an unknown name fails here, on key "sensor", before any building
+    check_flight_controller(flight_controller)
     factory = _registered(kind)
     if cause is None:
-        return factory(params, seed=seed, disturbance=disturbance, sensor=sensor, scenario=scenario)
+        return factory(
+            params,
+            seed=seed,
+            disturbance=disturbance,
+            sensor=sensor,
+            scenario=scenario,
+            flight_controller=flight_controller,
+        )
     causes = _CAUSES[kind]
     if cause not in causes:
         offered = ", ".join(causes) if causes else "none"
@@ -127,8 +144,30 @@ def make_plant(
             f"the {kind} plant has no disturbance cause {cause!r}; its causes: {offered}", "cause"
         )
     return factory(
-        params, seed=seed, disturbance=disturbance, sensor=sensor, scenario=scenario, cause=cause
+        params,
+        seed=seed,
+        disturbance=disturbance,
+        sensor=sensor,
+        scenario=scenario,
+        cause=cause,
+        flight_controller=flight_controller,
     )
+
+
+def check_flight_controller(name: str, key: str = "controller.flight") -> None:
+    """Check that ``name`` is a registered flight controller.
+
+    Raises
+    ------
+    ScenarioError
+        On ``key`` for an unknown name, listing the registered ones (CLI exit 2).
+    """
+    importlib.import_module("morphomove.control")  # registers the built-in controllers
+    names = flight_controller_names()
+    if name not in names:
+        raise ScenarioError(
+            f"unknown flight controller {name!r}; choose one of {', '.join(names)}", key
+        )
 
 
 def _kinematic_factory(
@@ -139,7 +178,9 @@ def _kinematic_factory(
     sensor: str | PoseSensor = DEFAULT_SENSOR,
     scenario: Any = None,
     cause: str | None = None,
+    flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
 ) -> Plant:
+    # flight_controller: the kinematic plant flies its paths exactly, with no controller
     slip = SlipModel.level(disturbance) if cause is None else SlipModel.only(cause, disturbance)
     if scenario is None:
         return KinematicPlant(params, rng=np.random.default_rng(seed), slip=slip, sensor=sensor)

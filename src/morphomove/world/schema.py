@@ -237,6 +237,11 @@ class ControllerSpec(_Model):
     energy model. At least :data:`STEP_RANGE_M`."""
     goal_tolerance_m: Tolerance = 0.05
     """Distance from the goal that counts as reached [m], :data:`TOLERANCE_RANGE_M`."""
+    flight: Annotated[str, Field(strict=True, min_length=1)] = "cascaded"
+    """The flight controller of the plant's flights: a name of
+    :func:`morphomove.control.base.flight_controller_names` (``cascaded``, ``mpc``). The
+    registry lives above this layer, so the name is checked where the plant is built
+    (:func:`morphomove.sim.registry.make_plant`, key ``controller.flight``, exit 2)."""
 
     @field_validator("horizon")
     @classmethod

@@ -30,13 +30,15 @@ def make_twin_plant(
     sensor: str | PoseSensor = DEFAULT_SENSOR,
     scenario: Any = None,
     cause: str | None = None,
+    flight_controller: str = "cascaded",
 ) -> Plant:
     """Registry factory: a :class:`~morphomove.sim.twin.plant.TwinPlant` for ``scenario``.
 
     The scenario's obstacle boxes become static geoms and its world size sizes the ground;
     without a scenario the twin stands on an empty 8 x 4 m floor. ``cause`` (one of
     :data:`~morphomove.sim.twin.imperfections.CAUSES`): that imperfection of the level alone
-    (:meth:`~morphomove.sim.twin.imperfections.Imperfections.only`).
+    (:meth:`~morphomove.sim.twin.imperfections.Imperfections.only`). ``flight_controller``:
+    the registered flight controller its flights use.
     """
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)
@@ -45,7 +47,14 @@ def make_twin_plant(
         size = tuple(scenario.spec.world.size_m)
     only = None if cause is None else Imperfections.only(cause, disturbance)
     return TwinPlant(
-        params, boxes, size, seed=seed, disturbance=disturbance, sensor=sensor, imperfections=only
+        params,
+        boxes,
+        size,
+        seed=seed,
+        disturbance=disturbance,
+        sensor=sensor,
+        imperfections=only,
+        flight_controller=flight_controller,
     )
 
 
