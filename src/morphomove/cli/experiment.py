@@ -1,10 +1,14 @@
 """``morphomove experiment NAME [--controller mpc|open-loop] [--sim S] [--seed N]
 [--penalise cycle_end|all] [--json OUT] [--plot OUT.png]``: the paper's path-following
-experiments (Section VI).
+experiments (Section VI), and the flight experiments
+``morphomove experiment flight-line|flight-gusts|flight-reach --sim twin
+[--flight-controller cascaded|mpc] [--seed N] [--json OUT] [--plot OUT.png]``.
 
-NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8) or ``paper-table``
-(Table III over ``--seeds K`` seeds, the paper's figures beside ours). Without ``--controller``
-both controllers run. A summary goes to stdout, progress to stderr (``paper-table``: a bar with
+NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8), ``paper-table``
+(Table III over ``--seeds K`` seeds, the paper's figures beside ours), ``ablation``, or one of
+the flight experiments (:mod:`morphomove.mission.flight_experiments`, twin only). Without
+``--controller`` both walk controllers run; without ``--flight-controller`` every registered
+flight controller flies. A summary goes to stdout, progress to stderr (``paper-table``: a bar with
 ETA on a terminal, :mod:`morphomove.progress`). ``--record OUT`` writes a ROS 2 bag of every
 run into the new directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0
 when the runs
@@ -14,15 +18,26 @@ completed (whatever their errors); 2 for bad input.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from morphomove.cli import add_plant_options, positive_int, walk_controller
+from morphomove.cli import (
+    add_flight_controller_option,
+    add_plant_options,
+    positive_int,
+    walk_controller,
+)
 
 if TYPE_CHECKING:
     from morphomove.control.base import WalkSettings
     from morphomove.mission.experiments import ExperimentRun
+    from morphomove.mission.flight_experiments import FlightExperimentRun
+
+FLIGHT_NAMES = ("flight-line", "flight-gusts", "flight-reach")
+"""The flight experiments (:data:`morphomove.mission.flight_experiments.FLIGHT_EXPERIMENTS`,
+kept here so that building the parser imports no experiment module; a test keeps them equal)."""
 
 
 def register(sub: Any) -> None:
@@ -36,7 +51,10 @@ def register(sub: Any) -> None:
         ),
     )
     p.add_argument(
-        "name", metavar="NAME", help="straight-line, complex-xy, paper-table or ablation"
+        "name",
+        metavar="NAME",
+        help="straight-line, complex-xy, paper-table, ablation, or a flight experiment on the "
+        "twin: " + ", ".join(FLIGHT_NAMES),
     )
     p.add_argument(
         "--controller",
@@ -46,6 +64,7 @@ def register(sub: Any) -> None:
         "default: both)",
     )
     add_plant_options(p, "kinematic")
+    add_flight_controller_option(p, "flight experiments; default: every registered one")
     p.add_argument(
         "--seeds", type=positive_int, default=10, help="paper-table: number of seeds (10)"
     )
@@ -214,6 +233,58 @@ def _experiments(args: argparse.Namespace, settings: WalkSettings) -> list[Exper
     return runs
 
 
+def _flight_line(run: FlightExperimentRun) -> str:
+    m = run.metrics
+    reach = (
+        "" if m.reach_rmse_m is None else f", during the reach RMSE {m.reach_rmse_m * 100:.2f} cm"
+    )
+    return (
+        f"{run.name} {run.controller:<9}: position RMSE {m.rmse_m * 100:.2f} cm, "
+        f"max {m.max_error_m * 100:.2f} cm (true pose, every sample){reach}, "
+        f"max tilt {math.degrees(m.max_tilt_rad):.2f} deg, "
+        f"{m.rotor_out_of_limits} rotor commands out of limits, "
+        f"{'crashed' if m.crashed else 'no crash'}, {run.status.value}"
+    )
+
+
+def _flight(args: argparse.Namespace) -> int:
+    """A flight experiment with each flight controller (``--flight-controller``: that one)."""
+    from morphomove.control.base import flight_controller_names
+    from morphomove.errors import ScenarioError
+    from morphomove.io import write_json
+    from morphomove.mission.flight_experiments import (
+        flight_comparison_json,
+        run_flight_experiment,
+    )
+
+    if args.sim != "twin":
+        raise ScenarioError(
+            f"the flight experiments fly the MuJoCo twin, not the {args.sim} plant: add --sim twin",
+            "--sim",
+        )
+    for option, given in (("--controller", args.controller), ("--cause", args.cause)):
+        if given is not None:
+            raise ScenarioError("not for the flight experiments", option)
+    controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
+    runs = []
+    for ctl in controllers:
+        _progress(f"{args.name}: flying with {ctl} on the twin (seed {args.seed})")
+        run = run_flight_experiment(
+            args.name, ctl, "twin", args.seed, args.disturbance or "default", sensor=args.sensor
+        )
+        runs.append(run)
+        print(_flight_line(run))
+    if args.plot:
+        from morphomove.viz.flight_plot import save_flight_plot
+
+        save_flight_plot(runs, args.plot)
+        print(f"wrote {args.plot}")
+    if args.json:
+        write_json(args.json, flight_comparison_json(runs))
+        print(f"wrote {args.json}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the experiment(s), print the summary, write the outputs."""
     from morphomove.cli import check_output_paths
@@ -226,6 +297,14 @@ def run(args: argparse.Namespace) -> int:
 
     outputs = {"--plot": args.plot, "--json": args.json}
     check_output_paths(outputs)
+    if args.name in FLIGHT_NAMES:
+        if args.record is not None:
+            raise ScenarioError("not for the flight experiments", "--record")
+        return _flight(args)
+    if args.flight_controller is not None:
+        raise ScenarioError(
+            f"only for the flight experiments ({', '.join(FLIGHT_NAMES)})", "--flight-controller"
+        )
     if args.record is not None:
         from morphomove.record.bag import check_record_path
 

@@ -31,6 +31,7 @@ from morphomove.control.base import (
     walk_settings,
 )
 from morphomove.errors import ScenarioError
+from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS
 from morphomove.mission.follower import WalkLog, follow_path
 from morphomove.mission.metrics import TrackingMetrics, improvement_percent, tracking_metrics
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
@@ -64,8 +65,9 @@ PAPER_TABLE_III = {
 
 
 def experiment_names() -> list[str]:
-    """Names accepted by ``morphomove experiment``."""
-    return [*PATHS, "paper-table"]
+    """Names accepted by ``morphomove experiment`` (the flight experiments of
+    :mod:`morphomove.mission.flight_experiments` last)."""
+    return [*PATHS, "paper-table", "ablation", *FLIGHT_EXPERIMENTS]
 
 
 def experiment_path(name: str) -> NDArray[np.float64]:

@@ -97,15 +97,28 @@ def flight_experiment_names() -> list[str]:
 
 class WatchedController:
     """A flight controller that records what it commands: delegates to ``inner``, counts the
-    steps with a rotor thrust outside ``[0, thrust_max_n]`` and keeps the last command
-    (``last_n``, sampled with the poses for the figure)."""
+    steps with a rotor thrust outside ``[0, thrust_max_n]`` and logs every command with the
+    simulated time ``clock()`` [s] of its step (:meth:`command_at`, for the figure)."""
 
-    def __init__(self, inner: FlightController, thrust_max_n: float) -> None:
+    def __init__(
+        self, inner: FlightController, thrust_max_n: float, clock: Callable[[], float]
+    ) -> None:
         self.inner = inner
         self.thrust_max_n = thrust_max_n
+        self.clock = clock
         self.out_of_limits = 0
         self.steps = 0
-        self.last_n: NDArray[np.float64] = np.zeros(0)
+        self.times_s: list[float] = []
+        self.commands_n: list[NDArray[np.float64]] = []
+
+    def command_at(self, t_s: NDArray[np.float64], n_rotors: int) -> NDArray[np.float64]:
+        """(S, R) the last command at or before each time of ``t_s`` [N] (zeros before the
+        first)."""
+        if not self.commands_n:
+            return np.zeros((len(t_s), n_rotors))
+        log = np.vstack([np.zeros(n_rotors), *self.commands_n])
+        k = np.searchsorted(np.asarray(self.times_s), np.asarray(t_s), side="right")
+        return np.asarray(log[k])
 
     def reset(self) -> None:
         """Reset the controller (the counts run on)."""
@@ -129,7 +142,8 @@ class WatchedController:
         lo, hi = -THRUST_TOLERANCE_N, self.thrust_max_n + THRUST_TOLERANCE_N
         if not bool(np.all(np.isfinite(t))) or float(t.min()) < lo or float(t.max()) > hi:
             self.out_of_limits += 1
-        self.last_n = np.asarray(t, dtype=float).copy()
+        self.times_s.append(self.clock())
+        self.commands_n.append(np.asarray(t, dtype=float).copy())
         return t
 
 
@@ -331,8 +345,9 @@ def run_flight_experiment(
     make_sensor(sensor_name)
     plant, wind = _build_plant(name, controller, seed, disturbance, params, sensor_name)
     path = np.array(FLIGHT_PATHS[name], dtype=float)
-    watch = WatchedController(plant.flight_controller, plant.rotors.thrust_max_n)
-    samples: list[tuple[float, NDArray[np.float64]]] = []
+    watch = WatchedController(
+        plant.flight_controller, plant.rotors.thrust_max_n, lambda: float(plant.data.time)
+    )
     plant.reset(path[0], 0.0)
     stand_z = plant.sim.stand_z_m
     body_path = path + np.array([0.0, 0.0, stand_z])
@@ -343,10 +358,7 @@ def run_flight_experiment(
     reach_window: tuple[float, float] | None = None
     status, message = ExitStatus.REACHED, ""
 
-    def sampled(out: list[BodyPose]) -> None:
-        poses.extend(out)
-        samples.extend((p.t_s, watch.last_n) for p in out)
-
+    sampled = poses.extend
     try:
         sampled(plant.fly(FlyCommand(path, land=False), watch))
         end = path[-1]
@@ -361,7 +373,6 @@ def run_flight_experiment(
     except PlantFailure as exc:
         status, message = exc.status, str(exc)
         poses.append(plant.truth())
-        samples.append((poses[-1].t_s, watch.last_n))
 
     def reference_at(t_s: float) -> NDArray[np.float64]:
         p = ref.at(min(max(t_s - t0, 0.0), ref.duration_s)).position_m
@@ -372,9 +383,7 @@ def run_flight_experiment(
     xyz = np.array([p.xyz for p in poses]).reshape(-1, 3)
     errors = np.linalg.norm(xyz - ref_at, axis=1)
     n_rotors = len(plant.rotors.xy_m)
-    thrusts = np.array(
-        [t if t.size == n_rotors else np.zeros(n_rotors) for _, t in samples]
-    ).reshape(-1, n_rotors)
+    thrusts = watch.command_at(times, n_rotors)
     reach_err = None
     if reach_window is not None:
         inside = (times >= reach_window[0]) & (times <= reach_window[1])
