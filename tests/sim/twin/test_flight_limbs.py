@@ -1,0 +1,100 @@
+"""Limbs in flight and wind on the twin: the reach moves the centre of mass while the robot
+hovers, the flight controller sees the joint angles, the mean wind pushes through the drag, and
+the twin flies with the controller it is told to build."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from morphomove.control import base
+from morphomove.control.base import flight_controller_names
+from morphomove.control.commands import FlyCommand, ReachCommand
+from morphomove.control.flight import CascadedFlightController
+from morphomove.errors import ScenarioError
+from morphomove.robot import DEFAULT_PARAMS
+from morphomove.sim.plant import PlantFailure
+from morphomove.sim.registry import make_plant
+from morphomove.sim.twin.imperfections import Imperfections
+from morphomove.sim.twin.plant import TwinPlant
+from morphomove.sim.twin.state import composite_com_m
+
+REACH = ReachCommand(0, np.array([0.0, -0.1, -0.1]), duration_s=0.6, hold_s=0.3)
+
+
+def _airborne(**kw: object) -> TwinPlant:
+    plant = TwinPlant(DEFAULT_PARAMS, seed=2, **kw)  # type: ignore[arg-type]
+    plant.reset(np.zeros(3))
+    plant.fly(FlyCommand(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]), land=False))
+    return plant
+
+
+@pytest.mark.parametrize("controller", flight_controller_names())
+def test_a_reach_in_hover_moves_the_centre_of_mass_and_the_state_carries_the_angles(controller):
+    plant = _airborne(flight_controller=controller)
+    standing = plant.joint_angles_rad()
+    com_standing = plant.com_offset_m()
+    seen: list[np.ndarray] = []
+    inner = plant.flight_controller
+
+    class Spy:
+        def reset(self) -> None:
+            inner.reset()
+
+        def step(self, state, ref, yaw_rad, dt_s, **kw):  # type: ignore[no-untyped-def]
+            seen.append(state.joint_angles_rad.copy())
+            return inner.step(state, ref, yaw_rad, dt_s, **kw)
+
+    out = plant.hover(REACH.duration_s + 0.5 * REACH.hold_s, reach=REACH, controller=Spy())
+    # mid-reach: the limb is out (within the servos' lag), the others stand, the CoM moved
+    q = plant.joint_angles_rad()
+    np.testing.assert_allclose(q[0], REACH.joint_targets_rad, atol=0.03)
+    np.testing.assert_allclose(q[1:], standing[1:], atol=0.01)
+    shift = plant.com_offset_m() - com_standing
+    assert np.linalg.norm(shift[:2]) > 3e-3  # 0.72 kg limb stretched out: ~5 mm sideways
+    model_shift = composite_com_m(plant.model, q) - composite_com_m(plant.model, standing)
+    np.testing.assert_allclose(shift, model_shift)
+    # the controller saw the angles move, tick by tick, as the encoders read them
+    assert len(seen) == round((REACH.duration_s + 0.5 * REACH.hold_s) / plant.config.fly_tick_s)
+    np.testing.assert_allclose(seen[0], standing.reshape(-1), atol=0.01)
+    np.testing.assert_allclose(seen[-1], q.reshape(-1), atol=0.01)
+    assert all(abs(p.z_m - 0.5) < 0.05 for p in out)  # still hovering where it was
+
+
+def test_hover_needs_the_robot_in_the_air_and_a_reach_inside_the_ranges():
+    plant = TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none")
+    plant.reset(np.zeros(3))
+    with pytest.raises(PlantFailure, match="airborne"):
+        plant.hover(0.1)
+    bad = ReachCommand(0, np.array([0.0, 0.5, 0.0]), 1.0)
+    with pytest.raises(Exception, match="joint range"):
+        plant.hover(0.1, reach=bad)
+
+
+def test_a_mean_wind_pushes_the_body_downwind_through_the_drag():
+    imp = Imperfections.only("gusts", "none")
+    windy = TwinPlant(
+        DEFAULT_PARAMS, seed=0, imperfections=Imperfections(wind_mean_m_s=(3.0, 0.0, 0.0))
+    )
+    assert imp.wind().calm and not windy.imperfections.wind().calm
+    windy.reset(np.zeros(3))
+    windy.sim.advance(windy.config.walk_tick_s, "test")
+    f = windy.data.xfrc_applied[windy.sim.index.base_body, :3]
+    cda = DEFAULT_PARAMS.drag_area_m2 * DEFAULT_PARAMS.air_density_kg_m3
+    assert f[0] == pytest.approx(0.5 * cda * 9.0, rel=0.01)  # the body at rest: 0.83 N
+    assert TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none").sim.wind is None
+
+
+def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
+    built: list[str] = []
+
+    def factory(vehicle, rotors):  # type: ignore[no-untyped-def]
+        built.append("spy")
+        return CascadedFlightController(vehicle, rotors)
+
+    monkeypatch.setitem(base._FLIGHT, "spy", factory)
+    plant = make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="spy")
+    assert built == ["spy"] and isinstance(plant, TwinPlant)
+    with pytest.raises(ScenarioError) as info:
+        make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="pid")
+    assert info.value.key == "controller.flight" and "cascaded" in str(info.value)
