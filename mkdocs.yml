@@ -74,6 +74,7 @@ nav:
   - Results:
       - Paper experiments: results/paper.md
       - The twin's error budget: results/twin.md
+      - Flight experiments: results/flight.md
       - Benchmarks: results/benchmarks.md
       - Missions: results/missions.md
   - Architecture: architecture.md

@@ -29,6 +29,11 @@ Regions and where they come from:
     ``--twin``)
     Table III by hardware level and sensor, the MPC's two stage costs, and the open-loop drift
     of each imperfection alone (``experiment ablation --seeds 5``).
+``flight-twin`` (``docs/results/flight.md``, only with ``--flight``: about 1 s per run)
+    ``morphomove experiment NAME --sim twin --seed S --json`` for every flight experiment and
+    seed 0-9, every registered flight controller in each run: position RMSE and max error
+    (mean ± std over the seeds), the reach's RMSE, the largest tilt, rotor commands outside
+    their limits and crashes (summed over the seeds).
 ``bench-NAME`` (``docs/results/benchmarks.md``, only with ``--bench``)
     the ``benchmarks/bench_NAME.py --json FILE`` contract, ``{"machine", "rows": [{"case",
     "ours_s", "peer", "peer_s", "ratio"}, ...]}``; the region's name comes from the file name
@@ -38,11 +43,12 @@ Usage::
 
     python tools/make_results.py                   # kinematic tables (a few seconds)
     python tools/make_results.py --twin            # and the twin's (about 30 min more)
+    python tools/make_results.py --flight          # the flight experiments' table (~1 min)
     python tools/make_results.py --bench bench_gait.json bench_mpc.json
     python tools/make_results.py --check [--twin]  # exit 1 if a page would change
 
-Regions that a run does not regenerate (the twin's without ``--twin``, the benchmarks' without
-``--bench``) are left alone and not checked.
+Regions that a run does not regenerate (the twin's without ``--twin``, the flight table's
+without ``--flight``, the benchmarks' without ``--bench``) are left alone and not checked.
 """
 
 from __future__ import annotations
@@ -53,6 +59,7 @@ import contextlib
 import functools
 import io
 import json
+import math
 import re
 import sys
 import tempfile
@@ -71,10 +78,13 @@ MISSIONS_PAGE = RESULTS / "missions.md"
 BENCH_PAGE = RESULTS / "benchmarks.md"
 CLI_PAGE = ROOT / "docs" / "guide" / "cli.md"
 TWIN_PAGE = RESULTS / "twin.md"
+FLIGHT_PAGE = RESULTS / "flight.md"
 
 KINEMATIC_SEEDS = 10
 TWIN_SEEDS = 20
 ABLATION_SEEDS = 5
+FLIGHT_SEEDS = 10
+FLIGHT_EXPERIMENTS = ("flight-line", "flight-gusts", "flight-reach")
 
 _REGION = re.compile(
     r"(<!-- generated: (?P<name>[a-z0-9-]+) -->\n)(?P<body>.*?)(<!-- end generated -->)",
@@ -300,6 +310,49 @@ def missions(sim: str) -> dict[str, str]:
     return {f"missions-{sim}": "\n".join(lines)}
 
 
+def flight_argvs() -> list[list[str]]:
+    """Every command line the flight table runs, for :func:`prefetch`."""
+    return [
+        ["experiment", name, "--sim", "twin", "--seed", str(seed)]
+        for name in FLIGHT_EXPERIMENTS
+        for seed in range(FLIGHT_SEEDS)
+    ]
+
+
+def _mean_std(values: Sequence[float]) -> dict[str, float]:
+    n = len(values)
+    mean = sum(values) / n
+    return {"mean": mean, "std": (sum((v - mean) ** 2 for v in values) / n) ** 0.5}
+
+
+def flight_table() -> dict[str, str]:
+    """The flight experiments on the twin: every experiment, controller and seed."""
+    by: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for argv in flight_argvs():
+        _, d = run_json(argv)
+        for run in [d, *d.get("runs", {}).values()]:
+            by.setdefault((d["experiment"], run["controller"]), []).append(run)
+    lines = [
+        "| experiment | controller | RMSE | max error | RMSE during the reach "
+        "| max tilt | rotor commands out of limits | crashes |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in FLIGHT_EXPERIMENTS:
+        for (exp, ctl), runs in sorted(by.items()):
+            if exp != name:
+                continue
+            reach = [r["reach_rmse_m"] for r in runs if r["reach_rmse_m"] is not None]
+            tilt = math.degrees(max(r["max_tilt_rad"] for r in runs))
+            lines.append(
+                f"| `{name}` | {ctl} | {_mean_std_cm(_mean_std([r['rmse_m'] for r in runs]))} "
+                f"| {_mean_std_cm(_mean_std([r['max_error_m'] for r in runs]))} "
+                f"| {_mean_std_cm(_mean_std(reach)) if reach else '-'} | {tilt:.1f} deg "
+                f"| {sum(r['rotor_out_of_limits'] for r in runs)} "
+                f"| {sum(bool(r['crashed']) for r in runs)} |"
+            )
+    return {"flight-twin": "\n".join(lines)}
+
+
 def _option_cell(action: argparse.Action) -> str:
     if not action.option_strings:
         return f"`{action.metavar or action.dest.upper()}`"
@@ -373,7 +426,7 @@ def fill(text: str, tables: dict[str, str]) -> tuple[str, set[str]]:
     return _REGION.sub(replace, text), found
 
 
-def generate(twin: bool, bench: Sequence[Path]) -> dict[Path, dict[str, str]]:
+def generate(twin: bool, bench: Sequence[Path], flight: bool = False) -> dict[Path, dict[str, str]]:
     """The tables to write, per page."""
     jobs: list[tuple[Path, Callable[[], dict[str, str]]]] = [
         (CLI_PAGE, cli_options),
@@ -387,6 +440,8 @@ def generate(twin: bool, bench: Sequence[Path]) -> dict[Path, dict[str, str]]:
             (TWIN_PAGE, lambda: error_budget("twin", TWIN_SEEDS)),
             (TWIN_PAGE, lambda: ablation_table("twin", ABLATION_SEEDS)),
         ]
+    if flight:
+        jobs.append((FLIGHT_PAGE, flight_table))
     jobs += [(BENCH_PAGE, functools.partial(bench_table, p)) for p in bench]
     pages: dict[Path, dict[str, str]] = {}
     for page, job in jobs:
@@ -398,6 +453,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Regenerate (or, with ``--check``, verify) the generated regions; returns the exit code."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--twin", action="store_true", help="also run the MuJoCo twin's tables")
+    parser.add_argument(
+        "--flight", action="store_true", help="also run the flight experiments' table (twin)"
+    )
     parser.add_argument(
         "--jobs",
         type=int,
@@ -417,9 +475,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     stale: list[str] = []
-    if args.twin:
-        prefetch(twin_argvs(), args.jobs)
-    for page, tables in generate(args.twin, args.bench).items():
+    if args.twin or args.flight:
+        prefetch(
+            (twin_argvs() if args.twin else []) + (flight_argvs() if args.flight else []), args.jobs
+        )
+    for page, tables in generate(args.twin, args.bench, args.flight).items():
         old = page.read_text()
         new, found = fill(old, tables)
         missing = sorted(set(tables) - found)
