@@ -30,10 +30,10 @@ Regions and where they come from:
     Table III by hardware level and sensor, the MPC's two stage costs, and the open-loop drift
     of each imperfection alone (``experiment ablation --seeds 5``).
 ``flight-twin`` (``docs/results/flight.md``, only with ``--flight``: about 1 s per run)
-    ``morphomove experiment NAME --sim twin --seed S --json`` for every flight experiment and
-    seed 0-9, every registered flight controller in each run: position RMSE and max error
-    (mean ± std over the seeds), the reach's RMSE, the largest tilt, rotor commands outside
-    their limits and crashes (summed over the seeds).
+    ``morphomove experiment flight-table --sim twin --seeds 10 --json``: every flight
+    experiment with every registered flight controller, position RMSE and max error (mean ±
+    std over the seeds), the reach's RMSE, the largest tilt, rotor commands outside their
+    limits and crashes (summed over the seeds).
 ``bench-NAME`` (``docs/results/benchmarks.md``, only with ``--bench``)
     the ``benchmarks/bench_NAME.py --json FILE`` contract, ``{"machine", "rows": [{"case",
     "ours_s", "peer", "peer_s", "ratio"}, ...]}``; the region's name comes from the file name
@@ -84,7 +84,6 @@ KINEMATIC_SEEDS = 10
 TWIN_SEEDS = 20
 ABLATION_SEEDS = 5
 FLIGHT_SEEDS = 10
-FLIGHT_EXPERIMENTS = ("flight-line", "flight-gusts", "flight-reach")
 
 _REGION = re.compile(
     r"(<!-- generated: (?P<name>[a-z0-9-]+) -->\n)(?P<body>.*?)(<!-- end generated -->)",
@@ -310,46 +309,27 @@ def missions(sim: str) -> dict[str, str]:
     return {f"missions-{sim}": "\n".join(lines)}
 
 
-def flight_argvs() -> list[list[str]]:
-    """Every command line the flight table runs, for :func:`prefetch`."""
-    return [
-        ["experiment", name, "--sim", "twin", "--seed", str(seed)]
-        for name in FLIGHT_EXPERIMENTS
-        for seed in range(FLIGHT_SEEDS)
-    ]
-
-
-def _mean_std(values: Sequence[float]) -> dict[str, float]:
-    n = len(values)
-    mean = sum(values) / n
-    return {"mean": mean, "std": (sum((v - mean) ** 2 for v in values) / n) ** 0.5}
+FLIGHT_ARGV = ["experiment", "flight-table", "--sim", "twin", "--seeds", str(FLIGHT_SEEDS)]
+"""The flight table's command line (every registered flight controller)."""
 
 
 def flight_table() -> dict[str, str]:
-    """The flight experiments on the twin: every experiment, controller and seed."""
-    by: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for argv in flight_argvs():
-        _, d = run_json(argv)
-        for run in [d, *d.get("runs", {}).values()]:
-            by.setdefault((d["experiment"], run["controller"]), []).append(run)
+    """``experiment flight-table``: every flight experiment and controller over the seeds."""
+    _, d = run_json(FLIGHT_ARGV)
     lines = [
         "| experiment | controller | RMSE | max error | RMSE during the reach "
         "| max tilt | rotor commands out of limits | crashes |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for name in FLIGHT_EXPERIMENTS:
-        for (exp, ctl), runs in sorted(by.items()):
-            if exp != name:
-                continue
-            reach = [r["reach_rmse_m"] for r in runs if r["reach_rmse_m"] is not None]
-            tilt = math.degrees(max(r["max_tilt_rad"] for r in runs))
-            lines.append(
-                f"| `{name}` | {ctl} | {_mean_std_cm(_mean_std([r['rmse_m'] for r in runs]))} "
-                f"| {_mean_std_cm(_mean_std([r['max_error_m'] for r in runs]))} "
-                f"| {_mean_std_cm(_mean_std(reach)) if reach else '-'} | {tilt:.1f} deg "
-                f"| {sum(r['rotor_out_of_limits'] for r in runs)} "
-                f"| {sum(bool(r['crashed']) for r in runs)} |"
-            )
+    for row in d["rows"]:
+        reach = row["reach_rmse_m"]
+        lines.append(
+            f"| `{row['experiment']}` | {row['controller']} | {_mean_std_cm(row['rmse_m'])} "
+            f"| {_mean_std_cm(row['max_error_m'])} "
+            f"| {_mean_std_cm(reach) if reach is not None else '-'} "
+            f"| {math.degrees(row['max_tilt_rad']):.1f} deg | {row['rotor_out_of_limits']} "
+            f"| {row['crashes']} |"
+        )
     return {"flight-twin": "\n".join(lines)}
 
 
@@ -477,7 +457,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     stale: list[str] = []
     if args.twin or args.flight:
         prefetch(
-            (twin_argvs() if args.twin else []) + (flight_argvs() if args.flight else []), args.jobs
+            (twin_argvs() if args.twin else []) + ([FLIGHT_ARGV] if args.flight else []), args.jobs
         )
     for page, tables in generate(args.twin, args.bench, args.flight).items():
         old = page.read_text()

@@ -55,6 +55,7 @@ def test_a_flight_experiment_writes_the_contract_and_a_figure(tmp_path, capsys):
          "--flight-controller"),
         (["experiment", "flight-line", "--sim", "twin", "--controller", "mpc"], "--controller"),
         (["mission", "--sim", "kinematic", "--flight-controller", "pid"], "--flight-controller"),
+        (["experiment", "flight-table", "--sim", "twin", "--plot", "t.png"], "--plot"),
     ],
 )  # fmt: skip
 def test_bad_flight_options_exit_2_naming_the_option(argv, named, tmp_path, capsys):

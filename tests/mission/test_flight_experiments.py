@@ -16,9 +16,9 @@ from morphomove.mission.flight_experiments import (
     FLIGHT_EXPERIMENTS,
     REACH,
     FlightExperimentRun,
-    FlightTable,
     WatchedController,
     flight_comparison_json,
+    flight_table,
     run_flight_experiment,
 )
 
@@ -103,12 +103,21 @@ def test_the_watch_counts_commands_outside_the_rotor_limits():
 
 
 def test_the_table_has_a_row_per_experiment_and_controller():
-    runs = [_reach("cascaded", s) for s in (3, 4)]
-    table = FlightTable([3, 4], "default", runs)
+    table = flight_table(2, 3, controllers=["cascaded"], experiments=["flight-reach"])
+    runs = table.runs
+    assert [(r.name, r.seed) for r in runs] == [("flight-reach", 3), ("flight-reach", 4)]
+    assert json.dumps(runs[0].to_json()) == json.dumps(_reach("cascaded", 3).to_json())
     (row,) = table.rows()
     rmse = [r.metrics.rmse_m for r in runs]
     assert row["rmse_m"]["mean"] == pytest.approx(np.mean(rmse))
     assert row["rmse_m"]["std"] == pytest.approx(np.std(rmse))
+    assert row["reach_rmse_m"]["mean"] > 0
     assert row["crashes"] == 0 and row["rotor_out_of_limits"] == 0
-    text = table.format_markdown()
-    assert "`flight-reach` | cascaded" in text and text.count("\n") == 2
+    assert "flight-reach cascaded" in table.format()
+    doc = table.to_json()
+    assert doc["status"] == "ok" and doc["seeds"] == [3, 4] and len(doc["per_seed"]) == 2
+    for key in CONTRACT:
+        assert key in doc
+    with pytest.raises(ScenarioError) as info:
+        flight_table(1, controllers=["pid"])
+    assert info.value.key == "flight_controller"

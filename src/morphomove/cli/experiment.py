@@ -8,7 +8,8 @@ NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8), ``paper-
 (Table III over ``--seeds K`` seeds, the paper's figures beside ours), ``ablation``, or one of
 the flight experiments (:mod:`morphomove.mission.flight_experiments`, twin only). Without
 ``--controller`` both walk controllers run; without ``--flight-controller`` every registered
-flight controller flies. A summary goes to stdout, progress to stderr (``paper-table``: a bar with
+flight controller flies (``flight-table``: every flight experiment over ``--seeds`` seeds).
+A summary goes to stdout, progress to stderr (``paper-table``: a bar with
 ETA on a terminal, :mod:`morphomove.progress`). ``--record OUT`` writes a ROS 2 bag of every
 run into the new directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0
 when the runs
@@ -39,6 +40,10 @@ FLIGHT_NAMES = ("flight-line", "flight-gusts", "flight-reach")
 """The flight experiments (:data:`morphomove.mission.flight_experiments.FLIGHT_EXPERIMENTS`,
 kept here so that building the parser imports no experiment module; a test keeps them equal)."""
 
+FLIGHT_TABLE = "flight-table"
+"""Every flight experiment over ``--seeds`` seeds
+(:func:`~morphomove.mission.flight_experiments.flight_table`)."""
+
 
 def register(sub: Any) -> None:
     """Add the ``experiment`` sub-command."""
@@ -54,7 +59,7 @@ def register(sub: Any) -> None:
         "name",
         metavar="NAME",
         help="straight-line, complex-xy, paper-table, ablation, or a flight experiment on the "
-        "twin: " + ", ".join(FLIGHT_NAMES),
+        "twin: " + ", ".join(FLIGHT_NAMES) + " (flight-table: all of them over --seeds seeds)",
     )
     p.add_argument(
         "--controller",
@@ -66,7 +71,10 @@ def register(sub: Any) -> None:
     add_plant_options(p, "kinematic")
     add_flight_controller_option(p, "flight experiments; default: every registered one")
     p.add_argument(
-        "--seeds", type=positive_int, default=10, help="paper-table: number of seeds (10)"
+        "--seeds",
+        type=positive_int,
+        default=10,
+        help="paper-table, ablation, flight-table: number of seeds (10)",
     )
     p.add_argument(
         "--cause",
@@ -265,6 +273,10 @@ def _flight(args: argparse.Namespace) -> int:
     for option, given in (("--controller", args.controller), ("--cause", args.cause)):
         if given is not None:
             raise ScenarioError("not for the flight experiments", option)
+    if args.name == FLIGHT_TABLE:
+        if args.plot:
+            raise ScenarioError("not for flight-table (plot one experiment)", "--plot")
+        return _flight_table(args)
     controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
     runs = []
     for ctl in controllers:
@@ -285,6 +297,37 @@ def _flight(args: argparse.Namespace) -> int:
     return 0
 
 
+def _flight_table(args: argparse.Namespace) -> int:
+    """``NAME = flight-table``: every flight experiment with every flight controller (or
+    ``--flight-controller``) over ``--seeds`` seeds from ``--seed``."""
+    from morphomove.control.base import flight_controller_names
+    from morphomove.io import write_json
+    from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS, flight_table
+    from morphomove.progress import ProgressReporter
+
+    controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
+    total = args.seeds * len(controllers) * len(FLIGHT_EXPERIMENTS)
+    with ProgressReporter("flight-table", total=total) as bar:
+
+        def progress(text: str) -> None:  # one call per run
+            bar.say(text)
+            bar.advance()
+
+        table = flight_table(
+            args.seeds,
+            args.seed,
+            args.disturbance or "default",
+            controllers,
+            progress=progress,
+            sensor=args.sensor,
+        )
+    print(table.format())
+    if args.json:
+        write_json(args.json, table.to_json())
+        print(f"wrote {args.json}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the experiment(s), print the summary, write the outputs."""
     from morphomove.cli import check_output_paths
@@ -297,7 +340,7 @@ def run(args: argparse.Namespace) -> int:
 
     outputs = {"--plot": args.plot, "--json": args.json}
     check_output_paths(outputs)
-    if args.name in FLIGHT_NAMES:
+    if args.name in (*FLIGHT_NAMES, FLIGHT_TABLE):
         if args.record is not None:
             raise ScenarioError("not for the flight experiments", "--record")
         return _flight(args)

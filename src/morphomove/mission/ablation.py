@@ -24,7 +24,8 @@ from typing import Any
 
 from morphomove.control.base import WalkSettings, make_walk_controller, walk_settings
 from morphomove.errors import ScenarioError
-from morphomove.mission.experiments import ExperimentRun, Stat, run_experiment
+from morphomove.mission.experiments import ExperimentRun, run_experiment
+from morphomove.mission.metrics import Stat
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.registry import plant_causes
 from morphomove.sim.sensors import DEFAULT_SENSOR

@@ -17,7 +17,6 @@ errors are the cross-track errors of the true cycle-end samples
 
 from __future__ import annotations
 
-import statistics
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,7 +32,12 @@ from morphomove.control.base import (
 from morphomove.errors import ScenarioError
 from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS
 from morphomove.mission.follower import WalkLog, follow_path
-from morphomove.mission.metrics import TrackingMetrics, improvement_percent, tracking_metrics
+from morphomove.mission.metrics import (
+    Stat,
+    TrackingMetrics,
+    improvement_percent,
+    tracking_metrics,
+)
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.registry import make_plant
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor
@@ -67,7 +71,7 @@ PAPER_TABLE_III = {
 def experiment_names() -> list[str]:
     """Names accepted by ``morphomove experiment`` (the flight experiments of
     :mod:`morphomove.mission.flight_experiments` last)."""
-    return [*PATHS, "paper-table", "ablation", *FLIGHT_EXPERIMENTS]
+    return [*PATHS, "paper-table", "ablation", *FLIGHT_EXPERIMENTS, "flight-table"]
 
 
 def experiment_path(name: str) -> NDArray[np.float64]:
@@ -182,23 +186,6 @@ def comparison_json(runs: list[ExperimentRun]) -> dict[str, Any]:
                 ),
             }
     return out
-
-
-@dataclass(frozen=True)
-class Stat:
-    """Mean and (population) standard deviation over seeds."""
-
-    mean: float
-    std: float
-
-    @classmethod
-    def of(cls, values: list[float]) -> Stat:
-        """Mean and std of ``values``."""
-        return cls(statistics.fmean(values), statistics.pstdev(values) if len(values) > 1 else 0.0)
-
-    def to_json(self) -> dict[str, float]:
-        """``{"mean", "std"}``."""
-        return {"mean": self.mean, "std": self.std}
 
 
 EXTRA_STATS = ("substep_rmse_m", "substep_max_error_m", "along_track_final_m", "goal_distance_m")

@@ -28,7 +28,6 @@ collided).
 from __future__ import annotations
 
 import math
-import statistics
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -40,6 +39,7 @@ from morphomove.control.base import FlightController, FlightState, flight_contro
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import RefPoint, polyline_reference
 from morphomove.errors import ScenarioError
+from morphomove.mission.metrics import Stat
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.hardware import LEVELS
 from morphomove.sim.plant import PlantFailure
@@ -430,47 +430,31 @@ def flight_comparison_json(runs: Sequence[FlightExperimentRun]) -> dict[str, Any
     return out
 
 
-@dataclass(frozen=True)
-class FlightStat:
-    """Mean and (population) standard deviation over seeds."""
-
-    mean: float
-    std: float
-
-    @classmethod
-    def of(cls, values: Sequence[float]) -> FlightStat:
-        """Mean and std of ``values``."""
-        v = list(values)
-        return cls(statistics.fmean(v), statistics.pstdev(v) if len(v) > 1 else 0.0)
-
-
 @dataclass(frozen=True, eq=False)
 class FlightTable:
-    """Every flight experiment with every controller over K seeds."""
+    """Every flight experiment with every controller over K seeds (``experiment
+    flight-table``)."""
 
     seeds: list[int]
     disturbance: str
     runs: list[FlightExperimentRun] = field(default_factory=list)
 
     def rows(self) -> list[dict[str, Any]]:
-        """Per experiment and controller: RMSE and max error (mean, std), the reach RMSE,
-        the largest tilt, rotor commands outside their limits and crashes (summed)."""
+        """Per experiment and controller: RMSE and max error (mean, std over the seeds), the
+        reach's RMSE (``None`` without a reach), the largest tilt, rotor commands outside
+        their limits and crashes (summed over the seeds)."""
         out = []
         keys = sorted({(r.name, r.controller) for r in self.runs}, key=_order)
         for name, ctl in keys:
             rs = [r for r in self.runs if r.name == name and r.controller == ctl]
             reach = [r.metrics.reach_rmse_m for r in rs if r.metrics.reach_rmse_m is not None]
-            rmse = FlightStat.of([r.metrics.rmse_m for r in rs])
-            mx = FlightStat.of([r.metrics.max_error_m for r in rs])
             out.append(
                 {
                     "experiment": name,
                     "controller": ctl,
-                    "rmse_m": {"mean": rmse.mean, "std": rmse.std},
-                    "max_error_m": {"mean": mx.mean, "std": mx.std},
-                    "reach_rmse_m": None
-                    if not reach
-                    else {"mean": FlightStat.of(reach).mean, "std": FlightStat.of(reach).std},
+                    "rmse_m": Stat.of([r.metrics.rmse_m for r in rs]).to_json(),
+                    "max_error_m": Stat.of([r.metrics.max_error_m for r in rs]).to_json(),
+                    "reach_rmse_m": Stat.of(reach).to_json() if reach else None,
                     "max_tilt_rad": max(r.metrics.max_tilt_rad for r in rs),
                     "rotor_out_of_limits": sum(r.metrics.rotor_out_of_limits for r in rs),
                     "crashes": sum(r.metrics.crashed for r in rs),
@@ -478,26 +462,57 @@ class FlightTable:
             )
         return out
 
-    def format_markdown(self) -> str:
-        """The table as Markdown (centimetres, degrees)."""
+    def format(self) -> str:
+        """The table as text (centimetres, degrees), one line per experiment and controller."""
+        k = len(self.seeds)
         lines = [
-            "| experiment | controller | RMSE [cm] | max error [cm] | reach RMSE [cm] "
-            "| max tilt [deg] | rotor commands out of limits | crashes |",
-            "|---|---|---|---|---|---|---|---|",
+            f"Flight experiments, twin, {k} seeds, disturbance {self.disturbance} (mean ± std; "
+            "3D position error of the true pose at every sample)",
+            f"{'':<24}{'RMSE':>18}{'max':>18}{'reach RMSE':>18}{'max tilt':>11}"
+            f"{'out of limits':>15}{'crashes':>9}",
         ]
         for row in self.rows():
             r, m, reach = row["rmse_m"], row["max_error_m"], row["reach_rmse_m"]
-            reach_text = (
-                "" if reach is None else f"{reach['mean'] * 100:.2f} ± {reach['std'] * 100:.2f}"
-            )
+            reach_text = "-" if reach is None else _cm(reach)
             lines.append(
-                f"| `{row['experiment']}` | {row['controller']} "
-                f"| {r['mean'] * 100:.2f} ± {r['std'] * 100:.2f} "
-                f"| {m['mean'] * 100:.2f} ± {m['std'] * 100:.2f} | {reach_text} "
-                f"| {math.degrees(row['max_tilt_rad']):.2f} | {row['rotor_out_of_limits']} "
-                f"| {row['crashes']} |"
+                f"{row['experiment'] + ' ' + row['controller']:<24}{_cm(r):>18}{_cm(m):>18}"
+                f"{reach_text:>18}{math.degrees(row['max_tilt_rad']):>7.2f} deg"
+                f"{row['rotor_out_of_limits']:>15}{row['crashes']:>9}"
             )
         return "\n".join(lines)
+
+    def to_json(self) -> dict[str, Any]:
+        """The flight-table document: ``rows``, ``per_seed``, and the contract's fields of the
+        first run (``status``: ``ok`` when every run completed)."""
+        first = self.runs[0]
+        done = all(r.status is ExitStatus.REACHED for r in self.runs)
+        return {
+            "status": "ok" if done else "failed",
+            "experiment": "flight-table",
+            "sim": "twin",
+            "disturbance": self.disturbance,
+            "seeds": self.seeds,
+            "rows": self.rows(),
+            "per_seed": [
+                {
+                    "experiment": r.name,
+                    "controller": r.controller,
+                    "seed": r.seed,
+                    "status": r.status.value,
+                    **r.metrics.to_json(),
+                }
+                for r in self.runs
+            ],
+            "rmse_m": first.metrics.rmse_m,
+            "max_error_m": first.metrics.max_error_m,
+            "final_error_m": first.metrics.final_error_m,
+            "reference": np.round(first.reference_m, 9).tolist(),
+            "trajectory": np.round([p.as_row() for p in first.poses], 9).tolist(),
+        }
+
+
+def _cm(stat: dict[str, float]) -> str:
+    return f"{stat['mean'] * 100:.2f} ± {stat['std'] * 100:.2f} cm"
 
 
 def _order(key: tuple[str, str]) -> tuple[int, str]:
@@ -511,16 +526,20 @@ def flight_table(
     controllers: Sequence[str] | None = None,
     experiments: Sequence[str] = FLIGHT_EXPERIMENTS,
     progress: Callable[[str], None] | None = None,
+    sensor: str | None = None,
 ) -> FlightTable:
     """Every experiment of ``experiments`` with every controller (``None``: every registered
-    one) for seeds ``first_seed .. first_seed + seeds - 1``."""
+    one) for seeds ``first_seed .. first_seed + seeds - 1``, sensing with ``sensor``;
+    ``progress`` (optional) is called with one line of text per run."""
     ctls = list(controllers) if controllers is not None else flight_controller_names()
+    for ctl in ctls:
+        check_flight_controller(ctl, "flight_controller")
     seed_list = list(range(first_seed, first_seed + seeds))
     runs = []
     for name in experiments:
         for ctl in ctls:
             for seed in seed_list:
-                run = run_flight_experiment(name, ctl, "twin", seed, disturbance)
+                run = run_flight_experiment(name, ctl, "twin", seed, disturbance, sensor=sensor)
                 runs.append(run)
                 if progress is not None:
                     progress(

@@ -11,6 +11,7 @@ error while never leaving the line sideways. Pure functions over arrays.
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -188,3 +189,20 @@ def tracking_metrics(
     )
     assert out is not None  # one walk given
     return out
+
+
+@dataclass(frozen=True)
+class Stat:
+    """Mean and (population) standard deviation over seeds."""
+
+    mean: float
+    std: float
+
+    @classmethod
+    def of(cls, values: list[float]) -> Stat:
+        """Mean and std of ``values``."""
+        return cls(statistics.fmean(values), statistics.pstdev(values) if len(values) > 1 else 0.0)
+
+    def to_json(self) -> dict[str, float]:
+        """``{"mean", "std"}``."""
+        return {"mean": self.mean, "std": self.std}
