@@ -66,9 +66,14 @@ def test_bad_flight_options_exit_2_naming_the_option(argv, named, tmp_path, caps
 
 
 def test_the_scenario_names_the_flight_controller(tmp_path, capsys):
-    assert ControllerSpec().flight == "cascaded"
+    assert ControllerSpec().flight_controller == "cascaded"
     good = yaml.safe_load(TINY + "controller: {flight: cascaded}\n")
-    assert parse_scenario(good).spec.controller.flight == "cascaded"
+    sc = parse_scenario(good)
+    assert sc.spec.controller.flight_controller == "cascaded"
+    # the attribute is not planner.flight's name: replace() keeps the two apart
+    assert sc.replace(flight_controller="mpc").spec.controller.flight_controller == "mpc"
+    assert sc.replace(flight="rrt-connect").spec.planner.flight == "rrt-connect"
+    assert sc.replace(flight="rrt-connect").spec.controller.flight_controller == "cascaded"
     bad = tmp_path / "bad.yaml"
     bad.write_text(TINY + "controller: {flight: pid}\n")
     out = tmp_path / "m.json"

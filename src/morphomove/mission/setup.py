@@ -161,7 +161,7 @@ def resolve_plant(
             else make_sensor(sensor, "sensor")
         )
         if flight_controller is None:
-            flyer = truth.spec.controller.flight
+            flyer = truth.spec.controller.flight_controller
             check_flight_controller(flyer, "controller.flight")
         else:
             flyer = flight_controller

@@ -216,6 +216,9 @@ class ControllerSpec(_Model):
     ``robot.walk_step_length_m`` is an error (two sources for one number).
     """
 
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    # by name too: Scenario.replace round-trips a dump, which holds the attribute's name
+
     horizon: Annotated[int, Field(strict=True, gt=0)] = 3
     """MPC horizon N [sub-steps], :data:`HORIZON_RANGE`."""
     q_diag: tuple[Weight, Weight] = (3.0, 3.0)
@@ -237,11 +240,14 @@ class ControllerSpec(_Model):
     energy model. At least :data:`STEP_RANGE_M`."""
     goal_tolerance_m: Tolerance = 0.05
     """Distance from the goal that counts as reached [m], :data:`TOLERANCE_RANGE_M`."""
-    flight: Annotated[str, Field(strict=True, min_length=1)] = "cascaded"
-    """The flight controller of the plant's flights: a name of
+    flight_controller: Annotated[str, Field(strict=True, min_length=1, alias="flight")] = "cascaded"
+    """``controller.flight``: the flight controller of the plant's flights, a name of
     :func:`morphomove.control.base.flight_controller_names` (``cascaded``, ``mpc``). The
     registry lives above this layer, so the name is checked where the plant is built
-    (:func:`morphomove.sim.registry.make_plant`, key ``controller.flight``, exit 2)."""
+    (:func:`morphomove.sim.registry.make_plant`, key ``controller.flight``, exit 2). The file's
+    key is ``flight``; the attribute is ``flight_controller`` because
+    :meth:`~morphomove.world.scenario.Scenario.replace` takes every section's keys by their own
+    name, and ``flight`` is ``planner.flight`` there."""
 
     @field_validator("horizon")
     @classmethod
@@ -315,10 +321,13 @@ def section_model(loc: Sequence[int | str]) -> type[BaseModel] | None:
 
 
 def allowed_keys(loc: Sequence[int | str]) -> list[str]:
-    """The keys the mapping at ``loc`` accepts (:func:`section_model`), in schema order; empty
-    when the schema does not list them."""
+    """The keys the mapping at ``loc`` accepts (:func:`section_model`), in schema order, as a
+    file spells them (a field's alias, e.g. ``controller.flight``); empty when the schema does
+    not list them."""
     model = section_model(loc)
-    return [] if model is None else list(model.model_fields)
+    if model is None:
+        return []
+    return [f.alias or name for name, f in model.model_fields.items()]
 
 
 def _model_in(annotation: Any) -> type[BaseModel] | None:
