@@ -12,12 +12,15 @@ from morphomove.control.base import flight_controller_names
 from morphomove.control.commands import FlyCommand, ReachCommand
 from morphomove.control.flight import CascadedFlightController
 from morphomove.errors import ScenarioError
+from morphomove.mission.runner import run_mission
+from morphomove.mission.setup import resolve_plant
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.plant import PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.sim.twin.imperfections import Imperfections
 from morphomove.sim.twin.plant import TwinPlant
 from morphomove.sim.twin.state import composite_com_m
+from morphomove.world.scenario import load_scenario
 
 REACH = ReachCommand(0, np.array([0.0, -0.1, -0.1]), duration_s=0.6, hold_s=0.3)
 
@@ -98,3 +101,41 @@ def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
     with pytest.raises(ScenarioError) as info:
         make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="pid")
     assert info.value.key == "controller.flight" and "cascaded" in str(info.value)
+
+
+def _spy(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """Register flight controller ``spy`` (a cascaded controller counting its steps)."""
+    steps: list[int] = []
+
+    class Spy(CascadedFlightController):
+        def step(self, *args, **kw):  # type: ignore[no-untyped-def]
+            steps.append(1)
+            return super().step(*args, **kw)
+
+    monkeypatch.setitem(base._FLIGHT, "spy", lambda vehicle, rotors: Spy(vehicle, rotors))
+    return steps
+
+
+def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypatch):
+    _spy(monkeypatch)
+    sc = load_scenario("paper-barrier")
+    chosen = sc.replace(flight_controller="spy")
+    plant = resolve_plant("twin", chosen, 0)
+    assert type(plant.flight_controller).__name__ == "Spy"  # type: ignore[attr-defined]
+    plant = resolve_plant("twin", chosen, 0, flight_controller="cascaded")
+    assert type(plant.flight_controller) is CascadedFlightController  # type: ignore[attr-defined]
+    with pytest.raises(ScenarioError) as info:
+        resolve_plant("twin", sc.replace(flight_controller="pid"), 0)
+    assert info.value.key == "controller.flight"
+    with pytest.raises(ScenarioError) as info:
+        resolve_plant("twin", sc, 0, flight_controller="pid")
+    assert info.value.key == "flight_controller"
+
+
+@pytest.mark.slow
+def test_a_twin_mission_flies_with_the_scenario_s_flight_controller(monkeypatch):
+    steps = _spy(monkeypatch)
+    sc = load_scenario("paper-barrier").replace(flight_controller="spy")
+    result = run_mission(sc, "twin", seed=0)
+    assert "fly" in result.modes_executed and result.status.ok
+    assert len(steps) > 500  # every flight tick went through it
