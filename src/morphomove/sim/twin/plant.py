@@ -8,8 +8,11 @@ The twin executes commands *physically*: walking streams the gait's joint target
 (:mod:`morphomove.gait.schedule`) to the twelve position servos at :attr:`TwinConfig.walk_tick_s`
 (250 Hz) and the body moves only through foot contacts — the base is never moved or corrected
 by hand. Flying runs a flight controller (the one :meth:`TwinPlant.fly` is given, by default the
-cascaded controller of :mod:`morphomove.control.flight`) on the measured state at
-:attr:`TwinConfig.fly_tick_s` and sends six rotor thrusts, legs held in the standing pose.
+cascaded controller of :mod:`morphomove.control.flight`, or the registered one named by
+``flight_controller``) on the measured state at :attr:`TwinConfig.fly_tick_s` and sends six
+rotor thrusts, legs held in the standing pose; :meth:`TwinPlant.hover` holds the body in the
+air, optionally while one limb reaches (:class:`~morphomove.control.commands.ReachCommand`),
+and the flight state the controller gets carries the limbs' joint angles.
 Between control ticks ``mj_step(model, data, nstep=k)`` advances the physics.
 
 This module is the facade; the concepts live beside it: :mod:`~morphomove.sim.twin.model`
@@ -58,7 +61,8 @@ level (:data:`~morphomove.sim.registry.DISTURBANCES`) picks the magnitudes
 an explicit ``imperfections=`` replaces the level, e.g. one cause alone) and the ``seed``
 draws them once per plant (:func:`~morphomove.sim.twin.imperfections.draw`): the model is built
 with the drawn link lengths, mounting tilts, battery placement and foot friction, the servos
-and rotors carry their drawn offsets and factors, the wind its seed, and the flight controller
+and rotors carry their drawn offsets and factors, the wind (:mod:`morphomove.sim.wind`) its
+seed, and the flight controller
 is built with the drawn mass and inertia *estimates* (the true values times the drawn factors).
 Every :meth:`TwinPlant.reset` then sets the robot down with the level's initial-pose error,
 from the same generator.
