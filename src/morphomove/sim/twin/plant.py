@@ -306,8 +306,9 @@ class TwinPlant:
         """What the flight controller sees: the estimated state, with the limbs' joint angles
         (12,) [rad] as the servo encoders read them (so a model-based controller sees the
         centre of mass move when a limb does)."""
-        joints = self.sim.data.qpos[self.sim.servos.qpos_adr]
-        return replace(self.sensing.flight_state(), joint_angles_rad=np.array(joints))
+        s = self.sensing.flight_state()
+        joints = self.sim.data.qpos[self.sim.servos.qpos_adr]  # fancy indexing: a copy
+        return FlightState(s.position_m, s.velocity_m_s, s.rotation, s.omega_rad_s, joints)
 
     def joint_angles_rad(self) -> NDArray[np.float64]:
         """(4, 3) the limbs' joint angles now [rad] (the servo encoders)."""
