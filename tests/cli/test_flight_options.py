@@ -10,6 +10,7 @@ import yaml
 
 from morphomove.cli import main
 from morphomove.cli.experiment import FLIGHT_NAMES
+from morphomove.errors import ScenarioError
 from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS
 from morphomove.world.scenario import parse_scenario
 from morphomove.world.schema import ControllerSpec
@@ -74,6 +75,10 @@ def test_the_scenario_names_the_flight_controller(tmp_path, capsys):
     assert sc.replace(flight_controller="mpc").spec.controller.flight_controller == "mpc"
     assert sc.replace(flight="rrt-connect").spec.planner.flight == "rrt-connect"
     assert sc.replace(flight="rrt-connect").spec.controller.flight_controller == "cascaded"
+    # one spelling in a file: the attribute's name is not a second key
+    with pytest.raises(ScenarioError, match="unknown key; expected one of .*flight") as bad_key:
+        parse_scenario(yaml.safe_load(TINY + "controller: {flight_controller: mpc}\n"))
+    assert bad_key.value.key == "controller.flight_controller"
     bad = tmp_path / "bad.yaml"
     bad.write_text(TINY + "controller: {flight: pid}\n")
     out = tmp_path / "m.json"

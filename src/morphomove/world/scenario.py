@@ -168,7 +168,8 @@ class Scenario:
         Each keyword is a top-level key of the scenario file (``start``, ``goal``, ``robot``,
         ``planner``, ...; a whole section replaces the section) or a key of the ``world``,
         ``planner`` or ``controller`` section by its own name (``inflation_m``, ``shortcut``,
-        ``obstacles``, ``horizon``, ...; these names are unique across the sections). Values are
+        ``obstacles``, ``horizon``, ``flight_controller`` for ``controller.flight``, ...; these
+        names are unique across the sections). Values are
         given as in the file (obstacles as ``{"box": {"min": [...], "max": [...]}}``).
 
         Examples
@@ -183,12 +184,13 @@ class Scenario:
         TypeError
             For a keyword that is no scenario key.
         """
-        data = self.spec.model_dump(exclude_none=True)
+        data = self.spec.model_dump(exclude_none=True, by_alias=True)  # as a file spells it
         for key, value in changes.items():
             if key in ScenarioSpec.model_fields:
                 data[key] = value
             elif key in _SECTION_OF:
-                data.setdefault(_SECTION_OF[key], {})[key] = value
+                section, file_key = _SECTION_OF[key]
+                data.setdefault(section, {})[file_key] = value
             else:
                 raise TypeError(
                     f"{key!r} is no scenario key; use one of "
@@ -208,17 +210,19 @@ class Scenario:
         )
 
 
-_SECTION_OF: dict[str, str] = {
-    key: section
+_SECTION_OF: dict[str, tuple[str, str]] = {
+    name: (section, field.alias or name)
     for section, model in (
         ("world", WorldSpec),
         ("planner", PlannerSpec),
         ("controller", ControllerSpec),
     )
-    for key in model.model_fields
+    for name, field in model.model_fields.items()
 }
-"""Section of each key that :meth:`Scenario.replace` accepts by its own name (the names are
-unique across the sections and the top level, a test checks it)."""
+"""Section and file key of each key that :meth:`Scenario.replace` accepts by its attribute's
+name (the names are unique across the sections and the top level, a test checks it; a file key
+that is not, ``controller.flight`` beside ``planner.flight``, has an attribute name that is:
+``flight_controller``)."""
 
 
 def builtin_names() -> list[str]:

@@ -216,9 +216,6 @@ class ControllerSpec(_Model):
     ``robot.walk_step_length_m`` is an error (two sources for one number).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
-    # by name too: Scenario.replace round-trips a dump, which holds the attribute's name
-
     horizon: Annotated[int, Field(strict=True, gt=0)] = 3
     """MPC horizon N [sub-steps], :data:`HORIZON_RANGE`."""
     q_diag: tuple[Weight, Weight] = (3.0, 3.0)
@@ -246,8 +243,8 @@ class ControllerSpec(_Model):
     registry lives above this layer, so the name is checked where the plant is built
     (:func:`morphomove.sim.registry.make_plant`, key ``controller.flight``, exit 2). The file's
     key is ``flight``; the attribute is ``flight_controller`` because
-    :meth:`~morphomove.world.scenario.Scenario.replace` takes every section's keys by their own
-    name, and ``flight`` is ``planner.flight`` there."""
+    :meth:`~morphomove.world.scenario.Scenario.replace` takes every section's keys by their
+    attribute's name, and ``flight`` is ``planner.flight`` there."""
 
     @field_validator("horizon")
     @classmethod
