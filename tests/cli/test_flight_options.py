@@ -76,7 +76,7 @@ def test_the_scenario_names_the_flight_controller(tmp_path, capsys):
     assert sc.replace(flight="rrt-connect").spec.planner.flight == "rrt-connect"
     assert sc.replace(flight="rrt-connect").spec.controller.flight_controller == "cascaded"
     # one spelling in a file: the attribute's name is not a second key
-    with pytest.raises(ScenarioError, match="unknown key; expected one of .*flight") as bad_key:
+    with pytest.raises(ScenarioError, match=r"unknown key; expected one of .*flight") as bad_key:
         parse_scenario(yaml.safe_load(TINY + "controller: {flight_controller: mpc}\n"))
     assert bad_key.value.key == "controller.flight_controller"
     bad = tmp_path / "bad.yaml"
