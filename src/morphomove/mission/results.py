@@ -149,6 +149,8 @@ class MissionResult:
     sensor : the plant's sensor (:mod:`morphomove.sim.sensors`; empty: not declared)
     disturbance : the plant's disturbance level
         (:attr:`~morphomove.sim.plant.PlantCapabilities.disturbance`)
+    flight_controller : the plant's flight controller (empty: it flies without one,
+        :attr:`~morphomove.sim.plant.PlantCapabilities.flight_controller`)
     message : what went wrong, if anything
     wall_time_s : wall time of the whole run [s]
     objective : the planner every round planned with (``paper``: Algorithm 1)
@@ -176,6 +178,7 @@ class MissionResult:
     objective: str = ""
     sensor: str = ""
     disturbance: str = ""
+    flight_controller: str = ""
     replan: bool = True
     plans: tuple[Plan, ...] = ()
     executed: Plan | None = None
@@ -231,6 +234,7 @@ class MissionResult:
                 "seed": self.seed,
                 "sensor": self.sensor,
                 "disturbance": self.disturbance,
+                "flight_controller": self.flight_controller,
                 "message": self.message,
                 "modes_executed": self.modes_executed,
                 "events": [e.to_json() for e in self.events],

@@ -210,6 +210,7 @@ def run_mission(
         seed=seed,
         sensor=built.capabilities.sensor,
         disturbance=built.capabilities.disturbance,
+        flight_controller=built.capabilities.flight_controller,
         message=mission.message if mission.status is not ExitStatus.REACHED else "",
         wall_time_s=time.perf_counter() - t_wall,
         objective=the_planner.name,

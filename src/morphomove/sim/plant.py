@@ -65,6 +65,9 @@ class PlantCapabilities:
     sensor : the registered name of the sensor its :meth:`Plant.observe` estimate comes from
         (:mod:`morphomove.sim.sensors`; empty: not declared)
     disturbance : see the attribute
+    flight_controller : the registered name of the flight controller its flights use when given
+        none (:func:`~morphomove.control.base.flight_controller_names`; empty: it flies without
+        one, as the kinematic plant flies its paths exactly)
     """
 
     name: str
@@ -74,6 +77,7 @@ class PlantCapabilities:
     disturbance: str = ""
     """The disturbance level its hardware model is (``none``, ``default``, ``rough``;
     ``custom`` for other magnitudes, e.g. one cause alone; empty: not declared)."""
+    flight_controller: str = ""
 
 
 FrameHook = Callable[[Any, Any], None]

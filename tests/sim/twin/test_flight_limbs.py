@@ -122,8 +122,11 @@ def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypat
     chosen = sc.replace(flight_controller="spy")
     plant = resolve_plant("twin", chosen, 0)
     assert type(plant.flight_controller).__name__ == "Spy"  # type: ignore[attr-defined]
+    assert plant.capabilities.flight_controller == "spy"  # declared, so missions record it
     plant = resolve_plant("twin", chosen, 0, flight_controller="cascaded")
     assert type(plant.flight_controller) is CascadedFlightController  # type: ignore[attr-defined]
+    assert plant.capabilities.flight_controller == "cascaded"
+    assert resolve_plant("kinematic", chosen, 0).capabilities.flight_controller == ""
     with pytest.raises(ScenarioError) as info:
         resolve_plant("twin", sc.replace(flight_controller="pid"), 0)
     assert info.value.key == "controller.flight"
@@ -139,3 +142,4 @@ def test_a_twin_mission_flies_with_the_scenario_s_flight_controller(monkeypatch)
     result = run_mission(sc, "twin", seed=0)
     assert "fly" in result.modes_executed and result.status.ok
     assert len(steps) > 500  # every flight tick went through it
+    assert result.to_json()["flight_controller"] == "spy"

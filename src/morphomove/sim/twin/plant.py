@@ -255,6 +255,7 @@ class TwinPlant:
             renders=True,
             sensor=self.sensing.name,
             disturbance=level,
+            flight_controller=flight_controller,
         )
 
     # ------------------------------------------------------------------ declared
