@@ -30,6 +30,7 @@ LAYERS = [
     {"sim"},
     {"mission"},
     {"record"},
+    {"batch"},
     {"viz"},
     {"cli", "__main__"},
 ]

@@ -71,7 +71,7 @@ _EXPORTS: dict[str, str] = {
     "NullObstacleSensor": "morphomove.mission.sensing",
     "RangeObstacleSensor": "morphomove.mission.sensing",
     "run_experiment": "morphomove.mission.experiments",
-    "paper_table": "morphomove.mission.experiments",
+    "paper_table": "morphomove.batch.tables",
     "experiment_names": "morphomove.mission.experiments",
     # outcomes and errors
     "ExitStatus": "morphomove.status",
@@ -148,6 +148,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, eagerly
+    from morphomove.batch.tables import paper_table
     from morphomove.control.base import (
         FlightController,
         WalkController,
@@ -163,7 +164,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, eagerly
         PoseMeasurement,
     )
     from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
-    from morphomove.mission.experiments import experiment_names, paper_table, run_experiment
+    from morphomove.mission.experiments import experiment_names, run_experiment
     from morphomove.mission.results import MissionResult
     from morphomove.mission.runner import run_mission
     from morphomove.mission.sensing import (

@@ -2,9 +2,10 @@ import json
 
 import pytest
 
+from morphomove.batch.tables import ablation
 from morphomove.cli import main
 from morphomove.errors import ScenarioError
-from morphomove.mission.ablation import ALL, IDEAL, ablation
+from morphomove.mission.ablation import ALL, IDEAL
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.kinematic import SLIP_CAUSES, SlipModel
 from morphomove.sim.registry import make_plant, plant_causes

@@ -2,11 +2,11 @@ import json
 
 import pytest
 
+from morphomove.batch.tables import paper_table
 from morphomove.errors import ScenarioError
 from morphomove.mission.experiments import (
     comparison_json,
     experiment_path,
-    paper_table,
     run_experiment,
 )
 from morphomove.status import ExitStatus

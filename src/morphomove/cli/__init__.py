@@ -231,6 +231,41 @@ def add_plant_options(
     )
 
 
+def backend_name(text: str) -> str:
+    """argparse ``type`` of ``--backend``: a backend of :mod:`morphomove.batch.backends`."""
+    from morphomove.batch.backends import backend_names
+
+    return _registered(text, backend_names(), "backend")
+
+
+def add_batch_options(parser: argparse.ArgumentParser) -> None:
+    """The options of the commands that run batches (``experiment paper-table`` and
+    ``ablation``, ``compare``, ``sweep``): ``--jobs``, ``--backend`` and ``--address``
+    (:mod:`morphomove.batch.backends`)."""
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="trials at once (default: all cores; 1: in this process, no pool); the local "
+        "cluster's size with --backend ray or dask and no --address",
+    )
+    parser.add_argument(
+        "--backend",
+        type=backend_name,
+        default="local",
+        help="where the trials run: local (joblib processes, the default), ray or dask "
+        "(the 'ray' / 'dask' extras; a local cluster unless --address)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="a running cluster: Ray (auto, host:6379, ray://host:10001) or Dask scheduler "
+        "(tcp://host:8786)",
+    )
+
+
 OUTPUT_SUFFIXES: dict[str, Collection[str]] = {
     "--plot": FIGURE_SUFFIXES,
     "--schedule-plot": FIGURE_SUFFIXES,

@@ -18,9 +18,10 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from morphomove.cli import add_plant_options, positive_int, walk_controller
+from morphomove.cli import add_batch_options, add_plant_options, positive_int, walk_controller
 
 if TYPE_CHECKING:
+    from morphomove.batch.trial import Override
     from morphomove.control.base import WalkSettings
     from morphomove.mission.experiments import ExperimentRun
 
@@ -64,6 +65,7 @@ def register(sub: Any) -> None:
         help="the MPC's stage cost: the predicted positions at the gait-cycle ends (cycle_end, "
         "the default) or every predicted sub-step, the paper's literal cost (all)",
     )
+    add_batch_options(p)  # paper-table and ablation
     p.add_argument("--json", metavar="OUT", default=None, help="write the results as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a figure")
     p.add_argument(
@@ -97,29 +99,45 @@ def _write_outputs(
     args: argparse.Namespace,
     plotted: Sequence[ExperimentRun],
     document: Callable[[], dict[str, Any]],
+    plot: Callable[[str], None] | None = None,
 ) -> None:
-    """``--plot``: the figure of the ``plotted`` runs; ``--json``: ``document()``; a ``wrote``
-    line for each."""
+    """``--plot``: ``plot(path)`` (default: the figure of the ``plotted`` runs); ``--json``:
+    ``document()``; a ``wrote`` line for each."""
     from morphomove.io import write_json
 
     if args.plot:
-        from morphomove.viz.experiment_plot import save_experiment_plot
+        if plot is None:
+            from morphomove.viz.experiment_plot import save_experiment_plot
 
-        save_experiment_plot(plotted, args.plot)
+            save_experiment_plot(plotted, args.plot)
+        else:
+            plot(args.plot)
         print(f"wrote {args.plot}")
     if args.json:
         write_json(args.json, document())
         print(f"wrote {args.json}")
 
 
-def _paper_table(args: argparse.Namespace, settings: WalkSettings) -> int:
+def _overrides(args: argparse.Namespace) -> tuple[Override, ...]:
+    """The trials' ``controller:`` settings from ``--penalise`` and ``--horizon``."""
+    out: tuple[Override, ...] = (("controller.penalise", args.penalise),)
+    if args.horizon is not None:
+        out += (("controller.horizon", args.horizon),)
+    return out
+
+
+def _paper_table(args: argparse.Namespace) -> int:
     """``NAME = paper-table``: print Table III over ``--seeds`` seeds, plot the runs of
     ``--seed``."""
-    from morphomove.mission.experiments import CONTROLLERS, paper_table
+    from morphomove.batch.backends import open_backend
+    from morphomove.batch.tables import paper_table
+    from morphomove.mission.experiments import CONTROLLERS
     from morphomove.progress import ProgressReporter
-    from morphomove.robot import DEFAULT_PARAMS
 
-    with ProgressReporter("paper-table", total=args.seeds * len(CONTROLLERS)) as bar:
+    with (
+        open_backend(args.backend, args.jobs, args.address) as backend,
+        ProgressReporter("paper-table", total=args.seeds * len(CONTROLLERS)) as bar,
+    ):
 
         def progress(text: str) -> None:  # one call per seed x controller
             bar.say(text)
@@ -130,11 +148,11 @@ def _paper_table(args: argparse.Namespace, settings: WalkSettings) -> int:
             args.seeds,
             args.seed,
             args.disturbance or "default",
-            DEFAULT_PARAMS,
-            settings,
+            _overrides(args),
             progress=progress,
             sensor=args.sensor,
             cause=args.cause[0] if args.cause else None,
+            backend=backend,
         )
     print(table.format())
     first = [r for r in table.runs if r.seed == args.seed]
@@ -142,18 +160,21 @@ def _paper_table(args: argparse.Namespace, settings: WalkSettings) -> int:
     return 0
 
 
-def _ablation(args: argparse.Namespace, settings: WalkSettings) -> int:
+def _ablation(args: argparse.Namespace) -> int:
     """``NAME = ablation``: the straight line with each disturbance cause alone, over
     ``--seeds`` seeds from ``--seed`` (open loop unless ``--controller``)."""
-    from morphomove.mission.ablation import ALL, IDEAL, ablation
+    from morphomove.batch.backends import open_backend
+    from morphomove.batch.tables import ablation
+    from morphomove.mission.ablation import ablation_rows
     from morphomove.progress import ProgressReporter
-    from morphomove.robot import DEFAULT_PARAMS
-    from morphomove.sim.registry import plant_causes
 
-    causes = args.cause if args.cause is not None else list(plant_causes(args.sim))
+    rows = ablation_rows(args.sim, args.cause)  # an unknown cause: exit 2 before any work
     controllers = [args.controller] if args.controller else ["open-loop"]
-    total = (len(causes) + len((IDEAL, ALL))) * args.seeds * len(controllers)
-    with ProgressReporter("ablation", total=total) as bar:
+    total = len(rows) * args.seeds * len(controllers)
+    with (
+        open_backend(args.backend, args.jobs, args.address) as backend,
+        ProgressReporter("ablation", total=total) as bar,
+    ):
 
         def progress(text: str) -> None:  # one call per run
             bar.say(text)
@@ -166,23 +187,20 @@ def _ablation(args: argparse.Namespace, settings: WalkSettings) -> int:
             args.disturbance or "default",
             args.sensor,
             controllers,
-            causes,
-            DEFAULT_PARAMS,
-            settings,
+            args.cause,
+            _overrides(args),
             progress=progress,
+            backend=backend,
         )
     print(table.format())
     doc = table.to_json()
-    if args.plot:
+
+    def plot(path: str) -> None:
         from morphomove.viz.ablation_plot import save_ablation_plot
 
-        save_ablation_plot(doc, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        from morphomove.io import write_json
+        save_ablation_plot(doc, path)
 
-        write_json(args.json, doc)
-        print(f"wrote {args.json}")
+    _write_outputs(args, table.runs, lambda: doc, plot)
     return 0
 
 
@@ -238,13 +256,13 @@ def run(args: argparse.Namespace) -> int:
             f"unknown simulator {args.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
         )
     if args.name == "ablation":
-        return _ablation(args, settings)
+        return _ablation(args)
     if args.cause is not None and len(args.cause) > 1:
         raise ScenarioError(
             f"one cause at a time outside the ablation, got {', '.join(args.cause)}", "--cause"
         )
     if args.name == "paper-table":
-        return _paper_table(args, settings)
+        return _paper_table(args)
     runs = _experiments(args, settings)
     if len(runs) == 2:
         doc = comparison_json(runs)

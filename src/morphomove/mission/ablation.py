@@ -1,6 +1,7 @@
 """Where the drift comes from: the straight-line walk with each disturbance cause alone.
 
-``morphomove experiment ablation`` walks the paper's straight line (Table III: 0 -> 3.6 m along
+``morphomove experiment ablation`` (the batch :func:`morphomove.batch.tables.ablation`) walks
+the paper's straight line (Table III: 0 -> 3.6 m along
 +x) over K seeds once with the ideal plant, once with every cause of the ``disturbance`` level
 on, and once per cause with that cause alone
 (:func:`~morphomove.sim.registry.make_plant`'s ``cause``; the twin's causes are
@@ -18,17 +19,14 @@ add roughly in quadrature, and a heading error's drift grows with the distance w
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from morphomove.control.base import WalkSettings, make_walk_controller, walk_settings
 from morphomove.errors import ScenarioError
-from morphomove.mission.experiments import ExperimentRun, Stat, run_experiment
-from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
+from morphomove.mission.experiments import ExperimentRun, Stat
 from morphomove.sim.registry import plant_causes
 from morphomove.sim.sensors import DEFAULT_SENSOR
-from morphomove.world.schema import ControllerSpec
 
 IDEAL = "none"
 """The row of the ideal plant (every cause off)."""
@@ -60,6 +58,32 @@ class Ablation:
     controllers: tuple[str, ...]
     stats: dict[str, dict[str, dict[str, Stat]]]
     runs: list[ExperimentRun] = field(default_factory=list)
+
+    @classmethod
+    def of(
+        cls,
+        sim: str,
+        level: str,
+        sensor: str | None,
+        seeds: list[int],
+        controllers: Sequence[str],
+        rows: Sequence[str],
+        runs: list[ExperimentRun],
+    ) -> Ablation:
+        """The table of ``runs``: for each of ``rows`` (:func:`ablation_rows`), each
+        controller, each seed, in that order."""
+        stats: dict[str, dict[str, dict[str, Stat]]] = {}
+        k = len(seeds)
+        for i, row in enumerate(rows):
+            stats[row] = {}
+            for j, ctl in enumerate(controllers):
+                these = runs[(i * len(controllers) + j) * k :][:k]
+                stats[row][ctl] = {
+                    key: Stat.of([getattr(r.metrics, key) for r in these]) for key in METRICS
+                }
+        return cls(
+            sim, level, sensor or DEFAULT_SENSOR, list(seeds), tuple(controllers), stats, runs
+        )
 
     def format(self) -> str:
         """The table as text, in cm."""
@@ -121,28 +145,15 @@ def _row_of(run: ExperimentRun) -> str:
     return IDEAL if run.disturbance == IDEAL else ALL
 
 
-def ablation(
-    sim: str = "twin",
-    seeds: int = 5,
-    first_seed: int = 0,
-    level: str = "default",
-    sensor: str | None = None,
-    controllers: Sequence[str] = ("open-loop",),
-    causes: Sequence[str] | None = None,
-    params: MorphoGearParams = DEFAULT_PARAMS,
-    settings: WalkSettings | None = None,
-    progress: Callable[[str], None] | None = None,
-) -> Ablation:
-    """Walk ``straight-line`` for seeds ``first_seed .. first_seed + seeds - 1`` with each
-    controller: ideal, every cause of ``level`` on, then each of ``causes`` (``None``: every
-    cause the plant offers, :func:`~morphomove.sim.registry.plant_causes`) alone.
-
-    ``progress`` (optional) is called with one line of text per run.
+def ablation_rows(sim: str, causes: Sequence[str] | None = None) -> list[str]:
+    """The rows of the ablation of plant ``sim``: :data:`IDEAL`, :data:`ALL`, then each of
+    ``causes`` (``None``: every cause the plant offers,
+    :func:`~morphomove.sim.registry.plant_causes`).
 
     Raises
     ------
     ScenarioError
-        Unknown plant, level, sensor or cause (from the plant registry).
+        Unknown plant or cause (from the plant registry), on key ``cause``.
     """
     offered = plant_causes(sim)
     rows = list(causes) if causes is not None else list(offered)
@@ -153,40 +164,9 @@ def ablation(
             f"{', '.join(offered) or 'none'}",
             "cause",
         )
-    if settings is None:
-        settings = walk_settings(ControllerSpec(), params)
-    walkers = {c: make_walk_controller(c, params, settings.mpc) for c in controllers}
-    seed_list = list(range(first_seed, first_seed + seeds))
-    runs: list[ExperimentRun] = []
-    stats: dict[str, dict[str, dict[str, Stat]]] = {}
-    for row in [IDEAL, ALL, *rows]:
-        disturbance = IDEAL if row == IDEAL else level
-        cause = None if row in (IDEAL, ALL) else row
-        per: dict[str, dict[str, Stat]] = {}
-        for ctl in controllers:
-            these = []
-            for seed in seed_list:
-                run = run_experiment(
-                    "straight-line",
-                    ctl,
-                    sim,
-                    seed,
-                    disturbance,
-                    params,
-                    walker=walkers[ctl],
-                    settings=settings,
-                    sensor=sensor,
-                    cause=cause,
-                )
-                these.append(run)
-                if progress is not None:
-                    progress(
-                        f"{row} seed {seed} {ctl}: RMSE {run.metrics.rmse_m * 100:.2f} cm, "
-                        f"max {run.metrics.max_error_m * 100:.2f} cm"
-                    )
-            per[ctl] = {key: Stat.of([getattr(r.metrics, key) for r in these]) for key in METRICS}
-            runs += these
-        stats[row] = per
-    return Ablation(
-        sim, level, sensor or DEFAULT_SENSOR, seed_list, tuple(controllers), stats, runs
-    )
+    return [IDEAL, ALL, *rows]
+
+
+def row_disturbance(row: str, level: str) -> tuple[str, str | None]:
+    """The plant's ``(disturbance level, cause)`` of ablation row ``row``."""
+    return (IDEAL if row == IDEAL else level), (None if row in (IDEAL, ALL) else row)

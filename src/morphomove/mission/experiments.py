@@ -6,7 +6,8 @@
   turn to -y (our stand-in for Fig. 8, whose exact path the paper does not give). The robot
   keeps its yaw and walks every direction with unequal sub-steps.
 * ``paper-table``: ``straight-line`` with and without MPC over K seeds, printed beside the
-  paper's Table III.
+  paper's Table III (:class:`PaperTable`; the runs are a batch,
+  :func:`morphomove.batch.tables.paper_table`).
 
 Each run walks from the path's first point with the chosen controller on a plant from
 :func:`morphomove.sim.registry.make_plant`, sensing with the chosen sensor
@@ -216,6 +217,26 @@ class PaperTable:
     runs: list[ExperimentRun] = field(default_factory=list)
     sensor: str = DEFAULT_SENSOR
 
+    @classmethod
+    def of(
+        cls, sim: str, seeds: list[int], runs: list[ExperimentRun], sensor: str | None = None
+    ) -> PaperTable:
+        """The table of ``runs`` (``straight-line`` with each of :data:`CONTROLLERS` for every
+        seed of ``seeds``, in that order), walked on plant ``sim`` with ``sensor`` (``None``:
+        :data:`~morphomove.sim.sensors.DEFAULT_SENSOR`)."""
+
+        def stat(ctl: str, key: str) -> Stat:
+            return Stat.of([getattr(r.metrics, key) for r in runs if r.controller == ctl])
+
+        rm: dict[str, Stat] = {c: stat(c, "rmse_m") for c in CONTROLLERS}
+        mx: dict[str, Stat] = {c: stat(c, "max_error_m") for c in CONTROLLERS}
+        fe: dict[str, Stat] = {c: stat(c, "final_error_m") for c in CONTROLLERS}
+        imp = {
+            "rmse": improvement_percent(rm["open-loop"].mean, rm["mpc"].mean),
+            "max_error": improvement_percent(mx["open-loop"].mean, mx["mpc"].mean),
+        }
+        return cls(sim, list(seeds), rm, mx, fe, imp, list(runs), sensor or DEFAULT_SENSOR)
+
     def format(self) -> str:
         """Table III, the paper's figures beside ours (mean ± std over the seeds), in cm."""
         k = len(self.seeds)
@@ -282,58 +303,3 @@ class PaperTable:
             "reference": first_mpc.reference_m.tolist(),
             "trajectory": np.round([p.as_row() for p in first_mpc.log.poses], 9).tolist(),
         }
-
-
-def paper_table(
-    sim: str = "kinematic",
-    seeds: int = 10,
-    first_seed: int = 0,
-    disturbance: str = "default",
-    params: MorphoGearParams = DEFAULT_PARAMS,
-    settings: WalkSettings | None = None,
-    progress: Any = None,
-    sensor: str | None = None,
-    cause: str | None = None,
-) -> PaperTable:
-    """Run ``straight-line`` with both controllers for seeds ``first_seed .. first_seed + K - 1``.
-
-    ``settings``, ``sensor``, ``cause``: as in :func:`run_experiment`. ``progress`` (optional)
-    is called with one line of text per run.
-    """
-    if settings is None:
-        settings = walk_settings(ControllerSpec(), params)
-    walkers = {c: make_walk_controller(c, params, settings.mpc) for c in CONTROLLERS}
-    runs: list[ExperimentRun] = []
-    seed_list = list(range(first_seed, first_seed + seeds))
-    for seed in seed_list:
-        for ctl in CONTROLLERS:
-            run = run_experiment(
-                "straight-line",
-                ctl,
-                sim,
-                seed,
-                disturbance,
-                params,
-                walker=walkers[ctl],
-                settings=settings,
-                sensor=sensor,
-                cause=cause,
-            )
-            runs.append(run)
-            if progress is not None:
-                progress(
-                    f"seed {seed} {ctl}: RMSE {run.metrics.rmse_m * 100:.2f} cm, "
-                    f"max {run.metrics.max_error_m * 100:.2f} cm ({run.log.status.value})"
-                )
-
-    def stat(ctl: str, key: str) -> Stat:
-        return Stat.of([getattr(r.metrics, key) for r in runs if r.controller == ctl])
-
-    rm: dict[str, Stat] = {c: stat(c, "rmse_m") for c in CONTROLLERS}
-    mx: dict[str, Stat] = {c: stat(c, "max_error_m") for c in CONTROLLERS}
-    fe: dict[str, Stat] = {c: stat(c, "final_error_m") for c in CONTROLLERS}
-    imp = {
-        "rmse": improvement_percent(rm["open-loop"].mean, rm["mpc"].mean),
-        "max_error": improvement_percent(mx["open-loop"].mean, mx["mpc"].mean),
-    }
-    return PaperTable(sim, seed_list, rm, mx, fe, imp, runs, sensor or DEFAULT_SENSOR)

@@ -1,0 +1,237 @@
+"""Where the trials of a batch run: a small :class:`Backend` role and its registry.
+
+A backend maps a picklable top-level function over a list of picklable items and yields the
+results **in the items' order** (whatever order the workers finish in), so a batch's output
+does not depend on the backend or the number of workers. The engines do the scheduling; this
+module only opens and closes them:
+
+* ``local`` (:class:`LocalBackend`): joblib's ``loky`` process pool on this machine,
+  ``jobs`` workers; ``jobs = 1`` runs in this process, no pool. The pool is loky's reusable
+  executor: a second batch in the same process reuses its warm workers.
+* ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
+  the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
+  on this machine by ``ray start --head``), or, without an address, on a local Ray instance of
+  ``jobs`` CPUs started for the batch and shut down after.
+* ``dask`` (:class:`DaskBackend`, ``pip install morphomove[dask]``): ``Client.map`` on the
+  scheduler at ``address`` (``tcp://host:8786``), or on a local cluster of ``jobs``
+  single-threaded worker processes started for the batch and closed after.
+
+Workers import ``morphomove`` themselves: on a cluster it must be installed (the same version)
+on every node. Register another engine with :func:`register_backend`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections.abc import Callable, Iterator, Sequence
+from types import TracebackType
+from typing import Any, Protocol, TypeVar
+
+import joblib
+
+from morphomove.batch.trial import TrialResult, TrialSpec, run_trial
+from morphomove.errors import ScenarioError
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+class Backend(Protocol):
+    """An engine running a batch (module docstring)."""
+
+    name: str
+    workers: int
+    """How many trials run at once (the cluster's CPUs for a running cluster, if known)."""
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """``fn(item)`` for each item, yielded in the order of ``items``."""
+        ...
+
+    def close(self) -> None:
+        """Release what the backend started (a local cluster); idempotent."""
+        ...
+
+
+def default_jobs() -> int:
+    """All the cores this process may run on (``--jobs`` default)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - macOS, Windows
+        return os.cpu_count() or 1
+
+
+class LocalBackend:
+    """joblib ``loky`` workers on this machine; ``jobs = 1``: in this process."""
+
+    name = "local"
+
+    def __init__(self, jobs: int, address: str | None = None) -> None:
+        if address is not None:
+            raise ScenarioError("the local backend takes no --address", "--address")
+        self.workers = max(1, jobs)
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """Ordered results; in process when one worker (or one item) is enough."""
+        n = min(self.workers, len(items))
+        if n <= 1:
+            yield from (fn(item) for item in items)
+            return
+        parallel = joblib.Parallel(n_jobs=n, backend="loky", return_as="generator")
+        yield from parallel(joblib.delayed(fn)(item) for item in items)
+
+    def close(self) -> None:
+        """Nothing to release (loky keeps its reusable pool for the next batch)."""
+
+
+class RayBackend:
+    """Ray tasks on a running cluster (``address``) or a local instance started here."""
+
+    name = "ray"
+
+    def __init__(self, jobs: int, address: str | None = None) -> None:
+        ray = _optional("ray", "ray")
+        self._ray = ray
+        self._started = False
+        if not ray.is_initialized():
+            kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            if address is None:
+                kw["num_cpus"] = max(1, jobs)
+            ray.init(address=address, **kw)
+            self._started = True
+        self.workers = int(ray.cluster_resources().get("CPU", jobs))
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """Submit every item as a one-CPU task; yield the results in order."""
+        remote = self._ray.remote(num_cpus=1)(fn)
+        refs = [remote.remote(item) for item in items]
+        try:
+            for ref in refs:
+                yield self._ray.get(ref)
+        finally:
+            for ref in refs:  # an interrupted batch leaves no task running
+                self._ray.cancel(ref, force=True)
+
+    def close(self) -> None:
+        """Shut down the Ray instance this backend started."""
+        if self._started:
+            self._ray.shutdown()
+            self._started = False
+
+
+class DaskBackend:
+    """``dask.distributed`` on a running scheduler (``address``) or a local cluster."""
+
+    name = "dask"
+
+    def __init__(self, jobs: int, address: str | None = None) -> None:
+        distributed = _optional("distributed", "dask")
+        self._cluster = None
+        if address is None:
+            self._cluster = distributed.LocalCluster(
+                n_workers=max(1, jobs),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            self._client = distributed.Client(self._cluster)
+        else:
+            self._client = distributed.Client(address)
+        self.workers = max(1, sum(self._client.nthreads().values()))
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """``Client.map`` (``pure=False``: every item runs); yield the results in order."""
+        futures = self._client.map(fn, list(items), pure=False)
+        try:
+            for future in futures:
+                yield future.result()
+        finally:
+            self._client.cancel(futures)
+
+    def close(self) -> None:
+        """Close the client and the local cluster this backend started."""
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+
+def _optional(module: str, extra: str) -> Any:
+    """Import an optional engine, or say which extra installs it (exit 2)."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise ScenarioError(
+            f"the {extra} backend needs {module}: pip install 'morphomove[{extra}]'", "--backend"
+        ) from None
+
+
+BackendFactory = Callable[[int, "str | None"], Backend]
+
+_BACKENDS: dict[str, BackendFactory] = {
+    "local": LocalBackend,
+    "ray": RayBackend,
+    "dask": DaskBackend,
+}
+
+
+def register_backend(name: str, factory: BackendFactory) -> None:
+    """Make ``factory(jobs, address)`` available as backend ``name`` (``--backend NAME``)."""
+    _BACKENDS[name] = factory
+
+
+def backend_names() -> list[str]:
+    """The registered backends."""
+    return list(_BACKENDS)
+
+
+class open_backend:
+    """Context manager: backend ``name`` with ``jobs`` workers (``None``: :func:`default_jobs`)
+    at ``address``, closed on leaving the block.
+
+    Raises
+    ------
+    ScenarioError
+        On ``--backend`` for an unknown name or a missing optional engine, on ``--address``
+        for an address the local backend cannot use.
+    """
+
+    def __init__(self, name: str = "local", jobs: int | None = None, address: str | None = None):
+        if name not in _BACKENDS:
+            raise ScenarioError(
+                f"unknown backend {name!r}; choose one of {', '.join(_BACKENDS)}", "--backend"
+            )
+        self.backend = _BACKENDS[name](jobs if jobs is not None else default_jobs(), address)
+
+    def __enter__(self) -> Backend:
+        return self.backend
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.backend.close()
+
+
+def run_trials(
+    specs: Sequence[TrialSpec],
+    backend: Backend,
+    on_result: Callable[[int, TrialResult], None] | None = None,
+) -> list[TrialResult]:
+    """:func:`~morphomove.batch.trial.run_trial` of every spec on ``backend``, in the specs'
+    order; ``on_result(index, result)`` as each comes back (in that order)."""
+    results = []
+    for i, result in enumerate(backend.map(run_trial, specs)):
+        results.append(result)
+        if on_result is not None:
+            on_result(i, result)
+    return results
+
+
+def in_process() -> Backend:
+    """The backend running everything in this process (``local`` with one worker)."""
+    return LocalBackend(1)
