@@ -41,6 +41,7 @@ COMMAND_MODULES = (
     "mission",
     "experiment",
     "compare",
+    "sweep",
     "view",
     "export_model",
 )

@@ -1,5 +1,5 @@
 """``morphomove compare [--objectives ...] [--random N] [--seed S] [--flight NAME] [--json OUT]
-[--plot OUT.png]``.
+[--plot OUT.png] [--jobs N] [--backend local|ray|dask] [--address A]``.
 
 Plans a suite of scenarios (the built-ins plus ``N`` seeded random worlds of
 :mod:`morphomove.world.random_worlds`) with every objective and compares each plan's energy,
@@ -9,6 +9,12 @@ Algorithm 1 on the same scenario. Every plan is checked with
 a terminal, :mod:`morphomove.progress`; a one-line notice when the planning kernels compile);
 the summary table to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done;
 2 bad arguments.
+
+The scenarios are planned on ``--jobs`` workers of a backend (:mod:`morphomove.batch.backends`;
+default: every core of this machine), each worker loading the planning kernels once before its
+first plan; the rows come back in the suite's order, so the JSON is the same for any
+``--jobs`` except the planning times, which are measured on a busier machine with more
+workers (use ``--jobs 1`` to compare planning times).
 
 ``--flight NAME`` (a sampling-based ``planner.flight``: ``rrt-connect``, ``rrtstar``,
 ``informed-rrtstar``, ``bitstar``) adds a second table: on every scenario where the paper's
@@ -27,7 +33,7 @@ import statistics
 from dataclasses import dataclass, replace
 from typing import Any
 
-from morphomove.cli import check_output_paths, non_negative_int
+from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
 from morphomove.errors import ScenarioError
 
 DEFAULT_OBJECTIVES = ("paper", "energy", "time", "distance")
@@ -62,6 +68,7 @@ def register(sub: Any) -> None:
         help="also compare the paper planner's flight legs planned by this OMPL planner "
         "(rrt-connect, rrtstar, informed-rrtstar, bitstar) against its 3D A* legs",
     )
+    add_batch_options(p)
     p.add_argument("--json", metavar="OUT", default=None, help="write every number as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a comparison figure")
     p.set_defaults(func=run)
@@ -243,16 +250,54 @@ def parse_objectives(text: str) -> list[str]:
     return ["paper"] + [n for n in dict.fromkeys(names) if n != "paper"]
 
 
+def suite_sources(n_random: int, seed: int) -> list[str | dict[str, Any]]:
+    """The suite as picklable sources: the built-in scenarios' names, then the mappings of
+    ``n_random`` random worlds (:func:`~morphomove.world.random_worlds.random_suite`)."""
+    from morphomove.world.random_worlds import random_suite
+    from morphomove.world.scenario import builtin_names
+
+    return [*builtin_names(), *random_suite(n_random, seed)]
+
+
+def scenario_of(source: str | dict[str, Any], shortcut: bool) -> Any:
+    """The :class:`Scenario` of a :func:`suite_sources` entry (``shortcut`` False: without
+    line-of-sight shortcutting)."""
+    from morphomove.world.scenario import load_scenario, parse_scenario
+
+    if isinstance(source, str):
+        scenario = load_scenario(source)
+    else:
+        scenario = parse_scenario(source, str(source["name"]))
+    return scenario if shortcut else scenario.replace(shortcut=False)
+
+
 def build_suite(n_random: int, seed: int, shortcut: bool) -> list[Any]:
     """The built-in scenarios plus ``n_random`` random worlds, as :class:`Scenario` s."""
-    from morphomove.world.random_worlds import random_suite
-    from morphomove.world.scenario import builtin_names, load_scenario, parse_scenario
+    return [scenario_of(s, shortcut) for s in suite_sources(n_random, seed)]
 
-    suite = [load_scenario(n) for n in builtin_names()]
-    suite += [parse_scenario(d, str(d["name"])) for d in random_suite(n_random, seed)]
-    if not shortcut:
-        suite = [s.replace(shortcut=False) for s in suite]
-    return suite
+
+Job = tuple[str | dict[str, Any], list[str], bool]
+"""One scenario of the comparison as sent to a worker: its source, the objectives (or, for
+the flight comparison, ``[flight]``) and whether to shortcut."""
+
+
+def compare_job(job: Job) -> dict[str, Any]:
+    """:func:`compare_scenario` of one scenario, in whichever process runs it (the planning
+    kernels loaded there once first, so that no planning time includes the loading)."""
+    from morphomove.batch.trial import warm_up_planners
+
+    warm_up_planners()
+    source, objectives, shortcut = job
+    return compare_scenario(scenario_of(source, shortcut), objectives)
+
+
+def compare_flight_job(job: Job) -> dict[str, Any] | None:
+    """:func:`compare_flight` of one scenario (as :func:`compare_job`)."""
+    from morphomove.batch.trial import warm_up_planners
+
+    warm_up_planners()
+    source, (flight,), shortcut = job
+    return compare_flight(scenario_of(source, shortcut), flight)
 
 
 def compare_scenario(scenario: Any, objectives: list[str]) -> dict[str, Any]:
@@ -334,26 +379,6 @@ def format_table(summary: list[ObjectiveSummary], n: int) -> str:
     return "\n".join(lines)
 
 
-def _warm_up() -> None:
-    """Compile / load the numba kernels once so the first timing is not the compiler's."""
-    from morphomove.planning.base import plan
-    from morphomove.world.scenario import parse_scenario
-
-    tiny = parse_scenario(
-        {
-            "world": {
-                "size_m": [1.0, 1.0, 0.5],
-                "resolution_m": 0.1,
-                "obstacles": [{"box": {"min": [0.5, 0.0, 0.0], "max": [0.6, 1.0, 0.2]}}],
-            },
-            "start": [0.2, 0.5, 0.0],
-            "goal": [0.8, 0.5, 0.0],
-        }
-    )
-    for obj in DEFAULT_OBJECTIVES:
-        plan(tiny, obj)
-
-
 def _row_line(row: dict[str, Any], objectives: list[str]) -> str:
     """The progress line of one scenario: the paper's energy, the others' ratios to it."""
     parts = []
@@ -371,20 +396,29 @@ def _row_line(row: dict[str, Any], objectives: list[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison; print the table; write JSON / figure."""
+    from morphomove.batch.backends import open_backend
     from morphomove.io import write_json
     from morphomove.progress import ProgressReporter, notice_first_compile
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     objectives = parse_objectives(args.objectives)
-    suite = build_suite(args.random, args.seed, not args.no_shortcut)
+    flight = getattr(args, "flight", None)
+    if flight is not None:
+        from morphomove.planning.ompl_flight import require_ompl
+
+        require_ompl()  # before any work
+    sources = suite_sources(args.random, args.seed)
+    shortcut = not args.no_shortcut
     notice_first_compile()
-    _warm_up()
     rows = []
-    with ProgressReporter("compare", total=len(suite)) as bar:
-        for n, scenario in enumerate(suite, 1):
-            row = compare_scenario(scenario, objectives)
+    with (
+        open_backend(args.backend, args.jobs, args.address) as backend,
+        ProgressReporter("compare", total=len(sources)) as bar,
+    ):
+        jobs = [(s, objectives, shortcut) for s in sources]
+        for n, row in enumerate(backend.map(compare_job, jobs), 1):
             rows.append(row)
-            bar.say(f"[{n}/{len(suite)}] {scenario.name}: {_row_line(row, objectives)}")
+            bar.say(f"[{n}/{len(sources)}] {row['name']}: {_row_line(row, objectives)}")
             bar.advance()
     summary = summarise(rows, objectives)
     print(format_table(summary, len(rows)))
@@ -397,15 +431,14 @@ def run(args: argparse.Namespace) -> int:
         "summary": [s.to_json() for s in summary],
         "scenarios": rows,
     }
-    flight = getattr(args, "flight", None)
     if flight is not None:
-        from morphomove.planning.ompl_flight import require_ompl
-
-        require_ompl()
         flight_rows = []
-        with ProgressReporter("compare --flight", total=len(suite)) as bar:
-            for scenario in suite:
-                flown = compare_flight(scenario, flight)
+        with (
+            open_backend(args.backend, args.jobs, args.address) as backend,
+            ProgressReporter("compare --flight", total=len(sources)) as bar,
+        ):
+            jobs = [(s, [flight], shortcut) for s in sources]
+            for flown in backend.map(compare_flight_job, jobs):
                 if flown is not None:
                     flight_rows.append(flown)
                 bar.advance()

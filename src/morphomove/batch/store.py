@@ -1,0 +1,181 @@
+"""A sweep's results table on disk: ``results.parquet`` and ``results.csv``, written together.
+
+One row per finished trial, sorted by trial number: where it sits in the sweep (``trial``,
+``cell``, ``spec_hash``), what it was (``kind``, ``controller``, ``seed``, one column per swept
+key, named by the key), how it went (``status`` ``ok`` or ``failed``, ``outcome``, ``message``:
+a failed trial is a row too) and its numbers (the trial's metrics, then ``elapsed_s``). Both
+files are rewritten whole through :class:`morphomove.io.Outputs` (each into a temporary file,
+both renamed only once both are complete), so neither is ever half-written and they always
+hold the same rows; a table is written at least every :data:`CHECKPOINT_S` while the sweep runs
+and once more when it ends or is interrupted.
+
+Resuming (:meth:`ResultStore.load`) reads the Parquet file back and keeps the rows whose spec
+hash belongs to the sweep: those trials are not run again.
+
+Column types: numbers are float64 (int64 when every value of the column is an integer), text
+stays text, and any other value (a list such as ``controller.q_diag``) is written as JSON text.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.csv as pa_csv
+import pyarrow.parquet as pq
+
+from morphomove.batch.trial import TIMING_COLUMNS, Override, TrialResult, thaw
+from morphomove.errors import ScenarioError
+from morphomove.io import Outputs
+
+RESULTS_PARQUET = "results.parquet"
+"""The results table, Parquet (what a resumed sweep reads)."""
+RESULTS_CSV = "results.csv"
+"""The same table, CSV."""
+SUMMARY_JSON = "summary.json"
+"""The statistics per cell (:mod:`morphomove.batch.summary`)."""
+
+CHECKPOINT_S = 10.0
+"""Longest time between two writes of the table while a sweep runs [s]: at most this much
+work is lost when the process is killed outright (SIGKILL, power); an interrupt (SIGINT,
+SIGTERM) writes every finished trial before the command ends."""
+
+HEAD_COLUMNS = ("trial", "cell", "spec_hash", "kind", "controller", "seed")
+"""The first columns, in this order (then the swept keys, then :data:`STATUS_COLUMNS`)."""
+STATUS_COLUMNS = ("status", "outcome", "message")
+"""How a trial went."""
+
+
+def result_row(
+    trial: int, cell: int, params: Sequence[Override], result: TrialResult
+) -> dict[str, Any]:
+    """The table row of ``result``, trial number ``trial`` of cell ``cell`` with the swept
+    ``params``."""
+    spec = result.spec
+    row: dict[str, Any] = {
+        "trial": trial,
+        "cell": cell,
+        "spec_hash": spec.spec_hash,
+        "kind": spec.kind,
+        "controller": spec.controller if spec.kind == "walk" else "",
+        "seed": spec.seed,
+    }
+    row.update({key: thaw(value) for key, value in params})
+    row.update({"status": result.status, "outcome": result.outcome, "message": result.message})
+    row.update(result.metrics)
+    row["elapsed_s"] = result.elapsed_s
+    return row
+
+
+def _column(values: list[Any]) -> pa.Array:
+    """One column with the module's type rules."""
+    present = [v for v in values if v is not None]
+    if present and all(isinstance(v, bool) for v in present):
+        return pa.array(values, pa.bool_())
+    numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in present)
+    if present and numbers:
+        kind = pa.int64() if all(isinstance(v, int) for v in present) else pa.float64()
+        return pa.array(values, kind)
+    if all(isinstance(v, str) for v in present):
+        return pa.array(values, pa.string())
+    return pa.array(
+        [None if v is None else v if isinstance(v, str) else json.dumps(v) for v in values],
+        pa.string(),
+    )
+
+
+def table_of(rows: Iterable[dict[str, Any]], keys: Sequence[str] = ()) -> pa.Table:
+    """The results table of ``rows`` (sorted by ``trial``), the swept ``keys`` after the head
+    columns."""
+    ordered = sorted(rows, key=lambda r: int(r["trial"]))
+    names: list[str] = [*HEAD_COLUMNS, *keys, *STATUS_COLUMNS]
+    for row in ordered:
+        names += [k for k in row if k not in names and k not in TIMING_COLUMNS]
+    names += [k for k in TIMING_COLUMNS if any(k in r for r in ordered)]
+    return pa.table({n: _column([r.get(n) for r in ordered]) for n in names})
+
+
+class ResultStore:
+    """The results of one sweep in folder ``folder`` (created when missing, its parent must
+    exist), by spec hash.
+
+    Parameters
+    ----------
+    folder : the output folder (``sweep --out``)
+    keys : the swept keys (their columns come first)
+    """
+
+    def __init__(self, folder: str | Path, keys: Sequence[str] = ()) -> None:
+        self.folder = Path(folder)
+        self.keys = tuple(keys)
+        self.rows: dict[str, dict[str, Any]] = {}
+        self._written = time.monotonic()
+
+    @property
+    def parquet(self) -> Path:
+        """The Parquet file."""
+        return self.folder / RESULTS_PARQUET
+
+    @property
+    def csv(self) -> Path:
+        """The CSV file."""
+        return self.folder / RESULTS_CSV
+
+    def load(self, place: dict[str, tuple[int, int]]) -> int:
+        """Read the rows of an earlier run of the sweep; keep those whose spec hash is in
+        ``place`` (``{spec_hash: (trial, cell)}`` of the sweep now, which renumbers them);
+        return how many were kept.
+
+        Raises
+        ------
+        ScenarioError
+            On ``--out`` when the table there cannot be read.
+        """
+        if not self.parquet.is_file():
+            return 0
+        try:
+            rows = pq.read_table(self.parquet).to_pylist()
+        except (OSError, pa.ArrowException) as exc:
+            raise ScenarioError(
+                f"cannot resume from {str(self.parquet)!r}: {exc}; remove it to start over",
+                "--out",
+            ) from None
+        for row in rows:
+            h = row.get("spec_hash")
+            if h in place:
+                row["trial"], row["cell"] = place[h]
+                self.rows[h] = {k: v for k, v in row.items() if v is not None}
+        return len(self.rows)
+
+    def add(self, row: dict[str, Any]) -> None:
+        """Record one finished trial's row."""
+        self.rows[str(row["spec_hash"])] = row
+
+    def due(self) -> bool:
+        """Whether :data:`CHECKPOINT_S` passed since the last write."""
+        return time.monotonic() - self._written >= CHECKPOINT_S
+
+    def table(self) -> pa.Table:
+        """Every row so far, sorted by trial number."""
+        return table_of(self.rows.values(), self.keys)
+
+    def flush(self, extra: dict[str, Any] | None = None) -> list[Path]:
+        """Write the table (Parquet and CSV), and ``extra`` (``{name: JSON document}``, e.g.
+        the summary) beside it, all together or none; return the files written."""
+        self.folder.mkdir(exist_ok=True)
+        table = self.table()
+        paths = [self.parquet, self.csv]
+        with Outputs() as out:
+            out.write(self.parquet, lambda tmp: pq.write_table(table, tmp))
+            out.write(self.csv, lambda tmp: pa_csv.write_csv(table, tmp))
+            for name, doc in (extra or {}).items():
+                text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
+                path = self.folder / name
+                out.write(path, lambda tmp, text=text: tmp.write_text(text, encoding="utf-8"))
+                paths.append(path)
+        self._written = time.monotonic()
+        return paths

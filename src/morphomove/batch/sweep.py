@@ -1,0 +1,411 @@
+"""Parameter sweeps: a grid or a random sample over dotted scenario keys, times seeds.
+
+A sweep file (``morphomove sweep SPEC.yaml``)::
+
+    kind: walk                 # walk (an experiment path) or plan (a scenario)
+    experiment: straight-line  # walk: straight-line or complex-xy
+    controllers: [mpc, open-loop]
+    sim: kinematic
+    seeds: 10                  # trial seeds per cell: SeedSequence(seed).spawn(seeds)
+    seed: 0                    # the root seed (sweep --seed overrides it)
+    fixed:                     # set in every trial
+      simulator.sensor: ideal
+    grid:                      # every combination, in the file's order
+      controller.horizon: [2, 3, 5]
+      simulator.disturbance: [none, default, rough]
+
+or, instead of ``grid``, a random sample (drawn from ``SeedSequence([seed, 1])``)::
+
+    random:
+      samples: 50
+      params:
+        controller.r: {loguniform: [0.02, 2.0]}
+        controller.horizon: {integers: [2, 8]}     # both ends included
+        simulator.disturbance: {choice: [default, rough]}
+
+The keys are paths into the scenario schema (:mod:`morphomove.world.schema`): ``walk`` trials
+take ``robot.*``, ``controller.*`` and ``simulator.*``; ``plan`` trials (``scenario:`` a
+built-in name or a file) take ``world.*``, ``start``, ``goal``, ``planner.*``, ``robot.*`` and
+``controller.*``. Every value and every cell is validated before the first trial runs
+(:func:`load_sweep`): a bad key or value is an error naming it (exit 2). A cell is one
+combination of values; every cell runs the same seeds (common random numbers: the cells'
+differences are not the seeds').
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Collection, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from morphomove.batch.backends import Backend
+from morphomove.batch.seeds import sampler, spawn_seeds
+from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
+from morphomove.batch.summary import summarise
+from morphomove.batch.trial import (
+    PLAN_SECTIONS,
+    WALK_SCENARIO,
+    WALK_SECTIONS,
+    Override,
+    TrialResult,
+    TrialSpec,
+    apply_overrides,
+    freeze,
+    plan_scenario_data,
+    run_trial,
+)
+from morphomove.control.base import walk_controller_names
+from morphomove.errors import ScenarioError
+from morphomove.io import hold_signals
+from morphomove.mission.experiments import PATHS
+from morphomove.sim.registry import plant_kinds
+from morphomove.world.scenario import parse_scenario
+
+MAX_TRIALS = 1_000_000
+"""Most trials one sweep file may ask for (a typo such as ``seeds: 10000000`` fails at once)."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Distribution(_Model):
+    """One random parameter: exactly one of ``uniform``, ``loguniform`` (``[low, high]``, both
+    > 0), ``integers`` (``[low, high]``, both included) or ``choice`` (values)."""
+
+    uniform: tuple[float, float] | None = None
+    loguniform: tuple[float, float] | None = None
+    integers: tuple[int, int] | None = None
+    choice: tuple[Any, ...] | None = None
+
+    @model_validator(mode="after")
+    def _one(self) -> Distribution:
+        given = [k for k, v in self.__dict__.items() if v is not None]
+        if len(given) != 1:
+            raise ValueError(
+                f"give exactly one of uniform, loguniform, integers, choice (got {given or 'none'})"
+            )
+        for name in ("uniform", "loguniform", "integers"):
+            lo_hi = getattr(self, name)
+            if lo_hi is not None and not lo_hi[0] <= lo_hi[1]:
+                raise ValueError(f"{name}: low {lo_hi[0]} is above high {lo_hi[1]}")
+            if lo_hi is not None and not all(math.isfinite(v) for v in lo_hi):
+                raise ValueError(f"{name}: the bounds must be finite")
+        if self.loguniform is not None and self.loguniform[0] <= 0:
+            raise ValueError("loguniform: the bounds must be > 0")
+        if self.choice is not None and not self.choice:
+            raise ValueError("choice: give at least one value")
+        return self
+
+
+class RandomSpec(_Model):
+    """``random:``: ``samples`` cells drawn from ``params``."""
+
+    samples: Annotated[int, Field(strict=True, ge=1, le=MAX_TRIALS)]
+    params: dict[str, Distribution]
+
+
+class SweepSpec(_Model):
+    """The sweep file (module docstring)."""
+
+    kind: Literal["walk", "plan"] = "walk"
+    experiment: str = "straight-line"
+    scenario: str | None = None
+    controllers: tuple[str, ...] = ("mpc",)
+    sim: str = "kinematic"
+    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_TRIALS)] = 1
+    seed: Annotated[int, Field(strict=True, ge=0)] = 0
+    fixed: dict[str, Any] = Field(default_factory=dict)
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    random: RandomSpec | None = None
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One trial of a sweep: its place (``index``, ``cell``), the cell's values and the spec."""
+
+    index: int
+    cell: int
+    params: tuple[Override, ...]
+    spec: TrialSpec
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep: its file, the root seed, the cells and every trial, in order."""
+
+    spec: SweepSpec
+    root_seed: int
+    keys: tuple[str, ...]
+    cells: tuple[tuple[Override, ...], ...]
+    trials: tuple[Trial, ...]
+
+    @property
+    def metric(self) -> str:
+        """The headline metric (summary table, plot): ``rmse_m`` or ``energy_j``."""
+        return "rmse_m" if self.spec.kind == "walk" else "energy_j"
+
+
+def load_sweep(path: str | Path, seed: int | None = None) -> Sweep:
+    """Read and validate sweep file ``path``; ``seed`` (``sweep --seed``) replaces its root seed.
+
+    Raises
+    ------
+    ScenarioError
+        (exit 2) For a missing or unreadable file, invalid YAML, an unknown field, a bad key
+        or value (naming it), or a cell whose scenario does not validate.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"cannot read sweep file {str(path)!r}: {exc}", "SPEC") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{str(path)!r} is not valid YAML: {exc}", "SPEC") from None
+    return make_sweep(data, seed)
+
+
+def make_sweep(data: Any, seed: int | None = None) -> Sweep:
+    """The :class:`Sweep` of the sweep file's mapping ``data`` (as :func:`load_sweep`)."""
+    if not isinstance(data, dict):
+        raise ScenarioError("a sweep file is a mapping (kind, grid or random, seeds...)", "SPEC")
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"]) or "SPEC"
+        raise ScenarioError(err["msg"], loc) from None
+    root = spec.seed if seed is None else seed
+    _check_setup(spec)
+    base = _base_data(spec)
+    keys = [*spec.fixed, *spec.grid, *(spec.random.params if spec.random else {})]
+    for key in keys:
+        _check_key(key, spec.kind)
+    doubled = sorted(set(spec.fixed) & set(spec.grid))
+    if doubled:
+        raise ScenarioError(f"{doubled[0]!r} is both fixed and swept", f"grid.{doubled[0]}")
+    if spec.grid and spec.random is not None:
+        raise ScenarioError("give a grid or a random sample, not both", "random")
+    fixed = tuple((k, freeze(v)) for k, v in spec.fixed.items())
+    for key, values in spec.grid.items():
+        if not values:
+            raise ScenarioError("give at least one value", f"grid.{key}")
+        for value in values:  # each value alone first: the error names its key
+            _validate(base, (*fixed, (key, freeze(value))), f"grid.{key}")
+    cells = _cells(spec, root)
+    swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
+    n = len(cells) * len(_controllers(spec)) * spec.seeds
+    if n > MAX_TRIALS:
+        raise ScenarioError(f"{n} trials is more than {MAX_TRIALS}", "seeds")
+    for cell in cells:
+        _validate(base, (*fixed, *cell), _cell_key(cell))
+    seeds = spawn_seeds(root, spec.seeds) if spec.kind == "walk" else [0]
+    trials = []
+    for c, cell in enumerate(cells):
+        for controller in _controllers(spec):
+            for s in seeds:
+                trial = TrialSpec(
+                    spec.kind,
+                    s,
+                    controller,
+                    spec.sim,
+                    spec.experiment,
+                    spec.scenario,
+                    (*fixed, *cell),
+                )
+                trials.append(Trial(len(trials), c, cell, trial))
+    return Sweep(spec, root, swept, tuple(cells), tuple(trials))
+
+
+def _controllers(spec: SweepSpec) -> tuple[str, ...]:
+    return spec.controllers if spec.kind == "walk" else ("",)
+
+
+def _check_setup(spec: SweepSpec) -> None:
+    """The trials' fixed settings: experiment, controllers, plant (walk), scenario (plan)."""
+    if spec.kind == "walk":
+        if spec.experiment not in PATHS:
+            raise ScenarioError(
+                f"unknown experiment {spec.experiment!r}; choose one of {', '.join(PATHS)}",
+                "experiment",
+            )
+        known = walk_controller_names()
+        for ctl in spec.controllers:
+            if ctl not in known:
+                raise ScenarioError(
+                    f"unknown walk controller {ctl!r}; choose one of {', '.join(known)}",
+                    "controllers",
+                )
+        if not spec.controllers:
+            raise ScenarioError("give at least one walk controller", "controllers")
+        if spec.sim not in plant_kinds():
+            raise ScenarioError(
+                f"unknown plant {spec.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
+            )
+        if spec.scenario is not None:
+            raise ScenarioError(
+                "a walk sweep follows its experiment path, not a scenario", "scenario"
+            )
+    else:
+        if spec.scenario is None:
+            raise ScenarioError(
+                "a plan sweep needs a scenario (a built-in name or a file)", "scenario"
+            )
+        if spec.seeds != 1:
+            raise ScenarioError(
+                "plans are deterministic; sweep planner.flight_seed for the sampling planners",
+                "seeds",
+            )
+
+
+def _base_data(spec: SweepSpec) -> dict[str, Any]:
+    if spec.kind == "walk":
+        return WALK_SCENARIO
+    assert spec.scenario is not None
+    return plan_scenario_data(spec.scenario)
+
+
+def _check_key(key: str, kind: str) -> None:
+    """A dotted key of the sections ``kind`` trials read (names the key otherwise)."""
+    sections = WALK_SECTIONS if kind == "walk" else PLAN_SECTIONS
+    parts = key.split(".")
+    if not key or any(not p for p in parts):
+        raise ScenarioError(f"{key!r} is not a dotted scenario key (controller.horizon)", key)
+    if parts[0] not in sections:
+        raise ScenarioError(
+            f"a {kind} trial does not read {parts[0]!r}; sweep keys under {', '.join(sections)}",
+            key,
+        )
+
+
+def _validate(base: dict[str, Any], overrides: tuple[Override, ...], where: str) -> None:
+    """Parse the scenario ``base`` with ``overrides``; an error names ``where`` and the key."""
+    try:
+        parse_scenario(apply_overrides(base, overrides), "<sweep>")
+    except ScenarioError as exc:
+        raise ScenarioError(str(exc), where) from None
+
+
+def _cell_key(cell: tuple[Override, ...]) -> str:
+    return "cell " + ", ".join(f"{k}={v}" for k, v in cell) if cell else "fixed"
+
+
+def _cells(spec: SweepSpec, root: int) -> list[tuple[Override, ...]]:
+    """The cells of the grid (every combination, file order) or of the random sample."""
+    if spec.random is not None:
+        rng = sampler(root)
+        out = []
+        for _ in range(spec.random.samples):
+            cell = []
+            for key, dist in spec.random.params.items():
+                cell.append((key, freeze(_draw(rng, dist))))
+            out.append(tuple(cell))
+        return out
+    if not spec.grid:
+        return [()]
+    keys = list(spec.grid)
+    return [
+        tuple((k, freeze(v)) for k, v in zip(keys, values, strict=True))
+        for values in itertools.product(*spec.grid.values())
+    ]
+
+
+def _draw(rng: Any, dist: Distribution) -> Any:
+    if dist.uniform is not None:
+        return float(rng.uniform(*dist.uniform))
+    if dist.loguniform is not None:
+        lo, hi = (math.log(v) for v in dist.loguniform)
+        return float(math.exp(rng.uniform(lo, hi)))
+    if dist.integers is not None:
+        return int(rng.integers(dist.integers[0], dist.integers[1] + 1))
+    assert dist.choice is not None
+    return dist.choice[int(rng.integers(len(dist.choice)))]
+
+
+OnTrial = Callable[[Trial, TrialResult], None]
+"""Called with each trial and its result as it comes back (in trial order)."""
+
+
+def pending(sweep: Sweep, done: Collection[str]) -> list[Trial]:
+    """The trials of ``sweep`` whose spec hash is not among ``done`` (a resumed sweep)."""
+    return [t for t in sweep.trials if t.spec.spec_hash not in done]
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """What :func:`run_sweep` did: trials ``resumed`` from the folder, trials ``ran`` now,
+    how many of all ``failed``, the ``summary`` and the files written."""
+
+    resumed: int
+    ran: int
+    failed: int
+    summary: dict[str, Any]
+    paths: list[Path]
+
+
+def summary_document(sweep: Sweep, rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
+    """The ``summary.json`` document of ``sweep`` with results-table ``rows``."""
+    rows = list(rows)
+    spec = sweep.spec
+    return {
+        "status": "ok",
+        "kind": spec.kind,
+        "experiment": spec.experiment if spec.kind == "walk" else None,
+        "scenario": spec.scenario,
+        "sim": spec.sim if spec.kind == "walk" else None,
+        "seed": sweep.root_seed,
+        "seeds": spec.seeds,
+        "keys": list(sweep.keys),
+        "fixed": {k: v for k, v in spec.fixed.items()},
+        "metric": sweep.metric,
+        "trials": len(rows),
+        "failed": sum(r["status"] != "ok" for r in rows),
+        "cells": summarise(rows, sweep.keys),
+    }
+
+
+def run_sweep(
+    sweep: Sweep,
+    folder: str | Path,
+    backend: Backend,
+    on_trial: OnTrial | None = None,
+    on_resume: Callable[[int], None] | None = None,
+) -> SweepRun:
+    """Run the trials of ``sweep`` not yet in ``folder`` on ``backend`` and write the results
+    there (:mod:`morphomove.batch.store`: the table, ``summary.json``).
+
+    ``on_resume(n)`` is told how many finished trials were found in ``folder`` (skipped),
+    ``on_trial(trial, result)`` each result as it comes back. An interrupt (or any error)
+    writes every finished trial before it propagates, so the next run resumes from there.
+    """
+    store = ResultStore(folder, sweep.keys)
+    place = {t.spec.spec_hash: (t.index, t.cell) for t in sweep.trials}
+    resumed = store.load(place)
+    if on_resume is not None:
+        on_resume(resumed)
+    todo = pending(sweep, store.rows.keys())
+    ran = 0
+    try:
+        for trial, result in zip(
+            todo, backend.map(run_trial, [t.spec for t in todo]), strict=False
+        ):
+            store.add(result_row(trial.index, trial.cell, trial.params, result))
+            ran += 1
+            if on_trial is not None:
+                on_trial(trial, result)
+            if store.due():
+                store.flush()
+    except BaseException:
+        with hold_signals():  # a second Ctrl-C does not cut the last write short
+            store.flush()
+        raise
+    summary = summary_document(sweep, store.rows.values())
+    paths = store.flush({SUMMARY_JSON: summary})
+    return SweepRun(resumed, ran, int(summary["failed"]), summary, paths)

@@ -1,0 +1,127 @@
+"""``morphomove sweep SPEC.yaml --out DIR [--jobs N] [--backend local|ray|dask] [--address A]
+[--seed S] [--plot OUT.png]``: a grid or random sample over scenario keys, times seeds.
+
+The sweep file is described in :mod:`morphomove.batch.sweep`; it is validated whole before the
+first trial (a bad key or value: exit 2 naming it). The trials run on the backend
+(:mod:`morphomove.batch.backends`); ``DIR`` (created if missing; its parent must exist) gets
+``results.parquet`` and ``results.csv`` (one row per trial, failed ones included) and
+``summary.json`` (mean, std, percentiles per cell, :mod:`morphomove.batch.summary`). Run again
+with the same ``DIR``, the sweep resumes: trials already in the table are not run again.
+Progress on stderr (done, failed, ETA; a bar on a terminal); the summary table to stdout.
+Exit codes: 0 the sweep completed (whatever failed trials it had); 2 bad input; 130 / 143
+interrupted (every finished trial written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from typing import Any
+
+from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
+from morphomove.errors import ScenarioError
+
+
+def register(sub: Any) -> None:
+    """Add the ``sweep`` sub-command."""
+    p = sub.add_parser(
+        "sweep",
+        help="run a grid or random sample of scenario parameters over seeds, in parallel",
+        description=(
+            "Run every cell of a sweep file (a grid or random sample over dotted scenario keys) "
+            "with its seeds; write the results table (Parquet, CSV) and a summary per cell."
+        ),
+    )
+    p.add_argument("spec", metavar="SPEC.yaml", help="the sweep file")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        required=True,
+        help="results folder (created; an existing one is resumed)",
+    )
+    p.add_argument(
+        "--seed",
+        type=non_negative_int,
+        default=None,
+        help="root seed of the trial seeds and of a random sample (default: the file's seed)",
+    )
+    add_batch_options(p)
+    p.add_argument(
+        "--plot", metavar="OUT.png", default=None, help="write the metric against a parameter"
+    )
+    p.set_defaults(func=run)
+
+
+def _check_out(path: str) -> None:
+    """``--out``: a folder, or a new one in an existing folder (exit 2 otherwise)."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise ScenarioError(f"{path!r} exists and is not a folder", "--out")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise ScenarioError(f"folder {parent!r} does not exist", "--out")
+
+
+def _eta(started: float, done: int, total: int) -> str:
+    if done == 0:
+        return "?"
+    left = (time.monotonic() - started) / done * (total - done)
+    return f"{left:.0f} s" if left < 120 else f"{left / 60:.1f} min"
+
+
+def run(args: argparse.Namespace) -> int:
+    """Load and validate the sweep, run it, print the summary, write the outputs."""
+    from morphomove.batch.backends import open_backend
+    from morphomove.batch.summary import format_summary
+    from morphomove.batch.sweep import load_sweep, run_sweep
+    from morphomove.progress import ProgressReporter
+
+    check_output_paths({"--plot": args.plot})
+    _check_out(args.out)
+    sweep = load_sweep(args.spec, args.seed)
+    total = len(sweep.trials)
+    counts = {"done": 0, "failed": 0, "todo": total}
+    started = time.monotonic()
+    with (
+        open_backend(args.backend, args.jobs, args.address) as backend,
+        ProgressReporter("sweep", total=total) as bar,
+    ):
+
+        def resumed(n: int) -> None:
+            counts["todo"] = total - n
+            bar.set_total(total - n)
+            if n:
+                bar.say(f"resuming: {n} of {total} trials already in {args.out}")
+
+        def on_trial(trial: Any, result: Any) -> None:
+            counts["done"] += 1
+            counts["failed"] += not result.ok
+            m = result.metrics.get(sweep.metric)
+            what = (
+                f"failed ({result.message})"
+                if not result.ok
+                else f"{result.outcome}"
+                + (f", {sweep.metric} {m:.5g}" if isinstance(m, int | float) else "")
+            )
+            bar.say(
+                f"[{counts['done']}/{counts['todo']}, {counts['failed']} failed, ETA "
+                f"{_eta(started, counts['done'], counts['todo'])}] "
+                f"{trial.spec.label()}: {what}"
+            )
+            bar.advance()
+
+        outcome = run_sweep(sweep, args.out, backend, on_trial, resumed)
+    summary = outcome.summary
+    print(format_summary(summary["cells"], sweep.metric, sweep.keys))
+    print(
+        f"{summary['trials']} trials ({outcome.resumed} resumed, {outcome.ran} run), "
+        f"{outcome.failed} failed"
+    )
+    for path in outcome.paths:
+        print(f"wrote {path}")
+    if args.plot:
+        from morphomove.viz.sweep_plot import save_sweep_plot
+
+        save_sweep_plot(summary, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
