@@ -194,6 +194,8 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
     if spec.grid and spec.random is not None:
         raise ScenarioError("give a grid or a random sample, not both", "random")
     fixed = tuple((k, freeze(v)) for k, v in spec.fixed.items())
+    for key, value in fixed:
+        _validate(base, ((key, value),), f"fixed.{key}")
     for key, values in spec.grid.items():
         if not values:
             raise ScenarioError("give at least one value", f"grid.{key}")

@@ -1,0 +1,56 @@
+import json
+
+import pytest
+
+from morphomove.batch.backends import LocalBackend, backend_names, in_process, open_backend
+from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
+from morphomove.errors import ScenarioError
+
+from .conftest import table_without_timing
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_results_come_back_in_the_items_order():
+    assert list(LocalBackend(2).map(_square, list(range(12)))) == [x * x for x in range(12)]
+    assert list(in_process().map(_square, [3])) == [9]
+
+
+def test_jobs_1_and_jobs_2_give_identical_results(small_sweep, tmp_path):
+    sweep = load_sweep(small_sweep)
+    docs = {}
+    for jobs in (1, 2):
+        with open_backend("local", jobs) as backend:
+            docs[jobs] = run_sweep(sweep, tmp_path / f"j{jobs}", backend).summary
+    assert table_without_timing(tmp_path / "j1") == table_without_timing(tmp_path / "j2")
+    assert json.dumps(docs[1]) == json.dumps(docs[2])
+    assert len(table_without_timing(tmp_path / "j1")) == 16
+
+
+def test_unknown_backends_and_addresses_are_refused():
+    assert backend_names()[:3] == ["local", "ray", "dask"]
+    with pytest.raises(ScenarioError, match="--backend"):
+        open_backend("slurm")
+    with pytest.raises(ScenarioError, match="--address"):
+        open_backend("local", 2, "tcp://localhost:8786")
+
+
+CLUSTER_SWEEP = {
+    "controllers": ["mpc", "open-loop"],
+    "seeds": 2,
+    "grid": {"controller.r": [0.2, 2.0]},
+}
+"""8 trials: enough to spread over two workers, small beside a cluster's start-up."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend", ["ray", "dask"])
+def test_cluster_backends_on_a_local_cluster_give_the_local_results(backend, tmp_path):
+    sweep = make_sweep(CLUSTER_SWEEP)
+    run_sweep(sweep, tmp_path / "local", in_process())
+    with open_backend(backend, 2) as engine:
+        assert engine.workers == 2
+        run_sweep(sweep, tmp_path / backend, engine)
+    assert table_without_timing(tmp_path / backend) == table_without_timing(tmp_path / "local")
