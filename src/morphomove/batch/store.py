@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -99,6 +99,13 @@ def table_of(rows: Iterable[dict[str, Any]], keys: Sequence[str] = ()) -> pa.Tab
     return pa.table({n: _column([r.get(n) for r in ordered]) for n in names})
 
 
+def _text_writer(text: str) -> Callable[[Path], None]:
+    def write(tmp: Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    return write
+
+
 class ResultStore:
     """The results of one sweep in folder ``folder`` (created when missing, its parent must
     exist), by spec hash.
@@ -175,7 +182,7 @@ class ResultStore:
             for name, doc in (extra or {}).items():
                 text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
                 path = self.folder / name
-                out.write(path, lambda tmp, text=text: tmp.write_text(text, encoding="utf-8"))
+                out.write(path, _text_writer(text))
                 paths.append(path)
         self._written = time.monotonic()
         return paths

@@ -163,8 +163,12 @@ def load_sweep(path: str | Path, seed: int | None = None) -> Sweep:
     """
     try:
         text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"cannot read sweep file {str(path)!r}: {exc}", "SPEC") from None
+    except OSError as exc:
+        raise ScenarioError(
+            f"cannot read sweep file {str(path)!r}: {exc.strerror or exc}", "SPEC"
+        ) from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"sweep file {str(path)!r} is not UTF-8 text", "SPEC") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -209,7 +213,7 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
     for cell in cells:
         _validate(base, (*fixed, *cell), _cell_key(cell))
     seeds = spawn_seeds(root, spec.seeds) if spec.kind == "walk" else [0]
-    trials = []
+    trials: list[Trial] = []
     for c, cell in enumerate(cells):
         for controller in _controllers(spec):
             for s in seeds:

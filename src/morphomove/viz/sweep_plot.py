@@ -1,11 +1,11 @@
 """Figure of ``morphomove sweep --plot``: the headline metric against a swept parameter.
 
 The x axis is the first swept key whose values are all numbers (else the first key, its
-values as categories); one line per value of the other swept keys and per controller (walk
-sweeps, in the controllers' colours where they have one, :data:`~morphomove.viz.style.PALETTE`),
-the marker the mean over the cell's completed trials and the band its 25th to 75th
-percentile. Walk metrics in metres are shown in cm. Built without pyplot in the project's style.
-"""
+values as categories). One line per controller (walk sweeps; its colour, where it has one, from
+:data:`~morphomove.viz.style.PALETTE`) and per value of the other swept keys (a line style and
+marker each): the marker is the mean over the cell's completed trials, the band its 25th to
+75th percentile. Walk metrics in metres are shown in cm. Built without pyplot in the project's
+style."""
 
 from __future__ import annotations
 
@@ -29,6 +29,12 @@ from morphomove.viz.style import (
 
 __all__ = ["save_sweep_plot", "sweep_figure"]
 
+STYLES = ("-", "--", ":", "-.")
+"""Line styles telling apart the values of the other swept keys (the colour is the
+controller's)."""
+MARKERS = ("o", "s", "^", "D", "v", "P")
+"""Markers, cycled with :data:`STYLES`."""
+
 
 def _numeric(values: list[Any]) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
@@ -48,13 +54,15 @@ def sweep_figure(summary: dict[str, Any], metric: str | None = None) -> Figure:
     for c in cells:
         label = (c["controller"], *(str(c["params"][k]) for k in others))
         lines.setdefault(label, []).append(c)
+    controllers = list(dict.fromkeys(label[0] for label in lines))
+    variants = list(dict.fromkeys(label[1:] for label in lines))
     categories: list[str] = []
     if x_key is not None and not _numeric([c["params"][x_key] for c in cells]):
         categories = list(dict.fromkeys(str(c["params"][x_key]) for c in cells))
     with figure_style():
         fig = new_figure((SINGLE_IN[0] * 1.3, SINGLE_IN[1]))
         ax = fig.add_subplot()
-        for k, (label, these) in enumerate(lines.items()):
+        for label, these in lines.items():
             pts = [c for c in these if metric in c["metrics"]]
             if not pts:
                 continue
@@ -69,15 +77,18 @@ def sweep_figure(summary: dict[str, Any], metric: str | None = None) -> Figure:
             mean = np.array([s["mean"] for s in stats]) * scale
             lo = np.array([s["p25"] for s in stats]) * scale
             hi = np.array([s["p75"] for s in stats]) * scale
-            colour = PALETTE.of(label[0]) if len(lines) <= len(SERIES) else None
-            colour = colour or SERIES[k % len(SERIES)]
+            ci = controllers.index(label[0])
+            colour = PALETTE.of(label[0]) or SERIES[ci % len(SERIES)]
+            vi = variants.index(label[1:])
+            style = STYLES[vi % len(STYLES)]
+            marker = MARKERS[vi % len(MARKERS)]
             name = ", ".join(
                 [
                     *([label[0]] if label[0] else []),
                     *(f"{o}={v}" for o, v in zip(others, label[1:], strict=True)),
                 ]
             )
-            ax.plot(x[order], mean, marker="o", color=colour, label=name or metric)
+            ax.plot(x[order], mean, ls=style, marker=marker, color=colour, label=name or metric)
             ax.fill_between(x[order], lo, hi, color=colour, alpha=0.15, linewidth=0)
         if categories:
             ax.set_xticks(range(len(categories)), categories)

@@ -1,0 +1,76 @@
+import json
+
+import pytest
+
+from morphomove.cli import main
+
+SWEEP = """\
+controllers: [mpc]
+seeds: 2
+grid:
+  controller.r: [0.2, 2.0]
+  simulator.sensor: [ideal, sonar]
+"""
+
+
+def test_sweep_writes_the_table_summary_and_plot_and_resumes(tmp_path, capsys):
+    spec, out, png = tmp_path / "s.yaml", tmp_path / "out", tmp_path / "s.png"
+    spec.write_text(SWEEP)
+    argv = ["sweep", str(spec), "--out", str(out), "--jobs", "1", "--plot", str(png)]
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    assert "8 trials (0 resumed, 8 run), 4 failed" in cap.out and png.exists()
+    lines = cap.err.splitlines()
+    assert len(lines) == 8 and lines[-1].startswith("[8/8, 4 failed, ETA")
+    assert "failed (ScenarioError" in cap.err and "\x1b" not in cap.err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["trials"] == 8 and [c["failed"] for c in summary["cells"]] == [0, 2, 0, 2]
+    assert (out / "results.parquet").is_file() and (out / "results.csv").is_file()
+    assert main(argv) == 0  # again: everything resumed, nothing run
+    cap = capsys.readouterr()
+    assert "(8 resumed, 0 run)" in cap.out and "resuming: 8 of 8" in cap.err
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("grid:\n  controller.horizn: [3]\n", "controller.horizn"),
+        ("grid:\n  world.size_m: [[1, 1, 1]]\n", "world.size_m"),
+        ("seeds: many\n", "seeds"),
+        ("[1, 2]\n", "SPEC"),
+    ],
+)
+def test_bad_sweep_files_exit_2_naming_the_key_before_any_work(tmp_path, capsys, text, key):
+    spec, out = tmp_path / "s.yaml", tmp_path / "out"
+    spec.write_text(text)
+    assert main(["sweep", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert key in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_bad_options_exit_2(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    spec = tmp_path / "s.yaml"
+    spec.write_text("seeds: 1\n")
+    assert main(["sweep", "missing.yaml", "--out", "o"]) == 2
+    err = capsys.readouterr().err
+    assert "'missing.yaml': No such file" in err and not (tmp_path / "o").exists()
+    (tmp_path / "file").write_text("")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "file")]) == 2
+    assert "--out" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as info:
+        main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--backend", "slurm"])
+    assert info.value.code == 2 and "--backend" in capsys.readouterr().err
+
+
+def test_paper_table_json_is_the_same_for_any_jobs(tmp_path, capsys):
+    docs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"t{jobs}.json"
+        argv = ["experiment", "paper-table", "--seeds", "2", "--jobs", jobs, "--json", str(out)]
+        assert main(argv) == 0
+        docs.append(out.read_text())
+    assert docs[0] == docs[1]
+    err = capsys.readouterr().err.splitlines()
+    assert err[:4] == err[4:] and err[0].startswith("seed 0 mpc: RMSE")  # progress in order
