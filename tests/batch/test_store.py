@@ -5,9 +5,9 @@ import pytest
 
 from morphomove.batch import sweep as sweep_module
 from morphomove.batch.backends import in_process
+from morphomove.batch.kinds import run_trial
 from morphomove.batch.store import RESULTS_CSV, RESULTS_PARQUET, SUMMARY_JSON, table_of
 from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
-from morphomove.batch.trial import run_trial
 
 
 def _counting(calls, stop_after=None):
@@ -24,21 +24,21 @@ def test_a_resumed_sweep_repeats_no_finished_trial(small_sweep, tmp_path, monkey
     sweep = load_sweep(small_sweep)
     out = tmp_path / "out"
     first: list[str] = []
-    monkeypatch.setattr(sweep_module, "run_trial", _counting(first, stop_after=5))
+    monkeypatch.setattr(sweep_module, "trial_runner", lambda specs: _counting(first, 5))
     with pytest.raises(KeyboardInterrupt):
         run_sweep(sweep, out, in_process())
     saved = pq.read_table(out / RESULTS_PARQUET).to_pylist()
     assert [r["spec_hash"] for r in saved] == first  # every finished trial was written
     assert sorted(p.name for p in out.iterdir()) == [RESULTS_CSV, RESULTS_PARQUET]  # no temp
     second: list[str] = []
-    monkeypatch.setattr(sweep_module, "run_trial", _counting(second))
+    monkeypatch.setattr(sweep_module, "trial_runner", lambda specs: _counting(second))
     outcome = run_sweep(sweep, out, in_process())
     assert outcome.resumed == 5 and outcome.ran == len(sweep.trials) - 5
     assert not set(first) & set(second) and len(second) == len(set(second))
     rows = pq.read_table(out / RESULTS_PARQUET).to_pylist()
     assert [r["trial"] for r in rows] == list(range(len(sweep.trials)))
     third: list[str] = []
-    monkeypatch.setattr(sweep_module, "run_trial", _counting(third))
+    monkeypatch.setattr(sweep_module, "trial_runner", lambda specs: _counting(third))
     assert run_sweep(sweep, out, in_process()).ran == 0 and third == []
 
 

@@ -2,14 +2,11 @@ import pickle
 
 import pytest
 
-from morphomove.batch import trial as trial_module
-from morphomove.batch.trial import (
-    TrialSpec,
-    apply_overrides,
-    freeze,
-    run_trial,
-    warm_up_planners,
-)
+from morphomove.batch import walk as walk_module
+from morphomove.batch.kinds import run_trial, trial_runner
+from morphomove.batch.plan import run_plan_trial, warm_up_planners
+from morphomove.batch.trial import TrialSpec, apply_overrides, freeze
+from morphomove.batch.walk import run_walk_trial
 from morphomove.errors import ScenarioError
 from morphomove.mission.experiments import run_experiment
 
@@ -32,14 +29,14 @@ def test_overrides_reach_the_controller():
 
 def test_the_walk_controller_is_built_once_per_process(monkeypatch):
     built = []
-    original = trial_module.make_walk_controller
+    original = walk_module.make_walk_controller
 
     def counting(*args):
         built.append(args[0])
         return original(*args)
 
-    monkeypatch.setattr(trial_module, "_WALKERS", {})
-    monkeypatch.setattr(trial_module, "make_walk_controller", counting)
+    monkeypatch.setattr(walk_module, "_WALKERS", {})
+    monkeypatch.setattr(walk_module, "make_walk_controller", counting)
     for seed in range(3):
         assert run_trial(TrialSpec("walk", seed=seed)).ok
     assert built == ["mpc"]
@@ -102,3 +99,9 @@ def test_overrides_create_sections_and_refuse_paths_through_values():
     assert data == {"start": [0, 0, 0], "controller": {"horizon": 5}}
     with pytest.raises(ScenarioError, match=r"start\.x"):
         apply_overrides({"start": [0, 0, 0]}, [("start.x.y", 1)])
+
+
+def test_a_batch_of_one_kind_maps_that_kinds_function():
+    assert trial_runner([TrialSpec("walk"), TrialSpec("walk", seed=1)]) is run_walk_trial
+    assert trial_runner([TrialSpec("plan", scenario="paper-barrier")]) is run_plan_trial
+    assert trial_runner([TrialSpec("walk"), TrialSpec("plan")]) is run_trial

@@ -30,7 +30,8 @@ from typing import Any, Protocol, TypeVar
 
 import joblib
 
-from morphomove.batch.trial import TrialResult, TrialSpec, run_trial
+from morphomove.batch.kinds import trial_runner
+from morphomove.batch.trial import TrialResult, TrialSpec
 from morphomove.errors import ScenarioError
 
 T = TypeVar("T")
@@ -222,10 +223,10 @@ def run_trials(
     backend: Backend,
     on_result: Callable[[int, TrialResult], None] | None = None,
 ) -> list[TrialResult]:
-    """:func:`~morphomove.batch.trial.run_trial` of every spec on ``backend``, in the specs'
-    order; ``on_result(index, result)`` as each comes back (in that order)."""
+    """Every spec run on ``backend`` (:func:`~morphomove.batch.kinds.trial_runner`), in the
+    specs' order; ``on_result(index, result)`` as each comes back (in that order)."""
     results = []
-    for i, result in enumerate(backend.map(run_trial, specs)):
+    for i, result in enumerate(backend.map(trial_runner(specs), specs)):
         results.append(result)
         if on_result is not None:
             on_result(i, result)

@@ -45,21 +45,13 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from morphomove.batch.backends import Backend
+from morphomove.batch.kinds import trial_runner
+from morphomove.batch.plan import PLAN_SECTIONS, plan_scenario_data
 from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
-from morphomove.batch.trial import (
-    PLAN_SECTIONS,
-    WALK_SCENARIO,
-    WALK_SECTIONS,
-    Override,
-    TrialResult,
-    TrialSpec,
-    apply_overrides,
-    freeze,
-    plan_scenario_data,
-    run_trial,
-)
+from morphomove.batch.trial import Override, TrialResult, TrialSpec, apply_overrides, freeze
+from morphomove.batch.walk import WALK_SCENARIO, WALK_SECTIONS
 from morphomove.control.base import walk_controller_names
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals
@@ -399,9 +391,8 @@ def run_sweep(
     todo = pending(sweep, store.rows.keys())
     ran = 0
     try:
-        for trial, result in zip(
-            todo, backend.map(run_trial, [t.spec for t in todo]), strict=False
-        ):
+        specs = [t.spec for t in todo]
+        for trial, result in zip(todo, backend.map(trial_runner(specs), specs), strict=False):
             store.add(result_row(trial.index, trial.cell, trial.params, result))
             ran += 1
             if on_trial is not None:

@@ -284,7 +284,7 @@ the flight comparison, ``[flight]``) and whether to shortcut."""
 def compare_job(job: Job) -> dict[str, Any]:
     """:func:`compare_scenario` of one scenario, in whichever process runs it (the planning
     kernels loaded there once first, so that no planning time includes the loading)."""
-    from morphomove.batch.trial import warm_up_planners
+    from morphomove.batch.plan import warm_up_planners
 
     warm_up_planners()
     source, objectives, shortcut = job
@@ -293,7 +293,7 @@ def compare_job(job: Job) -> dict[str, Any]:
 
 def compare_flight_job(job: Job) -> dict[str, Any] | None:
     """:func:`compare_flight` of one scenario (as :func:`compare_job`)."""
-    from morphomove.batch.trial import warm_up_planners
+    from morphomove.batch.plan import warm_up_planners
 
     warm_up_planners()
     source, (flight,), shortcut = job

@@ -1,0 +1,158 @@
+"""Batch evaluation on all local cores and on Ray / Dask: parallel efficiency and overheads.
+
+Rows (``benchmarks/common.py`` contract, plus ``efficiency`` or ``overhead_s`` where they apply):
+
+* ``paper-table-twin-20``: ``morphomove experiment paper-table --sim twin --seeds 20`` (a fresh
+  process, as a user runs it) with ``--jobs 2`` against ``peer = "jobs 1"``; ``efficiency`` =
+  t(jobs 1) / (2 t(jobs 2)), the target >= 0.8 on a 2-core machine;
+* ``sweep-kinematic-200``: ``morphomove sweep`` of 200 kinematic straight-line walks
+  (5 values of ``controller.r`` x 2 disturbance levels x 2 controllers x 10 seeds), jobs 2
+  against jobs 1, ``efficiency`` as above;
+* ``paper-table-kin-40``: the short job ``paper-table --sim kinematic --seeds 40``, jobs 2
+  against jobs 1; ``overhead_s`` = t(jobs 2) - t(jobs 1), the target <= 3 s (worker start-up:
+  imports, the MPC built once per worker);
+* ``ray-per-trial``, ``dask-per-trial``: the time per trial of a no-op function mapped over
+  :data:`NOOP_TRIALS` items on a local Ray instance / Dask cluster of 2 workers, started
+  before the timing (their start-up is ``startup_s``), against the local loky pool of 2;
+* ``ray-sweep-200``, ``dask-sweep-200``: the 200-walk sweep on those clusters (in this
+  process, after start-up) against the local backend with 2 workers.
+
+Each case runs once (``--quick``: smaller batches): on a 2-core machine shared with other work
+the numbers move by 10 % or more between runs; run it on a quiet machine.
+
+    .venv/bin/python benchmarks/bench_batch.py --json bench_batch.json [--quick]
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from common import Row, machine, parse_args
+from morphomove.batch.backends import open_backend
+from morphomove.batch.sweep import make_sweep, run_sweep
+from morphomove.io import write_json
+
+TWIN_ARGS = ["experiment", "paper-table", "--sim", "twin"]
+"""The twin case's command line (before ``--seeds``, ``--jobs``)."""
+
+NOOP_TRIALS = 500
+"""Items of the per-trial overhead rows (``--quick``: 50)."""
+
+
+def sweep_spec(seeds: int) -> str:
+    """The kinematic sweep file: 5 x 2 cells x 2 controllers x ``seeds`` seeds."""
+    return (
+        "kind: walk\ncontrollers: [mpc, open-loop]\n"
+        f"seeds: {seeds}\n"
+        "grid:\n  controller.r: [0.1, 0.2, 0.5, 1.0, 2.0]\n"
+        "  simulator.disturbance: [default, rough]\n"
+    )
+
+
+def _noop(x: int) -> int:
+    return x
+
+
+def cli_seconds(argv: list[str]) -> float:
+    """Wall time of ``morphomove ARGV`` in a fresh process [s]."""
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "morphomove", *argv],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=os.environ.copy(),
+    )
+    return time.perf_counter() - t0
+
+
+def jobs_pair(case: str, argv_of: Any) -> tuple[Row, dict[str, float]]:
+    """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI); the row and its extras."""
+    t1 = cli_seconds(argv_of("1"))
+    t2 = cli_seconds(argv_of("2"))
+    return Row(case, t2, "jobs 1", t1), {"efficiency": t1 / (2 * t2), "overhead_s": t2 - t1}
+
+
+def main() -> None:
+    """Run every case and report the rows."""
+    args = parse_args(__doc__.splitlines()[0])
+    quick = args.quick
+    twin_seeds, kin_seeds, sweep_seeds = (2, 4, 2) if quick else (20, 40, 10)
+    noop_n = 50 if quick else NOOP_TRIALS
+    tmp = Path(tempfile.mkdtemp(prefix="bench_batch."))
+    spec = tmp / "sweep.yaml"
+    spec.write_text(sweep_spec(sweep_seeds))
+    rows: list[tuple[Row, dict[str, float]]] = []
+    runs = iter(range(1000))
+
+    def sweep_argv(jobs: str) -> list[str]:
+        return ["sweep", str(spec), "--out", str(tmp / f"out{next(runs)}"), "--jobs", jobs]
+
+    rows.append(
+        jobs_pair(
+            "paper-table-twin-20",
+            lambda j: [*TWIN_ARGS, "--seeds", str(twin_seeds), "--jobs", j],
+        )
+    )
+    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv))
+    rows.append(
+        jobs_pair(
+            "paper-table-kin-40",
+            lambda j: ["experiment", "paper-table", "--seeds", str(kin_seeds), "--jobs", j],
+        )
+    )
+    sweep = make_sweep(
+        {
+            "controllers": ["mpc", "open-loop"],
+            "seeds": sweep_seeds,
+            "grid": {
+                "controller.r": [0.1, 0.2, 0.5, 1.0, 2.0],
+                "simulator.disturbance": ["default", "rough"],
+            },
+        }
+    )
+    with open_backend("local", 2) as local:
+        list(local.map(_noop, list(range(4))))  # start the pool
+        t0 = time.perf_counter()
+        list(local.map(_noop, list(range(noop_n))))
+        local_noop = (time.perf_counter() - t0) / noop_n
+        t0 = time.perf_counter()
+        run_sweep(sweep, tmp / "local-sweep", local)
+        local_sweep = time.perf_counter() - t0
+    for name in ("ray", "dask"):
+        t0 = time.perf_counter()
+        with open_backend(name, 2) as engine:
+            list(engine.map(_noop, list(range(4))))
+            startup = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            list(engine.map(_noop, list(range(noop_n))))
+            per = (time.perf_counter() - t0) / noop_n
+            t0 = time.perf_counter()
+            run_sweep(sweep, tmp / f"{name}-sweep", engine)
+            whole = time.perf_counter() - t0
+        rows.append(
+            (Row(f"{name}-per-trial", per, "local jobs 2", local_noop), {"startup_s": startup})
+        )
+        rows.append((Row(f"{name}-sweep-200", whole, "local jobs 2", local_sweep), {}))
+    print(f"machine: {machine()}")
+    print(f"{'case':<22} {'ours [s]':>12} {'peer':<14} {'peer [s]':>12} {'ratio':>8}  extra")
+    for r, extra in rows:
+        more = ", ".join(f"{k} {v:.3g}" for k, v in extra.items())
+        print(
+            f"{r.case:<22} {r.ours_s:>12.6f} {r.peer:<14} {r.peer_s:>12.6f} {r.ratio:>8.3g}  {more}"
+        )
+    if args.json:
+        write_json(
+            args.json,
+            {"machine": machine(), "rows": [{**r.to_json(), **extra} for r, extra in rows]},
+        )
+
+
+if __name__ == "__main__":
+    main()
