@@ -60,6 +60,7 @@ nav:
       - Scenario files: guide/scenarios.md
       - Outputs: guide/outputs.md
       - Python API: guide/python.md
+      - Batches and sweeps: guide/batch.md
       - Recording: guide/recording.md
   - Models:
       - Canter gait and inverse kinematics: models/gait.md

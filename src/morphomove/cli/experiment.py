@@ -2,8 +2,11 @@
 [--penalise cycle_end|all] [--json OUT] [--plot OUT.png]``: the paper's path-following
 experiments (Section VI).
 
-NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8) or ``paper-table``
-(Table III over ``--seeds K`` seeds, the paper's figures beside ours). Without ``--controller``
+NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8), ``paper-table``
+(Table III over ``--seeds K`` seeds, the paper's figures beside ours) or ``ablation``. The runs of
+``paper-table`` and ``ablation`` are a batch (:mod:`morphomove.batch.tables`) on ``--jobs N``
+workers (default: every core) of ``--backend local|ray|dask`` (``--address``: a running
+cluster); their output is the same for any of these. Without ``--controller``
 both controllers run. A summary goes to stdout, progress to stderr (``paper-table``: a bar with
 ETA on a terminal, :mod:`morphomove.progress`). ``--record OUT`` writes a ROS 2 bag of every
 run into the new directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0
