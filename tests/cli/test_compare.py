@@ -117,3 +117,25 @@ def test_compare_progress_is_plain_lines_when_not_a_terminal(
     lines = [line for line in err.splitlines() if not line.startswith("compiling the planning")]
     assert lines and all(line.startswith("[") for line in lines)
     assert "\x1b" not in err
+
+
+def _without_times(doc: object) -> object:
+    """``doc`` without its planning times (the clock's, not the planner's)."""
+    if isinstance(doc, dict):
+        return {k: _without_times(v) for k, v in doc.items() if "planning_time" not in k}
+    if isinstance(doc, list):
+        return [_without_times(v) for v in doc]
+    return doc
+
+
+def test_compare_gives_the_same_plans_for_any_jobs(tmp_path: Path, capsys) -> None:
+    docs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"cmp{jobs}.json"
+        argv = ["compare", "--random", "2", "--objectives", "energy", "--jobs", jobs]
+        assert main([*argv, "--json", str(out)]) == 0
+        docs.append(json.loads(out.read_text()))
+    assert _without_times(docs[0]) == _without_times(docs[1])
+    assert [r["name"] for r in docs[1]["scenarios"]][-2:] == ["random-wall-00", "random-gaps-01"]
+    err = capsys.readouterr().err
+    assert "[1/" in err
