@@ -23,6 +23,7 @@ on every node. Register another engine with :func:`register_backend`.
 from __future__ import annotations
 
 import importlib
+import logging
 import os
 from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
@@ -95,7 +96,11 @@ class RayBackend:
         self._ray = ray
         self._started = False
         if not ray.is_initialized():
-            kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            kw: dict[str, Any] = {
+                "include_dashboard": False,
+                "log_to_driver": False,
+                "logging_level": logging.WARNING,  # no "Started a local Ray instance" line
+            }
             if address is None:
                 kw["num_cpus"] = max(1, jobs)
             ray.init(address=address, **kw)
