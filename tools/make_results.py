@@ -174,6 +174,11 @@ ERROR_BUDGET_ROWS: tuple[tuple[str, str, str, int], ...] = (
 and the number of seeds (the idealised twin is deterministic up to its initial pose, so five)."""
 
 
+SERIAL = ("--jobs", "1")
+"""The tables' batches run in their own process: :func:`prefetch` already runs the commands
+side by side, one per core, and the output is the same for any ``--jobs``."""
+
+
 def _table_argv(sim: str, seeds: int, disturbance: str, sensor: str, penalise: str) -> list[str]:
     """``experiment paper-table`` with every option that picks the row spelled out (the same
     command line is run once: :func:`run_json`)."""
@@ -190,6 +195,7 @@ def _table_argv(sim: str, seeds: int, disturbance: str, sensor: str, penalise: s
         sensor,
         "--penalise",
         penalise,
+        *SERIAL,
     ]
 
 
@@ -198,7 +204,7 @@ def twin_argvs(sim: str = "twin") -> list[list[str]]:
     argvs = [_table_argv(sim, TWIN_SEEDS, "default", "mocap", "cycle_end")]
     argvs += [_table_argv(sim, k, d, s, "cycle_end") for _, d, s, k in ERROR_BUDGET_ROWS]
     argvs.append(_table_argv(sim, TWIN_SEEDS, "default", "mocap", "all"))
-    argvs.append(["experiment", "ablation", "--sim", sim, "--seeds", str(ABLATION_SEEDS)])
+    argvs.append(["experiment", "ablation", "--sim", sim, "--seeds", str(ABLATION_SEEDS), *SERIAL])
     argvs += [["mission", name, "--sim", sim, "--seed", "0"] for name in builtin_names()]
     return argvs
 
@@ -261,7 +267,7 @@ def error_budget(sim: str, seeds: int) -> dict[str, str]:
 
 def ablation_table(sim: str, seeds: int) -> dict[str, str]:
     """``experiment ablation``: the open-loop drift of each disturbance cause alone."""
-    _, d = run_json(["experiment", "ablation", "--sim", sim, "--seeds", str(seeds)])
+    _, d = run_json(["experiment", "ablation", "--sim", sim, "--seeds", str(seeds), *SERIAL])
     rows = [
         "| cause | open-loop RMSE | open-loop max | open-loop end along the path |",
         "|---|---|---|---|",
