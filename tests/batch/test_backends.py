@@ -2,6 +2,7 @@ import json
 
 import pytest
 
+from morphomove.batch import backends
 from morphomove.batch.backends import LocalBackend, backend_names, in_process, open_backend
 from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
 from morphomove.errors import ScenarioError
@@ -54,3 +55,10 @@ def test_cluster_backends_on_a_local_cluster_give_the_local_results(backend, tmp
         assert engine.workers == 2
         run_sweep(sweep, tmp_path / backend, engine)
     assert table_without_timing(tmp_path / backend) == table_without_timing(tmp_path / "local")
+
+
+def test_an_unreachable_scheduler_names_the_address(monkeypatch):
+    monkeypatch.setattr(backends, "CONNECT_TIMEOUT_S", 1.0)
+    with pytest.raises(ScenarioError, match="--address") as info:
+        open_backend("dask", 1, "tcp://127.0.0.1:9")  # the discard port: nobody listens
+    assert "127.0.0.1:9" in str(info.value)

@@ -103,7 +103,10 @@ class RayBackend:
             }
             if address is None:
                 kw["num_cpus"] = max(1, jobs)
-            ray.init(address=address, **kw)
+            try:
+                ray.init(address=address, **kw)
+            except ConnectionError as exc:
+                raise _unreachable("Ray cluster", address, exc) from None
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", jobs))
 
@@ -142,7 +145,10 @@ class DaskBackend:
             )
             self._client = distributed.Client(self._cluster)
         else:
-            self._client = distributed.Client(address)
+            try:
+                self._client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise _unreachable("Dask scheduler", address, exc) from None
         self.workers = max(1, sum(self._client.nthreads().values()))
 
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
@@ -162,6 +168,15 @@ class DaskBackend:
         if self._cluster is not None:
             self._cluster.close()
             self._cluster = None
+
+
+CONNECT_TIMEOUT_S = 30.0
+"""How long to wait for a Dask scheduler at ``--address`` [s] (a cluster on a network)."""
+
+
+def _unreachable(what: str, address: str | None, exc: BaseException) -> ScenarioError:
+    """The error for a cluster that cannot be reached at ``--address`` (exit 2)."""
+    return ScenarioError(f"cannot reach the {what} at {address!r}: {exc}", "--address")
 
 
 def _optional(module: str, extra: str) -> Any:
