@@ -41,6 +41,7 @@ COMMAND_MODULES = (
     "mission",
     "experiment",
     "compare",
+    "sweep",
     "view",
     "export_model",
 )
@@ -249,6 +250,41 @@ def add_plant_options(
         type=horizon_int,
         default=None,
         help="MPC horizon N, 2 to 50 (default: the scenario's controller.horizon, 3)",
+    )
+
+
+def backend_name(text: str) -> str:
+    """argparse ``type`` of ``--backend``: a backend of :mod:`morphomove.batch.backends`."""
+    from morphomove.batch.backends import backend_names
+
+    return _registered(text, backend_names(), "backend")
+
+
+def add_batch_options(parser: argparse.ArgumentParser) -> None:
+    """The options of the commands that run batches (``experiment paper-table`` and
+    ``ablation``, ``compare``, ``sweep``): ``--jobs``, ``--backend`` and ``--address``
+    (:mod:`morphomove.batch.backends`)."""
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="trials at once (default: all cores; 1: in this process, no pool); the local "
+        "cluster's size with --backend ray or dask and no --address",
+    )
+    parser.add_argument(
+        "--backend",
+        type=backend_name,
+        default="local",
+        help="where the trials run: local (joblib processes, the default), ray or dask "
+        "(the 'ray' / 'dask' extras; a local cluster unless --address)",
+    )
+    parser.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="a running cluster: Ray (auto, host:6379, ray://host:10001) or Dask scheduler "
+        "(tcp://host:8786)",
     )
 
 

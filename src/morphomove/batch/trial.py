@@ -1,0 +1,204 @@
+"""One trial: a :class:`TrialSpec` in, a :class:`TrialResult` out, both picklable.
+
+A trial is pure and seeded: its result depends only on the spec (the plant's disturbance draws
+come from ``spec.seed``), never on which worker runs it or what ran there before, so the same
+specs give the same numbers on every backend (:mod:`morphomove.batch.backends`) and for any
+number of workers. A failing trial is not raised: the failure is the result (``status``
+``"failed"``, the error's class and message, the exit code the command line would give;
+:func:`guarded`).
+
+Each kind of trial has its own module, so that a worker imports only what its kind needs:
+
+* ``walk`` (:mod:`morphomove.batch.walk`): one of the paper's experiment paths walked once
+  with one walk controller on a plant;
+* ``plan`` (:mod:`morphomove.batch.plan`): a scenario with the overrides applied, planned once.
+
+:func:`morphomove.batch.kinds.run_trial` runs a spec of any kind.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from morphomove.errors import MorphoMoveError, ScenarioError
+
+if TYPE_CHECKING:
+    from morphomove.mission.experiments import ExperimentRun
+
+TIMING_COLUMNS = ("elapsed_s", "planning_time_s")
+"""Result fields measured on the clock: the only ones that differ between two runs of the same
+trial (a busy machine, another worker beside it)."""
+
+Override = tuple[str, Any]
+"""A dotted scenario key and its value (``("controller.horizon", 5)``)."""
+
+
+def freeze(value: Any) -> Any:
+    """``value`` with every list turned into a tuple and every mapping into a tuple of sorted
+    pairs (hashable, for a frozen :class:`TrialSpec`)."""
+    if isinstance(value, dict):
+        return tuple(sorted((str(k), freeze(v)) for k, v in value.items()))
+    if isinstance(value, list | tuple):
+        return tuple(freeze(v) for v in value)
+    return value
+
+
+def thaw(value: Any) -> Any:
+    """The YAML form of a :func:`freeze` d value (tuples back to lists)."""
+    if isinstance(value, tuple):
+        return [thaw(v) for v in value]
+    return value
+
+
+def apply_overrides(data: dict[str, Any], overrides: Iterable[Override]) -> dict[str, Any]:
+    """A deep copy of the scenario mapping ``data`` with each dotted key set to its value
+    (missing sections are created: ``controller.horizon`` on a file with no ``controller:``).
+
+    Raises
+    ------
+    ScenarioError
+        On the key, when a part of its path is a value, not a section (``start.x``).
+    """
+    out = copy.deepcopy(data)
+    for key, value in overrides:
+        parts = key.split(".")
+        node = out
+        for depth, part in enumerate(parts[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                where = ".".join(parts[: depth + 1])
+                raise ScenarioError(f"{where!r} is a value, not a section", key)
+            node = child
+        node[parts[-1]] = thaw(value)
+    return out
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything one trial depends on (picklable, hashable; :attr:`spec_hash` names it).
+
+    Attributes
+    ----------
+    kind : ``walk`` or ``plan`` (:data:`TRIAL_KINDS`)
+    seed : the plant's seed (``walk``: its disturbance draws)
+    controller : the walk controller (``walk``)
+    sim : the plant kind (``walk``)
+    experiment : the experiment path (``walk``: ``straight-line`` or ``complex-xy``)
+    scenario : the scenario planned (``plan``: a built-in name or a file)
+    overrides : ``(dotted key, value)`` pairs applied to the scenario
+    disturbance, sensor : the plant's level and sensor (``None``: the scenario's
+        ``simulator:`` section)
+    cause : the one disturbance cause turned on (``None``: every cause of the level)
+    keep_run : keep the whole walk (log, trajectory) in the result, not only its metrics
+    """
+
+    kind: str = "walk"
+    seed: int = 0
+    controller: str = "mpc"
+    sim: str = "kinematic"
+    experiment: str = "straight-line"
+    scenario: str | None = None
+    overrides: tuple[Override, ...] = ()
+    disturbance: str | None = None
+    sensor: str | None = None
+    cause: str | None = None
+    keep_run: bool = field(default=False, compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The spec as plain data (``keep_run``, which does not change the numbers, left out)."""
+        d = asdict(self)
+        d.pop("keep_run")
+        d["overrides"] = {k: thaw(v) for k, v in self.overrides}
+        return d
+
+    @property
+    def spec_hash(self) -> str:
+        """A 16-hex-digit SHA-256 digest of :meth:`to_json` (the key a resumed sweep skips
+        finished trials by)."""
+        text = json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+    def label(self) -> str:
+        """A short human-readable name (progress lines)."""
+        what = self.experiment if self.kind == "walk" else str(self.scenario)
+        knobs = " ".join(f"{k}={thaw(v)}" for k, v in self.overrides)
+        who = f" {self.controller}" if self.kind == "walk" else ""
+        return f"{what}{who} seed {self.seed}" + (f" {knobs}" if knobs else "")
+
+
+@dataclass(frozen=True, eq=False)
+class TrialResult:
+    """What one trial gave.
+
+    Attributes
+    ----------
+    spec : the trial
+    status : ``ok`` (the trial ran to its end, whatever its outcome) or ``failed`` (an error)
+    outcome : ``walk``: the walk's status (``reached``, ``timed_out``...); ``plan``: ``ok`` or
+        ``no_path``; empty when failed
+    metrics : the numbers (``walk``: the tracking metrics, cycles, MPC solves; ``plan``:
+        energy, time, length, expanded nodes, planning time)
+    message : the error (``"ControlError: ..."``) when failed
+    exit_code : the command line's exit code for that error (0 when ok)
+    elapsed_s : wall time of the trial [s]
+    run : the whole walk, when ``spec.keep_run``
+    """
+
+    spec: TrialSpec
+    status: str
+    outcome: str = ""
+    metrics: dict[str, float | int] = field(default_factory=dict)
+    message: str = ""
+    exit_code: int = 0
+    elapsed_s: float = 0.0
+    run: ExperimentRun | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether the trial ran to its end."""
+        return self.status == "ok"
+
+
+class TrialFailedError(MorphoMoveError):
+    """A trial of a batch that needs every trial (a table over seeds) failed; the command line
+    exits with the code the trial's own error carries."""
+
+    def __init__(self, result: TrialResult) -> None:
+        super().__init__(result.message.split(": ", 1)[-1])
+        self.exit_code = result.exit_code
+        self.result = result
+
+
+Outcome = tuple[str, dict[str, float | int], "ExperimentRun | None"]
+"""What a kind's body returns: the outcome, the metrics and (walk) the whole run."""
+
+
+def guarded(spec: TrialSpec, body: Callable[[TrialSpec], Outcome]) -> TrialResult:
+    """``body(spec)`` as a :class:`TrialResult`, timed; an exception becomes a failed result
+    (the trial's failure is its result; the batch goes on)."""
+    t0 = time.perf_counter()
+    try:
+        outcome, metrics, run = body(spec)
+    except Exception as exc:
+        code = exc.exit_code if isinstance(exc, MorphoMoveError) else 1
+        return TrialResult(
+            spec,
+            "failed",
+            message=f"{type(exc).__name__}: {exc}",
+            exit_code=code,
+            elapsed_s=time.perf_counter() - t0,
+        )
+    return TrialResult(
+        spec,
+        "ok",
+        outcome,
+        metrics,
+        elapsed_s=time.perf_counter() - t0,
+        run=run if spec.keep_run else None,
+    )
