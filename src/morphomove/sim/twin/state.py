@@ -5,7 +5,8 @@ ground geoms); the readers below turn an ``MjData`` into the plant's messages: t
 (:func:`body_pose`, z above the standing height), the tilt, the
 :class:`~morphomove.control.base.FlightState` a flight controller sees, the feet on the ground.
 :func:`composite_inertia` and :func:`robot_radius_m` read the standing robot from a scratch
-``MjData`` (the vehicle's inertia for the flight controller, the clearance the plant declares).
+``MjData`` (the vehicle's inertia for the flight controller, the clearance the plant declares);
+:func:`flight_mass_model` reads the bodies' mass properties for a model-based flight controller.
 
 Frames: world z up; rotation matrices map body to world (MuJoCo's ``xmat``).
 """
@@ -22,6 +23,8 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
+from morphomove.control.flight.dynamics import MassModel, limb_geometry
+from morphomove.robot import LIMB_NAMES, MorphoGearParams
 from morphomove.sim.twin.model import TwinLayout
 
 
@@ -150,3 +153,36 @@ def robot_radius_m(model: Any, index: TwinIndex, standing_rad: NDArray[np.float6
         centre = float(np.linalg.norm(d.geom_xpos[g][:2] - d.qpos[:2]))
         reach = max(reach, centre + float(model.geom_rbound[g]))
     return reach
+
+
+def _body_inertia(model: Any, body: int) -> NDArray[np.float64]:
+    """(3, 3) inertia of ``body`` about its centre of mass in the body's own axes [kg m^2]."""
+    r = np.zeros(9)
+    mujoco.mju_quat2Mat(r, model.body_iquat[body])
+    rot = r.reshape(3, 3)
+    return np.asarray(rot @ np.diag(model.body_inertia[body]) @ rot.T)
+
+
+def flight_mass_model(
+    model: Any, params: MorphoGearParams, standing_rad: NDArray[np.float64]
+) -> MassModel:
+    """The :class:`~morphomove.control.flight.dynamics.MassModel` of a twin ``MjModel``: the
+    base's and every link's mass, centre of mass and inertia as MuJoCo compiled them (from the
+    geoms :mod:`~morphomove.sim.twin.model` writes), the chain's geometry from ``params``
+    (:func:`~morphomove.control.flight.dynamics.limb_geometry`), ``standing_rad`` (4, 3) [rad]
+    the pose assumed when a flight state carries no joint angles. A drawn model's link-length
+    and mounting errors are not in the chain (the controller knows the nominal robot)."""
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+    names = [[f"{limb}_{link}" for link in ("shoulder", "femur", "tibia")] for limb in LIMB_NAMES]
+    ids = [[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in row] for row in names]
+    return MassModel(
+        base_mass_kg=float(model.body_mass[base]),
+        base_com_m=np.array(model.body_ipos[base], dtype=float),
+        base_inertia_kg_m2=_body_inertia(model, base),
+        link_mass_kg=np.array([[model.body_mass[b] for b in row] for row in ids], dtype=float),
+        link_com_m=np.array([[model.body_ipos[b] for b in row] for row in ids], dtype=float),
+        link_inertia_kg_m2=np.array([[_body_inertia(model, b) for b in row] for row in ids]),
+        standing_rad=np.asarray(standing_rad, dtype=float).reshape(4, 3).copy(),
+        gravity_m_s2=params.gravity_m_s2,
+        **limb_geometry(params),
+    )

@@ -1,0 +1,384 @@
+"""Flight dynamics of MorphoGear: a rigid body whose centre of mass and inertia follow the limbs.
+
+Written once, as a CasADi expression graph (:func:`flight_dynamics`), and evaluated numerically
+through the same :class:`casadi.Function` (:meth:`FlightModel.derivative`,
+:meth:`FlightModel.accelerations`): the NMPC (:mod:`morphomove.control.flight.mpc`) builds its
+prediction from the very function the tests compare with MuJoCo, so the NumPy and CasADi forms
+cannot diverge. Why a CasADi function rather than a function generic over the array module: the
+model needs matrix products, cross products and a quaternion rate; written over ``np``/``ca``
+ops each of them needs a shim (``np.cross`` vs ``ca.cross``, ``vertcat`` vs ``concatenate``),
+while a ``Function`` called with NumPy arrays is the same graph with no shim to get wrong
+(about 10 us a call, far below a control tick).
+
+Model (frames: world z up; body x forward, y left, z up, origin at the hip plane, the twin's
+``base`` body; rotations map body to world)
+--------------------------------------------------------------------------------------------
+State ``x = (p, v, q, omega, T)``: position ``p`` and velocity ``v`` of the body origin in the
+world [m, m/s], unit quaternion ``q = (w, x, y, z)`` body to world, angular velocity ``omega``
+in the body frame [rad/s], and the rotors' actual thrusts ``T`` (R,) [N] (present only when the
+motor time constant ``tau > 0``). Input: the commanded thrusts ``u`` (R,) [N].
+
+The limbs are held over a prediction, so the robot is one rigid body of mass ``m`` with centre
+of mass ``c`` (body frame) and inertia ``J`` about it, both functions of the twelve joint angles
+(:meth:`MassModel.composite`). Rotor i at ``(x_i, y_i)`` pushes ``T_i`` along body z and reacts
+``-s_i k_Q T_i`` about it (:func:`~morphomove.control.flight.allocation.mixer_matrix` ``B``)::
+
+    F   = (0, 0, sum T)                     tau_o = B[1:4] T          (about the body origin)
+    tau = tau_o - c x F                                              (about the centre of mass)
+    omega_dot = J^-1 (tau - omega x J omega)                        (Euler)
+    a_c = R F / m + g + a_ext                                      (Newton, at the centre of mass)
+    v_dot = a_c - R (omega_dot x c + omega x (omega x c))          (the origin, rigidly attached)
+    q_dot = q (x) (0, omega) / 2
+    T_dot = (u - T) / tau                                          (first-order motor lag)
+
+``a_ext`` is an external acceleration (world) a controller may estimate (wind, mass error).
+With ``tau = 0`` the thrusts are the input itself. The thrust limits ``[0, T_max]`` are the
+rotors' (:class:`~morphomove.control.flight.allocation.RotorLayout`); the yaw reaction per
+thrust ``k_Q`` is the twin's (:data:`~morphomove.sim.twin.model.ROTOR_TORQUE_PER_THRUST_M`,
+from APC-style 13x4.5 static data), carried in the same ``RotorLayout``.
+
+Mass properties: :class:`MassModel` holds the base and the twelve links (mass, centre of mass
+and inertia in each link's frame), read from the twin's compiled model
+(:func:`morphomove.sim.twin.state.flight_mass_model`, MuJoCo's own numbers from the MJCF that
+:mod:`morphomove.sim.twin.model` writes from :class:`~morphomove.robot.MorphoGearParams`), and
+the chain's geometry from the robot parameters: hip at
+:func:`~morphomove.gait.kinematics.hip_positions_m`, shoulder yaw ``theta0`` about body z after
+the limb's azimuth, hip and knee hinges about the leg plane's ``-y`` axis, knee ``l_F`` out
+along the femur (the forward kinematics of :mod:`morphomove.gait.kinematics`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from morphomove.control.flight.allocation import RotorLayout, mixer_matrix
+from morphomove.gait.kinematics import hip_positions_m
+from morphomove.robot import MorphoGearParams
+
+FloatArray = NDArray[np.float64]
+
+
+def _rot_z(a: float) -> FloatArray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rot_neg_y(a: float) -> FloatArray:
+    """Rotation by ``a`` about ``-y`` (the hip and knee hinges' axis)."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+@dataclass(frozen=True, eq=False)
+class MassModel:
+    """Mass properties of the flying robot: the base and four three-link limbs.
+
+    Attributes
+    ----------
+    base_mass_kg : mass of the base body [kg]
+    base_com_m : (3,) its centre of mass, body frame [m]
+    base_inertia_kg_m2 : (3, 3) its inertia about that centre, body axes [kg m^2]
+    hip_m : (4, 3) shoulder joints in the body frame [m]
+    azimuth_rad : (4,) each limb's azimuth (its leg plane at ``theta0 = 0``) [rad]
+    femur_m : (4,) hip-to-knee distance along the femur [m]
+    link_mass_kg : (4, 3) shoulder, femur, tibia (with its foot) masses [kg]
+    link_com_m : (4, 3, 3) each link's centre of mass in its own frame [m]
+    link_inertia_kg_m2 : (4, 3, 3, 3) each link's inertia about its centre, own axes [kg m^2]
+    standing_rad : (4, 3) the joint angles assumed when a state carries none [rad]
+    gravity_m_s2 : gravity [m/s^2]
+    """
+
+    base_mass_kg: float
+    base_com_m: FloatArray
+    base_inertia_kg_m2: FloatArray
+    hip_m: FloatArray
+    azimuth_rad: FloatArray
+    femur_m: FloatArray
+    link_mass_kg: FloatArray
+    link_com_m: FloatArray
+    link_inertia_kg_m2: FloatArray
+    standing_rad: FloatArray
+    gravity_m_s2: float = 9.81
+
+    @property
+    def mass_kg(self) -> float:
+        """Total mass [kg]."""
+        return float(self.base_mass_kg + self.link_mass_kg.sum())
+
+    def link_frames(self, joints_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Origins (4, 3, 3) [m] and rotations (4, 3, 3, 3) of every link frame in the body
+        frame for the joint angles ``joints_rad`` (4, 3) or (12,) [rad]."""
+        q = np.asarray(joints_rad, dtype=float).reshape(4, 3)
+        pos = np.zeros((4, 3, 3))
+        rot = np.zeros((4, 3, 3, 3))
+        for i in range(4):
+            r0 = _rot_z(float(self.azimuth_rad[i]) + q[i, 0])
+            r1 = r0 @ _rot_neg_y(q[i, 1])
+            r2 = r1 @ _rot_neg_y(q[i, 2])
+            hip = self.hip_m[i]
+            pos[i] = [hip, hip, hip + r1[:, 0] * self.femur_m[i]]
+            rot[i] = [r0, r1, r2]
+        return pos, rot
+
+    def composite(self, joints_rad: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
+        """Centre of mass (3,) [m] and inertia about it (3, 3) [kg m^2], body frame, for the
+        joint angles ``joints_rad`` (``None``: :attr:`standing_rad`)."""
+        q = self.standing_rad if joints_rad is None else joints_rad
+        pos, rot = self.link_frames(q)
+        masses = [self.base_mass_kg]
+        coms = [np.asarray(self.base_com_m, dtype=float)]
+        inertias = [np.asarray(self.base_inertia_kg_m2, dtype=float)]
+        for i in range(4):
+            for j in range(3):
+                r = rot[i, j]
+                masses.append(float(self.link_mass_kg[i, j]))
+                coms.append(pos[i, j] + r @ self.link_com_m[i, j])
+                inertias.append(r @ self.link_inertia_kg_m2[i, j] @ r.T)
+        m = np.array(masses)
+        com = (m[:, None] * np.array(coms)).sum(0) / m.sum()
+        total = np.zeros((3, 3))
+        for mk, ck, ik in zip(m, coms, inertias, strict=True):
+            d = ck - com
+            total += ik + mk * (float(d @ d) * np.eye(3) - np.outer(d, d))
+        return com, total
+
+    def matched(self, mass_kg: float, inertia_kg_m2: ArrayLike) -> MassModel:
+        """This model made to agree with a vehicle estimate: every mass and inertia scaled by
+        ``mass_kg / self.mass_kg``, then the base's principal moments shifted so that the
+        standing composite's diagonal is ``inertia_kg_m2`` (3,) [kg m^2] (the flight
+        controller's belief about the robot, e.g. a drawn estimate error,
+        :class:`~morphomove.control.flight.cascaded.VehicleParams`); the limbs still move the
+        centre of mass and the inertia around it.
+
+        Raises
+        ------
+        ValueError
+            When the shift would leave the base's inertia not positive definite.
+        """
+        k = float(mass_kg) / self.mass_kg
+        scaled = replace(
+            self,
+            base_mass_kg=self.base_mass_kg * k,
+            base_inertia_kg_m2=self.base_inertia_kg_m2 * k,
+            link_mass_kg=self.link_mass_kg * k,
+            link_inertia_kg_m2=self.link_inertia_kg_m2 * k,
+        )
+        _, j_stand = scaled.composite()
+        shift = np.asarray(inertia_kg_m2, dtype=float).reshape(3) - np.diag(j_stand)
+        base = scaled.base_inertia_kg_m2 + np.diag(shift)
+        if np.any(np.linalg.eigvalsh(base) <= 0.0):
+            raise ValueError(f"inertia estimate {inertia_kg_m2} leaves the base's inertia negative")
+        return replace(scaled, base_inertia_kg_m2=base)
+
+
+def limb_geometry(params: MorphoGearParams) -> dict[str, FloatArray]:
+    """The chain's geometry of :class:`MassModel` from the robot parameters: ``hip_m``,
+    ``azimuth_rad``, ``femur_m`` (Table I, :mod:`morphomove.gait.kinematics`)."""
+    return {
+        "hip_m": hip_positions_m(params),
+        "azimuth_rad": np.asarray(params.limb_azimuth_rad, dtype=float),
+        "femur_m": np.full(4, params.femur_m),
+    }
+
+
+# ----------------------------------------------------------------------------- the dynamics
+def quat_to_rotation(q: Any) -> Any:
+    """(3, 3) rotation of the unit quaternion ``q = (w, x, y, z)`` (NumPy or CasADi)."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    rows = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
+    if isinstance(q, np.ndarray):
+        return np.array(rows, dtype=float)
+    return ca.vertcat(*[ca.horzcat(*r) for r in rows])
+
+
+def rotation_to_quat(rot: ArrayLike) -> FloatArray:
+    """Unit quaternion ``(w, x, y, z)`` (``w >= 0``) of a (3, 3) rotation matrix."""
+    r = np.asarray(rot, dtype=float)
+    tr = float(np.trace(r))
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = np.array([0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s])
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(max(1.0 + r[i, i] - r[j, j] - r[k, k], 1e-300))
+        q = np.zeros(4)
+        q[0] = (r[k, j] - r[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (r[j, i] + r[i, j]) / s
+        q[1 + k] = (r[k, i] + r[i, k]) / s
+    q = q / np.linalg.norm(q)
+    return q if q[0] >= 0.0 else -q
+
+
+N_PARAMS = 1 + 3 + 9 + 9 + 3
+"""Length of the dynamics' parameter vector: mass, centre of mass (3), inertia (9), its inverse
+(9), external acceleration (3) (:meth:`FlightModel.parameters`)."""
+
+
+def flight_dynamics(rotors: RotorLayout, time_constant_s: float, gravity_m_s2: float) -> ca.Function:
+    """The continuous dynamics ``xdot = f(x, u, p)`` as a CasADi ``Function`` (module docstring).
+
+    Parameters
+    ----------
+    rotors : positions, spin and yaw reaction (the mixer) of the R rotors
+    time_constant_s : motor lag [s]; ``0``: no thrust states, the input acts at once
+    gravity_m_s2 : gravity [m/s^2]
+
+    Returns
+    -------
+    ``Function('flight_dynamics', [x (nx,), u (R,), p (N_PARAMS,)], [xdot (nx,)])`` with
+    ``nx = 13 + R`` (lag) or 13, ``p`` as :meth:`FlightModel.parameters`.
+    """
+    n = rotors.count
+    lag = time_constant_s > 0.0
+    nx = 13 + (n if lag else 0)
+    x = ca.SX.sym("x", nx)
+    u = ca.SX.sym("u", n)
+    p = ca.SX.sym("p", N_PARAMS)
+    mass, com = p[0], p[1:4]
+    inertia = ca.reshape(p[4:13], 3, 3)
+    inertia_inv = ca.reshape(p[13:22], 3, 3)
+    a_ext = p[22:25]
+    q, omega = x[6:10], x[10:13]
+    thrust = x[13:] if lag else u
+    b = ca.DM(mixer_matrix(rotors))
+    wrench = ca.mtimes(b, thrust)
+    force_b = ca.vertcat(0, 0, wrench[0])
+    tau = wrench[1:4] - ca.cross(com, force_b)
+    omega_dot = ca.mtimes(inertia_inv, tau - ca.cross(omega, ca.mtimes(inertia, omega)))
+    rot = quat_to_rotation(q)
+    a_com = ca.mtimes(rot, force_b) / mass + ca.vertcat(0, 0, -gravity_m_s2) + a_ext
+    rel = ca.cross(omega_dot, com) + ca.cross(omega, ca.cross(omega, com))
+    v_dot = a_com - ca.mtimes(rot, rel)
+    w, qx, qy, qz = q[0], q[1], q[2], q[3]
+    ox, oy, oz = omega[0], omega[1], omega[2]
+    q_dot = 0.5 * ca.vertcat(
+        -qx * ox - qy * oy - qz * oz,
+        w * ox + qy * oz - qz * oy,
+        w * oy - qx * oz + qz * ox,
+        w * oz + qx * oy - qy * ox,
+    )
+    parts = [x[3:6], v_dot, q_dot, omega_dot]
+    if lag:
+        parts.append((u - thrust) / time_constant_s)
+    return ca.Function("flight_dynamics", [x, u, p], [ca.vertcat(*parts)], ["x", "u", "p"], ["xdot"])
+
+
+def rk4_step(f: ca.Function, nx: int, n_u: int, dt_s: float) -> ca.Function:
+    """One explicit Runge-Kutta 4 step of ``f`` over ``dt_s`` [s], the input held, the
+    quaternion renormalised: ``Function('flight_step', [x, u, p], [x_next])``."""
+    x = ca.SX.sym("x", nx)
+    u = ca.SX.sym("u", n_u)
+    p = ca.SX.sym("p", N_PARAMS)
+    k1 = f(x, u, p)
+    k2 = f(x + dt_s / 2 * k1, u, p)
+    k3 = f(x + dt_s / 2 * k2, u, p)
+    k4 = f(x + dt_s * k3, u, p)
+    xn = x + dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    qn = xn[6:10] / ca.norm_2(xn[6:10])
+    xn = ca.vertcat(xn[0:6], qn, xn[10:])
+    return ca.Function("flight_step", [x, u, p], [xn], ["x", "u", "p"], ["x_next"])
+
+
+@dataclass(frozen=True, eq=False)
+class FlightModel:
+    """The flight dynamics of one robot: mass model, rotors, motor lag (module docstring).
+
+    Attributes
+    ----------
+    mass : the base and the limbs (:class:`MassModel`)
+    rotors : rotor layout and thrust limit
+    time_constant_s : first-order motor lag [s] (0: none)
+    f : the continuous dynamics (:func:`flight_dynamics`), symbolic and numeric
+    """
+
+    mass: MassModel
+    rotors: RotorLayout
+    time_constant_s: float = 0.0
+    f: ca.Function = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "f", flight_dynamics(self.rotors, self.time_constant_s, self.mass.gravity_m_s2)
+        )
+
+    @property
+    def nx(self) -> int:
+        """State size: 13, plus R thrusts with a motor lag."""
+        return 13 + (self.rotors.count if self.time_constant_s > 0.0 else 0)
+
+    def parameters(
+        self, joints_rad: ArrayLike | None = None, accel_ext_m_s2: ArrayLike | None = None
+    ) -> FloatArray:
+        """The parameter vector ``p`` (:data:`N_PARAMS`) for the joint angles ``joints_rad``
+        (``None``: standing) and the external acceleration (3,) [m/s^2] (``None``: 0)."""
+        com, inertia = self.mass.composite(joints_rad)
+        a = np.zeros(3) if accel_ext_m_s2 is None else np.asarray(accel_ext_m_s2, dtype=float)
+        return np.concatenate(
+            [
+                [self.mass.mass_kg],
+                com,
+                inertia.reshape(-1, order="F"),
+                np.linalg.inv(inertia).reshape(-1, order="F"),
+                a,
+            ]
+        )
+
+    def state(
+        self,
+        position_m: ArrayLike,
+        velocity_m_s: ArrayLike,
+        rotation: ArrayLike,
+        omega_rad_s: ArrayLike,
+        thrusts_n: ArrayLike | None = None,
+    ) -> FloatArray:
+        """The state vector (:attr:`nx`) from its parts (``thrusts_n`` only with a lag)."""
+        parts = [
+            np.asarray(position_m, dtype=float).reshape(3),
+            np.asarray(velocity_m_s, dtype=float).reshape(3),
+            rotation_to_quat(rotation),
+            np.asarray(omega_rad_s, dtype=float).reshape(3),
+        ]
+        if self.nx > 13:
+            t = np.zeros(self.rotors.count) if thrusts_n is None else thrusts_n
+            parts.append(np.asarray(t, dtype=float).reshape(-1))
+        return np.concatenate(parts)
+
+    def derivative(self, x: ArrayLike, u: ArrayLike, p: ArrayLike) -> FloatArray:
+        """``xdot`` (:attr:`nx`,) at state ``x``, commanded thrusts ``u`` [N], parameters
+        ``p``: the same function the NMPC predicts with, evaluated numerically."""
+        return np.asarray(self.f(x, u, p), dtype=float).reshape(-1)
+
+    def accelerations(
+        self,
+        rotation: ArrayLike,
+        omega_rad_s: ArrayLike,
+        thrusts_n: ArrayLike,
+        joints_rad: ArrayLike | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Linear acceleration of the body origin (3,) [m/s^2], world frame, and angular
+        acceleration (3,) [rad/s^2], body frame, for the actual rotor thrusts ``thrusts_n``
+        (R,) [N] and held limbs (position and velocity do not enter)."""
+        x = self.state(np.zeros(3), np.zeros(3), rotation, omega_rad_s, thrusts_n)
+        xd = self.derivative(x, thrusts_n, self.parameters(joints_rad))
+        return xd[3:6], xd[10:13]
+
+    def hover_thrusts(self, joints_rad: ArrayLike | None = None) -> FloatArray:
+        """(R,) thrusts [N] that hold the level robot still with the limbs at ``joints_rad``:
+        the least-norm solution of ``B T = (m g, m g c_y, -m g c_x, 0)`` (the weight acts at the
+        centre of mass ``c``)."""
+        com, _ = self.mass.composite(joints_rad)
+        w = self.mass.mass_kg * self.mass.gravity_m_s2
+        b = mixer_matrix(self.rotors)
+        return np.asarray(np.linalg.pinv(b) @ np.array([w, w * com[1], -w * com[0], 0.0]))
