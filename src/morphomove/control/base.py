@@ -21,8 +21,9 @@ CLI choices and the experiments, so a new controller is one new module and one
     register_walk_controller("creep", lambda params, mpc_config: Creep())
 
 The built-in controllers register when :mod:`morphomove.control` is imported: ``mpc``
-(:mod:`morphomove.control.mpc_walker`), ``open-loop`` (:mod:`morphomove.control.open_loop`)
-and ``cascaded`` (:mod:`morphomove.control.flight.cascaded`).
+(:mod:`morphomove.control.mpc_walker`) and ``open-loop`` (:mod:`morphomove.control.open_loop`)
+walking, ``cascaded`` (:mod:`morphomove.control.flight.cascaded`) and ``mpc``
+(:mod:`morphomove.control.flight.mpc`) flying.
 """
 
 from __future__ import annotations

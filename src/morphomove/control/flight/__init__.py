@@ -3,7 +3,11 @@
 * :mod:`~morphomove.control.flight.allocation`: the mixer and prioritised thrust allocation;
 * :mod:`~morphomove.control.flight.reference`: a stop-at-every-corner reference along a polyline;
 * :mod:`~morphomove.control.flight.cascaded`: the geometric position/attitude controller,
-  registered as flight controller ``cascaded``.
+  registered as flight controller ``cascaded``;
+* :mod:`~morphomove.control.flight.dynamics`: the flight dynamics model (the limbs' centre of
+  mass and inertia, rotor wrench, motor lag), one CasADi function for prediction and numbers;
+* :mod:`~morphomove.control.flight.mpc`: the NMPC on that model (fatrop), registered as
+  flight controller ``mpc``.
 """
 
 from morphomove.control.base import FlightState
@@ -14,6 +18,8 @@ from morphomove.control.flight.cascaded import (
     FlightOutput,
     VehicleParams,
 )
+from morphomove.control.flight.dynamics import FlightModel, MassModel
+from morphomove.control.flight.mpc import FlightMPC, FlightMPCConfig
 from morphomove.control.flight.reference import (
     PolylineReference,
     ReferenceLimits,
@@ -25,8 +31,12 @@ __all__ = [
     "Allocation",
     "CascadedFlightController",
     "FlightGains",
+    "FlightMPC",
+    "FlightMPCConfig",
+    "FlightModel",
     "FlightOutput",
     "FlightState",
+    "MassModel",
     "PolylineReference",
     "RefPoint",
     "ReferenceLimits",

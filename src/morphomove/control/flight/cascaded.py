@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState, register_flight_controller
 from morphomove.control.flight.allocation import Allocation, RotorLayout, allocate, mixer_matrix
+from morphomove.control.flight.dynamics import MassModel
 from morphomove.control.flight.reference import RefPoint
 
 
@@ -58,11 +59,15 @@ class VehicleParams:
     mass_kg : total mass [kg]
     inertia_kg_m2 : (3,) principal moments about the centre of mass, body axes [kg m^2]
     gravity_m_s2 : gravity [m/s^2]
+    mass_model : the base's and the limbs' mass properties, for a controller that follows the
+        limbs (:class:`~morphomove.control.flight.dynamics.MassModel`; ``None``: not known, the
+        ``mpc`` controller then takes the ideal twin's); the cascaded controller ignores it
     """
 
     mass_kg: float
     inertia_kg_m2: NDArray[np.float64]
     gravity_m_s2: float = 9.81
+    mass_model: MassModel | None = None
 
 
 @dataclass(frozen=True, eq=False)

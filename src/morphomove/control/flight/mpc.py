@@ -1,0 +1,479 @@
+"""Nonlinear MPC flight controller on MorphoGear's dynamics (the ``mpc`` flight controller).
+
+:class:`FlightMPC` predicts with the flight model of :mod:`morphomove.control.flight.dynamics`
+(rigid body with the limbs' centre of mass and inertia, rotor wrench, first-order motor lag),
+discretised by one Runge-Kutta 4 step per stage, and solves at :attr:`FlightMPCConfig.dt_s`
+(50 Hz by default) for the six rotor thrusts over :attr:`FlightMPCConfig.horizon` stages:
+
+* cost: position and velocity error to the reference, extrapolated along the horizon from the
+  :class:`~morphomove.control.flight.reference.RefPoint` at ``t`` with its velocity and
+  acceleration (``p + v t + a t^2 / 2``), heading error, tilt, body rates, and the thrusts'
+  deviation from the hover thrusts of the current limb pose; a heavier terminal stage;
+* constraints: per-rotor thrust ``0 <= u <= T_max`` on every stage, and the tilt limit
+  ``R_zz >= cos(tilt_max)`` on every predicted state after the measured one;
+* parameters: the measured state (with the motors' thrust estimated from the commands through
+  the assumed lag), the reference, the held joint angles' centre of mass and inertia
+  (``state.joint_angles_rad``; ``None``: the standing pose), and an integral of the position
+  error that enters the model as an external acceleration (offset-free tracking against mass
+  and thrust errors and a steady wind, as the cascaded controller's integral term).
+
+Solver: **fatrop** (shipped with CasADi), with the problem laid out stage by stage
+(``x0 u0 x1 u1 ... xN``; dynamics then path constraints per stage) and its structure declared
+(``structure_detection: manual``), so its Riccati-based interior-point linear algebra costs
+``O(N (nx + nu)^3)`` per iteration instead of a general sparse factorisation of the whole KKT
+system. Why fatrop and not an RTI scheme (``sqpmethod`` with one QP per step): the tilt limit
+and the thrust bounds are active during aggressive manoeuvres and saturation, and an interior
+point solved to convergence from a shifted warm start gives a feasible, converged answer every
+step at a cost inside the budget (measured, ``benchmarks/bench_flight_mpc.py``), where one SQP
+iteration would leave the nonlinear attitude dynamics linearised around a stale guess.
+The solver is built once per controller (``__init__``), with the state, reference and mass
+properties as parameters; every solve is warm-started from the previous solution shifted by
+one stage. ``solver="ipopt"`` builds the same problem for IPOPT (the benchmark's peer).
+
+Fallback: a solve that fails (fatrop's status not success, an exception, or a non-finite
+answer) is counted in :attr:`FlightMPC.failures` and logged once per flight (one warning line);
+the controller then sends the previous solution's next stage when there is one (shifted
+plan), else the cascaded controller's thrusts for the same state and reference, and the next
+solve starts cold. During the landing ramp-down (``thrust_scale < 1``: the robot is on its
+feet) the cascaded controller flies, as the MPC's model knows no ground.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from morphomove.control.base import FlightState, register_flight_controller
+from morphomove.control.flight.allocation import RotorLayout
+from morphomove.control.flight.cascaded import CascadedFlightController, FlightGains, VehicleParams
+from morphomove.control.flight.dynamics import (
+    N_PARAMS,
+    FlightModel,
+    MassModel,
+    quat_to_rotation,
+    rk4_step,
+)
+from morphomove.control.flight.reference import RefPoint
+from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
+
+log = logging.getLogger(__name__)
+
+QP_INF = 1e4
+"""What HPIPM is given for an unbounded variable (its interface turns infinities into this
+number, default 1e8, and keeps them as bounds: 1e8 stalls its interior point at the iteration
+cap; 1e4, far beyond any state of a flight, converges in 6-7 iterations)."""
+
+REGULARISATION = 1e-8
+"""Added to the Gauss-Newton Hessian's diagonal: the quaternion's norm direction and the motor
+states carry no cost of their own, so ``J'J`` alone is only positive semi-definite."""
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FlightMPCConfig:
+    """Settings of :class:`FlightMPC`.
+
+    Attributes
+    ----------
+    horizon : stages N
+    dt_s : stage length and solve period [s] (``1 / dt_s`` >= 50 Hz)
+    w_pos_xy, w_pos_z : position error weights [1/m^2]
+    w_vel : velocity error weight [s^2/m^2]
+    w_tilt : weight of the body z axis' horizontal components (tilt regulariser)
+    w_yaw : heading error weight (``sin`` of the error)
+    w_omega : body-rate weight [s^2/rad^2]
+    w_thrust : thrust deviation from hover [1/N^2]
+    terminal_factor : the last stage's state weights times this
+    tilt_max_rad : tilt limit of every predicted state (the cascaded controller's, 25 deg)
+    ki_xy, ki_z : integral gains on the position error [1/s^2] (the cascaded controller's)
+    integral_limit_m_s2 : bound of the integral's acceleration [m/s^2]
+    motor_time_constant_s : motor lag the model assumes [s]; ``None``: the twin's nominal
+        hardware (:data:`~morphomove.sim.hardware.MOTOR_TIME_CONSTANT_S`); ``0``: no lag
+    solver : ``"rti"`` (Gauss-Newton real-time iteration, HPIPM QPs; default) or ``"ipopt"``
+        (the same problem solved to convergence: the benchmark's peer)
+    max_iter : iteration cap of one QP (``rti``) or one NLP solve (``ipopt``)
+    tol : IPOPT's tolerance
+    iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
+    """
+
+    horizon: int = 25
+    dt_s: float = 0.02
+    w_pos_xy: float = 40.0
+    w_pos_z: float = 60.0
+    w_vel: float = 6.0
+    w_tilt: float = 2.0
+    w_yaw: float = 20.0
+    w_omega: float = 0.5
+    w_thrust: float = 0.002
+    terminal_factor: float = 10.0
+    tilt_max_rad: float = math.radians(25.0)
+    ki_xy: float = 0.4
+    ki_z: float = 1.0
+    integral_limit_m_s2: float = 2.0
+    motor_time_constant_s: float | None = None
+    solver: str = "rti"
+    max_iter: int = 50
+    tol: float = 1e-6
+    iterations: int = 1
+
+    def __post_init__(self) -> None:
+        if self.horizon < 2:
+            raise ValueError(f"horizon must be >= 2, got {self.horizon}")
+        if not 0.0 < self.dt_s <= 0.02:
+            raise ValueError(f"dt_s must be in (0, 0.02] (>= 50 Hz), got {self.dt_s}")
+        if self.solver not in ("rti", "ipopt"):
+            raise ValueError(f"solver must be 'rti' or 'ipopt', got {self.solver!r}")
+
+
+@lru_cache(maxsize=4)
+def twin_mass_model(params: MorphoGearParams = DEFAULT_PARAMS) -> MassModel:
+    """The ideal twin's :class:`~morphomove.control.flight.dynamics.MassModel` of ``params``,
+    standing in the twin's pose (built once per parameters; MuJoCo loads here)."""
+    from morphomove.gait.schedule import standing_pose_rad
+    from morphomove.sim.twin.model import build_model
+    from morphomove.sim.twin.plant import twin_gait
+    from morphomove.sim.twin.state import flight_mass_model
+
+    stand = standing_pose_rad(params, twin_gait(params))
+    return flight_mass_model(build_model(params), params, stand)
+
+
+def nominal_motor_time_constant_s() -> float:
+    """The twin's nominal motor lag [s] (the ``default`` hardware level)."""
+    from morphomove.sim.twin.imperfections import Imperfections
+
+    return float(Imperfections.level("default").motor_time_constant_s)
+
+
+@dataclass(frozen=True, eq=False)
+class SolveRecord:
+    """One solve: wall time [s], solver iterations, success."""
+
+    time_s: float
+    iterations: int
+    success: bool
+
+
+class FlightMPC:
+    """NMPC flight controller (module docstring); a
+    :class:`~morphomove.control.base.FlightController`.
+
+    Parameters
+    ----------
+    vehicle : mass and inertia the controller believes (the model is matched to them,
+        :meth:`~morphomove.control.flight.dynamics.MassModel.matched`)
+    rotors : rotor layout and thrust limit
+    config : :class:`FlightMPCConfig`
+    mass_model : the limbs' and base's mass properties; ``None``: ``vehicle.mass_model``,
+        else the ideal twin's (:func:`twin_mass_model`)
+
+    Attributes
+    ----------
+    model : the :class:`~morphomove.control.flight.dynamics.FlightModel` it predicts with
+    failures : solves that failed since construction (each fell back, module docstring)
+    solves : every solve since the last :meth:`reset`
+    fallback : the cascaded controller used on failure and during the landing ramp
+    """
+
+    def __init__(
+        self,
+        vehicle: VehicleParams,
+        rotors: RotorLayout,
+        config: FlightMPCConfig = FlightMPCConfig(),
+        mass_model: MassModel | None = None,
+    ) -> None:
+        self.config = config
+        self.vehicle = vehicle
+        self.rotors = rotors
+        base = mass_model if mass_model is not None else vehicle.mass_model
+        if base is None:
+            base = twin_mass_model()
+        tau = config.motor_time_constant_s
+        if tau is None:
+            tau = nominal_motor_time_constant_s()
+        self.model = FlightModel(
+            base.matched(vehicle.mass_kg, vehicle.inertia_kg_m2), rotors, float(tau)
+        )
+        self.fallback = CascadedFlightController(vehicle, rotors, FlightGains())
+        self.failures = 0
+        self.solves: list[SolveRecord] = []
+        self._build()
+        self.reset()
+
+    # ------------------------------------------------------------------ problem
+    def _build(self) -> None:
+        """The problem once, for the chosen solver: stage variables ``x0 u0 x1 ... xN``,
+        constraints stage by stage (the dynamics' gap, then the stage's path constraints)."""
+        cfg, fm = self.config, self.model
+        n, nx, nu = cfg.horizon, fm.nx, self.rotors.count
+        self._nx, self._nu = nx, nu
+        step = rk4_step(fm.f, nx, nu, cfg.dt_s)
+        # parameters: x0 (nx), refs (6 (N+1)), model p (N_PARAMS), yaw, hover thrusts (nu)
+        n_p = nx + 6 * (n + 1) + N_PARAMS + 1 + nu
+        p = ca.SX.sym("p", n_p)
+        x0 = p[0:nx]
+        refs = ca.reshape(p[nx : nx + 6 * (n + 1)], 6, n + 1)
+        off = nx + 6 * (n + 1)
+        mp = p[off : off + N_PARAMS]
+        yaw = p[off + N_PARAMS]
+        u_hover = p[off + N_PARAMS + 1 :]
+        xs = [ca.SX.sym(f"x{k}", nx) for k in range(n + 1)]
+        us = [ca.SX.sym(f"u{k}", nu) for k in range(n)]
+        cy, sy = ca.cos(yaw), ca.sin(yaw)
+        t_max = self.rotors.thrust_max_n
+        cos_tilt = math.cos(cfg.tilt_max_rad)
+
+        def residual(x: Any, ref: Any, factor: float) -> Any:
+            """Weighted state residual: the stage cost is half its squared norm."""
+            rot = quat_to_rotation(x[6:10])
+            e = x[0:3] - ref[0:3]
+            w = [cfg.w_pos_xy, cfg.w_pos_xy, cfg.w_pos_z] + [cfg.w_vel] * 3
+            w += [cfg.w_tilt] * 2 + [cfg.w_yaw] + [cfg.w_omega] * 3
+            r = ca.vertcat(
+                e,
+                x[3:6] - ref[3:6],
+                rot[0, 2],
+                rot[1, 2],
+                cy * rot[1, 0] - sy * rot[0, 0],
+                x[10:13],
+            )
+            return r * ca.DM(np.sqrt(2.0 * factor * np.array(w)))
+
+        w_u = math.sqrt(2.0 * cfg.w_thrust)
+        z: list[Any] = []
+        for k in range(n + 1):
+            z.append(xs[k])
+            if k < n:
+                z.append(us[k])
+        zz = ca.vertcat(*z)
+        res = []
+        g: list[Any] = []
+        lbg: list[float] = []
+        ubg: list[float] = []
+        ng: list[int] = []
+        for k in range(n + 1):
+            res.append(residual(xs[k], refs[:, k], cfg.terminal_factor if k == n else 1.0))
+            if k < n:
+                res.append(w_u * (us[k] - u_hover))
+                g.append(step(xs[k], us[k], mp) - xs[k + 1])  # the gap: A x + B u - x+
+                lbg += [0.0] * nx
+                ubg += [0.0] * nx
+            if k > 0:
+                g.append(1 - 2 * (xs[k][7] ** 2 + xs[k][8] ** 2))  # R_zz >= cos(tilt_max)
+                lbg.append(cos_tilt)
+                ubg.append(1.0)
+                ng.append(1)
+            else:
+                ng.append(0)
+        rr = ca.vertcat(*res)
+        gg = ca.vertcat(*g)
+        inf = np.inf
+        lbz = np.concatenate([np.r_[np.full(nx, -inf), np.zeros(nu)]] * n + [np.full(nx, -inf)])
+        ubz = np.concatenate([np.r_[np.full(nx, inf), np.full(nu, t_max)]] * n + [np.full(nx, inf)])
+        self._lbz, self._ubz = lbz, ubz
+        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
+        self._n_w = int(zz.numel())
+        structure = {"nx": [nx] * (n + 1), "nu": [nu] * n + [0], "ng": ng, "N": n}
+        if cfg.solver == "rti":
+            # Gauss-Newton QP in the step dz about the guess z: H = J'J, g = J'r, A = dg/dz
+            jr = ca.jacobian(rr, zz)
+            h = ca.mtimes(jr.T, jr) + REGULARISATION * ca.SX.eye(self._n_w)
+            grad = ca.mtimes(jr.T, rr)
+            a = ca.jacobian(gg, zz)
+            self._qp_data = ca.Function("flight_mpc_qp_data", [zz, p], [h, grad, a, gg])
+            qp = {"h": h.sparsity(), "a": a.sparsity()}
+            self.solver = ca.conic(
+                "flight_mpc_qp",
+                "hpipm",
+                qp,
+                {
+                    **structure,
+                    "error_on_fail": False,
+                    "inf": QP_INF,
+                    "hpipm": {"iter_max": cfg.max_iter, "mode": "speed"},
+                },
+            )
+            return
+        # the peer: the same problem as an NLP, the initial state its first constraint block
+        nlp = {"x": zz, "p": p, "f": 0.5 * ca.sumsqr(rr), "g": ca.vertcat(x0 - xs[0], gg)}
+        self._lbg = np.concatenate([np.zeros(nx), self._lbg])
+        self._ubg = np.concatenate([np.zeros(nx), self._ubg])
+        opts = {
+            "expand": True,
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": cfg.max_iter,
+            "ipopt.tol": cfg.tol,
+        }
+        self.solver = ca.nlpsol("flight_mpc", cfg.solver, nlp, opts)
+
+    # ------------------------------------------------------------------ protocol
+    def reset(self) -> None:
+        """Forget the warm start, the integral, the motors' thrust estimate and the solves."""
+        self.integral = np.zeros(3)
+        self._guess: FloatArray | None = None
+        self._plan: FloatArray | None = None  # (N, nu) thrusts of the last solution
+        self._plan_index = 0
+        self._thrust_est = np.zeros(self.rotors.count)
+        self._command = np.zeros(self.rotors.count)
+        self._since_solve_s = math.inf
+        self._warned = False
+        self.solves = []
+        self.fallback.reset()
+
+    def step(
+        self,
+        state: FlightState,
+        ref: RefPoint,
+        yaw_rad: float,
+        dt_s: float,
+        *,
+        thrust_scale: float = 1.0,
+        integrate: bool = True,
+    ) -> FloatArray:
+        """Per-rotor thrusts ``(R,)`` [N] in ``[0, T_max]``: re-solved every
+        :attr:`FlightMPCConfig.dt_s`, the latest solution's first stage held in between."""
+        cfg = self.config
+        if integrate:
+            self.integral = np.clip(self.integral + (ref.position_m - state.position_m) * dt_s, -1e3, 1e3)
+        if thrust_scale < 1.0:  # landing ramp-down, the feet on the ground
+            u = self.fallback.step(
+                state, ref, yaw_rad, dt_s, thrust_scale=thrust_scale, integrate=integrate
+            )
+            self._guess = None
+            return self._sent(u, dt_s)
+        self.fallback.step(state, ref, yaw_rad, dt_s, integrate=integrate)  # keep its integral
+        self._since_solve_s += dt_s
+        if self._since_solve_s >= cfg.dt_s - 1e-9:
+            self._since_solve_s = 0.0
+            self._command = self._solve(state, ref, yaw_rad)
+        return self._sent(self._command, dt_s)
+
+    def _sent(self, u: FloatArray, dt_s: float) -> FloatArray:
+        """Clip to the limits, advance the motors' thrust estimate, return the command."""
+        u = np.clip(np.asarray(u, dtype=float), 0.0, self.rotors.thrust_max_n)
+        tau = self.model.time_constant_s
+        blend = 1.0 - math.exp(-dt_s / tau) if tau > 0.0 else 1.0
+        self._thrust_est = self._thrust_est + blend * (u - self._thrust_est)
+        return u
+
+    # ------------------------------------------------------------------ solve
+    def parameters(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
+        """The solver's parameter vector for ``state``, ``ref`` and the heading ``yaw_rad``."""
+        cfg, fm = self.config, self.model
+        x0 = fm.state(
+            state.position_m, state.velocity_m_s, state.rotation, state.omega_rad_s, self._thrust_est
+        )
+        t = np.arange(cfg.horizon + 1)[:, None] * cfg.dt_s
+        pos = ref.position_m + ref.velocity_m_s * t + 0.5 * ref.accel_m_s2 * t**2
+        vel = ref.velocity_m_s + ref.accel_m_s2 * t
+        refs = np.hstack([pos, vel])  # (N+1, 6)
+        ki = np.array([cfg.ki_xy, cfg.ki_xy, cfg.ki_z])
+        i_term = np.clip(ki * self.integral, -cfg.integral_limit_m_s2, cfg.integral_limit_m_s2)
+        joints = state.joint_angles_rad
+        mp = fm.parameters(joints, -i_term)
+        hover = fm.hover_thrusts(joints)
+        return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], hover])
+
+    def _initial_guess(self, p: FloatArray) -> FloatArray:
+        """The previous solution shifted one stage, else the measured state held at hover."""
+        nx, nu, n = self._nx, self._nu, self.config.horizon
+        if self._guess is not None:
+            g = self._guess
+            stage = nx + nu
+            shifted = np.concatenate([g[stage:], g[-stage:]])  # last stage repeated
+            shifted[: nx] = p[:nx]
+            return shifted
+        hover = p[-nu:]
+        x0 = p[:nx]
+        return np.concatenate([np.concatenate([x0, hover]) for _ in range(n)] + [x0])
+
+    def _solve(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
+        p = self.parameters(state, ref, yaw_rad)
+        z = self._initial_guess(p)
+        t0 = time.perf_counter()
+        ok, iters = False, 0
+        try:
+            if self.config.solver == "rti":
+                ok = True
+                for _ in range(self.config.iterations):
+                    z, good, it = self._gauss_newton_step(z, p)
+                    ok, iters = ok and good, iters + it
+            else:
+                sol = self.solver(
+                    x0=z, p=p, lbg=self._lbg, ubg=self._ubg, lbx=self._lbz, ubx=self._ubz
+                )
+                stats = self.solver.stats()
+                ok = bool(stats.get("success", False))
+                iters = int(stats.get("iter_count", 0))
+                z = np.asarray(sol["x"], dtype=float).reshape(-1)
+        except RuntimeError:
+            ok = False
+        elapsed = time.perf_counter() - t0
+        ok = ok and bool(np.all(np.isfinite(z)))
+        self.solves.append(SolveRecord(elapsed, iters, ok))
+        nx, nu, n = self._nx, self._nu, self.config.horizon
+        if ok:
+            self._guess = z
+            plan = np.array([z[k * (nx + nu) + nx : k * (nx + nu) + nx + nu] for k in range(n)])
+            self._plan, self._plan_index = plan, 0
+            return np.asarray(plan[0])
+        return self._fall_back(state, ref, yaw_rad)
+
+    def _gauss_newton_step(self, z: FloatArray, p: FloatArray) -> tuple[FloatArray, bool, int]:
+        """One QP about the guess ``z``: the new guess, the QP's success, its iterations."""
+        h, grad, a, g0 = self._qp_data(z, p)
+        g0 = np.asarray(g0, dtype=float).reshape(-1)
+        lbx = self._lbz - z
+        ubx = self._ubz - z
+        nx = self._nx
+        lbx[:nx] = p[:nx] - z[:nx]  # the measured state, exactly
+        ubx[:nx] = lbx[:nx]
+        sol = self.solver(
+            h=h, g=grad, a=a, lba=self._lbg - g0, uba=self._ubg - g0, lbx=lbx, ubx=ubx
+        )
+        stats = self.solver.stats()
+        dz = np.asarray(sol["x"], dtype=float).reshape(-1)
+        return z + dz, bool(stats.get("success", False)), int(stats.get("iter_count", 0) or 0)
+
+    def _fall_back(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
+        """After a failed solve: the previous plan's next stage, else the cascaded thrusts."""
+        self.failures += 1
+        self._guess = None
+        if not self._warned:
+            log.warning(
+                "flight MPC: solve failed (%s), falling back to the %s",
+                self.config.solver,
+                "previous plan" if self._plan is not None else "cascaded controller",
+            )
+            self._warned = True
+        if self._plan is not None and self._plan_index + 1 < len(self._plan):
+            self._plan_index += 1
+            return np.asarray(self._plan[self._plan_index])
+        self._plan = None
+        return self.fallback.step_output(state, ref, yaw_rad, 0.0, integrate=False).allocation.thrusts_n
+
+    @property
+    def solve_times_s(self) -> list[float]:
+        """Wall time of every solve since the last :meth:`reset` [s]."""
+        return [s.time_s for s in self.solves]
+
+    def predicted(self) -> FloatArray | None:
+        """(N+1, nx) predicted states of the last successful solve (``None`` before one)."""
+        if self._guess is None:
+            return None
+        nx, nu, n = self._nx, self._nu, self.config.horizon
+        return np.array([self._guess[k * (nx + nu) : k * (nx + nu) + nx] for k in range(n + 1)])
+
+
+register_flight_controller("mpc", lambda vehicle, rotors: FlightMPC(vehicle, rotors))
