@@ -275,17 +275,23 @@ def flight_dynamics(rotors: RotorLayout, time_constant_s: float, gravity_m_s2: f
     return ca.Function("flight_dynamics", [x, u, p], [ca.vertcat(*parts)], ["x", "u", "p"], ["xdot"])
 
 
-def rk4_step(f: ca.Function, nx: int, n_u: int, dt_s: float) -> ca.Function:
-    """One explicit Runge-Kutta 4 step of ``f`` over ``dt_s`` [s], the input held, the
-    quaternion renormalised: ``Function('flight_step', [x, u, p], [x_next])``."""
+def rk4_step(f: ca.Function, nx: int, n_u: int, dt_s: float, stages: int = 4) -> ca.Function:
+    """One explicit Runge-Kutta step of ``f`` over ``dt_s`` [s], the input held, the
+    quaternion renormalised: ``Function('flight_step', [x, u, p], [x_next])``. ``stages``: 4
+    (classical RK4) or 2 (explicit midpoint, half the cost and half the derivative's cost)."""
     x = ca.SX.sym("x", nx)
     u = ca.SX.sym("u", n_u)
     p = ca.SX.sym("p", N_PARAMS)
     k1 = f(x, u, p)
-    k2 = f(x + dt_s / 2 * k1, u, p)
-    k3 = f(x + dt_s / 2 * k2, u, p)
-    k4 = f(x + dt_s * k3, u, p)
-    xn = x + dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if stages == 4:
+        k2 = f(x + dt_s / 2 * k1, u, p)
+        k3 = f(x + dt_s / 2 * k2, u, p)
+        k4 = f(x + dt_s * k3, u, p)
+        xn = x + dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    elif stages == 2:
+        xn = x + dt_s * f(x + dt_s / 2 * k1, u, p)
+    else:
+        raise ValueError(f"stages must be 4 or 2, got {stages}")
     qn = xn[6:10] / ca.norm_2(xn[6:10])
     xn = ca.vertcat(xn[0:6], qn, xn[10:])
     return ca.Function("flight_step", [x, u, p], [xn], ["x", "u", "p"], ["x_next"])

@@ -71,6 +71,10 @@ QP_INF = 1e4
 number, default 1e8, and keeps them as bounds: 1e8 stalls its interior point at the iteration
 cap; 1e4, far beyond any state of a flight, converges in 6-7 iterations)."""
 
+QP_FEASIBILITY_TOL = 1e-6
+"""A QP step counts as solved when it meets the linearised dynamics and tilt constraints to
+this (the gaps in [m], [m/s], quaternion units, [rad/s], [N]; the tilt in cosine units)."""
+
 REGULARISATION = 1e-8
 """Added to the Gauss-Newton Hessian's diagonal: the quaternion's norm direction and the motor
 states carry no cost of their own, so ``J'J`` alone is only positive semi-definite."""
@@ -103,6 +107,7 @@ class FlightMPCConfig:
     max_iter : iteration cap of one QP (``rti``) or one NLP solve (``ipopt``)
     tol : IPOPT's tolerance
     iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
+    rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk4_step`)
     """
 
     horizon: int = 25
@@ -124,6 +129,7 @@ class FlightMPCConfig:
     max_iter: int = 50
     tol: float = 1e-6
     iterations: int = 1
+    rk_stages: int = 2
 
     def __post_init__(self) -> None:
         if self.horizon < 2:
@@ -216,7 +222,7 @@ class FlightMPC:
         cfg, fm = self.config, self.model
         n, nx, nu = cfg.horizon, fm.nx, self.rotors.count
         self._nx, self._nu = nx, nu
-        step = rk4_step(fm.f, nx, nu, cfg.dt_s)
+        step = rk4_step(fm.f, nx, nu, cfg.dt_s, cfg.rk_stages)
         # parameters: x0 (nx), refs (6 (N+1)), model p (N_PARAMS), yaw, hover thrusts (nu)
         n_p = nx + 6 * (n + 1) + N_PARAMS + 1 + nu
         p = ca.SX.sym("p", n_p)
@@ -226,7 +232,7 @@ class FlightMPC:
         mp = p[off : off + N_PARAMS]
         yaw = p[off + N_PARAMS]
         u_hover = p[off + N_PARAMS + 1 :]
-        xs = [ca.SX.sym(f"x{k}", nx) for k in range(n + 1)]
+        xs = [x0] + [ca.SX.sym(f"x{k}", nx) for k in range(1, n + 1)]  # x0: the measured state
         us = [ca.SX.sym(f"u{k}", nu) for k in range(n)]
         cy, sy = ca.cos(yaw), ca.sin(yaw)
         t_max = self.rotors.thrust_max_n
@@ -251,7 +257,8 @@ class FlightMPC:
         w_u = math.sqrt(2.0 * cfg.w_thrust)
         z: list[Any] = []
         for k in range(n + 1):
-            z.append(xs[k])
+            if k > 0:
+                z.append(xs[k])
             if k < n:
                 z.append(us[k])
         zz = ca.vertcat(*z)
@@ -270,26 +277,30 @@ class FlightMPC:
             if k > 0:
                 g.append(1 - 2 * (xs[k][7] ** 2 + xs[k][8] ** 2))  # R_zz >= cos(tilt_max)
                 lbg.append(cos_tilt)
-                ubg.append(1.0)
+                ubg.append(2.0)  # R_zz <= 1 always: an upper bound of 1 would be active when level
                 ng.append(1)
             else:
                 ng.append(0)
         rr = ca.vertcat(*res)
         gg = ca.vertcat(*g)
         inf = np.inf
-        lbz = np.concatenate([np.r_[np.full(nx, -inf), np.zeros(nu)]] * n + [np.full(nx, -inf)])
-        ubz = np.concatenate([np.r_[np.full(nx, inf), np.full(nu, t_max)]] * n + [np.full(nx, inf)])
+        stage_lo, stage_hi = (
+            np.r_[np.full(nx, -inf), np.zeros(nu)],
+            np.r_[np.full(nx, inf), np.full(nu, t_max)],
+        )
+        lbz = np.concatenate([stage_lo] * n + [np.full(nx, -inf)])[nx:]
+        ubz = np.concatenate([stage_hi] * n + [np.full(nx, inf)])[nx:]
         self._lbz, self._ubz = lbz, ubz
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._n_w = int(zz.numel())
-        structure = {"nx": [nx] * (n + 1), "nu": [nu] * n + [0], "ng": ng, "N": n}
+        structure = {"nx": [0] + [nx] * n, "nu": [nu] * n + [0], "ng": ng, "N": n}
         if cfg.solver == "rti":
             # Gauss-Newton QP in the step dz about the guess z: H = J'J, g = J'r, A = dg/dz
             jr = ca.jacobian(rr, zz)
             h = ca.mtimes(jr.T, jr) + REGULARISATION * ca.SX.eye(self._n_w)
             grad = ca.mtimes(jr.T, rr)
             a = ca.jacobian(gg, zz)
-            self._qp_data = ca.Function("flight_mpc_qp_data", [zz, p], [h, grad, a, gg])
+            qp_data = ca.Function("flight_mpc_qp_data", [zz, p], [h, grad, a, gg])
             qp = {"h": h.sparsity(), "a": a.sparsity()}
             self.solver = ca.conic(
                 "flight_mpc_qp",
@@ -302,11 +313,9 @@ class FlightMPC:
                     "hpipm": {"iter_max": cfg.max_iter, "mode": "speed"},
                 },
             )
+            self._qp_data = qp_data
             return
-        # the peer: the same problem as an NLP, the initial state its first constraint block
-        nlp = {"x": zz, "p": p, "f": 0.5 * ca.sumsqr(rr), "g": ca.vertcat(x0 - xs[0], gg)}
-        self._lbg = np.concatenate([np.zeros(nx), self._lbg])
-        self._ubg = np.concatenate([np.zeros(nx), self._ubg])
+        nlp = {"x": zz, "p": p, "f": 0.5 * ca.sumsqr(rr), "g": gg}  # the peer: the same NLP
         opts = {
             "expand": True,
             "print_time": False,
@@ -322,6 +331,7 @@ class FlightMPC:
         """Forget the warm start, the integral, the motors' thrust estimate and the solves."""
         self.integral = np.zeros(3)
         self._guess: FloatArray | None = None
+        self._x0 = np.zeros(self._nx)
         self._plan: FloatArray | None = None  # (N, nu) thrusts of the last solution
         self._plan_index = 0
         self._thrust_est = np.zeros(self.rotors.count)
@@ -345,7 +355,9 @@ class FlightMPC:
         :attr:`FlightMPCConfig.dt_s`, the latest solution's first stage held in between."""
         cfg = self.config
         if integrate:
-            self.integral = np.clip(self.integral + (ref.position_m - state.position_m) * dt_s, -1e3, 1e3)
+            self.integral = np.clip(
+                self.integral + (ref.position_m - state.position_m) * dt_s, -1e3, 1e3
+            )
         if thrust_scale < 1.0:  # landing ramp-down, the feet on the ground
             u = self.fallback.step(
                 state, ref, yaw_rad, dt_s, thrust_scale=thrust_scale, integrate=integrate
@@ -372,7 +384,11 @@ class FlightMPC:
         """The solver's parameter vector for ``state``, ``ref`` and the heading ``yaw_rad``."""
         cfg, fm = self.config, self.model
         x0 = fm.state(
-            state.position_m, state.velocity_m_s, state.rotation, state.omega_rad_s, self._thrust_est
+            state.position_m,
+            state.velocity_m_s,
+            state.rotation,
+            state.omega_rad_s,
+            self._thrust_est,
         )
         t = np.arange(cfg.horizon + 1)[:, None] * cfg.dt_s
         pos = ref.position_m + ref.velocity_m_s * t + 0.5 * ref.accel_m_s2 * t**2
@@ -386,17 +402,13 @@ class FlightMPC:
         return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], hover])
 
     def _initial_guess(self, p: FloatArray) -> FloatArray:
-        """The previous solution shifted one stage, else the measured state held at hover."""
+        """The previous solution shifted one stage (its last stage repeated), else the measured
+        state held at hover. Layout ``u0 x1 u1 x2 ... u(N-1) xN``."""
         nx, nu, n = self._nx, self._nu, self.config.horizon
         if self._guess is not None:
-            g = self._guess
-            stage = nx + nu
-            shifted = np.concatenate([g[stage:], g[-stage:]])  # last stage repeated
-            shifted[: nx] = p[:nx]
-            return shifted
-        hover = p[-nu:]
-        x0 = p[:nx]
-        return np.concatenate([np.concatenate([x0, hover]) for _ in range(n)] + [x0])
+            g, stage = self._guess, nx + nu
+            return np.concatenate([g[stage:], g[-stage:]])
+        return np.concatenate([np.concatenate([p[-nu:], p[:nx]]) for _ in range(n)])
 
     def _solve(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
         p = self.parameters(state, ref, yaw_rad)
@@ -424,8 +436,8 @@ class FlightMPC:
         self.solves.append(SolveRecord(elapsed, iters, ok))
         nx, nu, n = self._nx, self._nu, self.config.horizon
         if ok:
-            self._guess = z
-            plan = np.array([z[k * (nx + nu) + nx : k * (nx + nu) + nx + nu] for k in range(n)])
+            self._guess, self._x0 = z, p[:nx]
+            plan = np.array([z[k * (nx + nu) : k * (nx + nu) + nu] for k in range(n)])
             self._plan, self._plan_index = plan, 0
             return np.asarray(plan[0])
         return self._fall_back(state, ref, yaw_rad)
@@ -434,13 +446,14 @@ class FlightMPC:
         """One QP about the guess ``z``: the new guess, the QP's success, its iterations."""
         h, grad, a, g0 = self._qp_data(z, p)
         g0 = np.asarray(g0, dtype=float).reshape(-1)
-        lbx = self._lbz - z
-        ubx = self._ubz - z
-        nx = self._nx
-        lbx[:nx] = p[:nx] - z[:nx]  # the measured state, exactly
-        ubx[:nx] = lbx[:nx]
         sol = self.solver(
-            h=h, g=grad, a=a, lba=self._lbg - g0, uba=self._ubg - g0, lbx=lbx, ubx=ubx
+            h=h,
+            g=grad,
+            a=a,
+            lba=self._lbg - g0,
+            uba=self._ubg - g0,
+            lbx=self._lbz - z,
+            ubx=self._ubz - z,
         )
         stats = self.solver.stats()
         dz = np.asarray(sol["x"], dtype=float).reshape(-1)
@@ -461,7 +474,9 @@ class FlightMPC:
             self._plan_index += 1
             return np.asarray(self._plan[self._plan_index])
         self._plan = None
-        return self.fallback.step_output(state, ref, yaw_rad, 0.0, integrate=False).allocation.thrusts_n
+        return self.fallback.step_output(
+            state, ref, yaw_rad, 0.0, integrate=False
+        ).allocation.thrusts_n
 
     @property
     def solve_times_s(self) -> list[float]:
@@ -473,7 +488,8 @@ class FlightMPC:
         if self._guess is None:
             return None
         nx, nu, n = self._nx, self._nu, self.config.horizon
-        return np.array([self._guess[k * (nx + nu) : k * (nx + nu) + nx] for k in range(n + 1)])
+        xs = [self._guess[k * (nx + nu) + nu : (k + 1) * (nx + nu)] for k in range(n)]
+        return np.array([self._x0, *xs])
 
 
 register_flight_controller("mpc", lambda vehicle, rotors: FlightMPC(vehicle, rotors))
