@@ -9,8 +9,9 @@ discretised by one Runge-Kutta 4 step per stage, and solves at :attr:`FlightMPCC
   :class:`~morphomove.control.flight.reference.RefPoint` at ``t`` with its velocity and
   acceleration (``p + v t + a t^2 / 2``), heading error, tilt, body rates, and the thrusts'
   deviation from the hover thrusts of the current limb pose; a heavier terminal stage;
-* constraints: per-rotor thrust ``0 <= u <= T_max`` on every stage, and the tilt limit
-  ``R_zz >= cos(tilt_max)`` on every predicted state after the measured one;
+* constraints: per-rotor thrust ``0 <= u <= T_max`` on every stage, and the tilt limit on
+  every predicted state after the measured one, as eight linear constraints on the
+  quaternion's horizontal part (:func:`tilt_octagon_bound`);
 * parameters: the measured state (with the motors' thrust estimated from the commands through
   the assumed lag), the reference, the held joint angles' centre of mass and inertia
   (``state.joint_angles_rad``; ``None``: the standing pose), and an integral of the position
@@ -140,6 +141,17 @@ class FlightMPCConfig:
             raise ValueError(f"solver must be 'rti' or 'ipopt', got {self.solver!r}")
 
 
+def tilt_octagon_bound(tilt_max_rad: float) -> float:
+    """Face distance of the regular octagon inscribed in the circle ``|(q_x, q_y)| =
+    sin(tilt_max / 2)`` (the quaternion's horizontal part; its norm is ``sin(tilt / 2)`` at any
+    heading): the tilt limit as eight *linear* constraints ``|q_x|, |q_y|, |q_x +- q_y| / sqrt 2
+    <= bound``. Linear, because the tilt's cosine ``R_zz = 1 - 2 (q_x^2 + q_y^2)`` has no
+    gradient at the level attitude, so its linearisation (one Gauss-Newton step from a level
+    guess) would not constrain anything; inscribed, so a state inside never tilts beyond the
+    limit (at the faces' middles it stops ``cos(pi / 8)`` short: 23.1 deg for 25 deg)."""
+    return math.sin(tilt_max_rad / 2.0) * math.cos(math.pi / 8.0)
+
+
 @lru_cache(maxsize=4)
 def twin_mass_model(params: MorphoGearParams = DEFAULT_PARAMS) -> MassModel:
     """The ideal twin's :class:`~morphomove.control.flight.dynamics.MassModel` of ``params``,
@@ -212,6 +224,9 @@ class FlightMPC:
         self.fallback = CascadedFlightController(vehicle, rotors, FlightGains())
         self.failures = 0
         self.solves: list[SolveRecord] = []
+        self._mass_key = b""
+        self._mass_params = np.zeros(N_PARAMS)
+        self._hover = np.zeros(rotors.count)
         self._build()
         self.reset()
 
@@ -236,7 +251,7 @@ class FlightMPC:
         us = [ca.SX.sym(f"u{k}", nu) for k in range(n)]
         cy, sy = ca.cos(yaw), ca.sin(yaw)
         t_max = self.rotors.thrust_max_n
-        cos_tilt = math.cos(cfg.tilt_max_rad)
+        tilt_bound = tilt_octagon_bound(cfg.tilt_max_rad)
 
         def residual(x: Any, ref: Any, factor: float) -> Any:
             """Weighted state residual: the stage cost is half its squared norm."""
@@ -275,10 +290,11 @@ class FlightMPC:
                 lbg += [0.0] * nx
                 ubg += [0.0] * nx
             if k > 0:
-                g.append(1 - 2 * (xs[k][7] ** 2 + xs[k][8] ** 2))  # R_zz >= cos(tilt_max)
-                lbg.append(cos_tilt)
-                ubg.append(2.0)  # R_zz <= 1 always: an upper bound of 1 would be active when level
-                ng.append(1)
+                qx, qy = xs[k][7], xs[k][8]
+                g += [qx, qy, (qx + qy) / math.sqrt(2.0), (qx - qy) / math.sqrt(2.0)]
+                lbg += [-tilt_bound] * 4
+                ubg += [tilt_bound] * 4
+                ng.append(4)
             else:
                 ng.append(0)
         rr = ca.vertcat(*res)
@@ -397,9 +413,14 @@ class FlightMPC:
         ki = np.array([cfg.ki_xy, cfg.ki_xy, cfg.ki_z])
         i_term = np.clip(ki * self.integral, -cfg.integral_limit_m_s2, cfg.integral_limit_m_s2)
         joints = state.joint_angles_rad
-        mp = fm.parameters(joints, -i_term)
-        hover = fm.hover_thrusts(joints)
-        return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], hover])
+        key = b"standing" if joints is None else np.asarray(joints, dtype=float).tobytes()
+        if key != self._mass_key:  # the limbs moved: their centre of mass, inertia and hover
+            self._mass_key = key
+            self._mass_params = fm.parameters(joints)
+            self._hover = fm.hover_thrusts(joints)
+        mp = self._mass_params.copy()
+        mp[N_PARAMS - 3 :] = -i_term
+        return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], self._hover])
 
     def _initial_guess(self, p: FloatArray) -> FloatArray:
         """The previous solution shifted one stage (its last stage repeated), else the measured

@@ -1,0 +1,193 @@
+"""The NMPC flight controller: registry, hover fixed point, limits under saturation, fallback."""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from morphomove.control.base import FlightState, flight_controller_names, make_flight_controller
+from morphomove.control.flight import (
+    FlightMPC,
+    FlightMPCConfig,
+    RefPoint,
+    RotorLayout,
+    VehicleParams,
+)
+from morphomove.control.flight.mpc import twin_mass_model
+from morphomove.robot import DEFAULT_PARAMS
+
+
+@pytest.fixture(scope="module")
+def plant_parts() -> tuple[VehicleParams, RotorLayout]:
+    from morphomove.sim.twin.actuators import rotor_layout
+    from morphomove.sim.twin.model import layout
+
+    mass = twin_mass_model(DEFAULT_PARAMS)
+    _, j = mass.composite()
+    vehicle = VehicleParams(mass.mass_kg, np.diag(j).copy(), DEFAULT_PARAMS.gravity_m_s2)
+    return vehicle, rotor_layout(layout(DEFAULT_PARAMS))
+
+
+@pytest.fixture(scope="module")
+def mpc(plant_parts: tuple[VehicleParams, RotorLayout]) -> FlightMPC:
+    return FlightMPC(*plant_parts)
+
+
+def _hover_state(z_m: float = 1.0, joints: np.ndarray | None = None) -> FlightState:
+    return FlightState(np.array([0.0, 0.0, z_m]), np.zeros(3), np.eye(3), np.zeros(3), joints)
+
+
+def _still(p: np.ndarray) -> RefPoint:
+    return RefPoint(np.asarray(p, dtype=float), np.zeros(3), np.zeros(3))
+
+
+def test_mpc_is_registered(plant_parts: tuple[VehicleParams, RotorLayout]) -> None:
+    assert "mpc" in flight_controller_names()
+    assert isinstance(make_flight_controller("mpc", *plant_parts), FlightMPC)
+
+
+def test_config_is_checked() -> None:
+    with pytest.raises(ValueError, match="50 Hz"):
+        FlightMPCConfig(dt_s=0.05)
+    with pytest.raises(ValueError, match="solver"):
+        FlightMPCConfig(solver="fatrop")
+    with pytest.raises(ValueError, match="horizon"):
+        FlightMPCConfig(horizon=1)
+
+
+@pytest.mark.parametrize("reach", [False, True])
+def test_hover_is_a_fixed_point(mpc: FlightMPC, reach: bool) -> None:
+    """At rest on the reference with the motors at hover thrust, the MPC commands the hover
+    thrusts of the current limb pose and predicts staying put."""
+    joints = None
+    if reach:
+        joints = mpc.model.mass.standing_rad.copy()
+        joints[0] = [0.3, -0.2, -0.3]  # one limb reaching out: the CoM moves
+    hover = mpc.model.hover_thrusts(joints)
+    mpc.reset()
+    mpc._thrust_est = hover.copy()
+    state = _hover_state(1.0, joints)
+    u = mpc.step(state, _still([0.0, 0.0, 1.0]), 0.0, 0.004)
+    assert np.allclose(u, hover, atol=1e-4)
+    pred = mpc.predicted()
+    assert pred is not None
+    assert np.allclose(pred[:, 0:3], [0.0, 0.0, 1.0], atol=1e-6)
+    if reach:  # the reaching pose needs other thrusts than the standing one
+        assert not np.allclose(hover, mpc.model.hover_thrusts(None), atol=1e-2)
+
+
+def test_thrust_and_tilt_limits_hold_under_saturation(mpc: FlightMPC) -> None:
+    """A reference far away and accelerating: rotors at their limits, never beyond, and no
+    predicted state tilts beyond the limit."""
+    mpc.reset()
+    mpc._thrust_est = mpc.model.hover_thrusts()
+    ref = RefPoint(np.array([3.0, -2.0, 4.0]), np.array([2.0, 0.0, 1.0]), np.array([3.0, 0, 2.0]))
+    t_max = mpc.rotors.thrust_max_n
+    saturated = False
+    state = _hover_state()
+    for _ in range(5):
+        u = mpc.step(state, ref, 0.3, mpc.config.dt_s)
+        assert np.all(u >= 0.0) and np.all(u <= t_max)
+        saturated = saturated or bool(np.any(u >= t_max - 1e-3) or np.any(u <= 1e-3))
+        pred = mpc.predicted()
+        assert pred is not None
+        q = pred[1:, 6:10]
+        cos_tilt = 1 - 2 * (q[:, 1] ** 2 + q[:, 2] ** 2)
+        assert np.all(cos_tilt >= math.cos(mpc.config.tilt_max_rad) - 1e-9)
+    assert saturated
+    assert mpc.failures == 0
+
+
+def test_rti_converges_to_the_ipopt_solution(plant_parts: tuple[VehicleParams, RotorLayout]) -> None:
+    """The benchmark's peer solves the same problem: iterated Gauss-Newton meets IPOPT."""
+    cfg = FlightMPCConfig(horizon=10)
+    rti = FlightMPC(*plant_parts, config=FlightMPCConfig(horizon=10, iterations=15))
+    peer = FlightMPC(*plant_parts, config=FlightMPCConfig(horizon=10, solver="ipopt", tol=1e-10))
+    assert cfg.solver == "rti"
+    state = _hover_state()
+    ref = RefPoint(np.array([0.2, 0.1, 1.1]), np.array([0.4, 0.0, 0.1]), np.zeros(3))
+    u_rti = rti.step(state, ref, 0.0, 0.02)
+    u_ipopt = peer.step(state, ref, 0.0, 0.02)
+    assert rti.failures == 0 and peer.failures == 0
+    # Gauss-Newton stops at a point of the least-squares problem; IPOPT (exact Hessian) at the
+    # same point when the residuals are small: agreement to a small fraction of the range
+    assert np.allclose(u_rti, u_ipopt, atol=0.05)
+
+
+def test_a_failed_solve_falls_back_and_is_reported(
+    mpc: FlightMPC, caplog: pytest.LogCaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    mpc.reset()
+    mpc._thrust_est = mpc.model.hover_thrusts()
+    ref = _still([0.1, 0.0, 1.0])
+    state = _hover_state()
+    before = mpc.failures
+    # no plan yet: the cascaded controller's thrusts for the same state and reference
+    monkeypatch.setattr(mpc, "_gauss_newton_step", lambda z, p: (z * np.nan, False, 0))
+    with caplog.at_level(logging.WARNING, logger="morphomove.control.flight.mpc"):
+        u = mpc.step(state, ref, 0.0, mpc.config.dt_s, integrate=False)
+        u2 = mpc.step(state, ref, 0.0, mpc.config.dt_s, integrate=False)
+    cascaded = mpc.fallback.step_output(state, ref, 0.0, 0.0, integrate=False)
+    assert np.allclose(u, cascaded.allocation.thrusts_n)
+    assert np.allclose(u2, u)
+    assert mpc.failures == before + 2
+    assert sum("solve failed" in r.message for r in caplog.records) == 1  # one line per flight
+    assert [s.success for s in mpc.solves] == [False, False]
+    # with a plan: its next stage
+    monkeypatch.undo()
+    mpc.reset()
+    mpc.step(state, ref, 0.0, mpc.config.dt_s)
+    plan = mpc._plan.copy()
+    monkeypatch.setattr(mpc, "_gauss_newton_step", lambda z, p: (z, False, 0))
+    u3 = mpc.step(state, ref, 0.0, mpc.config.dt_s)
+    assert np.allclose(u3, plan[1])
+    monkeypatch.undo()
+
+
+def test_the_landing_ramp_is_flown_by_the_cascaded_controller(mpc: FlightMPC) -> None:
+    mpc.reset()
+    ref = _still([0.0, 0.0, 0.9])
+    u = mpc.step(_hover_state(), ref, 0.0, 0.004, thrust_scale=0.5, integrate=False)
+    expect = mpc.fallback.step_output(
+        _hover_state(), ref, 0.0, 0.004, thrust_scale=0.5, integrate=False
+    )
+    assert np.allclose(u, expect.allocation.thrusts_n)
+    assert mpc.solves == []
+
+
+def test_it_re_solves_at_its_own_rate(mpc: FlightMPC) -> None:
+    mpc.reset()
+    ref = _still([0.0, 0.0, 1.0])
+    for _ in range(10):  # 40 ms of 4 ms ticks at a 20 ms solve period
+        mpc.step(_hover_state(), ref, 0.0, 0.004)
+    assert len(mpc.solves) == 2
+
+
+@pytest.mark.slow
+def test_the_mpc_flies_a_line_in_the_twin_at_least_as_well_as_the_cascaded() -> None:
+    from morphomove.control.commands import FlyCommand
+    from morphomove.sim.twin.plant import TwinPlant
+
+    def rmse(controller_name: str) -> tuple[float, int]:
+        plant = TwinPlant(DEFAULT_PARAMS, seed=1, disturbance="default")
+        plant.reset(np.zeros(2))
+        ctrl = make_flight_controller(controller_name, plant.vehicle, plant.rotors)
+        errors: list[float] = []
+        step = ctrl.step
+
+        def logged(state, ref, *a, **kw):  # type: ignore[no-untyped-def]
+            errors.append(float(np.linalg.norm(plant.sim.data.qpos[0:3] - ref.position_m)))
+            return step(state, ref, *a, **kw)
+
+        ctrl.step = logged  # type: ignore[method-assign]
+        path = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [2.0, 0.0, 1.0]])
+        plant.fly(FlyCommand(path, land=False), controller=ctrl)
+        return float(np.sqrt(np.mean(np.square(errors)))), getattr(ctrl, "failures", 0)
+
+    cascaded, _ = rmse("cascaded")
+    mpc, failures = rmse("mpc")
+    assert failures == 0
+    assert mpc <= cascaded
