@@ -107,6 +107,8 @@ class FlightMPCConfig:
         (the same problem solved to convergence: the benchmark's peer)
     max_iter : iteration cap of one QP (``rti``) or one NLP solve (``ipopt``)
     tol : IPOPT's tolerance
+    qp_tol : HPIPM's exit tolerances (its ``res_g/b/d/m_max``: stationarity, equalities,
+        inequalities, complementarity)
     iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
     rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk4_step`)
     """
@@ -129,6 +131,7 @@ class FlightMPCConfig:
     solver: str = "rti"
     max_iter: int = 50
     tol: float = 1e-6
+    qp_tol: float = 1e-6
     iterations: int = 1
     rk_stages: int = 2
 
@@ -174,9 +177,11 @@ def nominal_motor_time_constant_s() -> float:
 
 @dataclass(frozen=True, eq=False)
 class SolveRecord:
-    """One solve: wall time [s], solver iterations, success."""
+    """One solve: wall time [s], the thread's CPU time [s] (the wall time less what other
+    processes took from it on a shared machine), solver iterations, success."""
 
     time_s: float
+    cpu_s: float
     iterations: int
     success: bool
 
@@ -326,7 +331,11 @@ class FlightMPC:
                     **structure,
                     "error_on_fail": False,
                     "inf": QP_INF,
-                    "hpipm": {"iter_max": cfg.max_iter, "mode": "speed"},
+                    "hpipm": {
+                        "iter_max": cfg.max_iter,
+                        "mode": "speed",
+                        **{f"res_{r}_max": cfg.qp_tol for r in "gbdm"},
+                    },
                 },
             )
             self._qp_data = qp_data
@@ -434,7 +443,7 @@ class FlightMPC:
     def _solve(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
         p = self.parameters(state, ref, yaw_rad)
         z = self._initial_guess(p)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         ok, iters = False, 0
         try:
             if self.config.solver == "rti":
@@ -452,9 +461,9 @@ class FlightMPC:
                 z = np.asarray(sol["x"], dtype=float).reshape(-1)
         except RuntimeError:
             ok = False
-        elapsed = time.perf_counter() - t0
+        elapsed, cpu = time.perf_counter() - t0, time.thread_time() - c0
         ok = ok and bool(np.all(np.isfinite(z)))
-        self.solves.append(SolveRecord(elapsed, iters, ok))
+        self.solves.append(SolveRecord(elapsed, cpu, iters, ok))
         nx, nu, n = self._nx, self._nu, self.config.horizon
         if ok:
             self._guess, self._x0 = z, p[:nx]
