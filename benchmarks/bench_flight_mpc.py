@@ -1,4 +1,4 @@
-"""Solve time per step of the flight NMPC over a flight in the twin, against IPOPT on the same problem.
+"""Flight NMPC solve time per step over twin flights, against IPOPT on the same problems.
 
 The MPC (``mpc``, :mod:`morphomove.control.flight.mpc`: Gauss-Newton real-time iteration, one
 HPIPM QP per step) flies a climb and a 2 m straight line in the MuJoCo twin with the default

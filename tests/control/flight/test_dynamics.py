@@ -24,11 +24,11 @@ ALPHA_TOL_RAD_S2 = 1e-8
 
 @pytest.fixture(scope="module")
 def twin() -> tuple[object, FlightModel]:
+    from morphomove.gait.schedule import standing_pose_rad
     from morphomove.sim.twin.actuators import rotor_layout
     from morphomove.sim.twin.model import build_model, layout
     from morphomove.sim.twin.plant import twin_gait
     from morphomove.sim.twin.state import flight_mass_model
-    from morphomove.gait.schedule import standing_pose_rad
 
     model = build_model(DEFAULT_PARAMS)
     stand = standing_pose_rad(DEFAULT_PARAMS, twin_gait(DEFAULT_PARAMS))
@@ -121,7 +121,13 @@ def test_the_symbolic_and_numeric_forms_are_one_function(twin: tuple[object, Fli
     expr = fm.f(x, u, fm.parameters())
     g = ca.Function("g", [x, u], [expr])
     rng = np.random.default_rng(3)
-    x0 = fm.state(rng.normal(size=3), rng.normal(size=3), _random_rotation(rng), rng.normal(size=3), rng.uniform(0, 30, 6))
+    x0 = fm.state(
+        rng.normal(size=3),
+        rng.normal(size=3),
+        _random_rotation(rng),
+        rng.normal(size=3),
+        rng.uniform(0, 30, 6),
+    )
     u0 = rng.uniform(0, 30, 6)
     assert np.allclose(np.asarray(g(x0, u0)).ravel(), fm.derivative(x0, u0, fm.parameters()))
 
@@ -147,7 +153,9 @@ def _mujoco_base_accelerations(model, rot, v_world, omega_b, thrusts, joints):
     return acc[0:3], acc[3:6]
 
 
-def test_accelerations_agree_with_mujoco_on_sampled_states(twin: tuple[object, FlightModel]) -> None:
+def test_accelerations_agree_with_mujoco_on_sampled_states(
+    twin: tuple[object, FlightModel],
+) -> None:
     model, fm = twin
     rng = np.random.default_rng(7)
     lo = np.array([-0.6, -1.5, -1.5])

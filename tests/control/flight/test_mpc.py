@@ -101,7 +101,9 @@ def test_thrust_and_tilt_limits_hold_under_saturation(mpc: FlightMPC) -> None:
     assert mpc.failures == 0
 
 
-def test_rti_converges_to_the_ipopt_solution(plant_parts: tuple[VehicleParams, RotorLayout]) -> None:
+def test_rti_converges_to_the_ipopt_solution(
+    plant_parts: tuple[VehicleParams, RotorLayout],
+) -> None:
     """The benchmark's peer solves the same problem: iterated Gauss-Newton meets IPOPT."""
     cfg = FlightMPCConfig(horizon=10)
     rti = FlightMPC(*plant_parts, config=FlightMPCConfig(horizon=10, iterations=15))

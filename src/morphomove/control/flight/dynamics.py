@@ -173,7 +173,7 @@ class MassModel:
         shift = np.asarray(inertia_kg_m2, dtype=float).reshape(3) - np.diag(j_stand)
         base = scaled.base_inertia_kg_m2 + np.diag(shift)
         if np.any(np.linalg.eigvalsh(base) <= 0.0):
-            raise ValueError(f"inertia estimate {inertia_kg_m2} leaves the base's inertia negative")
+            raise ValueError(f"inertia estimate {inertia_kg_m2!r} leaves the base's inertia negative")
         return replace(scaled, base_inertia_kg_m2=base)
 
 
@@ -207,7 +207,9 @@ def rotation_to_quat(rot: ArrayLike) -> FloatArray:
     tr = float(np.trace(r))
     if tr > 0.0:
         s = 2.0 * math.sqrt(tr + 1.0)
-        q = np.array([0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s])
+        q = np.array(
+            [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+        )
     else:
         i = int(np.argmax(np.diag(r)))
         j, k = (i + 1) % 3, (i + 2) % 3
@@ -226,7 +228,9 @@ N_PARAMS = 1 + 3 + 9 + 9 + 3
 (9), external acceleration (3) (:meth:`FlightModel.parameters`)."""
 
 
-def flight_dynamics(rotors: RotorLayout, time_constant_s: float, gravity_m_s2: float) -> ca.Function:
+def flight_dynamics(
+    rotors: RotorLayout, time_constant_s: float, gravity_m_s2: float
+) -> ca.Function:
     """The continuous dynamics ``xdot = f(x, u, p)`` as a CasADi ``Function`` (module docstring).
 
     Parameters
@@ -272,7 +276,9 @@ def flight_dynamics(rotors: RotorLayout, time_constant_s: float, gravity_m_s2: f
     parts = [x[3:6], v_dot, q_dot, omega_dot]
     if lag:
         parts.append((u - thrust) / time_constant_s)
-    return ca.Function("flight_dynamics", [x, u, p], [ca.vertcat(*parts)], ["x", "u", "p"], ["xdot"])
+    return ca.Function(
+        "flight_dynamics", [x, u, p], [ca.vertcat(*parts)], ["x", "u", "p"], ["xdot"]
+    )
 
 
 def rk4_step(f: ca.Function, nx: int, n_u: int, dt_s: float, stages: int = 4) -> ca.Function:
@@ -364,7 +370,8 @@ class FlightModel:
     def derivative(self, x: ArrayLike, u: ArrayLike, p: ArrayLike) -> FloatArray:
         """``xdot`` (:attr:`nx`,) at state ``x``, commanded thrusts ``u`` [N], parameters
         ``p``: the same function the NMPC predicts with, evaluated numerically."""
-        return np.asarray(self.f(x, u, p), dtype=float).reshape(-1)
+        f: Any = self.f  # CasADi's stubs know DM, not NumPy arrays
+        return np.asarray(f(x, u, p), dtype=np.float64).reshape(-1)
 
     def accelerations(
         self,

@@ -314,7 +314,7 @@ class FlightMPC:
         self._lbz, self._ubz = lbz, ubz
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._n_w = int(zz.numel())
-        structure = {"nx": [0] + [nx] * n, "nu": [nu] * n + [0], "ng": ng, "N": n}
+        structure: dict[str, Any] = {"nx": [0] + [nx] * n, "nu": [nu] * n + [0], "ng": ng, "N": n}
         if cfg.solver == "rti":
             # Gauss-Newton QP in the step dz about the guess z: H = J'J, g = J'r, A = dg/dz
             jr = ca.jacobian(rr, zz)
@@ -341,7 +341,7 @@ class FlightMPC:
             self._qp_data = qp_data
             return
         nlp = {"x": zz, "p": p, "f": 0.5 * ca.sumsqr(rr), "g": gg}  # the peer: the same NLP
-        opts = {
+        opts: dict[str, Any] = {
             "expand": True,
             "print_time": False,
             "ipopt.print_level": 0,
@@ -474,8 +474,8 @@ class FlightMPC:
 
     def _gauss_newton_step(self, z: FloatArray, p: FloatArray) -> tuple[FloatArray, bool, int]:
         """One QP about the guess ``z``: the new guess, the QP's success, its iterations."""
-        h, grad, a, g0 = self._qp_data(z, p)
-        g0 = np.asarray(g0, dtype=float).reshape(-1)
+        h, grad, a, gap = self._qp_data(z, p)
+        g0 = np.asarray(gap, dtype=float).reshape(-1)
         sol = self.solver(
             h=h,
             g=grad,
