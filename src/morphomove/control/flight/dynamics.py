@@ -173,7 +173,9 @@ class MassModel:
         shift = np.asarray(inertia_kg_m2, dtype=float).reshape(3) - np.diag(j_stand)
         base = scaled.base_inertia_kg_m2 + np.diag(shift)
         if np.any(np.linalg.eigvalsh(base) <= 0.0):
-            raise ValueError(f"inertia estimate {inertia_kg_m2!r} leaves the base's inertia negative")
+            raise ValueError(
+                f"inertia estimate {inertia_kg_m2!r} leaves the base's inertia negative"
+            )
         return replace(scaled, base_inertia_kg_m2=base)
 
 
