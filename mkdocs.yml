@@ -68,6 +68,7 @@ nav:
       - Kinematic plant: models/kinematic-plant.md
       - MuJoCo digital twin: models/twin.md
       - Flight: models/flight.md
+      - Flight dynamics and NMPC: models/flight-mpc.md
       - Sensing and state estimation: models/sensing.md
       - Sampling-based aerial planning: models/aerial-planning.md
       - Energy, planning and replanning: models/energy.md

@@ -8,7 +8,8 @@ discretised by one Runge-Kutta 4 step per stage, and solves at :attr:`FlightMPCC
 * cost: position and velocity error to the reference, extrapolated along the horizon from the
   :class:`~morphomove.control.flight.reference.RefPoint` at ``t`` with its velocity and
   acceleration (``p + v t + a t^2 / 2``), heading error, tilt, body rates, and the thrusts'
-  deviation from the hover thrusts of the current limb pose; a heavier terminal stage;
+  deviation from the hover thrusts of the current limb pose scaled by ``|g + a| / g`` (the
+  reference acceleration's feed-forward); a heavier terminal stage;
 * constraints: per-rotor thrust ``0 <= u <= T_max`` on every stage, and the tilt limit on
   every predicted state after the measured one, as eight linear constraints on the
   quaternion's horizontal part (:func:`tilt_octagon_bound`);
@@ -111,12 +112,14 @@ class FlightMPCConfig:
         inequalities, complementarity)
     iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
     rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk4_step`)
+    ground_handover : while the plant says the robot is on its feet (``integrate=False``: the
+        take-off before the feet leave the ground) the cascaded controller flies
     """
 
     horizon: int = 25
     dt_s: float = 0.02
-    w_pos_xy: float = 40.0
-    w_pos_z: float = 60.0
+    w_pos_xy: float = 250.0
+    w_pos_z: float = 500.0
     w_vel: float = 6.0
     w_tilt: float = 2.0
     w_yaw: float = 20.0
@@ -134,6 +137,7 @@ class FlightMPCConfig:
     qp_tol: float = 1e-6
     iterations: int = 1
     rk_stages: int = 2
+    ground_handover: bool = True
 
     def __post_init__(self) -> None:
         if self.horizon < 2:
@@ -383,7 +387,7 @@ class FlightMPC:
             self.integral = np.clip(
                 self.integral + (ref.position_m - state.position_m) * dt_s, -1e3, 1e3
             )
-        if thrust_scale < 1.0:  # landing ramp-down, the feet on the ground
+        if thrust_scale < 1.0 or (cfg.ground_handover and not integrate):  # on the feet
             u = self.fallback.step(
                 state, ref, yaw_rad, dt_s, thrust_scale=thrust_scale, integrate=integrate
             )
@@ -429,7 +433,10 @@ class FlightMPC:
             self._hover = fm.hover_thrusts(joints)
         mp = self._mass_params.copy()
         mp[N_PARAMS - 3 :] = -i_term
-        return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], self._hover])
+        # the thrusts' reference: hover, scaled to the reference's acceleration (feed-forward)
+        g = self.model.mass.gravity_m_s2
+        scale = float(np.linalg.norm(ref.accel_m_s2 + np.array([0.0, 0.0, g]))) / g
+        return np.concatenate([x0, refs.reshape(-1), mp, [yaw_rad], self._hover * scale])
 
     def _initial_guess(self, p: FloatArray) -> FloatArray:
         """The previous solution shifted one stage (its last stage repeated), else the measured
