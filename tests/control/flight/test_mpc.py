@@ -124,16 +124,19 @@ def test_a_failed_solve_falls_back_and_is_reported(
 ) -> None:
     mpc.reset()
     mpc._thrust_est = mpc.model.hover_thrusts()
-    ref = _still([0.1, 0.0, 1.0])
+    # on the state's position (the integrals stay zero), but moving: the cascaded thrusts differ
+    # from hover
+    ref = RefPoint(np.array([0.0, 0.0, 1.0]), np.array([0.3, 0.0, 0.2]), np.zeros(3))
     state = _hover_state()
     before = mpc.failures
     # no plan yet: the cascaded controller's thrusts for the same state and reference
     monkeypatch.setattr(mpc, "_gauss_newton_step", lambda z, p: (z * np.nan, False, 0))
     with caplog.at_level(logging.WARNING, logger="morphomove.control.flight.mpc"):
-        u = mpc.step(state, ref, 0.0, mpc.config.dt_s, integrate=False)
-        u2 = mpc.step(state, ref, 0.0, mpc.config.dt_s, integrate=False)
+        u = mpc.step(state, ref, 0.0, mpc.config.dt_s)
+        u2 = mpc.step(state, ref, 0.0, mpc.config.dt_s)
     cascaded = mpc.fallback.step_output(state, ref, 0.0, 0.0, integrate=False)
     assert np.allclose(u, cascaded.allocation.thrusts_n)
+    assert not np.allclose(u, mpc.model.hover_thrusts(), atol=0.1)
     assert np.allclose(u2, u)
     assert mpc.failures == before + 2
     assert sum("solve failed" in r.message for r in caplog.records) == 1  # one line per flight
@@ -158,6 +161,19 @@ def test_the_landing_ramp_is_flown_by_the_cascaded_controller(mpc: FlightMPC) ->
     )
     assert np.allclose(u, expect.allocation.thrusts_n)
     assert mpc.solves == []
+
+
+def test_the_cascaded_controller_flies_while_the_feet_are_down(mpc: FlightMPC) -> None:
+    """Before lift-off (``integrate=False``) the MPC's model, which knows no ground, does not
+    fly; the cascaded controller does."""
+    mpc.reset()
+    ref = RefPoint(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.3]), np.zeros(3))
+    u = mpc.step(_hover_state(), ref, 0.0, 0.004, integrate=False)
+    expect = mpc.fallback.step_output(_hover_state(), ref, 0.0, 0.004, integrate=False)
+    assert np.allclose(u, expect.allocation.thrusts_n)
+    assert mpc.solves == []
+    mpc.step(_hover_state(), ref, 0.0, 0.004)
+    assert len(mpc.solves) == 1
 
 
 def test_it_re_solves_at_its_own_rate(mpc: FlightMPC) -> None:

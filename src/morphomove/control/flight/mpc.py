@@ -64,6 +64,7 @@ from morphomove.control.flight.dynamics import (
     rk4_step,
 )
 from morphomove.control.flight.reference import RefPoint
+from morphomove.gait.schedule import standing_pose_rad
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 
 log = logging.getLogger(__name__)
@@ -163,7 +164,6 @@ def tilt_octagon_bound(tilt_max_rad: float) -> float:
 def twin_mass_model(params: MorphoGearParams = DEFAULT_PARAMS) -> MassModel:
     """The ideal twin's :class:`~morphomove.control.flight.dynamics.MassModel` of ``params``,
     standing in the twin's pose (built once per parameters; MuJoCo loads here)."""
-    from morphomove.gait.schedule import standing_pose_rad
     from morphomove.sim.twin.model import build_model
     from morphomove.sim.twin.plant import twin_gait
     from morphomove.sim.twin.state import flight_mass_model
