@@ -9,7 +9,7 @@ import pytest
 from morphomove.control.flight.dynamics import (
     FlightModel,
     quat_to_rotation,
-    rk4_step,
+    rk_step,
     rotation_to_quat,
 )
 from morphomove.gait.kinematics import body_fk
@@ -109,7 +109,7 @@ def test_the_motor_lag_is_first_order(twin: tuple[object, FlightModel]) -> None:
     u = np.full(6, 20.0)
     xd = fm.derivative(x, u, fm.parameters())
     assert np.allclose(xd[13:], (u - 10.0) / fm.time_constant_s)
-    step = rk4_step(fm.f, fm.nx, 6, 0.01)
+    step = rk_step(fm.f, fm.nx, 6, 0.01)
     xn = np.asarray(step(x, u, fm.parameters())).ravel()
     assert np.allclose(xn[13:], 20.0 - 10.0 * np.exp(-0.01 / fm.time_constant_s), atol=1e-6)
 

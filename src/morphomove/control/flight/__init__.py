@@ -6,8 +6,8 @@
   registered as flight controller ``cascaded``;
 * :mod:`~morphomove.control.flight.dynamics`: the flight dynamics model (the limbs' centre of
   mass and inertia, rotor wrench, motor lag), one CasADi function for prediction and numbers;
-* :mod:`~morphomove.control.flight.mpc`: the NMPC on that model (fatrop), registered as
-  flight controller ``mpc``.
+* :mod:`~morphomove.control.flight.mpc`: the NMPC on that model (Gauss-Newton real-time
+  iteration, HPIPM), registered as flight controller ``mpc``.
 """
 
 from morphomove.control.base import FlightState

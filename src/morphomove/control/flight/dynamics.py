@@ -283,7 +283,7 @@ def flight_dynamics(
     )
 
 
-def rk4_step(f: ca.Function, nx: int, n_u: int, dt_s: float, stages: int = 4) -> ca.Function:
+def rk_step(f: ca.Function, nx: int, n_u: int, dt_s: float, stages: int = 4) -> ca.Function:
     """One explicit Runge-Kutta step of ``f`` over ``dt_s`` [s], the input held, the
     quaternion renormalised: ``Function('flight_step', [x, u, p], [x_next])``. ``stages``: 4
     (classical RK4) or 2 (explicit midpoint, half the cost and half the derivative's cost)."""

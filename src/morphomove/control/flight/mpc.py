@@ -2,8 +2,9 @@
 
 :class:`FlightMPC` predicts with the flight model of :mod:`morphomove.control.flight.dynamics`
 (rigid body with the limbs' centre of mass and inertia, rotor wrench, first-order motor lag),
-discretised by one Runge-Kutta 4 step per stage, and solves at :attr:`FlightMPCConfig.dt_s`
-(50 Hz by default) for the six rotor thrusts over :attr:`FlightMPCConfig.horizon` stages:
+discretised by one explicit Runge-Kutta step per stage (midpoint by default), and solves at
+:attr:`FlightMPCConfig.dt_s` (50 Hz by default) for the six rotor thrusts over
+:attr:`FlightMPCConfig.horizon` stages:
 
 * cost: position and velocity error to the reference, extrapolated along the horizon from the
   :class:`~morphomove.control.flight.reference.RefPoint` at ``t`` with its velocity and
@@ -19,25 +20,29 @@ discretised by one Runge-Kutta 4 step per stage, and solves at :attr:`FlightMPCC
   error that enters the model as an external acceleration (offset-free tracking against mass
   and thrust errors and a steady wind, as the cascaded controller's integral term).
 
-Solver: **fatrop** (shipped with CasADi), with the problem laid out stage by stage
-(``x0 u0 x1 u1 ... xN``; dynamics then path constraints per stage) and its structure declared
-(``structure_detection: manual``), so its Riccati-based interior-point linear algebra costs
-``O(N (nx + nu)^3)`` per iteration instead of a general sparse factorisation of the whole KKT
-system. Why fatrop and not an RTI scheme (``sqpmethod`` with one QP per step): the tilt limit
-and the thrust bounds are active during aggressive manoeuvres and saturation, and an interior
-point solved to convergence from a shifted warm start gives a feasible, converged answer every
-step at a cost inside the budget (measured, ``benchmarks/bench_flight_mpc.py``), where one SQP
-iteration would leave the nonlinear attitude dynamics linearised around a stale guess.
-The solver is built once per controller (``__init__``), with the state, reference and mass
-properties as parameters; every solve is warm-started from the previous solution shifted by
-one stage. ``solver="ipopt"`` builds the same problem for IPOPT (the benchmark's peer).
+Solver: **Gauss-Newton real-time iteration with HPIPM** (Diehl's RTI scheme; HPIPM ships with
+CasADi as ``conic("hpipm")``). Each solve linearises the problem once about the previous
+solution shifted by one stage (the warm start), with the Gauss-Newton Hessian ``J'J`` of the
+cost's residuals (first derivatives only), and solves that QP with HPIPM, whose Riccati-based
+interior point exploits the stage structure (variables ``u0 x1 u1 ... xN``, the measured state
+a parameter; per stage the dynamics' gap, then the tilt rows): ``O(N (nx + nu)^3)`` per
+iteration, three iterations per QP in flight. Why not an NLP solver to convergence: fatrop
+(also shipped with CasADi, structure-exploiting) needs the exact Hessian of the Lagrangian of
+the discretised model, and solving to convergence took 80-120 ms a step here, twenty times the
+budget; one Gauss-Newton step costs about 2 ms and its first-stage thrusts differ from IPOPT's
+converged ones by a median 0.001 N over the benchmark's flights. The problem, its derivative
+functions and the QP solver are built once per controller (``__init__``), with the state,
+reference and mass properties as parameters. ``solver="ipopt"`` builds the same problem as an
+NLP for IPOPT (the benchmark's peer).
 
-Fallback: a solve that fails (fatrop's status not success, an exception, or a non-finite
+Fallback: a solve that fails (HPIPM's status not success, an exception, or a non-finite
 answer) is counted in :attr:`FlightMPC.failures` and logged once per flight (one warning line);
 the controller then sends the previous solution's next stage when there is one (shifted
-plan), else the cascaded controller's thrusts for the same state and reference, and the next
-solve starts cold. During the landing ramp-down (``thrust_scale < 1``: the robot is on its
-feet) the cascaded controller flies, as the MPC's model knows no ground.
+plan), else the cascaded controller's thrusts for the same state and reference (it runs beside
+the MPC every tick, so its integral is warm), and the next solve starts cold. While the robot
+is on its feet, in the landing ramp-down (``thrust_scale < 1``) and at take-off until the feet
+leave the ground (``integrate=False``, :attr:`FlightMPCConfig.ground_handover`), the cascaded
+controller flies: the MPC's model knows no ground.
 """
 
 from __future__ import annotations
@@ -61,7 +66,7 @@ from morphomove.control.flight.dynamics import (
     FlightModel,
     MassModel,
     quat_to_rotation,
-    rk4_step,
+    rk_step,
 )
 from morphomove.control.flight.reference import RefPoint
 from morphomove.gait.schedule import standing_pose_rad
@@ -112,7 +117,7 @@ class FlightMPCConfig:
     qp_tol : HPIPM's exit tolerances (its ``res_g/b/d/m_max``: stationarity, equalities,
         inequalities, complementarity)
     iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
-    rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk4_step`)
+    rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk_step`)
     ground_handover : while the plant says the robot is on its feet (``integrate=False``: the
         take-off before the feet leave the ground) the cascaded controller flies
     """
@@ -246,7 +251,7 @@ class FlightMPC:
         cfg, fm = self.config, self.model
         n, nx, nu = cfg.horizon, fm.nx, self.rotors.count
         self._nx, self._nu = nx, nu
-        step = rk4_step(fm.f, nx, nu, cfg.dt_s, cfg.rk_stages)
+        step = rk_step(fm.f, nx, nu, cfg.dt_s, cfg.rk_stages)
         # parameters: x0 (nx), refs (6 (N+1)), model p (N_PARAMS), yaw, hover thrusts (nu)
         n_p = nx + 6 * (n + 1) + N_PARAMS + 1 + nu
         p = ca.SX.sym("p", n_p)
