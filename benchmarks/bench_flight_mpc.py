@@ -5,8 +5,10 @@ HPIPM QP per step) flies a climb and a 2 m straight line in the MuJoCo twin with
 hardware imperfections; every solve's wall time is recorded. The peer, IPOPT (``nlpsol``,
 built once, exact Hessian, solved to convergence), is then given every problem the MPC met
 (the same parameter vector: state, reference, limbs, integral) and the same warm start.
-Rows: ``flight-mpc-step`` (medians) and ``flight-mpc-step-p99`` (99th percentiles). Target:
-median <= 5 ms, p99 <= 10 ms at the 50 Hz solve rate.
+Rows: ``flight-mpc-step`` (medians) and ``flight-mpc-step-p99`` (99th percentiles) of the wall
+time, the same of the solving thread's CPU time (``-cpu``: the wall time less what other
+processes took from it on a shared machine). Target: median <= 5 ms, p99 <= 10 ms (wall) at the
+50 Hz solve rate.
 
     .venv/bin/python benchmarks/bench_flight_mpc.py --json bench_flight_mpc.json [--quick]
 """
@@ -63,14 +65,16 @@ def main() -> None:
     peer = FlightMPC(mpc.vehicle, mpc.rotors, FlightMPCConfig(solver="ipopt"))
     step = 10 if args.quick else 3
     peer_times: list[float] = []
+    peer_cpu: list[float] = []
     gaps: list[float] = []
     nu = mpc.rotors.count
     for p, z in problems[::step]:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         sol: Any = peer.solver(
             x0=z, p=p, lbg=peer._lbg, ubg=peer._ubg, lbx=peer._lbz, ubx=peer._ubz
         )
         peer_times.append(time.perf_counter() - t0)
+        peer_cpu.append(time.thread_time() - c0)
         u_peer = np.asarray(sol["x"]).reshape(-1)[:nu]
         u_ours = np.asarray(mpc._gauss_newton_step(z, p)[0])[:nu]
         gaps.append(float(np.max(np.abs(u_peer - u_ours))))
@@ -85,13 +89,16 @@ def main() -> None:
         f"({'met' if med <= TARGET_MEDIAN_S else 'MISSED'}); p99 <= {TARGET_P99_S * 1e3:.0f} ms: "
         f"{p99 * 1e3:.2f} ms ({'met' if p99 <= TARGET_P99_S else 'MISSED'})"
     )
-    print(
-        f"CPU time of the solving thread (wall time less preemption by other processes): "
-        f"median {np.median(cpu) * 1e3:.2f} ms, p99 {np.percentile(cpu, 99) * 1e3:.2f} ms"
-    )
     rows = [
         Row("flight-mpc-step", med, "ipopt", float(np.median(peer_times))),
         Row("flight-mpc-step-p99", p99, "ipopt", float(np.percentile(peer_times, 99))),
+        Row("flight-mpc-step-cpu", float(np.median(cpu)), "ipopt", float(np.median(peer_cpu))),
+        Row(
+            "flight-mpc-step-cpu-p99",
+            float(np.percentile(cpu, 99)),
+            "ipopt",
+            float(np.percentile(peer_cpu, 99)),
+        ),
     ]
     report(rows, args.json)
 

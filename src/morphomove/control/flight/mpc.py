@@ -122,7 +122,7 @@ class FlightMPCConfig:
         take-off before the feet leave the ground) the cascaded controller flies
     """
 
-    horizon: int = 25
+    horizon: int = 20
     dt_s: float = 0.02
     w_pos_xy: float = 250.0
     w_pos_z: float = 500.0
