@@ -56,6 +56,10 @@ def test_config_is_checked() -> None:
         FlightMPCConfig(solver="fatrop")
     with pytest.raises(ValueError, match="horizon"):
         FlightMPCConfig(horizon=1)
+    with pytest.raises(ValueError, match="rk_stages"):
+        FlightMPCConfig(rk_stages=3)
+    with pytest.raises(ValueError, match="iterations"):
+        FlightMPCConfig(iterations=0)
 
 
 @pytest.mark.parametrize("reach", [False, True])

@@ -152,6 +152,10 @@ class FlightMPCConfig:
             raise ValueError(f"dt_s must be in (0, 0.02] (>= 50 Hz), got {self.dt_s}")
         if self.solver not in ("rti", "ipopt"):
             raise ValueError(f"solver must be 'rti' or 'ipopt', got {self.solver!r}")
+        if self.rk_stages not in (2, 4):
+            raise ValueError(f"rk_stages must be 2 or 4, got {self.rk_stages}")
+        if self.iterations < 1:
+            raise ValueError(f"iterations must be >= 1, got {self.iterations}")
 
 
 def tilt_octagon_bound(tilt_max_rad: float) -> float:
@@ -213,7 +217,7 @@ class FlightMPC:
     model : the :class:`~morphomove.control.flight.dynamics.FlightModel` it predicts with
     failures : solves that failed since construction (each fell back, module docstring)
     solves : every solve since the last :meth:`reset`
-    fallback : the cascaded controller used on failure and during the landing ramp
+    fallback : the cascaded controller used on failure and while the feet are down
     """
 
     def __init__(
@@ -246,8 +250,9 @@ class FlightMPC:
 
     # ------------------------------------------------------------------ problem
     def _build(self) -> None:
-        """The problem once, for the chosen solver: stage variables ``x0 u0 x1 ... xN``,
-        constraints stage by stage (the dynamics' gap, then the stage's path constraints)."""
+        """The problem once, for the chosen solver: stage variables ``u0 x1 u1 ... xN`` (the
+        measured state ``x0`` a parameter), constraints stage by stage (the dynamics' gap, then
+        the next stage's tilt rows)."""
         cfg, fm = self.config, self.model
         n, nx, nu = cfg.horizon, fm.nx, self.rotors.count
         self._nx, self._nu = nx, nu
