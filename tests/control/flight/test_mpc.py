@@ -213,3 +213,23 @@ def test_the_mpc_flies_a_line_in_the_twin_at_least_as_well_as_the_cascaded() -> 
     mpc, failures = rmse("mpc")
     assert failures == 0
     assert mpc <= cascaded
+
+
+def test_the_vehicle_s_mass_model_and_estimate_are_used(
+    plant_parts: tuple[VehicleParams, RotorLayout],
+) -> None:
+    """A plant's own mass model (here: the base's centre of mass 2 cm forward) is the one the
+    MPC predicts with, matched to the vehicle's mass and inertia estimate."""
+    from dataclasses import replace
+
+    vehicle, rotors = plant_parts
+    mass = replace(twin_mass_model(DEFAULT_PARAMS), base_com_m=np.array([0.02, 0.0, 0.0]))
+    estimate = replace(vehicle, mass_kg=vehicle.mass_kg * 1.05, mass_model=mass)
+    mpc = FlightMPC(estimate, rotors, FlightMPCConfig(horizon=5))
+    assert mpc.model.mass.mass_kg == pytest.approx(vehicle.mass_kg * 1.05)
+    com, j = mpc.model.mass.composite()
+    assert com[0] > 0.01
+    assert np.allclose(np.diag(j), vehicle.inertia_kg_m2, rtol=1e-9)
+    hover = mpc.model.hover_thrusts()
+    front = rotors.xy_m[:, 0] > 0
+    assert hover[front].mean() > hover[~front].mean()  # the front rotors carry the CoM
