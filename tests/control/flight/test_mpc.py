@@ -233,3 +233,18 @@ def test_the_vehicle_s_mass_model_and_estimate_are_used(
     hover = mpc.model.hover_thrusts()
     front = rotors.xy_m[:, 0] > 0
     assert hover[front].mean() > hover[~front].mean()  # the front rotors carry the CoM
+
+
+def test_same_inputs_same_thrusts(plant_parts: tuple[VehicleParams, RotorLayout]) -> None:
+    """Two controllers fed the same states give bit-identical thrusts (no hidden randomness)."""
+    a, b = FlightMPC(*plant_parts), FlightMPC(*plant_parts)
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        state = FlightState(
+            np.array([0.0, 0.0, 1.0]) + rng.normal(scale=0.05, size=3),
+            rng.normal(scale=0.1, size=3),
+            np.eye(3),
+            rng.normal(scale=0.1, size=3),
+        )
+        ref = RefPoint(np.array([0.1, 0.0, 1.0]), np.array([0.3, 0.0, 0.0]), np.zeros(3))
+        assert np.array_equal(a.step(state, ref, 0.0, 0.02), b.step(state, ref, 0.0, 0.02))
