@@ -248,3 +248,23 @@ def test_same_inputs_same_thrusts(plant_parts: tuple[VehicleParams, RotorLayout]
         )
         ref = RefPoint(np.array([0.1, 0.0, 1.0]), np.array([0.3, 0.0, 0.0]), np.zeros(3))
         assert np.array_equal(a.step(state, ref, 0.0, 0.02), b.step(state, ref, 0.0, 0.02))
+
+
+def test_a_heading_through_180_deg_keeps_the_quaternion_hemisphere(mpc: FlightMPC) -> None:
+    """Across yaw = 180 deg the measured quaternion's sign flips (``w >= 0``); the MPC keeps the
+    plan's sign, so the warm start stays next to the state and the thrusts stay smooth."""
+    mpc.reset()
+    mpc._thrust_est = mpc.model.hover_thrusts()
+    before = mpc.failures
+    out = []
+    for yaw in (math.pi - 0.02, math.pi - 0.01, math.pi + 0.01, math.pi + 0.02):
+        c, s = math.cos(yaw), math.sin(yaw)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        state = FlightState(np.array([0.0, 0.0, 1.0]), np.zeros(3), rot, np.zeros(3))
+        out.append(mpc.step(state, _still([0.0, 0.0, 1.0]), yaw, mpc.config.dt_s))
+        pred = mpc.predicted()
+        assert pred is not None
+        assert np.allclose(np.abs(pred[0, 6:10] @ pred[1, 6:10]), 1.0, atol=1e-3)
+        assert pred[0, 6:10] @ pred[1, 6:10] > 0.0
+    assert mpc.failures == before
+    assert np.max(np.abs(np.diff(out, axis=0))) < 0.5

@@ -459,6 +459,10 @@ class FlightMPC:
 
     def _solve(self, state: FlightState, ref: RefPoint, yaw_rad: float) -> FloatArray:
         p = self.parameters(state, ref, yaw_rad)
+        if self._guess is not None:  # q and -q are one attitude: keep the plan's hemisphere
+            q_plan = self._guess[self._nu + 6 : self._nu + 10]
+            if float(p[6:10] @ q_plan) < 0.0:
+                p[6:10] = -p[6:10]
         z = self._initial_guess(p)
         t0, c0 = time.perf_counter(), time.thread_time()
         ok, iters = False, 0
