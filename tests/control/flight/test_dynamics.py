@@ -132,13 +132,13 @@ def test_the_symbolic_and_numeric_forms_are_one_function(twin: tuple[object, Fli
     assert np.allclose(np.asarray(g(x0, u0)).ravel(), fm.derivative(x0, u0, fm.parameters()))
 
 
-def _mujoco_base_accelerations(model, rot, v_world, omega_b, thrusts, joints):
+def _mujoco_base_accelerations(model, position, rot, v_world, omega_b, thrusts, joints):
     """Base accelerations of the twin with the limb joints held (locked: their accelerations
     are zero, the constraint forces act on the joints' own rows only)."""
     import mujoco
 
     d = mujoco.MjData(model)
-    d.qpos[0:3] = [0.0, 0.0, 5.0]  # far above the ground: no contact
+    d.qpos[0:3] = position  # far above the ground: no contact
     d.qpos[3:7] = rotation_to_quat(rot)
     d.qpos[7:19] = np.asarray(joints).reshape(-1)
     d.qvel[0:3] = v_world
@@ -161,12 +161,13 @@ def test_accelerations_agree_with_mujoco_on_sampled_states(
     lo = np.array([-0.6, -1.5, -1.5])
     hi = np.array([0.6, 0.0, 0.0])
     for _ in range(25):
+        position = rng.uniform([-3.0, -3.0, 4.0], [3.0, 3.0, 8.0])
         rot = _random_rotation(rng)
         v = rng.normal(size=3)
         omega = rng.normal(scale=2.0, size=3)
         thrusts = rng.uniform(0.0, fm.rotors.thrust_max_n, 6)
         joints = rng.uniform(lo, hi, size=(4, 3))
-        a_mj, alpha_mj = _mujoco_base_accelerations(model, rot, v, omega, thrusts, joints)
+        a_mj, alpha_mj = _mujoco_base_accelerations(model, position, rot, v, omega, thrusts, joints)
         a, alpha = fm.accelerations(rot, omega, thrusts, joints)
         assert np.allclose(a, a_mj, atol=ACCEL_TOL_M_S2), (a, a_mj)
         assert np.allclose(alpha, alpha_mj, atol=ALPHA_TOL_RAD_S2), (alpha, alpha_mj)
