@@ -107,6 +107,7 @@ def test_imports_respect_the_layers(module: str, path: Path) -> None:
             or (
                 name.startswith("morphomove.sim.twin")
                 and not module.startswith("morphomove.sim.twin")
+                and here >= _layer("sim")  # MuJoCo on first use, never from below the plants
             )
         )
         assert at_top or lazy_ok, f"{module}:{line} imports {name} inside a function"

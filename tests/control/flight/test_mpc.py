@@ -16,8 +16,10 @@ from morphomove.control.flight import (
     RotorLayout,
     VehicleParams,
 )
-from morphomove.control.flight.mpc import twin_mass_model
+from morphomove.errors import ParameterError
 from morphomove.robot import DEFAULT_PARAMS
+from morphomove.sim.hardware import MOTOR_TIME_CONSTANT_S
+from morphomove.sim.twin.plant import twin_mass_model
 
 
 @pytest.fixture(scope="module")
@@ -27,8 +29,10 @@ def plant_parts() -> tuple[VehicleParams, RotorLayout]:
 
     mass = twin_mass_model(DEFAULT_PARAMS)
     _, j = mass.composite()
-    vehicle = VehicleParams(mass.mass_kg, np.diag(j).copy(), DEFAULT_PARAMS.gravity_m_s2)
-    return vehicle, rotor_layout(layout(DEFAULT_PARAMS))
+    vehicle = VehicleParams(
+        mass.mass_kg, np.diag(j).copy(), DEFAULT_PARAMS.gravity_m_s2, mass_model=mass
+    )
+    return vehicle, rotor_layout(layout(DEFAULT_PARAMS), MOTOR_TIME_CONSTANT_S)
 
 
 @pytest.fixture(scope="module")
@@ -47,6 +51,22 @@ def _still(p: np.ndarray) -> RefPoint:
 def test_mpc_is_registered(plant_parts: tuple[VehicleParams, RotorLayout]) -> None:
     assert "mpc" in flight_controller_names()
     assert isinstance(make_flight_controller("mpc", *plant_parts), FlightMPC)
+
+
+def test_the_mpc_predicts_with_the_plant_s_mass_model_and_motor_lag(
+    plant_parts: tuple[VehicleParams, RotorLayout],
+) -> None:
+    from dataclasses import replace
+
+    vehicle, rotors = plant_parts
+    assert FlightMPC(vehicle, rotors, FlightMPCConfig(horizon=5)).model.time_constant_s == (
+        MOTOR_TIME_CONSTANT_S
+    )
+    quick = replace(rotors, time_constant_s=0.01)
+    assert FlightMPC(vehicle, quick, FlightMPCConfig(horizon=5)).model.time_constant_s == 0.01
+    with pytest.raises(ParameterError, match="mass model") as info:
+        FlightMPC(replace(vehicle, mass_model=None), rotors)
+    assert info.value.key == "controller.flight"
 
 
 def test_config_is_checked() -> None:

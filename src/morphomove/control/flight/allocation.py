@@ -27,12 +27,15 @@ class RotorLayout:
         body is clockwise, ``-k_Q T`` about z), -1 for a clockwise one
     torque_per_thrust_m : k_Q, yaw reaction torque per thrust [m]
     thrust_max_n : per-rotor thrust limit [N]
+    time_constant_s : the motors' first-order thrust lag a model-based controller assumes [s]
+        (the hardware's nominal value, not a drawn one; 0: none)
     """
 
     xy_m: NDArray[np.float64]
     spin: NDArray[np.float64]
     torque_per_thrust_m: float
     thrust_max_n: float
+    time_constant_s: float = 0.0
 
     @property
     def count(self) -> int:

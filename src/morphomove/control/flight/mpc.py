@@ -51,7 +51,6 @@ import logging
 import math
 import time
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -69,8 +68,7 @@ from morphomove.control.flight.dynamics import (
     rk_step,
 )
 from morphomove.control.flight.reference import RefPoint
-from morphomove.gait.schedule import standing_pose_rad
-from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
+from morphomove.errors import ParameterError
 
 log = logging.getLogger(__name__)
 
@@ -108,8 +106,9 @@ class FlightMPCConfig:
     tilt_max_rad : tilt limit of every predicted state (the cascaded controller's, 25 deg)
     ki_xy, ki_z : integral gains on the position error [1/s^2] (the cascaded controller's)
     integral_limit_m_s2 : bound of the integral's acceleration [m/s^2]
-    motor_time_constant_s : motor lag the model assumes [s]; ``None``: the twin's nominal
-        hardware (:data:`~morphomove.sim.hardware.MOTOR_TIME_CONSTANT_S`); ``0``: no lag
+    motor_time_constant_s : motor lag the model assumes [s]; ``None``: the rotors' nominal one
+        (:attr:`~morphomove.control.flight.allocation.RotorLayout.time_constant_s`; the twin
+        gives :data:`~morphomove.sim.hardware.MOTOR_TIME_CONSTANT_S`); ``0``: no lag
     solver : ``"rti"`` (Gauss-Newton real-time iteration, HPIPM QPs; default) or ``"ipopt"``
         (the same problem solved to convergence: the benchmark's peer)
     max_iter : iteration cap of one QP (``rti``) or one NLP solve (``ipopt``)
@@ -169,25 +168,6 @@ def tilt_octagon_bound(tilt_max_rad: float) -> float:
     return math.sin(tilt_max_rad / 2.0) * math.cos(math.pi / 8.0)
 
 
-@lru_cache(maxsize=4)
-def twin_mass_model(params: MorphoGearParams = DEFAULT_PARAMS) -> MassModel:
-    """The ideal twin's :class:`~morphomove.control.flight.dynamics.MassModel` of ``params``,
-    standing in the twin's pose (built once per parameters; MuJoCo loads here)."""
-    from morphomove.sim.twin.model import build_model
-    from morphomove.sim.twin.plant import twin_gait
-    from morphomove.sim.twin.state import flight_mass_model
-
-    stand = standing_pose_rad(params, twin_gait(params))
-    return flight_mass_model(build_model(params), params, stand)
-
-
-def nominal_motor_time_constant_s() -> float:
-    """The twin's nominal motor lag [s] (the ``default`` hardware level)."""
-    from morphomove.sim.twin.imperfections import Imperfections
-
-    return float(Imperfections.level("default").motor_time_constant_s)
-
-
 @dataclass(frozen=True, eq=False)
 class SolveRecord:
     """One solve: wall time [s], the thread's CPU time [s] (the wall time less what other
@@ -209,8 +189,9 @@ class FlightMPC:
         :meth:`~morphomove.control.flight.dynamics.MassModel.matched`)
     rotors : rotor layout and thrust limit
     config : :class:`FlightMPCConfig`
-    mass_model : the limbs' and base's mass properties; ``None``: ``vehicle.mass_model``,
-        else the ideal twin's (:func:`twin_mass_model`)
+    mass_model : the limbs' and base's mass properties; ``None``: ``vehicle.mass_model``
+        (required then: the plant knows its robot, e.g.
+        :func:`morphomove.sim.twin.plant.twin_mass_model`)
 
     Attributes
     ----------
@@ -232,10 +213,14 @@ class FlightMPC:
         self.rotors = rotors
         base = mass_model if mass_model is not None else vehicle.mass_model
         if base is None:
-            base = twin_mass_model()
+            raise ParameterError(
+                "the mpc flight controller needs the robot's mass model: the plant gives it in "
+                "VehicleParams.mass_model (the twin does; a plant without one flies cascaded)",
+                "controller.flight",
+            )
         tau = config.motor_time_constant_s
         if tau is None:
-            tau = nominal_motor_time_constant_s()
+            tau = rotors.time_constant_s
         self.model = FlightModel(
             base.matched(vehicle.mass_kg, vehicle.inertia_kg_m2), rotors, float(tau)
         )

@@ -155,11 +155,14 @@ class Rotors:
         return self._thrust.copy()
 
 
-def rotor_layout(layout: TwinLayout) -> RotorLayout:
-    """The twin's rotors as a flight controller sees them."""
+def rotor_layout(layout: TwinLayout, time_constant_s: float = 0.0) -> RotorLayout:
+    """The twin's rotors as a flight controller sees them, with the motor lag
+    ``time_constant_s`` [s] it assumes (the nominal one: a controller is designed for the
+    hardware, not for one unit's drawn errors)."""
     return RotorLayout(
         xy_m=np.array(layout.rotor_xy_m),
         spin=np.array(layout.rotor_spin),
         torque_per_thrust_m=layout.torque_per_thrust_m,
         thrust_max_n=layout.thrust_max_n,
+        time_constant_s=time_constant_s,
     )

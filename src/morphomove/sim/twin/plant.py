@@ -73,6 +73,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import lru_cache
 from typing import Any
 
 import mujoco
@@ -82,11 +83,12 @@ from numpy.typing import NDArray
 from morphomove.control.base import FlightController, FlightState, make_flight_controller
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand, WalkCommand
 from morphomove.control.flight import ReferenceLimits, VehicleParams
+from morphomove.control.flight.dynamics import MassModel
 from morphomove.errors import ParameterError
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
 from morphomove.robot import MorphoGearParams
-from morphomove.sim.hardware import LEVELS
+from morphomove.sim.hardware import LEVELS, MOTOR_TIME_CONSTANT_S
 from morphomove.sim.plant import FrameHook, PlantCapabilities, PlantFailure
 from morphomove.sim.sensors import PoseSensor, Sensing, TrueState
 from morphomove.sim.twin.actuators import rotor_layout
@@ -100,6 +102,7 @@ from morphomove.sim.twin.state import (
     composite_com_m,
     composite_inertia,
     feet_on_ground,
+    flight_mass_model,
     index_model,
     quat_yaw,
     robot_radius_m,
@@ -131,6 +134,15 @@ sub-steps), and the flight controller overshoots corners by ~2.5 cm."""
 TWIN_GAIT = replace(DEFAULT_GAIT, stance_center_m=TWIN_STANCE_CENTER_M)
 """The gait the twin walks with the default robot: the default canter gait with the stance at
 :data:`TWIN_STANCE_CENTER_M` (for other params see :func:`twin_gait`)."""
+
+
+@lru_cache(maxsize=4)
+def twin_mass_model(params: MorphoGearParams) -> MassModel:
+    """The :class:`~morphomove.control.flight.dynamics.MassModel` of the nominal twin of
+    ``params`` (no drawn imperfections: what a controller designed for the robot knows),
+    standing in the twin's pose; built once per parameters."""
+    stand = standing_pose_rad(params, twin_gait(params))
+    return flight_mass_model(build_model(params), params, stand)
 
 
 def twin_gait(params: MorphoGearParams) -> GaitParams:
@@ -224,11 +236,14 @@ class TwinPlant:
         self.gait_state: GaitState | None = None
         self._stand = standing_pose_rad(params, self.gait)
         self._yaw_hold = 0.0
-        self.rotors = rotor_layout(self.layout)
-        self.vehicle = VehicleParams(  # what the flight controller believes the robot to be
+        # what the flight controller believes the robot to be: the nominal motor lag and mass
+        # model, the mass and inertia estimate (with its drawn errors)
+        self.rotors = rotor_layout(self.layout, MOTOR_TIME_CONSTANT_S)
+        self.vehicle = VehicleParams(
             mass_kg=float(mujoco.mj_getTotalmass(model)) * drawn.mass_factor,
             inertia_kg_m2=composite_inertia(model, self._stand) * drawn.inertia_factor,
             gravity_m_s2=params.gravity_m_s2,
+            mass_model=twin_mass_model(params),
         )
         self.flight_controller = make_flight_controller(
             flight_controller, self.vehicle, self.rotors
