@@ -41,7 +41,7 @@ from morphomove.errors import NoPathError
 from morphomove.io import write_json
 from morphomove.planning.algorithm1 import plan_bimodal_grid, plan_gridless
 from morphomove.planning.base import plan
-from morphomove.planning.ompl_flight import FlightSettings
+from morphomove.planning.flight.planners import FlightSettings
 from morphomove.planning.shortcut import shortcut_segments
 from morphomove.planning.validate import validate_plan
 from morphomove.world.scenario import parse_scenario

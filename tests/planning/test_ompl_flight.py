@@ -11,18 +11,19 @@ import pytest
 
 from morphomove.cli import main
 from morphomove.errors import InvalidPlanError, NoPathError, ScenarioError
+from morphomove.mission.runner import run_mission
+from morphomove.planning import algorithm1
 from morphomove.planning.algorithm1 import plan_gridless
 from morphomove.planning.base import PlanningProblem, get_planner, plan
-from morphomove.planning.ompl_flight import (
-    FLIGHT_PLANNERS,
-    FlightSettings,
-    lower_landing,
-    require_ompl,
-    tighten_path,
-)
+from morphomove.planning.flight.landing import lower_landing
+from morphomove.planning.flight.leg import FlightLeg, plan_flight_leg
+from morphomove.planning.flight.planners import FLIGHT_PLANNERS, ITERATIONS_PER_S, FlightSettings
+from morphomove.planning.flight.refine import tighten_path
+from morphomove.planning.flight.space import require_ompl
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.planning.repair import route_is_free, with_revealed
 from morphomove.planning.validate import validate_plan
+from morphomove.status import ExitStatus
 from morphomove.world.random_worlds import random_scenario
 from morphomove.world.scenario import load_scenario, parse_scenario
 from morphomove.world.sites import main as sites_main
@@ -52,6 +53,19 @@ def _index(sc) -> BoxIndex:
 
 def _flights(p: Plan) -> list[Segment]:
     return [s for s in p.segments if s.mode is Mode.FLY]
+
+
+def _legs_of(monkeypatch) -> list[FlightLeg]:
+    """The legs Algorithm 1 plans from now on (a spy on its leg planner)."""
+    legs: list[FlightLeg] = []
+
+    def spy(*args, **kwargs):
+        leg = plan_flight_leg(*args, **kwargs)
+        legs.append(leg)
+        return leg
+
+    monkeypatch.setattr(algorithm1, "plan_flight_leg", spy)
+    return legs
 
 
 def test_the_flight_names_are_the_schema_choices() -> None:
@@ -98,6 +112,56 @@ def test_same_seed_same_plan_and_another_seed_another_plan() -> None:
         len(x.points) == len(y.points) and np.array_equal(x.points, y.points)
         for x, y in zip(a.segments, c.segments, strict=False)
     )
+
+
+@pytest.mark.parametrize("flight", ["rrt-connect", "rrtstar", "informed-rrtstar", "bitstar"])
+def test_same_seed_same_plan_for_every_sampled_planner(flight, monkeypatch) -> None:
+    # a quarter of the measured rates: the counts end far within the budget on a busy machine
+    for name, rate in ITERATIONS_PER_S.items():
+        monkeypatch.setitem(ITERATIONS_PER_S, name, rate / 4)
+    sc = load_scenario("two-walls").replace(objective="paper", flight=flight)
+    legs = _legs_of(monkeypatch)
+    a = plan(sc)
+    b = plan(sc)
+    assert [s.mode for s in a.segments] == [s.mode for s in b.segments]
+    for x, y in zip(a.segments, b.segments, strict=True):
+        np.testing.assert_array_equal(x.points, y.points)
+    assert legs and not any(leg.timed_out for leg in legs)
+    half = len(legs) // 2
+    assert [leg.iterations for leg in legs[:half]] == [leg.iterations for leg in legs[half:]]
+
+
+@pytest.mark.parametrize(
+    ("flight", "count"), [("rrtstar", 20), ("informed-rrtstar", 20), ("bitstar", 200)]
+)
+def test_the_anytime_planners_stop_on_their_iteration_count(flight, count, monkeypatch) -> None:
+    # counts at which each holds a solution over paper-barrier (BIT* iterations are edges)
+    monkeypatch.setitem(ITERATIONS_PER_S, flight, count / 0.5)
+    sc = load_scenario("paper-barrier").replace(flight=flight, flight_time_s=0.5)
+    legs = _legs_of(monkeypatch)
+    p = plan(sc)
+    validate_plan(p, sc.grid, sc.start, sc.goal, index=_index(sc))
+    (leg,) = legs
+    assert FlightSettings(flight, 0.5).iterations() == count
+    assert leg.iterations == count + 1 and not leg.timed_out  # the next evaluation stops it
+
+
+def test_an_anytime_planner_without_a_solution_at_its_count_goes_on(monkeypatch) -> None:
+    monkeypatch.setitem(ITERATIONS_PER_S, "bitstar", 2.0)  # one edge: no solution yet
+    sc = load_scenario("paper-barrier").replace(flight="bitstar", flight_time_s=0.5)
+    legs = _legs_of(monkeypatch)
+    assert "fly" in plan(sc).modes
+    (leg,) = legs
+    assert leg.iterations > 2 and not leg.timed_out
+
+
+def test_the_time_budget_bounds_a_count_that_does_not_fit(monkeypatch) -> None:
+    monkeypatch.setitem(ITERATIONS_PER_S, "rrtstar", 1e9)  # far more than fit in 0.05 s
+    sc = load_scenario("paper-barrier").replace(flight="rrtstar", flight_time_s=0.05)
+    legs = _legs_of(monkeypatch)
+    plan(sc)
+    (leg,) = legs
+    assert leg.timed_out and leg.iterations < sc.spec.planner.flight_time_s * 1e9
 
 
 def test_a_goal_in_the_air_ends_the_flight_there() -> None:
@@ -279,14 +343,45 @@ def test_the_landing_point_goes_down_as_far_as_its_segment_is_free() -> None:
     assert low[-1, 2] == pytest.approx(0.6, abs=0.01)
 
 
-def test_a_mission_on_a_site_too_large_for_its_3d_grid_says_why(tmp_path, capsys) -> None:
+def _small_site(tmp_path, hidden: bool = False):
     site = random_site(np.random.default_rng(0), (20.0, 20.0, 8.0), 20)
+    data = site.to_scenario(0.05, flight="rrt-connect")  # max_cells: the ground layer's
+    if hidden:  # a low wall across the first walk, seen 1.5 m ahead
+        wall = {"box": {"min": [4.0, 9.0, 0.0], "max": [4.2, 11.0, 0.5]}}
+        data["world"]["hidden_obstacles"] = [wall]
     path = tmp_path / "site.yaml"
-    path.write_text(json.dumps(site.to_scenario(0.05, flight="rrt-connect")))
-    assert main(["mission", str(path), "--sim", "kinematic"]) == 2
-    err = capsys.readouterr().err
-    assert "needs the 3D grid" in err and "known map of a mission" in err
-    assert "world.max_cells" in err
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_a_mission_runs_on_a_site_too_large_for_its_3d_grid(tmp_path, capsys) -> None:
+    # 400 x 400 x 160 voxels would exceed world.max_cells (the ground layer's 400 x 400): the
+    # mission's known map is the ground layer, its flights checked against the box index
+    path, out = _small_site(tmp_path), tmp_path / "run.json"
+    assert main(["mission", str(path), "--sim", "kinematic", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["status"] == "reached"
+    assert data["modes_executed"] == ["walk", "fly", "walk"]
+
+
+def test_a_mission_on_such_a_site_repairs_around_a_hidden_wall(tmp_path) -> None:
+    sc = load_scenario(_small_site(tmp_path, hidden=True))
+    result = run_mission(sc, "kinematic")
+    assert result.status is ExitStatus.REACHED
+    assert len(result.replans) >= 1 and len(result.plans) >= 2
+    # the kinematic plant is built from the true world: it stops at the wall unless the
+    # repaired route goes around or over it
+    first, last = result.plans[0], result.plans[-1]
+    assert first.length_m != last.length_m
+
+
+@pytest.mark.slow
+def test_the_generated_100_m_site_runs_as_a_mission(tmp_path, capsys) -> None:
+    site_path, out = tmp_path / "site.yaml", tmp_path / "run.json"
+    assert sites_main(["--seed", "0", "--out", str(site_path)]) == 0
+    assert main(["mission", str(site_path), "--sim", "kinematic", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["status"] == "reached" and data["modes_executed"] == ["walk", "fly", "walk"]
 
 
 def test_compare_flight_adds_the_sampled_flight_column(tmp_path, capsys) -> None:

@@ -13,7 +13,7 @@ the summary table to stdout; ``--json`` holds every number per scenario. Exit co
 ``--flight NAME`` (a sampling-based ``planner.flight``: ``rrt-connect``, ``rrtstar``,
 ``informed-rrtstar``, ``bitstar``) adds a second table: on every scenario where the paper's
 Algorithm 1 with 3D A* flies, the same planner with its flight legs planned by NAME
-(:mod:`morphomove.planning.ompl_flight`, the scenario's ``planner.flight_time_s`` and
+(:mod:`morphomove.planning.flight`, the scenario's ``planner.flight_time_s`` and
 ``flight_seed``), its flight length against the A* plan's after line-of-sight shortcutting
 (:func:`~morphomove.planning.shortcut.shortcut_segments`), its planning time and how often it
 found a plan (:func:`compare_flight`, :func:`summarise_flight`); ``--json`` has them under
@@ -399,7 +399,7 @@ def run(args: argparse.Namespace) -> int:
     }
     flight = getattr(args, "flight", None)
     if flight is not None:
-        from morphomove.planning.ompl_flight import require_ompl
+        from morphomove.planning.flight.space import require_ompl
 
         require_ompl()
         flight_rows = []

@@ -18,7 +18,7 @@ on the scenario's ``planner.inflation_m``, as before. What the clearance changed
 
 ``--flight NAME`` overrides the scenario's ``planner.flight``: how the ``paper`` planner plans
 its flight legs (``astar``, or an OMPL planner: ``rrt-connect``, ``rrtstar``,
-``informed-rrtstar``, ``bitstar``; :mod:`morphomove.planning.ompl_flight`).
+``informed-rrtstar``, ``bitstar``; :mod:`morphomove.planning.flight`).
 
 Only the plan path is imported unless ``--plot`` is given: matplotlib stays out of it (and
 MuJoCo unless ``--sim twin``: the twin is built to read its clearance).

@@ -184,7 +184,7 @@ class MissionLoop:
                 first=si == 0,
                 cut_m=sight.point_m if sight is not None and si == sight.segment else None,
                 goal_m=self.scenario.goal if sight is None and si == len(todo) - 1 else None,
-                resolution_m=self.scenario.grid.resolution_m,
+                resolution_m=self.scenario.spec.world.resolution_m,
             )
             if len(pts) < 2 or float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) < 1e-9:
                 continue
@@ -257,7 +257,7 @@ class MissionLoop:
 
     def rounds(self, plan: Plan, known: KnownMap, max_rounds: int) -> None:
         """Execute, sense and repair until the route is done or the mission ended."""
-        step_m = known.scenario.grid.resolution_m / 2
+        step_m = known.scenario.spec.world.resolution_m / 2
         for _ in range(max_rounds):
             self.plans.append(self.costed(plan))
             sight = self.sensor.lookahead(plan.segments, self.here(), step_m)

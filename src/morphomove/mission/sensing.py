@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.planning.base import PlanningProblem
-from morphomove.planning.ompl_flight import FlightSettings
+from morphomove.planning.flight.planners import FlightSettings
 from morphomove.planning.plan import Segment
 from morphomove.world.boxes import box_distance_m
 from morphomove.world.grid import Box, VoxelGrid, rasterise_boxes
@@ -186,7 +186,7 @@ class KnownMap:
     """Indices of the hidden obstacles revealed so far, in the order seen."""
 
     def __post_init__(self) -> None:
-        grid = self.scenario.grid
+        grid = self.base_grid
         self.occupied = np.array(grid.occupied, copy=True)
         self.hidden_occupied = [
             rasterise_boxes(grid.shape, grid.resolution_m, [b], self.inflation_m)
@@ -223,9 +223,18 @@ class KnownMap:
             revealed=revealed if flight.sampled else (),
         )
 
+    @property
+    def base_grid(self) -> VoxelGrid:
+        """The scenario's map the known map starts from: its 3D grid, or its ground layer alone
+        when it plans without one (:attr:`~morphomove.world.scenario.Scenario.needs_voxel_grid`
+        False: Algorithm 1 with a sampling-based flight, whose flights are checked against the
+        box index, the revealed boxes added to it)."""
+        sc = self.scenario
+        return sc.grid if sc.needs_voxel_grid else sc.ground
+
     def grid(self) -> VoxelGrid:
         """The known map as a read-only grid."""
         ro = self.occupied.copy()
         ro.setflags(write=False)
-        g = self.scenario.grid
+        g = self.base_grid
         return VoxelGrid(ro, g.resolution_m, g.size_m)

@@ -53,8 +53,8 @@ DEFAULT_WALKER = "mpc"
 def check_start_on_the_ground(scenario: Scenario) -> None:
     """A mission starts standing: the plants are reset on the ground, so a start in a cell above
     the ground layer (which ``plan`` accepts: the robot lands first) is refused."""
-    k = scenario.grid.world_to_cell(scenario.start)[2]
-    if k >= 1:
+    # the ground layer's cells, as VoxelGrid.world_to_cell rounds (no 3D grid needed)
+    if scenario.start[2] / scenario.spec.world.resolution_m + 1e-9 >= 1.0:
         raise ScenarioError(
             f"a mission starts with the robot standing on the ground, but the start "
             f"{tuple(scenario.start)} is {scenario.start[2]:g} m up (ground layer: z < "

@@ -91,7 +91,8 @@ from morphomove.planning.base import (
     Repair,
     warm_up_problem,
 )
-from morphomove.planning.ompl_flight import FlightSettings, plan_flight_leg
+from morphomove.planning.flight.leg import plan_flight_leg
+from morphomove.planning.flight.planners import FlightSettings
 from morphomove.planning.plan import Mode, Plan, Segment, drop_repeated_cells
 from morphomove.planning.repair import rest_of_route, route_is_free, with_revealed
 from morphomove.planning.validate import expected_point
@@ -266,12 +267,12 @@ def plan_bimodal_sampled(
     goal_m: Sequence[float],
     settings: FlightSettings,
 ) -> Plan:
-    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.ompl_flight.plan_flight_leg`).
+    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.flight.leg.plan_flight_leg`).
 
     The ground phase is :func:`plan_bimodal_grid`'s (2D A* on the ground layer, the take-off
     point nearest the goal in the explored region); every flight is a sampling-based leg in
     continuous space against the exact boxes, landing at the first landable point past the
-    obstacle (:mod:`.ompl_flight`), and the ground search resumes from the landing cell. Only
+    obstacle (:mod:`.flight.leg`), and the ground search resumes from the landing cell. Only
     the ground layer is used, so ``ground_grid`` may be a one-layer grid
     (:func:`~morphomove.world.spatial.ground_layer`) of a world far too large for a voxel grid.
 

@@ -36,7 +36,8 @@ from numpy.typing import NDArray
 
 from morphomove.errors import ScenarioError
 from morphomove.planning.costs import plan_extras
-from morphomove.planning.ompl_flight import FlightSettings, require_ompl
+from morphomove.planning.flight.planners import FlightSettings
+from morphomove.planning.flight.space import require_ompl
 from morphomove.planning.plan import Plan
 from morphomove.planning.repair import keep_or_replan, replan_from_cell
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams

@@ -23,7 +23,7 @@ contract's meaning of walking and flying:
    moves, whose 2x2(x2) boxes are free, pass. Walk lines, at ``z = 0``, meet the ground layer.
 
 With a :class:`~morphomove.world.spatial.BoxIndex` (``index=``, the plans of a sampling-based
-flight planner, :mod:`.ompl_flight`, which fly through continuous space rather than from cell to
+flight planner, :mod:`.flight`, which fly through continuous space rather than from cell to
 cell), rules 5 and 6 for **fly** segments are exact instead: every point lies inside the world
 and in no grown box (boundary included), every point but the two ends above the ground
 (``z > 0``), the ends on the ground above a walkable cell or in the air, and every line between

@@ -182,7 +182,7 @@ class PlannerSpec(_Model):
     flight: Literal["astar", "rrt-connect", "rrtstar", "informed-rrtstar", "bitstar"] = "astar"
     """How Algorithm 1 plans its flight legs (``paper`` objective): ``astar``, 3D A* on the
     voxel grid, or an OMPL planner against the exact boxes
-    (:mod:`morphomove.planning.ompl_flight`, needs ``pip install morphomove[aerial]``)."""
+    (:mod:`morphomove.planning.flight`, needs ``pip install morphomove[aerial]``)."""
     flight_time_s: Annotated[
         float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(FLIGHT_TIME_RANGE_S)
     ] = 0.5

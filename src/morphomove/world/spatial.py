@@ -1,7 +1,7 @@
 """Exact collision queries against the scenario's boxes through a uniform hash grid.
 
 The voxel grid (:mod:`.grid`) answers "is this cell occupied" for a volume of cells that grows
-with the world; the sampling-based flight planners (:mod:`morphomove.planning.ompl_flight`)
+with the world; the sampling-based flight planners (:mod:`morphomove.planning.flight`)
 ask instead "is this point free" and "is this straight segment free" of the boxes themselves,
 exactly, whatever the world's size. :class:`BoxIndex` holds the boxes (grown by the planner's
 inflation) in a uniform hash grid over ``x, y`` (columns of ``bucket_m`` squared, every box
