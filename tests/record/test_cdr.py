@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from morphomove.record.cdr import CdrTemplate
-from morphomove.record.messages import (
+from morphomove.record.cdr_messages import (
     joint_state_template,
     multiarray_template,
     tf_template,

@@ -15,8 +15,8 @@ pytest.importorskip("foxglove", reason="the 'live' extra (foxglove-sdk) is not i
 ws_client = pytest.importorskip("websockets.sync.client", reason="websockets is not installed")
 
 from morphomove.record import topics as tp  # noqa: E402
+from morphomove.record.cdr_messages import typestore  # noqa: E402
 from morphomove.record.live import LIVE_HOST, LIVE_TOPICS, LiveView  # noqa: E402
-from morphomove.record.messages import typestore  # noqa: E402
 
 RECEIVE_TIMEOUT_S = 20.0
 """Longest wait for the expected messages (loopback; bounded)."""

@@ -13,7 +13,8 @@ import yaml
 
 from morphomove.mission.metrics import cross_track_errors
 from morphomove.record import topics as tp
-from morphomove.record.messages import EXECUTED_PATH_PERIOD_S, pose_modes
+from morphomove.record.paths import EXECUTED_PATH_PERIOD_S
+from morphomove.record.timeline import pose_modes
 
 from .conftest import read_mcap, read_rosbags, record_run
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from morphomove.record import topics as tp
-from morphomove.record.messages import quat_mul, quat_rotate
+from morphomove.record.rotations import quat_mul, quat_rotate
 from morphomove.robot import LIMB_NAMES
 
 from .conftest import read_mcap, read_rosbags

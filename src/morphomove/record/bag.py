@@ -1,10 +1,13 @@
 """Writing a rosbag2 directory (MCAP storage, zstd chunks, ``metadata.yaml``) whole or not at
 all.
 
-:func:`write_bag` writes :class:`~morphomove.record.messages.Messages` with
-:class:`rosbags.rosbag2.Writer` (no ROS installation needed), every message in global time
-order, the latched topics offered with transient-local durability (so ``ros2 bag play`` and
-Foxglove give them to late subscribers).
+:func:`write_bag` writes :class:`~morphomove.record.messages.Messages` as a rosbag2 directory
+of version 8 (no ROS installation needed): the MCAP file by
+:func:`~morphomove.record.mcap_writer.write_mcap` (every topic's messages as arrays, written
+chunk by chunk in global time order), the message definitions and type hashes from the rosbags
+typestore, and ``metadata.yaml`` as rosbag2 writes it (the files ``ros2 bag info`` and the
+rosbags reader read), the latched topics offered with transient-local durability (so
+``ros2 bag play`` and Foxglove give them to late subscribers).
 
 A bag is a directory, so the CLI's file contract (:class:`morphomove.io.Outputs`: render into a
 temporary beside the target, rename when every output is complete) is kept by
@@ -18,17 +21,21 @@ temporary is created, renamed or removed). A bag never replaces an existing path
 
 from __future__ import annotations
 
+import functools
+import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
 from morphomove.errors import OutputError, ScenarioError, SimulatorUnavailableError
 from morphomove.io import NAME_MAX_BYTES, TEMP_NAME_EXTRA_BYTES, hold_signals
 from morphomove.record import topics as tp
-from morphomove.record.messages import Messages, typestore
+from morphomove.record.cdr_messages import typestore
+from morphomove.record.mcap_writer import ChannelSpec, write_mcap
+from morphomove.record.messages import Messages
 
 ROSBAG2_VERSION: Literal[8] = 8
 """``metadata.yaml`` version written: rosbags writes 8 or 9; 8 is read by more rosbag2
@@ -83,58 +90,152 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
         ) from None
 
 
-def _qos(latched: bool) -> Any:
-    from rosbags.interfaces import (
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
+def _qos_yaml(latched: bool) -> str:
+    """The ``offered_qos_profiles`` of a topic as rosbag2 metadata version 8 holds them (a YAML
+    list in a string): keep-last (1 message latched, else 10), reliable, transient-local when
+    latched else volatile, automatic liveliness, no deadline, lifespan nor lease (the values
+    of ``rmw_qos_*_policy_t``: history 1, reliability 1, durability 1 / 2, liveliness 1)."""
+    return (
+        "- avoid_ros_namespace_conventions: false\n"
+        "  deadline:\n    nsec: 0\n    sec: 0\n"
+        f"  depth: {1 if latched else 10}\n"
+        f"  durability: {1 if latched else 2}\n"
+        "  history: 1\n"
+        "  lifespan:\n    nsec: 0\n    sec: 0\n"
+        "  liveliness: 1\n"
+        "  liveliness_lease_duration:\n    nsec: 0\n    sec: 0\n"
+        "  reliability: 1"
     )
 
-    zero = QosTime(0, 0)
-    return Qos(
-        history=QosHistory.KEEP_LAST,
-        depth=1 if latched else 10,
-        reliability=QosReliability.RELIABLE,
-        durability=QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE,
-        deadline=zero,
-        lifespan=zero,
-        liveliness=QosLiveliness.AUTOMATIC,
-        liveliness_lease_duration=zero,
-        avoid_ros_namespace_conventions=False,
-    )
+
+@functools.cache
+def _schema(msgtype: str) -> tuple[str, str]:
+    """``(message definition, RIHS01 type hash)`` of ``msgtype`` from the typestore."""
+    store = typestore()
+    msgdef, _ = store.generate_msgdef(msgtype, ros_version=2)
+    return msgdef, store.hash_rihs01(msgtype)
+
+
+def _yaml(value: Any, indent: int = 0) -> list[str]:
+    """Block-style YAML lines of nested dicts, lists and scalars (strings double-quoted, as
+    JSON writes them, which YAML reads)."""
+    pad = " " * indent
+    if isinstance(value, dict):
+        lines = []
+        for key, item in value.items():
+            if isinstance(item, dict | list) and item:
+                lines += [f"{pad}{key}:", *_yaml(item, indent + 2)]
+            else:
+                lines.append(f"{pad}{key}: {_scalar(item)}")
+        return lines
+    lines = []
+    for item in value:
+        if not isinstance(item, dict | list):
+            lines.append(f"{pad}- {_scalar(item)}")
+            continue
+        inner = _yaml(item, indent + 2)
+        lines.append(f"{pad}- {inner[0].lstrip()}")
+        lines += inner[1:]
+    return lines
+
+
+def _scalar(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, dict | list):
+        return "{}" if isinstance(value, dict) else "[]"
+    return json.dumps(str(value))
+
+
+def bag_metadata(
+    name: str, topics: Sequence[tuple[tp.Topic, int]], start_ns: int, end_ns: int
+) -> dict[str, Any]:
+    """``metadata.yaml``'s ``rosbag2_bagfile_information`` (version :data:`ROSBAG2_VERSION`) of
+    a bag whose one file is ``name.mcap``, with ``(topic, message count)`` of its topics."""
+    duration = {"nanoseconds": max(0, end_ns - start_ns)}
+    start = {"nanoseconds_since_epoch": start_ns}
+    count = sum(n for _, n in topics)
+    return {
+        "version": ROSBAG2_VERSION,
+        "storage_identifier": "mcap",
+        "relative_file_paths": [f"{name}.mcap"],
+        "duration": duration,
+        "starting_time": start,
+        "message_count": count,
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": topic.name,
+                    "type": topic.msgtype,
+                    "serialization_format": "cdr",
+                    "offered_qos_profiles": _qos_yaml(topic.latched),
+                    "type_description_hash": _schema(topic.msgtype)[1],
+                },
+                "message_count": n,
+            }
+            for topic, n in topics
+        ],
+        "compression_format": "",
+        "compression_mode": "",
+        "files": [
+            {
+                "path": f"{name}.mcap",
+                "starting_time": start,
+                "duration": duration,
+                "message_count": count,
+            }
+        ],
+        "custom_data": None,
+        "ros_distro": "humble",
+    }
 
 
 def write_bag(path: str | os.PathLike[str], messages: Messages) -> None:
     """Write ``messages`` as a new rosbag2 directory at ``path`` (MCAP, zstd chunks).
 
     Topics are those of :data:`morphomove.record.topics.TOPICS` that have messages, in that
-    order; messages of all topics interleaved in time order.
+    order (channel ids 1, 2, ...); messages of all topics interleaved in time order
+    (:func:`~morphomove.record.mcap_writer.write_mcap`). ``metadata.yaml`` is written last, as
+    rosbag2 and rosbags do, and the MCAP file carries the same text in its ``rosbag2``
+    metadata record.
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
-
-    store = typestore()
-    writer = Writer(Path(path), version=ROSBAG2_VERSION, storage_plugin=StoragePlugin.MCAP)
-    writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-    with writer:
-        timeline = []
-        for order, topic in enumerate(tp.TOPICS):
-            msgs = messages.by_topic.get(topic.name)
-            if not msgs:
-                continue
-            conn = writer.add_connection(
+    folder = Path(path)
+    folder.mkdir()
+    channels, blocks, counts = [], [], []
+    for topic in tp.TOPICS:
+        block = messages.topic(topic.name)
+        if block is None or not len(block):
+            continue
+        msgdef, _ = _schema(topic.msgtype)
+        channels.append(
+            ChannelSpec(
                 topic.name,
                 topic.msgtype,
-                typestore=store,
-                offered_qos_profiles=[_qos(topic.latched)],
+                "ros2msg",
+                msgdef.encode(),
+                "cdr",
+                {"offered_qos_profiles": _qos_yaml(topic.latched)},
             )
-            timeline += [(t, order, k, conn, raw) for k, (t, raw) in enumerate(msgs)]
-        timeline.sort(key=lambda m: (m[0], m[1], m[2]))
-        for t, _order, _k, conn, raw in timeline:
-            writer.write(conn, t, raw)
+        )
+        blocks.append(block)
+        counts.append((topic, len(block)))
+    times = [b.t_ns for b in blocks if len(b)]
+    start = int(min(t.min() for t in times)) if times else 0
+    end = int(max(t.max() for t in times)) if times else 0
+    info = bag_metadata(folder.name, counts, start, end)
+    text = "\n".join(_yaml(info))
+    write_mcap(
+        folder / f"{folder.name}.mcap",
+        channels,
+        blocks,
+        {"rosbag2": {"serialized_metadata": text}},
+    )
+    meta = "\n".join(_yaml({"rosbag2_bagfile_information": info})) + "\n"
+    (folder / "metadata.yaml").write_text(meta, encoding="utf-8")
 
 
 class StagedBag:

@@ -4,7 +4,8 @@ A recording holds tens of thousands of messages whose layout never changes (the 
 names, the same twelve joint names): only the numbers do. :class:`CdrTemplate` serialises one
 message with :meth:`rosbags.typesys.store.Typestore.serialize_cdr`, in which every number is a
 unique sentinel, finds where each sentinel landed in the bytes, and then writes the numbers of
-all the messages into copies of those bytes at once (numpy), about a hundred times faster
+all the messages into copies of those bytes at once (numpy: one fancy-indexed assignment per
+field kind), about a hundred times faster
 than serialising each message object (measured: 320 us per 17-transform ``TFMessage``).
 
 Only numbers that sit at a fixed offset are templated: strings and sequence lengths must be
@@ -27,6 +28,9 @@ _SENTINEL_BASE = 0x7FA5_5A00_0000_0000
 _STAMP_SENTINEL_SEC = 0x5A5A_0000
 """First sentinel of a stamp's ``sec`` field (int32), far above any simulated time."""
 
+_STAMP_SENTINEL_NSEC = 0x5A5B_0000
+"""First sentinel of a stamp's ``nanosec`` field (uint32; a real one is below 1e9 = 0x3B9A_CA00)."""
+
 
 class Slots:
     """What a template's ``build`` function is handed: sentinel values to place in a message.
@@ -47,14 +51,27 @@ class Slots:
     def stamp(self, i: int) -> tuple[int, int]:
         """The ``(sec, nanosec)`` sentinels of stamp slot ``i``."""
         self.stamps = max(self.stamps, i + 1)
-        return _STAMP_SENTINEL_SEC + i, 0x5A5B_0000 + i
+        return _STAMP_SENTINEL_SEC + i, _STAMP_SENTINEL_NSEC + i
 
 
-def _find_once(raw: bytes, pattern: bytes, what: str) -> int:
-    at = raw.find(pattern)
-    if at < 0 or raw.find(pattern, at + 1) >= 0:
-        raise ValueError(f"{what} does not occur exactly once in the serialised template")
-    return at
+def _locate(raw: bytes, want: NDArray[np.uint64], what: str) -> NDArray[np.int64]:
+    """Where each 8-byte little-endian pattern ``want[i]`` (increasing) lies in ``raw``: every
+    byte alignment read as uint64 words at once (numpy), each pattern required exactly once."""
+    k = len(want)
+    where = np.full(k, -1, dtype=np.int64)
+    seen = np.zeros(k, dtype=np.int64)
+    for a in range(8):
+        words = np.frombuffer(raw, dtype="<u8", count=(len(raw) - a) // 8, offset=a)
+        slot = np.minimum(np.searchsorted(want, words), max(k - 1, 0))
+        hit = np.flatnonzero(want[slot] == words) if k else np.zeros(0, np.int64)
+        np.add.at(seen, slot[hit], 1)
+        where[slot[hit]] = a + 8 * hit
+    bad = np.flatnonzero(seen != 1)
+    if len(bad):
+        raise ValueError(
+            f"{what} {int(bad[0])} does not occur exactly once in the serialised template"
+        )
+    return where
 
 
 class CdrTemplate:
@@ -73,19 +90,18 @@ class CdrTemplate:
         raw = bytes(typestore.serialize_cdr(build(slots), typename))
         self.typename = typename
         self.raw = np.frombuffer(raw, dtype=np.uint8)
-        self.value_offsets = np.array(
-            [
-                _find_once(raw, struct.pack("<Q", _SENTINEL_BASE + i), f"value slot {i}")
-                for i in range(slots.values)
-            ],
-            dtype=np.int64,
-        )
-        stamps = []
-        for i in range(slots.stamps):  # sec (int32) and nanosec (uint32) lie side by side
-            s, n = slots.stamp(i)
-            stamps.append(_find_once(raw, struct.pack("<iI", s, n), f"stamp slot {i}"))
-        self.sec_offsets = np.array(stamps, dtype=np.int64)
+        ids = np.arange(slots.values, dtype=np.uint64)
+        self.value_offsets = _locate(raw, np.uint64(_SENTINEL_BASE) + ids, "value slot")
+        # a stamp's sec (int32) and nanosec (uint32) lie side by side: one uint64 word
+        ids = np.arange(slots.stamps, dtype=np.uint64)
+        sec = np.uint64(_STAMP_SENTINEL_SEC) + ids
+        nsec = np.uint64(_STAMP_SENTINEL_NSEC) + ids
+        self.sec_offsets = _locate(raw, sec | (nsec << np.uint64(32)), "stamp slot")
         self.nsec_offsets = self.sec_offsets + 4
+        # the byte columns of every slot, in slot order: one fancy assignment per field
+        self._value_bytes = (self.value_offsets[:, None] + np.arange(8)).reshape(-1)
+        self._sec_bytes = (self.sec_offsets[:, None] + np.arange(4)).reshape(-1)
+        self._nsec_bytes = (self.nsec_offsets[:, None] + np.arange(4)).reshape(-1)
 
     def render(self, values: NDArray[np.float64], stamps_ns: NDArray[Any]) -> NDArray[np.uint8]:
         """``(N, size)`` bytes of N messages.
@@ -105,12 +121,10 @@ class CdrTemplate:
         if stamps.shape[1] == 1 and len(self.sec_offsets) > 1:
             stamps = np.repeat(stamps, len(self.sec_offsets), axis=1)
         out = np.tile(self.raw, (n, 1))
-        vb = values.view(np.uint8).reshape(n, -1, 8)
-        for k, off in enumerate(self.value_offsets):
-            out[:, off : off + 8] = vb[:, k]
-        sec = (stamps // 1_000_000_000).astype("<i4")
-        nsec = (stamps % 1_000_000_000).astype("<u4")
-        for k, (so, no) in enumerate(zip(self.sec_offsets, self.nsec_offsets, strict=True)):
-            out[:, so : so + 4] = sec[:, k : k + 1].copy().view(np.uint8)
-            out[:, no : no + 4] = nsec[:, k : k + 1].copy().view(np.uint8)
+        out[:, self._value_bytes] = values.view(np.uint8).reshape(n, -1)
+        if len(self.sec_offsets):
+            sec = (stamps // 1_000_000_000).astype("<i4")
+            nsec = (stamps % 1_000_000_000).astype("<u4")
+            out[:, self._sec_bytes] = sec.view(np.uint8).reshape(n, -1)
+            out[:, self._nsec_bytes] = nsec.view(np.uint8).reshape(n, -1)
         return out

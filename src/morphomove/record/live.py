@@ -29,22 +29,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.record import topics as tp
-from morphomove.record.messages import (
-    growing_paths_from_points,
+from morphomove.record.cdr_messages import (
     joint_state_template,
     multiarray_template,
     ns,
-    obstacle_markers,
-    path_message,
-    quat_conj,
-    quat_mul,
-    quat_rotate,
-    ros_quat,
     string_message,
     tf_static,
     tf_template,
     typestore,
 )
+from morphomove.record.markers import obstacle_markers
+from morphomove.record.paths import growing_paths_from_points, path_message
+from morphomove.record.rotations import quat_conj, quat_mul, quat_rotate, ros_quat
 from morphomove.record.sampler import TwinSampler
 from morphomove.record.urdf import foot_frames, robot_urdf
 from morphomove.world.grid import Box
