@@ -73,7 +73,8 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
         (exit 2) naming ``--record``: a problem of :func:`record_path_problem`, or the path of
         another output (``others``: ``{"--json": path or None, ...}``).
     SimulatorUnavailableError
-        (exit 1) when ``rosbags`` (the ``record`` extra) is not installed.
+        (exit 1) when ``rosbags``, ``mcap`` or ``zstandard`` (the ``record`` extra) is not
+        installed.
     """
     problem = record_path_problem(path)
     if problem is not None:
@@ -83,10 +84,13 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
         if other is not None and os.path.realpath(other) == real:
             raise ScenarioError(f"{path!r} is also the {option} output", "--record")
     try:
+        import mcap  # noqa: F401
         import rosbags  # noqa: F401
-    except ImportError:
+        import zstandard  # noqa: F401
+    except ImportError as exc:
         raise SimulatorUnavailableError(
-            "--record needs rosbags: pip install 'morphomove[record]'"
+            f"--record needs {exc.name or 'rosbags, mcap and zstandard'}: "
+            "pip install 'morphomove[record]'"
         ) from None
 
 

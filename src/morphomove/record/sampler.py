@@ -107,22 +107,28 @@ class TwinSampler:
         self._estimate = estimate
         extra = 4 if estimate is not None else 0  # x, y, z above standing, yaw
         self._cols = np.cumsum([0, 1, model.nq, model.nv, model.nu, extra])
+        # mj_getState writes time, qpos, qvel side by side, the buffer's first columns
+        self._spec = int(
+            mujoco.mjtState.mjSTATE_TIME
+            | mujoco.mjtState.mjSTATE_QPOS
+            | mujoco.mjtState.mjSTATE_QVEL
+        )
+        self._get_state = mujoco.mj_getState
+        assert mujoco.mj_stateSize(model, self._spec) == self._cols[3]
         self._buf = np.empty((_FIRST_ROWS, int(self._cols[-1])))
         self._poses: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self.n = 0
 
     def __call__(self, model: Any, data: Any) -> None:
-        """Buffer one row (every :attr:`every` calls): time, ``qpos``, ``qvel``, actuator
-        forces."""
+        """Buffer one row (every :attr:`every` calls): time, ``qpos``, ``qvel`` (one
+        ``mj_getState`` call), actuator forces, and the estimate when recorded."""
         self._calls += 1
         if (self._calls - 1) % self.every:
             return
         if self.n == len(self._buf):
             self._buf = np.concatenate([self._buf, np.empty_like(self._buf)])
         row, c = self._buf[self.n], self._cols
-        row[0] = data.time
-        row[c[1] : c[2]] = data.qpos
-        row[c[2] : c[3]] = data.qvel
+        self._get_state(model, data, row[: c[3]], self._spec)  # time, qpos, qvel: one C call
         row[c[3] : c[4]] = data.actuator_force
         if self._estimate is not None:
             e = self._estimate()
