@@ -9,8 +9,10 @@ voxel-grid 3D A*, in the same process on the same scenario):
   1..S at a 0.5 s budget per leg. Reported: success (plans / tries), the median over worlds of
   the median flight length over seeds against the flight length of the A* plan after
   line-of-sight shortcutting (:func:`morphomove.planning.shortcut.shortcut_segments`), and the
-  median planning times (``ours_s``, ``peer_s``). Targets: success on every world where A*
-  flies; median length within 5 % of the shortcut A* legs.
+  median planning times (``ours_s``, ``peer_s``), how many plans came out the same when
+  planned again with the same seed, and how many had a leg stopped by the time budget rather
+  than by its iteration count. Targets: success on every world where A* flies; median length
+  within 5 % of the shortcut A* legs.
 * ``site-100m-0.25m``: a 100 x 100 x 20 m site with 240 boxes (:func:`random_site`, seed 0) at
   0.25 m, where the voxel grid still fits (400 x 400 x 80 = 12.8 M cells): OMPL (RRT-Connect)
   vs 3D A*, side by side.
@@ -75,7 +77,7 @@ def flight_rows(quick: bool) -> tuple[list[Row], list[dict[str, Any]]]:
         peer[sc.name] = (_fly_length(shortcut_segments(p.segments, sc.grid)), dt)
     rows, details = [], []
     for name in planners:
-        ratios, times, ok, tries = [], [], 0, 0
+        ratios, times, ok, tries, same, timed_out = [], [], 0, 0, 0, 0
         for sc in worlds:
             lengths = []
             for seed in seeds:
@@ -90,6 +92,12 @@ def flight_rows(quick: bool) -> tuple[list[Row], list[dict[str, Any]]]:
                 ok += 1
                 lengths.append(_fly_length(p.segments))
                 times.append(p.planning_time_s)
+                timed_out += bool(p.extras["flight_timed_out"])
+                again = plan(s2)  # the same seed: the same plan unless the budget decided
+                same += len(again.segments) == len(p.segments) and all(
+                    np.array_equal(x.points, y.points)
+                    for x, y in zip(again.segments, p.segments, strict=True)
+                )
             if lengths:
                 ratio = statistics.median(lengths) / peer[sc.name][0]
                 ratios.append(ratio)
@@ -106,6 +114,8 @@ def flight_rows(quick: bool) -> tuple[list[Row], list[dict[str, Any]]]:
                 "case": row.case,
                 "worlds": len(worlds),
                 "success": f"{ok}/{tries}",
+                "same_plan_again": f"{same}/{ok}",
+                "timed_out": f"{timed_out}/{ok}",
                 "fly_len_ratio_median": statistics.median(ratios),
                 "fly_len_ratio_max": max(ratios),
             }

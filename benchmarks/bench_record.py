@@ -7,6 +7,8 @@ Rows (``benchmarks/common.py`` contract):
   planning, the twin run with the sampler in its frame hook, the bag written at the end),
   against ``peer = "no --record"``, the same command without. ``ratio`` is the slow-down
   factor of recording (the requirement: at most 1.2);
+* ``record-cli-cpu``: the same runs' CPU time (user + system of the child process), which
+  other jobs on a shared machine disturb far less than the wall time;
 * ``record-paper-barrier``: the same in one process (``run_mission`` with a
   :class:`~morphomove.record.recorder.MissionRecorder` attached, warm: no imports nor JIT
   compilation), against the mission without;
@@ -26,6 +28,7 @@ alike.
 
 from __future__ import annotations
 
+import resource
 import shutil
 import statistics
 import subprocess
@@ -87,7 +90,7 @@ def main() -> None:
         shutil.rmtree(out_dir, ignore_errors=True)
     base = statistics.median(without)
     rows = [
-        _cli_row(repeats),
+        *_cli_rows(repeats),
         Row("record-paper-barrier", statistics.median(with_), "no recording", base),
         Row("record-write", statistics.median(writes), "mission run", base),
         _hook_row(repeats),
@@ -95,16 +98,21 @@ def main() -> None:
     report(rows, args.json)
 
 
-def _cli_row(repeats: int) -> Row:
-    """``record-cli``: the ``mission`` command with and without ``--record``, each in a fresh
-    process, taking turns going first."""
+def _cli_rows(repeats: int) -> list[Row]:
+    """``record-cli`` and ``record-cli-cpu``: the ``mission`` command with and without
+    ``--record``, each in a fresh process, taking turns going first; wall time, and the
+    process's CPU time (user + system, ``RUSAGE_CHILDREN``)."""
     out_dir = Path(tempfile.mkdtemp(prefix="bench_record_cli."))
     command = [sys.executable, "-m", "morphomove", "mission", SCENARIO, "--sim", "twin"]
 
-    def timed(extra: list[str]) -> float:
+    def timed(extra: list[str]) -> tuple[float, float]:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(command + extra, check=True, capture_output=True)
-        return time.perf_counter() - t0
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        return wall, cpu
 
     plain, recorded = [], []
     try:
@@ -116,7 +124,20 @@ def _cli_row(repeats: int) -> Row:
                 plain.append(timed([]))
     finally:
         shutil.rmtree(out_dir, ignore_errors=True)
-    return Row("record-cli", statistics.median(recorded), "no --record", statistics.median(plain))
+    return [
+        Row(
+            "record-cli",
+            statistics.median(w for w, _ in recorded),
+            "no --record",
+            statistics.median(w for w, _ in plain),
+        ),
+        Row(
+            "record-cli-cpu",
+            statistics.median(c for _, c in recorded),
+            "no --record (CPU)",
+            statistics.median(c for _, c in plain),
+        ),
+    ]
 
 
 def _hook_row(repeats: int) -> Row:

@@ -291,7 +291,10 @@ def plan_bimodal_sampled(
     -------
     Plan
         Walk / fly segments, ``objective="paper"``, no :attr:`Plan.cells` (flights are not grid
-        routes); ``extras`` has ``flight_planner`` and ``flight_time_s`` (OMPL's time summed).
+        routes); ``extras`` has ``flight_planner``, ``flight_time_s`` (the legs' wall time
+        summed), ``flight_iterations`` (OMPL's iterations summed) and ``flight_timed_out``
+        (a leg was stopped by the time budget rather than its iteration count:
+        :attr:`~.flight.leg.FlightLeg.timed_out`).
 
     Raises
     ------
@@ -310,6 +313,8 @@ def plan_bimodal_sampled(
     pieces: list[tuple[Mode, NDArray[np.float64]]] = []
     expanded = 0
     flight_s = 0.0
+    iterations = 0
+    timed_out = False
     pos = start
     on_ground = start[2] == 0.0
 
@@ -343,6 +348,8 @@ def plan_bimodal_sampled(
             pos = _ground_point(ground_grid, takeoff)
         leg = plan_flight_leg(index, size, res, pos, goal, ground & ~explored, settings)
         flight_s += leg.time_s
+        iterations += leg.iterations
+        timed_out |= leg.timed_out
         pieces.append((Mode.FLY, leg.points))
         if leg.landing_cell is None:
             break
@@ -359,7 +366,12 @@ def plan_bimodal_sampled(
         expanded_nodes=expanded,
         planning_time_s=time.perf_counter() - t0,
         objective="paper",
-        extras={"flight_planner": settings.planner, "flight_time_s": flight_s},
+        extras={
+            "flight_planner": settings.planner,
+            "flight_time_s": flight_s,
+            "flight_iterations": iterations,
+            "flight_timed_out": timed_out,
+        },
     )
 
 
