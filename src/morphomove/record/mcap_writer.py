@@ -107,11 +107,11 @@ class MessageBlock:
         the blocks' order)."""
         if len(blocks) == 1 and bool(np.all(np.diff(blocks[0].t_ns) >= 0)):
             return blocks[0]
-        t = np.concatenate([b.t_ns for b in blocks]) if blocks else np.zeros(0, np.int64)
+        t = _cat([b.t_ns for b in blocks], np.int64)
         base = np.cumsum([0] + [len(b.data) for b in blocks[:-1]])
-        starts = np.concatenate([b.offsets[:-1] + o for b, o in zip(blocks, base, strict=True)])
-        sizes = np.concatenate([np.diff(b.offsets) for b in blocks]) if blocks else t
-        data = np.concatenate([b.data for b in blocks]) if blocks else np.zeros(0, np.uint8)
+        starts = _cat([b.offsets[:-1] + o for b, o in zip(blocks, base, strict=True)], np.int64)
+        sizes = _cat([np.diff(b.offsets) for b in blocks], np.int64)
+        data = _cat([b.data for b in blocks], np.uint8)
         order = np.argsort(t, kind="stable")
         if np.array_equal(order, np.arange(len(t))):
             return cls(t, data, np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64))
@@ -151,6 +151,11 @@ class ChannelSpec:
     schema_data: bytes
     message_encoding: str
     metadata: dict[str, str] = field(default_factory=dict)
+
+
+def _cat(parts: Sequence[NDArray[Any]], dtype: Any) -> NDArray[Any]:
+    """``np.concatenate`` as ``dtype``, empty for no parts."""
+    return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype)
 
 
 def _record(opcode: int, body: bytes) -> bytes:
@@ -218,16 +223,12 @@ def write_mcap(
 
     # every message in time order, then channel, then its place in its block
     n_per = np.array([len(b) for b in blocks], dtype=np.int64)
-    t = np.concatenate([b.t_ns for b in blocks]) if blocks else np.zeros(0, np.int64)
+    t = _cat([b.t_ns for b in blocks], np.int64)
     cid = np.repeat(np.arange(1, len(blocks) + 1, dtype=np.int64), n_per)
-    place = np.concatenate([np.arange(k) for k in n_per]) if blocks else t
-    size = np.concatenate([np.diff(b.offsets) for b in blocks]) if blocks else t
-    base = np.cumsum(np.concatenate([[0], [len(b.data) for b in blocks[:-1]]])).astype(np.int64)
-    start = (
-        np.concatenate([b.offsets[:-1] + o for b, o in zip(blocks, base, strict=True)])
-        if blocks
-        else t
-    )
+    place = _cat([np.arange(k) for k in n_per], np.int64)
+    size = _cat([np.diff(b.offsets) for b in blocks], np.int64)
+    base = np.cumsum([0] + [len(b.data) for b in blocks[:-1]])
+    start = _cat([b.offsets[:-1] + o for b, o in zip(blocks, base, strict=True)], np.int64)
     order = np.lexsort((place, cid, t))
     t, cid, size, start = t[order], cid[order], size[order], start[order]
     n = len(t)
@@ -239,7 +240,7 @@ def write_mcap(
     headers["publish_time"] = t
     # numpy arrays export the buffer protocol: slices of these views copy nothing
     head = memoryview(headers.view(np.uint8))  # type: ignore[arg-type]
-    data = np.concatenate([b.data for b in blocks]) if blocks else np.zeros(0, np.uint8)
+    data = _cat([b.data for b in blocks], np.uint8)
     payload = memoryview(data)  # type: ignore[arg-type]
     record_at = np.concatenate([[0], np.cumsum(_HEADER_BYTES + size)]).astype(np.int64)
     chunk_of = record_at[:-1] // CHUNK_BYTES

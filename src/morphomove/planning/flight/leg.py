@@ -63,11 +63,9 @@ _RESTART_SHARE = 0.25
 """RRT-Connect starts no further run once its runs have used this share of the leg's iteration
 count (:meth:`FlightSettings.iterations`): on a large world one run is already most of a fast
 plan. A count, not a time, so the number of runs, and with it the plan, is the same from one
-run of the program to the next however busy the machine is."""
-_RESTART_TOTAL_SHARE = 0.5
-"""Nor once the leg, its post-processing included, has used this share of its wall-clock
-budget (an upper bound: the rest is left to the refinement of the kept run, a long flight on a
-fine site); a leg stopped by it counts as :attr:`FlightLeg.timed_out`."""
+run of the program to the next however busy the machine is. The solves together get the
+budget ``flight_time_s`` at most (an upper bound, :attr:`FlightLeg.timed_out` when it
+decides); the post-processing of each run is not counted against it."""
 _LANDING_ROUNDS = 2
 """Rounds of landing-point lowering and tightening after the first cut (the second gains
 less than 1 % of the first on the compare suite's flights)."""
@@ -180,19 +178,21 @@ def plan_flight_leg(
     # the best run's path (cut at its landing point) and its flown length with the descent
     best: tuple[float, NDArray[np.float64], tuple[int, int] | None] | None = None
     status = None
+    solving = 0.0  # wall time spent in OMPL's solves so far [s]
     for n in range(RESTARTS if restarts else 1):
-        left = settings.time_s - (time.perf_counter() - t0)
         if n > 0:
             if counter.iterations > _RESTART_SHARE * count:
                 break
-            if left < (1.0 - _RESTART_TOTAL_SHARE) * settings.time_s:
+            if solving >= settings.time_s:  # the upper bound: no time left to solve
                 counter.timed_out = True
                 break
             planner.clear()
             pdef.clearSolutionPaths()
-        bound = left if n > 0 else settings.time_s
+        bound = settings.time_s - solving
         ptc = termination(base, planner, None if restarts else count, bound, counter)
+        t_solve = time.perf_counter()
         status = planner.solve(ptc)
+        solving += time.perf_counter() - t_solve
         if not pdef.hasExactSolution():
             continue
         path = pdef.getSolutionPath()

@@ -49,19 +49,21 @@ FLIGHT_PLANNERS: tuple[str, ...] = get_args(PlannerSpec.model_fields["flight"].a
 the OMPL planners."""
 
 ITERATIONS_PER_S: dict[str, float] = {
-    "rrt-connect": 1000.0,
-    "rrtstar": 1000.0,
-    "informed-rrtstar": 200.0,
-    "bitstar": 10000.0,
+    "rrt-connect": 500.0,
+    "rrtstar": 400.0,
+    "informed-rrtstar": 100.0,
+    "bitstar": 4000.0,
 }
 """Iterations of each OMPL planner's main loop (evaluations of its termination condition) per
 second of ``planner.flight_time_s``. Measured on the paper-barrier and two-walls flights
-(0.5 s, OMPL 2.0.1, one core of the 2-core development machine, Python validity checks):
+(0.5 s, OMPL 2.0.1, one core of the quiet 2-core development machine, Python validity checks):
 RRT* 1400 to 2000 /s, Informed RRT* 300 to 440 /s (its informed rejection sampling over the
-goal samples), BIT* 14 000 to 24 000 /s, RRT-Connect's runs about 2000 /s; about half of that
-is taken, so the count completes within the budget on a machine twice as slow or twice as busy
-(and on worlds with more boxes near the flight), and the budget, an upper bound, rarely
-decides."""
+goal samples), BIT* 14 000 to 24 000 /s, RRT-Connect's runs about 2000 /s. A quarter of that
+is taken: at half, the compare suite's flights ran into the budget in 12 of 45 plans with RRT*
+and 41 of 45 with BIT* while the machine ran three other jobs (load average 4.8), since an
+iteration costs more on worlds with more boxes near the flight and on a shared core. With a
+quarter the count completes within the budget on such a machine, and the budget, an upper
+bound, rarely decides (``benchmarks/bench_aerial.py`` counts the legs it decided)."""
 
 
 @dataclass(frozen=True)
