@@ -162,4 +162,8 @@ def test_the_mujoco_enum_values_kept_as_constants_are_mujocos():
     )
     assert urdf._MJ_TRN_JOINT == sampler._MJ_TRN_JOINT == int(mujoco.mjtTrn.mjTRN_JOINT)
     assert int(mujoco.mjtTrn.mjTRN_SITE) == sampler._MJ_TRN_SITE
-    assert (sampler._MJ_HINGE, sampler._MJ_SLIDE) == (urdf._MJ_HINGE, urdf._MJ_SLIDE)
+    assert (sampler._MJ_FREE, sampler._MJ_HINGE, sampler._MJ_SLIDE) == (
+        urdf._MJ_FREE,
+        urdf._MJ_HINGE,
+        urdf._MJ_SLIDE,
+    )

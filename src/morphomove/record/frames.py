@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose
 from morphomove.mission.results import MissionResult
-from morphomove.record.rotations import quat_conj, quat_from_rpy, quat_mul, quat_rotate, ros_quat
+from morphomove.record.rotations import quat_from_rpy, ros_quat
 from morphomove.record.sampler import TwinSampler
 from morphomove.record.urdf import foot_frames
 
@@ -32,7 +32,7 @@ def standing_offset_m(
     same = np.abs(sampler.t_s[at] - t) < 1e-9
     if not same.any():
         return default_m
-    return float(np.median(sampler.xpos_m[at[same], 0, 2] - z[same]))
+    return float(np.median(sampler.link_frames[at[same], 0, 2] - z[same]))  # the root: in world
 
 
 def base_tf_values(poses: Sequence[BodyPose], offset_m: float) -> NDArray[np.float64]:
@@ -47,19 +47,9 @@ def base_tf_values(poses: Sequence[BodyPose], offset_m: float) -> NDArray[np.flo
 
 
 def link_tf_values(sampler: TwinSampler) -> NDArray[np.float64]:
-    """(N, bodies, 7) every sampled link in its parent (the root in the world)."""
-    x, q = sampler.xpos_m, sampler.xquat
-    idx = {name: i for i, name in enumerate(sampler.body_names)}
-    par = np.array([idx.get(p, -1) for p in sampler.parent_names])
-    out = np.empty((sampler.n, len(par), 7))
-    root = par < 0
-    out[:, root, :3] = x[:, root]
-    out[:, root, 3:] = ros_quat(q[:, root])
-    child = ~root
-    qp = q[:, par[child]]
-    out[:, child, :3] = quat_rotate(quat_conj(qp), x[:, child] - x[:, par[child]])
-    out[:, child, 3:] = ros_quat(quat_mul(quat_conj(qp), q[:, child]))
-    return out
+    """(N, bodies, 7) every sampled link in its parent (the root in the world), ROS order."""
+    frames = sampler.link_frames
+    return np.concatenate([frames[..., :3], ros_quat(frames[..., 3:])], axis=-1)
 
 
 def foot_offsets(model: Any) -> list[tuple[str, str, NDArray[np.float64]]]:

@@ -4,8 +4,9 @@ every walk command, buffered in memory (numpy), nothing serialised until the end
 :class:`TwinSampler` is a frame hook (:meth:`morphomove.sim.plant.RenderingPlant.set_frame_hook`):
 called as ``hook(model, data)`` after every 4 ms control tick, it copies the generalised
 state (``qpos``, ``qvel``, the actuator forces: joint angles, rates, servo torques, rotor
-thrusts) into one preallocated row of a growing array; the link poses follow from it by
-forward kinematics when the run is over. :class:`SubstepLog` wraps a walk
+thrusts) into one preallocated row of a growing array; the link poses follow from it when the
+run is over, each link in its parent from its joints' positions (:func:`local_frames`, the
+kinematics of ``mj_kinematics`` for all samples at once). :class:`SubstepLog` wraps a walk
 controller and keeps every command's sub-steps with the time of the pose it was computed for.
 """
 
@@ -20,9 +21,10 @@ from numpy.typing import NDArray
 from morphomove.control.base import WalkController, WalkSettings
 from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.reference import PathReference
+from morphomove.record.rotations import quat_mul, quat_rotate
 
-_MJ_HINGE, _MJ_SLIDE = 3, 2
-"""``mjtJoint`` values of a hinge and a slide."""
+_MJ_FREE, _MJ_HINGE, _MJ_SLIDE = 0, 3, 2
+"""``mjtJoint`` values of a free joint, a hinge and a slide."""
 _MJ_TRN_JOINT, _MJ_TRN_SITE = 0, 4
 """``mjtTrn``: an actuator on a joint, on a site (the rotors). The values of
 ``mujoco.mjtTrn`` (kept here so the module imports without MuJoCo; a test checks them)."""
@@ -33,6 +35,53 @@ gait's 1 s sub-steps and the servo transients smoothly, at half the messages of 
 
 _FIRST_ROWS = 4096
 """Rows allocated at first; the buffer doubles when full (a 80 s mission is 20 000 ticks)."""
+
+
+def local_frames(
+    model: Any, bodies: NDArray[np.int64], qpos: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """(N, bodies, 7) each body of ``bodies`` in its parent frame at the N configurations
+    ``qpos`` (N, nq): position [m] and unit quaternion ``(w, x, y, z)``.
+
+    The computation of MuJoCo's ``mj_kinematics`` for one body, vectorised over the samples:
+    the body's fixed offset ``body_pos``, ``body_quat`` in its parent, then each of its joints
+    in order: a free joint sets the pose (``qpos``, quaternion normalised), a hinge turns the
+    frame by ``qpos - qpos0`` about ``jnt_axis`` through the anchor ``jnt_pos`` (the position
+    corrected for the off-centre rotation), a slide moves it by ``qpos - qpos0`` along
+    ``jnt_axis``. A test compares the result with the relative poses of ``mj_kinematics``.
+
+    Raises
+    ------
+    ValueError
+        For a ball joint (the robot has none).
+    """
+    n = len(qpos)
+    out = np.empty((n, len(bodies), 7))
+    for k, b in enumerate(int(v) for v in bodies):
+        pos = np.tile(np.asarray(model.body_pos[b], dtype=float), (n, 1))
+        quat = np.tile(np.asarray(model.body_quat[b], dtype=float), (n, 1))
+        first = int(model.body_jntadr[b])
+        for j in range(first, first + int(model.body_jntnum[b])) if first >= 0 else ():
+            kind, adr = int(model.jnt_type[j]), int(model.jnt_qposadr[j])
+            axis = np.asarray(model.jnt_axis[j], dtype=float)
+            if kind == _MJ_FREE:
+                pos = qpos[:, adr : adr + 3].copy()
+                quat = qpos[:, adr + 3 : adr + 7]
+                quat = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+            elif kind == _MJ_HINGE:
+                half = 0.5 * (qpos[:, adr] - model.qpos0[adr])
+                turn = np.column_stack([np.cos(half), np.sin(half)[:, None] * axis])
+                anchor = np.broadcast_to(np.asarray(model.jnt_pos[j], dtype=float), (n, 3))
+                pos = pos + quat_rotate(quat, anchor - quat_rotate(turn, anchor))
+                quat = quat_mul(quat, turn)
+            elif kind == _MJ_SLIDE:
+                shift = (qpos[:, adr] - model.qpos0[adr])[:, None] * axis
+                pos = pos + quat_rotate(quat, shift)
+            else:
+                raise ValueError(f"joint {j} of body {b} is a ball joint, which is not recorded")
+        out[:, k, :3] = pos
+        out[:, k, 3:] = quat
+    return out
 
 
 class TwinSampler:
@@ -116,7 +165,7 @@ class TwinSampler:
         self._get_state = mujoco.mj_getState
         assert mujoco.mj_stateSize(model, self._spec) == self._cols[3]
         self._buf = np.empty((_FIRST_ROWS, int(self._cols[-1])))
-        self._poses: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._frames: NDArray[np.float64] | None = None
         self.n = 0
 
     def __call__(self, model: Any, data: Any) -> None:
@@ -134,7 +183,7 @@ class TwinSampler:
             e = self._estimate()
             row[c[4] : c[5]] = (e.x_m, e.y_m, e.z_m, e.yaw_rad)
         self.n += 1
-        self._poses = None
+        self._frames = None
 
     def joint_state(self, data: Any) -> NDArray[np.float64]:
         """``(3 joints,)`` angles [rad], rates [rad/s] and servo torques [N m] in ``data`` now
@@ -150,21 +199,10 @@ class TwinSampler:
     def _part(self, k: int) -> NDArray[np.float64]:
         return self._buf[: self.n, self._cols[k] : self._cols[k + 1]]
 
-    def _link_poses(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        if self._poses is None:
-            import mujoco
-
-            d = mujoco.MjData(self.model)
-            qpos = self._part(1)
-            xpos = np.empty((self.n, len(self.bodies), 3))
-            xquat = np.empty((self.n, len(self.bodies), 4))
-            for i in range(self.n):
-                d.qpos[:] = qpos[i]
-                mujoco.mj_kinematics(self.model, d)
-                xpos[i] = d.xpos[self.bodies]
-                xquat[i] = d.xquat[self.bodies]
-            self._poses = (xpos, xquat)
-        return self._poses
+    def _local_frames(self) -> NDArray[np.float64]:
+        if self._frames is None:
+            self._frames = local_frames(self.model, self.bodies, self._part(1))
+        return self._frames
 
     @property
     def t_s(self) -> NDArray[np.float64]:
@@ -172,14 +210,10 @@ class TwinSampler:
         return self._buf[: self.n, 0]
 
     @property
-    def xpos_m(self) -> NDArray[np.float64]:
-        """(N, bodies, 3) link positions in the world [m]."""
-        return self._link_poses()[0]
-
-    @property
-    def xquat(self) -> NDArray[np.float64]:
-        """(N, bodies, 4) link orientations in the world, MuJoCo order ``(w, x, y, z)``."""
-        return self._link_poses()[1]
+    def link_frames(self) -> NDArray[np.float64]:
+        """(N, bodies, 7) every recorded link in its parent (the root in the world): position
+        [m] and orientation, MuJoCo order ``(w, x, y, z)`` (:func:`local_frames`)."""
+        return self._local_frames()
 
     @property
     def joint_rad(self) -> NDArray[np.float64]:

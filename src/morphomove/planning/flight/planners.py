@@ -52,18 +52,20 @@ ITERATIONS_PER_S: dict[str, float] = {
     "rrt-connect": 500.0,
     "rrtstar": 400.0,
     "informed-rrtstar": 100.0,
-    "bitstar": 4000.0,
+    "bitstar": 2000.0,
 }
 """Iterations of each OMPL planner's main loop (evaluations of its termination condition) per
 second of ``planner.flight_time_s``. Measured on the paper-barrier and two-walls flights
 (0.5 s, OMPL 2.0.1, one core of the quiet 2-core development machine, Python validity checks):
 RRT* 1400 to 2000 /s, Informed RRT* 300 to 440 /s (its informed rejection sampling over the
 goal samples), BIT* 14 000 to 24 000 /s, RRT-Connect's runs about 2000 /s. A quarter of that
-is taken: at half, the compare suite's flights ran into the budget in 12 of 45 plans with RRT*
+is taken (an eighth for BIT*, whose iterations are the least even: some start a batch of
+samples): at half, the compare suite's flights ran into the budget in 12 of 45 plans with RRT*
 and 41 of 45 with BIT* while the machine ran three other jobs (load average 4.8), since an
-iteration costs more on worlds with more boxes near the flight and on a shared core. With a
-quarter the count completes within the budget on such a machine, and the budget, an upper
-bound, rarely decides (``benchmarks/bench_aerial.py`` counts the legs it decided)."""
+iteration costs more on worlds with more boxes near the flight and on a shared core; at a
+quarter BIT* still did in 7 of 45. With these rates none did on such a machine
+(``benchmarks/bench_aerial.py`` counts the plans the budget decided), and the budget, an upper
+bound, rarely decides."""
 
 
 @dataclass(frozen=True)
