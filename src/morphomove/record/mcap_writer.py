@@ -37,8 +37,8 @@ CHUNK_BYTES = 1 << 20
 
 ZSTD_LEVEL = 1
 """zstd compression level of the chunks. Measured on the default mission's bag on the twin
-(40 683 messages, 27 chunks): level 1 gives 9.35 MB in 0.25 s for the whole write, the default
-level 3 gives 9.00 MB in 0.35 s; 4 % more disk for a third less time."""
+(40 683 messages): level 1 gives 8.6 MB in 0.24 s for the whole write, the default level 3
+gives 8.1 MB in 0.38 s; 6 % more disk for a third less time."""
 
 _MAGIC = b"\x89MCAP0\r\n"
 """The MCAP magic bytes (start and end of a file)."""
