@@ -1,8 +1,8 @@
 """ROS 2 messages of the standard types the recording carries, serialised as CDR with the
 rosbags typestore of ROS 2 Humble: single messages (``serialize_cdr``) and the
 :class:`~morphomove.record.cdr.CdrTemplate` of each fixed-layout type (``/tf``,
-``/joint_states``, ``/rotor_thrust``, ``/estimate``), which write the numbers of many messages
-at once.
+``/joint_states``, ``/rotor_thrust``, ``/estimate``, ``/tracking_error``), which write the
+numbers of many messages at once.
 
 Stamps are simulated time in integer nanoseconds (:func:`ns`).
 """
