@@ -91,7 +91,8 @@ from morphomove.planning.base import (
     Repair,
     warm_up_problem,
 )
-from morphomove.planning.ompl_flight import FlightSettings, plan_flight_leg
+from morphomove.planning.flight.leg import plan_flight_leg
+from morphomove.planning.flight.planners import FlightSettings
 from morphomove.planning.plan import Mode, Plan, Segment, drop_repeated_cells
 from morphomove.planning.repair import rest_of_route, route_is_free, with_revealed
 from morphomove.planning.validate import expected_point
@@ -266,12 +267,12 @@ def plan_bimodal_sampled(
     goal_m: Sequence[float],
     settings: FlightSettings,
 ) -> Plan:
-    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.ompl_flight.plan_flight_leg`).
+    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.flight.leg.plan_flight_leg`).
 
     The ground phase is :func:`plan_bimodal_grid`'s (2D A* on the ground layer, the take-off
     point nearest the goal in the explored region); every flight is a sampling-based leg in
     continuous space against the exact boxes, landing at the first landable point past the
-    obstacle (:mod:`.ompl_flight`), and the ground search resumes from the landing cell. Only
+    obstacle (:mod:`.flight.leg`), and the ground search resumes from the landing cell. Only
     the ground layer is used, so ``ground_grid`` may be a one-layer grid
     (:func:`~morphomove.world.spatial.ground_layer`) of a world far too large for a voxel grid.
 
@@ -290,7 +291,10 @@ def plan_bimodal_sampled(
     -------
     Plan
         Walk / fly segments, ``objective="paper"``, no :attr:`Plan.cells` (flights are not grid
-        routes); ``extras`` has ``flight_planner`` and ``flight_time_s`` (OMPL's time summed).
+        routes); ``extras`` has ``flight_planner``, ``flight_time_s`` (the legs' wall time
+        summed), ``flight_iterations`` (OMPL's iterations summed) and ``flight_timed_out``
+        (a leg was stopped by the time budget rather than its iteration count:
+        :attr:`~.flight.leg.FlightLeg.timed_out`).
 
     Raises
     ------
@@ -309,6 +313,8 @@ def plan_bimodal_sampled(
     pieces: list[tuple[Mode, NDArray[np.float64]]] = []
     expanded = 0
     flight_s = 0.0
+    iterations = 0
+    timed_out = False
     pos = start
     on_ground = start[2] == 0.0
 
@@ -342,6 +348,8 @@ def plan_bimodal_sampled(
             pos = _ground_point(ground_grid, takeoff)
         leg = plan_flight_leg(index, size, res, pos, goal, ground & ~explored, settings)
         flight_s += leg.time_s
+        iterations += leg.iterations
+        timed_out |= leg.timed_out
         pieces.append((Mode.FLY, leg.points))
         if leg.landing_cell is None:
             break
@@ -358,7 +366,12 @@ def plan_bimodal_sampled(
         expanded_nodes=expanded,
         planning_time_s=time.perf_counter() - t0,
         objective="paper",
-        extras={"flight_planner": settings.planner, "flight_time_s": flight_s},
+        extras={
+            "flight_planner": settings.planner,
+            "flight_time_s": flight_s,
+            "flight_iterations": iterations,
+            "flight_timed_out": timed_out,
+        },
     )
 
 
