@@ -149,8 +149,7 @@ class Scenario:
                 how = (
                     "planning with the paper objective and planner.flight = "
                     f"{self.spec.planner.flight} needs only the {nx * ny:,} ground cells, but "
-                    "this needs the 3D grid (an objective other than paper, 3D A* flights, the "
-                    "known map of a mission)"
+                    "this needs the 3D grid (an objective other than paper, or 3D A* flights)"
                 )
             raise GridTooLargeError(
                 f"the 3D voxel grid would have {nx} x {ny} x {nz} = {nx * ny * nz:,} cells, "
