@@ -388,11 +388,21 @@ def bench_table(path: Path) -> dict[str, str]:
                 f"| {r['ratio']:.2g} | {1.0 / r['ratio']:.0f} |"
             )
     else:
-        lines = ["| case | ours [s] | peer | peer [s] | ratio |", "|---|---|---|---|---|"]
+        # a row's extras beyond the contract (a batch's efficiency, a cluster's start-up)
+        known = {"case", "ours_s", "peer", "peer_s", "ratio"}
+        extras = [k for k in dict.fromkeys(k for r in rows for k in r) if k not in known]
+        lines = [
+            "| case | ours [s] | peer | peer [s] | ratio |" + "".join(f" {k} |" for k in extras),
+            "|---|---|---|---|---|" + "---|" * len(extras),
+        ]
         for r in rows:
+            more = "".join(
+                f" {_significant(r[k]) if isinstance(r.get(k), int | float) else r.get(k, '-')} |"
+                for k in extras
+            )
             lines.append(
                 f"| {r['case']} | {_significant(r['ours_s'])} | {r['peer']} "
-                f"| {_significant(r['peer_s'])} | {_significant(r['ratio'])} |"
+                f"| {_significant(r['peer_s'])} | {_significant(r['ratio'])} |" + more
             )
     lines += ["", f"Measured on: {d['machine']} (timings are machine-dependent)."]
     return {name: "\n".join(lines)}

@@ -32,11 +32,20 @@ class FlightGains:
     Position loop (as accelerations: ``a = kp e + kd de + ki int e``) and attitude loop (as
     natural frequency ``omega_n`` [rad/s] and damping ratio of the rotational dynamics per
     axis, turned into torque gains with the inertia).
+
+    The horizontal loop and the roll/pitch bandwidth are tuned on the twin (nominal hardware,
+    motion capture): a grid over ``kp_xy`` 2-16 (``kd_xy = 2 * 0.9 * sqrt(kp_xy)``), ``ki_xy``
+    0.4-4 and ``att_omega_rp`` 14-36 rad/s, three seeds of each flight experiment and of a line
+    on ``rough`` hardware. Position RMSE falls with the gains up to ``kp_xy`` 16, ``ki_xy`` 4
+    and 20 rad/s (line 0.77 cm, gusts 1.21 cm, reach 0.77 cm, rough 1.48 cm, from 2.9, 5.3, 3.5
+    and 7 cm with the first tuning ``kp_xy`` 2, ``ki_xy`` 0.4, 14 rad/s); at 28 rad/s the
+    attitude loop rings against the 0.08 s motor lag of ``rough`` hardware (46 deg of tilt), so
+    20 rad/s is the robust choice. The MPC is compared with this tuning, never a weaker one.
     """
 
-    kp_xy: float = 2.0
-    kd_xy: float = 2.6
-    ki_xy: float = 0.4
+    kp_xy: float = 16.0
+    kd_xy: float = 7.2
+    ki_xy: float = 4.0
     kp_z: float = 4.0
     kd_z: float = 3.5
     ki_z: float = 1.0
@@ -45,7 +54,7 @@ class FlightGains:
     accel_up_max_m_s2: float = 5.0
     accel_down_max_m_s2: float = 5.0
     tilt_max_rad: float = np.radians(25.0)
-    att_omega_rp: float = 14.0
+    att_omega_rp: float = 20.0
     att_omega_yaw: float = 4.0
     att_zeta: float = 0.9
 

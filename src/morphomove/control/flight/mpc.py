@@ -104,7 +104,7 @@ class FlightMPCConfig:
     w_thrust : thrust deviation from hover [1/N^2]
     terminal_factor : the last stage's state weights times this
     tilt_max_rad : tilt limit of every predicted state (the cascaded controller's, 25 deg)
-    ki_xy, ki_z : integral gains on the position error [1/s^2] (the cascaded controller's)
+    ki_xy, ki_z : integral gains on the position error [1/s^2]
     integral_limit_m_s2 : bound of the integral's acceleration [m/s^2]
     motor_time_constant_s : motor lag the model assumes [s]; ``None``: the rotors' nominal one
         (:attr:`~morphomove.control.flight.allocation.RotorLayout.time_constant_s`; the twin
@@ -123,7 +123,7 @@ class FlightMPCConfig:
 
     horizon: int = 20
     dt_s: float = 0.02
-    w_pos_xy: float = 250.0
+    w_pos_xy: float = 2000.0
     w_pos_z: float = 500.0
     w_vel: float = 6.0
     w_tilt: float = 2.0
@@ -132,7 +132,7 @@ class FlightMPCConfig:
     w_thrust: float = 0.002
     terminal_factor: float = 10.0
     tilt_max_rad: float = math.radians(25.0)
-    ki_xy: float = 0.4
+    ki_xy: float = 2.0
     ki_z: float = 1.0
     integral_limit_m_s2: float = 2.0
     motor_time_constant_s: float | None = None
