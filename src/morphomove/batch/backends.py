@@ -114,12 +114,18 @@ class RayBackend:
         """Submit every item as a one-CPU task; yield the results in order."""
         remote = self._ray.remote(num_cpus=1)(fn)
         refs = [remote.remote(item) for item in items]
+        done = 0
         try:
             for ref in refs:
                 yield self._ray.get(ref)
-        finally:
-            for ref in refs:  # an interrupted batch leaves no task running
-                self._ray.cancel(ref, force=True)
+                done += 1
+        except BaseException:  # interrupted, or the consumer stopped: cancel what is left
+            # only the tasks not yet returned, and not forced: cancelling a task as it
+            # completes aborted the driver process in Ray 2.61 ("Tried to complete task that
+            # was not pending"); a local instance is shut down with the backend anyway
+            for ref in refs[done:]:
+                self._ray.cancel(ref)
+            raise
 
     def close(self) -> None:
         """Shut down the Ray instance this backend started."""
