@@ -24,6 +24,30 @@ Progress = Callable[[str], None]
 """A sink for one line of text per finished trial."""
 
 
+def straight_line_trial(
+    seed: int,
+    controller: str,
+    sim: str,
+    overrides: Sequence[Override],
+    disturbance: str,
+    sensor: str | None,
+    cause: str | None,
+) -> TrialSpec:
+    """One walk of Table III's straight line, its whole run kept for the tables."""
+    return TrialSpec(
+        "walk",
+        seed,
+        controller,
+        sim,
+        "straight-line",
+        overrides=tuple(overrides),
+        disturbance=disturbance,
+        sensor=sensor,
+        cause=cause,
+        keep_run=True,
+    )
+
+
 def walk_straight_line(
     specs: Sequence[TrialSpec],
     backend: Backend | None,
@@ -89,18 +113,7 @@ def paper_table(
     """
     seed_list = list(range(first_seed, first_seed + seeds))
     specs = [
-        TrialSpec(
-            "walk",
-            seed,
-            ctl,
-            sim,
-            "straight-line",
-            overrides=tuple(overrides),
-            disturbance=disturbance,
-            sensor=sensor,
-            cause=cause,
-            keep_run=True,
-        )
+        straight_line_trial(seed, ctl, sim, overrides, disturbance, sensor, cause)
         for seed in seed_list
         for ctl in CONTROLLERS
     ]
@@ -140,19 +153,9 @@ def ablation(
         disturbance, cause = row_disturbance(row, level)
         for ctl in controllers:
             for seed in seed_list:
-                spec = TrialSpec(
-                    "walk",
-                    seed,
-                    ctl,
-                    sim,
-                    "straight-line",
-                    overrides=tuple(overrides),
-                    disturbance=disturbance,
-                    sensor=sensor,
-                    cause=cause,
-                    keep_run=True,
+                specs.append(
+                    straight_line_trial(seed, ctl, sim, overrides, disturbance, sensor, cause)
                 )
-                specs.append(spec)
                 prefixes.append(f"{row} seed {seed} {ctl}")
     runs = walk_straight_line(specs, backend, progress, prefixes, with_outcome=False)
     return Ablation.of(sim, level, sensor, seed_list, controllers, rows, runs)

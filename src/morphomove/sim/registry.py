@@ -128,29 +128,24 @@ def make_plant(
     make_sensor(sensor)  # an unknown name fails here, on key "sensor", before any building
     check_flight_controller(flight_controller)
     factory = _registered(kind)
-    if cause is None:
-        return factory(
-            params,
-            seed=seed,
-            disturbance=disturbance,
-            sensor=sensor,
-            scenario=scenario,
-            flight_controller=flight_controller,
-        )
-    causes = _CAUSES[kind]
-    if cause not in causes:
-        offered = ", ".join(causes) if causes else "none"
-        raise ScenarioError(
-            f"the {kind} plant has no disturbance cause {cause!r}; its causes: {offered}", "cause"
-        )
+    only: dict[str, str] = {}  # a factory is called with ``cause`` only when one is asked for
+    if cause is not None:
+        causes = _CAUSES[kind]
+        if cause not in causes:
+            offered = ", ".join(causes) if causes else "none"
+            raise ScenarioError(
+                f"the {kind} plant has no disturbance cause {cause!r}; its causes: {offered}",
+                "cause",
+            )
+        only["cause"] = cause
     return factory(
         params,
         seed=seed,
         disturbance=disturbance,
         sensor=sensor,
         scenario=scenario,
-        cause=cause,
         flight_controller=flight_controller,
+        **only,
     )
 
 
