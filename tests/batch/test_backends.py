@@ -62,3 +62,40 @@ def test_an_unreachable_scheduler_names_the_address(monkeypatch):
     with pytest.raises(ScenarioError, match="--address") as info:
         open_backend("dask", 1, "tcp://127.0.0.1:9")  # the discard port: nobody listens
     assert "127.0.0.1:9" in str(info.value)
+
+
+class _FakeRay:
+    """Just enough of ``ray`` to watch which tasks :class:`RayBackend` cancels."""
+
+    def __init__(self) -> None:
+        self.cancelled: list[int] = []
+
+    def remote(self, num_cpus: int):
+        def wrap(fn):
+            class Remote:
+                @staticmethod
+                def remote(item):
+                    return item
+
+            return Remote
+
+        return wrap
+
+    def get(self, ref: int) -> int:
+        return ref * ref
+
+    def cancel(self, ref: int) -> None:
+        self.cancelled.append(ref)
+
+
+def test_ray_cancels_only_the_tasks_not_yet_returned():
+    backend = object.__new__(backends.RayBackend)
+    backend._ray = _FakeRay()
+    results = backend.map(_square, [1, 2, 3])
+    assert [next(results) for _ in range(3)] == [1, 4, 9]
+    results.close()  # the consumer stops at the last yield, as zip does: nothing to cancel
+    assert backend._ray.cancelled == []
+    results = backend.map(_square, [1, 2, 3])
+    assert next(results) == 1
+    results.close()  # stopped early: the two unreturned tasks are cancelled
+    assert backend._ray.cancelled == [2, 3]

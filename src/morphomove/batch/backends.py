@@ -117,12 +117,13 @@ class RayBackend:
         done = 0
         try:
             for ref in refs:
-                yield self._ray.get(ref)
-                done += 1
+                result = self._ray.get(ref)
+                done += 1  # counted before the yield: a consumer may stop at any yield
+                yield result
         except BaseException:  # interrupted, or the consumer stopped: cancel what is left
-            # only the tasks not yet returned, and not forced: cancelling a task as it
-            # completes aborted the driver process in Ray 2.61 ("Tried to complete task that
-            # was not pending"); a local instance is shut down with the backend anyway
+            # only the tasks not yet returned, and not forced: cancelling a task that has
+            # already completed aborts the driver process in Ray 2.61 ("Tried to complete
+            # task that was not pending"); a local instance is shut down with the backend
             for ref in refs[done:]:
                 self._ray.cancel(ref)
             raise

@@ -392,7 +392,7 @@ def run_sweep(
     ran = 0
     try:
         specs = [t.spec for t in todo]
-        for trial, result in zip(todo, backend.map(trial_runner(specs), specs), strict=False):
+        for trial, result in zip(todo, backend.map(trial_runner(specs), specs), strict=True):
             store.add(result_row(trial.index, trial.cell, trial.params, result))
             ran += 1
             if on_trial is not None:
