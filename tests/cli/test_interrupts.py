@@ -140,3 +140,67 @@ def test_an_interrupted_mission_cleans_up(
     assert f"morphomove mission: interrupted ({name})" in rest.splitlines()[-1]
     assert "Traceback" not in rest
     _assert_clean(tmp_path, outputs)
+
+
+PARALLEL_SWEEP = (
+    "kind: walk\ncontrollers: [open-loop]\nseeds: 60\n"
+    "grid:\n  simulator.disturbance: [default, rough]\n"
+)
+"""120 short kinematic walks: a few seconds on two workers, so that a signal sent after the
+first results lands in the middle of the batch."""
+
+
+def _processes_naming(text: str) -> list[int]:
+    """The processes whose command line holds ``text`` (a forked worker keeps its parent's)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:  # ended meanwhile
+            continue
+        if text in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/cmdline").exists(), reason="needs Linux's /proc")
+@pytest.mark.parametrize(
+    ("sig", "code", "name"),
+    [(signal.SIGINT, EXIT_SIGINT, "SIGINT"), (signal.SIGTERM, EXIT_SIGTERM, "SIGTERM")],
+)
+def test_an_interrupted_parallel_sweep_keeps_whole_results_ends_its_workers_and_resumes(
+    tmp_path: Path, sig: signal.Signals, code: int, name: str
+) -> None:
+    spec, out = tmp_path / "sweep.yaml", tmp_path / "out"
+    spec.write_text(PARALLEL_SWEEP)
+    argv = [sys.executable, "-m", "morphomove", "sweep", str(spec), "--out", str(out)]
+    proc = subprocess.Popen(
+        [*argv, "--jobs", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+    )
+    try:
+        _wait_for_line(proc, "[10/120", START_TIMEOUT_S)
+        proc.send_signal(sig)
+        rest = proc.communicate(timeout=EXIT_TIMEOUT_S)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    assert proc.returncode == code, rest[-3000:]
+    assert rest.splitlines()[-1] == f"morphomove sweep: interrupted ({name})"
+    assert "Traceback" not in rest
+    assert _processes_naming(str(out)) == []  # no worker outlives the command
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+    resumed = subprocess.run(
+        [*argv, "--jobs", "1"], capture_output=True, text=True, timeout=START_TIMEOUT_S
+    )
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    done = int(resumed.stderr.split("resuming: ", 1)[1].split(" of ", 1)[0])
+    assert 10 <= done < 120  # the results written before the signal were kept, not all ran
+    assert f"({done} resumed, {120 - done} run)" in resumed.stdout

@@ -5,9 +5,12 @@ results **in the items' order** (whatever order the workers finish in), so a bat
 does not depend on the backend or the number of workers. The engines do the scheduling; this
 module only opens and closes them:
 
-* ``local`` (:class:`LocalBackend`): joblib's ``loky`` process pool on this machine,
-  ``jobs`` workers; ``jobs = 1`` runs in this process, no pool. The pool is loky's reusable
-  executor: a second batch in the same process reuses its warm workers.
+* ``local`` (:class:`LocalBackend`): the standard library's process pool
+  (:mod:`multiprocessing`) on this machine, ``jobs`` workers, started for the batch and ended
+  with it; ``jobs = 1`` runs in this process, no pool. On Linux the workers are forked: they
+  start with this process's imports done, in milliseconds (joblib's loky workers are fresh
+  interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep took 25 %
+  longer on them). Items go to the workers in chunks (:func:`chunk_size`).
 * ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
   the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
   on this machine by ``ray start --head``), or, without an address, on a local Ray instance of
@@ -24,12 +27,13 @@ from __future__ import annotations
 
 import importlib
 import logging
+import multiprocessing
 import os
+import signal
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
 from typing import Any, Protocol, TypeVar
-
-import joblib
 
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
@@ -64,7 +68,7 @@ def default_jobs() -> int:
 
 
 class LocalBackend:
-    """joblib ``loky`` workers on this machine; ``jobs = 1``: in this process."""
+    """Worker processes on this machine (module docstring); ``jobs = 1``: in this process."""
 
     name = "local"
 
@@ -79,11 +83,44 @@ class LocalBackend:
         if n <= 1:
             yield from (fn(item) for item in items)
             return
-        parallel = joblib.Parallel(n_jobs=n, backend="loky", return_as="generator")
-        yield from parallel(joblib.delayed(fn)(item) for item in items)
+        pool = multiprocessing.get_context(start_method()).Pool(n, initializer=_worker_signals)
+        try:
+            yield from pool.imap(fn, items, chunksize=chunk_size(len(items), n))
+            pool.close()
+        finally:  # also on an interrupt or an early stop: no worker outlives the batch
+            pool.terminate()
+            pool.join()
 
     def close(self) -> None:
-        """Nothing to release (loky keeps its reusable pool for the next batch)."""
+        """Nothing to release (each batch's pool ends with it)."""
+
+
+def start_method() -> str:
+    """How the local backend starts its workers: ``fork`` on Linux (a worker is a copy of
+    this process, with its imports done: it starts in milliseconds), else ``spawn`` (a fresh
+    interpreter importing what the trial needs, as macOS and Windows require)."""
+    if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods():
+        return "fork"
+    return "spawn"
+
+
+CHUNKS_PER_WORKER = 8
+"""The local backend sends each worker about this many chunks of consecutive items: few
+enough that a short trial's result is not one message each, enough that the last chunks
+leave the workers nearly evenly loaded."""
+
+
+def chunk_size(items: int, workers: int) -> int:
+    """Items per message to a local worker (:data:`CHUNKS_PER_WORKER`)."""
+    return max(1, items // (workers * CHUNKS_PER_WORKER))
+
+
+def _worker_signals() -> None:
+    """In each local worker: ignore SIGINT (a Ctrl-C reaches the whole process group; the
+    dispatching process handles it and ends the pool) and take SIGTERM's default (the pool
+    ends its workers with SIGTERM, which must not run this process's handlers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 class RayBackend:

@@ -1,28 +1,34 @@
 """The registry of trial kinds: which function runs a trial of each kind.
 
 A batch maps its kind's function (:func:`trial_runner`) over its specs, so a worker unpickles
-(and imports) only that kind's module: a walk batch's workers never load the planners.
+(and imports) only that kind's module: a walk batch's workers never load the planners. The
+built-in kinds are registered by name (``"module:function"``) and imported on first use, so
+the process that dispatches a batch imports only the kinds it runs too.
 :func:`run_trial` runs a spec of any kind (in this process, or for a mixed batch).
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Sequence
 
-from morphomove.batch.plan import run_plan_trial
 from morphomove.batch.trial import TrialResult, TrialSpec, guarded
-from morphomove.batch.walk import run_walk_trial
 from morphomove.errors import ScenarioError
 
 TrialRunner = Callable[[TrialSpec], TrialResult]
 """A kind's trial function: picklable by reference (a module-level function)."""
 
-_RUNNERS: dict[str, TrialRunner] = {"walk": run_walk_trial, "plan": run_plan_trial}
+_RUNNERS: dict[str, TrialRunner | str] = {
+    "walk": "morphomove.batch.walk:run_walk_trial",
+    "plan": "morphomove.batch.plan:run_plan_trial",
+}
+"""Kind -> its runner, or the runner's ``"module:function"`` until first used."""
 
 
-def register_trial_kind(kind: str, runner: TrialRunner) -> None:
-    """Make ``runner`` run the trials of kind ``kind`` (a module-level function, so that the
-    workers of every backend can unpickle it)."""
+def register_trial_kind(kind: str, runner: TrialRunner | str) -> None:
+    """Make ``runner`` run the trials of kind ``kind``: a module-level function (so that the
+    workers of every backend can unpickle it), or its ``"module:function"`` name, imported
+    when a trial of the kind first runs."""
     _RUNNERS[kind] = runner
 
 
@@ -31,9 +37,19 @@ def trial_kinds() -> list[str]:
     return list(_RUNNERS)
 
 
+def runner_of(kind: str) -> TrialRunner | None:
+    """The runner of ``kind`` (its module imported on first use), ``None`` if unknown."""
+    entry = _RUNNERS.get(kind)
+    if isinstance(entry, str):
+        module, _, name = entry.partition(":")
+        entry = getattr(importlib.import_module(module), name)
+        _RUNNERS[kind] = entry
+    return entry
+
+
 def run_trial(spec: TrialSpec) -> TrialResult:
     """Run one trial of any kind; an unknown kind is a failed result, like any failure."""
-    runner = _RUNNERS.get(spec.kind)
+    runner = runner_of(spec.kind)
     if runner is None:
         return guarded(spec, _unknown)
     return runner(spec)
@@ -44,7 +60,7 @@ def trial_runner(specs: Sequence[TrialSpec]) -> TrialRunner:
     workers then import only that kind's module), else :func:`run_trial`."""
     kinds = {s.kind for s in specs}
     if len(kinds) == 1:
-        return _RUNNERS.get(kinds.pop(), run_trial)
+        return runner_of(kinds.pop()) or run_trial
     return run_trial
 
 

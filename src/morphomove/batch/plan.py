@@ -14,14 +14,12 @@ from __future__ import annotations
 import functools
 from typing import Any
 
+from morphomove.batch.bases import plan_scenario_data
 from morphomove.batch.trial import Outcome, TrialResult, TrialSpec, apply_overrides, guarded
 from morphomove.errors import NoPathError, ScenarioError
 from morphomove.planning.base import plan
 from morphomove.planning.validate import validate_plan
-from morphomove.world.scenario import load_scenario, parse_scenario
-
-PLAN_SECTIONS = ("world", "start", "goal", "planner", "robot", "controller")
-"""Scenario sections a ``plan`` trial's overrides may set."""
+from morphomove.world.scenario import parse_scenario
 
 WARM_UP_OBJECTIVES = ("paper", "energy", "time", "distance")
 """The planners :func:`warm_up_planners` runs once (every numba kernel they use)."""
@@ -56,19 +54,6 @@ def warm_up_planners() -> None:
     for objective in WARM_UP_OBJECTIVES:
         plan(tiny, objective)
     _planners_warm = True
-
-
-def plan_scenario_data(source: str) -> dict[str, Any]:
-    """The scenario file ``source`` (a built-in name or a path) as a mapping, validated.
-
-    Raises
-    ------
-    ScenarioError
-        When it does not load (missing file, invalid scenario).
-    """
-    scenario = load_scenario(source)
-    data: dict[str, Any] = scenario.spec.model_dump(mode="json", exclude_unset=True)
-    return data
 
 
 @functools.lru_cache(maxsize=32)

@@ -45,13 +45,12 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from morphomove.batch.backends import Backend
+from morphomove.batch.bases import PLAN_SECTIONS, WALK_SCENARIO, WALK_SECTIONS, plan_scenario_data
 from morphomove.batch.kinds import trial_runner
-from morphomove.batch.plan import PLAN_SECTIONS, plan_scenario_data
 from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
 from morphomove.batch.trial import Override, TrialResult, TrialSpec, apply_overrides, freeze
-from morphomove.batch.walk import WALK_SCENARIO, WALK_SECTIONS
 from morphomove.control.base import walk_controller_names
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals

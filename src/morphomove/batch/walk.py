@@ -2,7 +2,8 @@
 
 The trial is :func:`~morphomove.mission.experiments.run_experiment` on the plant ``spec.sim``
 seeded ``spec.seed``; the scenario overrides set the ``robot:``, ``controller:`` and
-``simulator:`` sections of :data:`WALK_SCENARIO` (the world of the experiment is fixed).
+``simulator:`` sections of :data:`~morphomove.batch.bases.WALK_SCENARIO` (the world of the
+experiment is fixed).
 
 Built once per worker process (module-level caches, keyed by what they depend on): the parsed
 settings (:func:`_walk_setup`) and the walk controllers (:func:`_walker`: the MPC's CasADi
@@ -15,8 +16,8 @@ quickly.
 from __future__ import annotations
 
 import functools
-from typing import Any
 
+from morphomove.batch.bases import WALK_SCENARIO
 from morphomove.batch.trial import (
     Outcome,
     Override,
@@ -36,19 +37,6 @@ from morphomove.errors import ScenarioError
 from morphomove.mission.experiments import run_experiment
 from morphomove.robot import MorphoGearParams
 from morphomove.world.scenario import Scenario, parse_scenario
-
-WALK_SECTIONS = ("robot", "controller", "simulator")
-"""Scenario sections a ``walk`` trial's overrides may set (the rest do not reach a walk)."""
-
-WALK_SCENARIO: dict[str, Any] = {
-    "name": "experiment",
-    "world": {"size_m": [4.0, 3.0, 1.0], "resolution_m": 0.1},
-    "start": [0.5, 0.5, 0.0],
-    "goal": [3.5, 0.5, 0.0],
-}
-"""The scenario a ``walk`` trial's overrides are applied to: its world, start and goal are
-never used (the experiment's path is the route); only its ``robot:``, ``controller:`` and
-``simulator:`` sections (the schema's defaults unless overridden) reach the walk."""
 
 
 def run_walk_trial(spec: TrialSpec) -> TrialResult:

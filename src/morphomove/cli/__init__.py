@@ -276,7 +276,7 @@ def add_batch_options(parser: argparse.ArgumentParser) -> None:
         "--backend",
         type=backend_name,
         default="local",
-        help="where the trials run: local (joblib processes, the default), ray or dask "
+        help="where the trials run: local (processes on this machine, the default), ray or dask "
         "(the 'ray' / 'dask' extras; a local cluster unless --address)",
     )
     parser.add_argument(
