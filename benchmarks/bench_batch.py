@@ -13,12 +13,14 @@ Rows (``benchmarks/common.py`` contract, plus ``efficiency`` or ``overhead_s`` w
   imports, the MPC built once per worker);
 * ``ray-per-trial``, ``dask-per-trial``: the time per trial of a no-op function mapped over
   :data:`NOOP_TRIALS` items on a local Ray instance / Dask cluster of 2 workers, started
-  before the timing (their start-up is ``startup_s``), against the local loky pool of 2;
+  before the timing (their start-up is ``startup_s``), against the local pool of 2;
 * ``ray-sweep-200``, ``dask-sweep-200``: the 200-walk sweep on those clusters (in this
   process, after start-up) against the local backend with 2 workers.
 
-Each case runs once (``--quick``: smaller batches): on a 2-core machine shared with other work
-the numbers move by 10 % or more between runs; run it on a quiet machine.
+The jobs 1 / jobs 2 cases run as alternating pairs (:data:`TWIN_PAIRS`, :data:`SHORT_PAIRS`)
+and report medians, with the spread of the pairs' efficiencies; the cluster cases run once
+(``--quick``: smaller batches, one pair). On a 2-core machine shared with other work single
+runs move by 10 % or more; run it on a quiet machine.
 
     .venv/bin/python benchmarks/bench_batch.py --json bench_batch.json [--quick]
 """
@@ -26,6 +28,7 @@ the numbers move by 10 % or more between runs; run it on a quiet machine.
 from __future__ import annotations
 
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -40,6 +43,12 @@ from morphomove.io import write_json
 
 TWIN_ARGS = ["experiment", "paper-table", "--sim", "twin"]
 """The twin case's command line (before ``--seeds``, ``--jobs``)."""
+
+TWIN_PAIRS = 2
+"""Alternating jobs 1 / jobs 2 runs of the twin case (about 2 minutes each pair)."""
+
+SHORT_PAIRS = 5
+"""Alternating jobs 1 / jobs 2 runs of the short cases (seconds each): their medians."""
 
 NOOP_TRIALS = 500
 """Items of the per-trial overhead rows (``--quick``: 50)."""
@@ -72,11 +81,20 @@ def cli_seconds(argv: list[str]) -> float:
     return time.perf_counter() - t0
 
 
-def jobs_pair(case: str, argv_of: Any) -> tuple[Row, dict[str, float]]:
-    """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI); the row and its extras."""
-    t1 = cli_seconds(argv_of("1"))
-    t2 = cli_seconds(argv_of("2"))
-    return Row(case, t2, "jobs 1", t1), {"efficiency": t1 / (2 * t2), "overhead_s": t2 - t1}
+def jobs_pair(case: str, argv_of: Any, pairs: int) -> tuple[Row, dict[str, float]]:
+    """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI), ``pairs`` times alternating; the
+    row (medians) and its extras: ``efficiency`` from the medians, and the lowest and highest
+    of the pairs' own efficiencies (the machine's noise)."""
+    t1s, t2s = [], []
+    for _ in range(pairs):
+        t1s.append(cli_seconds(argv_of("1")))
+        t2s.append(cli_seconds(argv_of("2")))
+    t1, t2 = statistics.median(t1s), statistics.median(t2s)
+    each = [a / (2 * b) for a, b in zip(t1s, t2s, strict=True)]
+    extra = {"efficiency": t1 / (2 * t2), "overhead_s": t2 - t1}
+    if pairs > 1:
+        extra |= {"efficiency_min": min(each), "efficiency_max": max(each), "pairs": pairs}
+    return Row(case, t2, "jobs 1", t1), extra
 
 
 def main() -> None:
@@ -84,6 +102,7 @@ def main() -> None:
     args = parse_args(__doc__.splitlines()[0])
     quick = args.quick
     twin_seeds, kin_seeds, sweep_seeds = (2, 4, 2) if quick else (20, 40, 10)
+    twin_pairs, short_pairs = (1, 1) if quick else (TWIN_PAIRS, SHORT_PAIRS)
     noop_n = 50 if quick else NOOP_TRIALS
     tmp = Path(tempfile.mkdtemp(prefix="bench_batch."))
     spec = tmp / "sweep.yaml"
@@ -98,13 +117,15 @@ def main() -> None:
         jobs_pair(
             "paper-table-twin-20",
             lambda j: [*TWIN_ARGS, "--seeds", str(twin_seeds), "--jobs", j],
+            twin_pairs,
         )
     )
-    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv))
+    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv, short_pairs))
     rows.append(
         jobs_pair(
             "paper-table-kin-40",
             lambda j: ["experiment", "paper-table", "--seeds", str(kin_seeds), "--jobs", j],
+            short_pairs,
         )
     )
     sweep = make_sweep(
