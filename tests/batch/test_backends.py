@@ -3,7 +3,14 @@ import json
 import pytest
 
 from morphomove.batch import backends
-from morphomove.batch.backends import LocalBackend, backend_names, in_process, open_backend
+from morphomove.batch.backends import (
+    CHUNKS_PER_WORKER,
+    LocalBackend,
+    backend_names,
+    chunk_bounds,
+    in_process,
+    open_backend,
+)
 from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
 from morphomove.errors import ScenarioError
 
@@ -17,6 +24,16 @@ def _square(x: int) -> int:
 def test_results_come_back_in_the_items_order():
     assert list(LocalBackend(2).map(_square, list(range(12)))) == [x * x for x in range(12)]
     assert list(in_process().map(_square, [3])) == [9]
+
+
+@pytest.mark.parametrize(("items", "workers"), [(200, 2), (40, 2), (7, 2), (1000, 3), (9, 4)])
+def test_chunks_cover_the_items_in_order_and_shrink_to_single_items(items, workers):
+    bounds = chunk_bounds(items, workers)
+    assert [a for a, _ in bounds] == [0] + [b for _, b in bounds[:-1]] and bounds[-1][1] == items
+    sizes = [b - a for a, b in bounds]
+    assert sizes == sorted(sizes, reverse=True) and min(sizes) == 1
+    assert max(sizes) == max(1, items // (workers * CHUNKS_PER_WORKER))
+    assert sizes[-workers:] == [1] * workers  # the workers end within one item of each other
 
 
 def test_jobs_1_and_jobs_2_give_identical_results(small_sweep, tmp_path):

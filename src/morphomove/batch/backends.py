@@ -84,8 +84,10 @@ class LocalBackend:
             yield from (fn(item) for item in items)
             return
         pool = multiprocessing.get_context(start_method()).Pool(n, initializer=_worker_signals)
+        blocks = ((fn, items[a:b]) for a, b in chunk_bounds(len(items), n))
         try:
-            yield from pool.imap(fn, items, chunksize=chunk_size(len(items), n))
+            for results in pool.imap(_run_chunk, blocks):
+                yield from results
             pool.close()
         finally:  # also on an interrupt or an early stop: no worker outlives the batch
             pool.terminate()
@@ -105,14 +107,32 @@ def start_method() -> str:
 
 
 CHUNKS_PER_WORKER = 8
-"""The local backend sends each worker about this many chunks of consecutive items: few
-enough that a short trial's result is not one message each, enough that the last chunks
-leave the workers nearly evenly loaded."""
+"""The local backend's largest chunk is a worker's share of the items over this: few enough
+messages that a short trial's result is not one message each, and on Ctrl-C at most that
+fraction of a worker's share is lost with its unfinished chunk."""
 
 
-def chunk_size(items: int, workers: int) -> int:
-    """Items per message to a local worker (:data:`CHUNKS_PER_WORKER`)."""
-    return max(1, items // (workers * CHUNKS_PER_WORKER))
+def chunk_bounds(items: int, workers: int) -> list[tuple[int, int]]:
+    """``(start, stop)`` of the chunks of consecutive items the local workers take in turn.
+
+    Guided: each chunk is a quarter of a worker's share of what is left (``remaining / (2
+    workers)``, rounded up), at most the items over ``workers x`` :data:`CHUNKS_PER_WORKER`,
+    so the chunks shrink to single items at the end and the workers finish within about one
+    item of each other (equal chunks leave one worker idle for half a chunk on average).
+    """
+    cap = max(1, items // (workers * CHUNKS_PER_WORKER))
+    bounds, start = [], 0
+    while start < items:
+        size = min(cap, -(-(items - start) // (2 * workers)))
+        bounds.append((start, start + size))
+        start += size
+    return bounds
+
+
+def _run_chunk(job: tuple[Callable[[T], R], Sequence[T]]) -> list[R]:
+    """In a local worker: ``fn`` over one chunk of items."""
+    fn, chunk = job
+    return [fn(item) for item in chunk]
 
 
 def _worker_signals() -> None:
