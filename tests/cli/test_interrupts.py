@@ -85,6 +85,38 @@ def _wait_for_line(proc: subprocess.Popen[str], needle: str, timeout_s: float) -
     pytest.fail(f"no {needle!r} line within {timeout_s} s; stderr:\n{''.join(lines)[-3000:]}")
 
 
+def _signal_when(
+    argv: list[str],
+    needle: str,
+    sig: signal.Signals,
+    delay_s: float = 0.0,
+    cwd: Path | None = None,
+    env: dict[str, str] | None = None,
+) -> tuple[int, str]:
+    """Run ``argv``, send ``sig`` ``delay_s`` after the first stderr line holding ``needle``;
+    its exit code and the rest of its stderr. The process is killed at the end whatever
+    happened."""
+    proc = subprocess.Popen(
+        argv,
+        cwd=cwd,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+    )
+    try:
+        _wait_for_line(proc, needle, START_TIMEOUT_S)
+        time.sleep(delay_s)
+        proc.send_signal(sig)
+        rest = proc.communicate(timeout=EXIT_TIMEOUT_S)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+    return proc.returncode, rest
+
+
 def _assert_clean(folder: Path, outputs: dict[str, Path]) -> None:
     """No hidden (temporary) file, and every output absent or whole."""
     hidden = [p.name for p in folder.iterdir() if p.name.startswith(".")]
@@ -118,25 +150,10 @@ def test_an_interrupted_mission_cleans_up(
         video = f", '--video', {str(outputs['video'])!r}"
     script = MISSION.format(j=str(outputs["json"]), p=str(outputs["plot"]), video=video)
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL") or "egl"}
-    proc = subprocess.Popen(
-        [sys.executable, "-c", script],
-        cwd=tmp_path,
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_default_sigint,
+    returncode, rest = _signal_when(
+        [sys.executable, "-c", script], "walk_start", sig, IN_WALK_S, cwd=tmp_path, env=env
     )
-    try:
-        _wait_for_line(proc, "walk_start", START_TIMEOUT_S)
-        time.sleep(IN_WALK_S)
-        proc.send_signal(sig)
-        rest = proc.communicate(timeout=EXIT_TIMEOUT_S)[1]
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
-    assert proc.returncode == code, rest[-3000:]
+    assert returncode == code, rest[-3000:]
     assert f"morphomove mission: interrupted ({name})" in rest.splitlines()[-1]
     assert "Traceback" not in rest
     _assert_clean(tmp_path, outputs)
@@ -177,22 +194,8 @@ def test_an_interrupted_parallel_sweep_keeps_whole_results_ends_its_workers_and_
     spec, out = tmp_path / "sweep.yaml", tmp_path / "out"
     spec.write_text(PARALLEL_SWEEP)
     argv = [sys.executable, "-m", "morphomove", "sweep", str(spec), "--out", str(out)]
-    proc = subprocess.Popen(
-        [*argv, "--jobs", "2"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_default_sigint,
-    )
-    try:
-        _wait_for_line(proc, "[10/120", START_TIMEOUT_S)
-        proc.send_signal(sig)
-        rest = proc.communicate(timeout=EXIT_TIMEOUT_S)[1]
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=30)
-    assert proc.returncode == code, rest[-3000:]
+    returncode, rest = _signal_when([*argv, "--jobs", "2"], "[10/120", sig)
+    assert returncode == code, rest[-3000:]
     assert rest.splitlines()[-1] == f"morphomove sweep: interrupted ({name})"
     assert "Traceback" not in rest
     assert _processes_naming(str(out)) == []  # no worker outlives the command
