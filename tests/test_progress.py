@@ -29,6 +29,14 @@ def test_quiet_when_stderr_is_not_a_terminal(capsys: pytest.CaptureFixture[str])
     assert bar.done == 3
 
 
+def test_a_step_is_its_line_and_one_count(capsys: pytest.CaptureFixture[str]) -> None:
+    with ProgressReporter("work", total=2) as bar:
+        bar.step("first")
+        bar.step("second")
+    assert capsys.readouterr().err == "first\nsecond\n"
+    assert bar.done == 2
+
+
 def test_a_bar_with_eta_on_a_terminal() -> None:
     out = io.StringIO()
     console = Console(file=out, force_terminal=True, width=100)

@@ -116,6 +116,11 @@ class ProgressReporter:
         else:
             print(text, file=self._plain_stream(), flush=True)
 
+    def step(self, text: str) -> None:
+        """One line of text for a step done (:meth:`say`, then :meth:`advance` by one)."""
+        self.say(text)
+        self.advance()
+
     def close(self) -> None:
         """Remove the bar (idempotent)."""
         if self._progress is not None:

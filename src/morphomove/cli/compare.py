@@ -418,8 +418,7 @@ def run(args: argparse.Namespace) -> int:
         jobs = [(s, objectives, shortcut) for s in sources]
         for n, row in enumerate(backend.map(compare_job, jobs), 1):
             rows.append(row)
-            bar.say(f"[{n}/{len(sources)}] {row['name']}: {_row_line(row, objectives)}")
-            bar.advance()
+            bar.step(f"[{n}/{len(sources)}] {row['name']}: {_row_line(row, objectives)}")
     summary = summarise(rows, objectives)
     print(format_table(summary, len(rows)))
     payload: dict[str, Any] = {

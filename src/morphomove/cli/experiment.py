@@ -169,18 +169,13 @@ def _paper_table(args: argparse.Namespace) -> int:
         open_backend(args.backend, args.jobs, args.address) as backend,
         ProgressReporter("paper-table", total=args.seeds * len(CONTROLLERS)) as bar,
     ):
-
-        def progress(text: str) -> None:  # one call per seed x controller
-            bar.say(text)
-            bar.advance()
-
         table = paper_table(
             args.sim,
             args.seeds,
             args.seed,
             args.disturbance or "default",
             _overrides(args),
-            progress=progress,
+            progress=bar.step,
             sensor=args.sensor,
             cause=args.cause[0] if args.cause else None,
             backend=backend,
@@ -206,11 +201,6 @@ def _ablation(args: argparse.Namespace) -> int:
         open_backend(args.backend, args.jobs, args.address) as backend,
         ProgressReporter("ablation", total=total) as bar,
     ):
-
-        def progress(text: str) -> None:  # one call per run
-            bar.say(text)
-            bar.advance()
-
         table = ablation(
             args.sim,
             args.seeds,
@@ -220,7 +210,7 @@ def _ablation(args: argparse.Namespace) -> int:
             controllers,
             args.cause,
             _overrides(args),
-            progress=progress,
+            progress=bar.step,
             backend=backend,
         )
     print(table.format())
@@ -330,17 +320,12 @@ def _flight_table(args: argparse.Namespace) -> int:
     controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
     total = args.seeds * len(controllers) * len(FLIGHT_EXPERIMENTS)
     with ProgressReporter("flight-table", total=total) as bar:
-
-        def progress(text: str) -> None:  # one call per run
-            bar.say(text)
-            bar.advance()
-
         table = flight_table(
             args.seeds,
             args.seed,
             args.disturbance or "default",
             controllers,
-            progress=progress,
+            progress=bar.step,
             sensor=args.sensor,
         )
     print(table.format())

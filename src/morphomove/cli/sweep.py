@@ -103,12 +103,11 @@ def run(args: argparse.Namespace) -> int:
                 else f"{result.outcome}"
                 + (f", {sweep.metric} {m:.5g}" if isinstance(m, int | float) else "")
             )
-            bar.say(
+            bar.step(
                 f"[{counts['done']}/{counts['todo']}, {counts['failed']} failed, ETA "
                 f"{_eta(started, counts['done'], counts['todo'])}] "
                 f"{trial.spec.label()}: {what}"
             )
-            bar.advance()
 
         outcome = run_sweep(sweep, args.out, backend, on_trial, resumed)
     summary = outcome.summary
