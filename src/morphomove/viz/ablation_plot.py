@@ -17,7 +17,6 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from morphomove.io import write_atomic
 from morphomove.viz.style import (
     PALETTE,
     SERIES,
@@ -25,7 +24,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["ablation_figure", "save_ablation_plot"]
@@ -74,4 +73,4 @@ def ablation_figure(payload: dict[str, Any]) -> Figure:
 def save_ablation_plot(payload: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     """Write :func:`ablation_figure` to ``path`` atomically."""
     fig = ablation_figure(payload)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

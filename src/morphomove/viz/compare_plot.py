@@ -19,7 +19,6 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from morphomove.io import write_atomic
 from morphomove.viz.style import (
     PALETTE,
     SMALL_FONT_SIZE_PT,
@@ -27,7 +26,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["compare_figure", "save_compare_plot"]
@@ -118,4 +117,4 @@ def _legend_handles(objectives: list[str]) -> list[Line2D]:
 def save_compare_plot(payload: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     """Write :func:`compare_figure` to ``path`` atomically."""
     fig = compare_figure(payload)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

@@ -19,7 +19,6 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from morphomove.control.reference import make_path, project
-from morphomove.io import write_atomic
 from morphomove.mission.experiments import ExperimentRun
 from morphomove.mission.metrics import cross_track_errors
 from morphomove.viz.style import (
@@ -29,7 +28,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["experiment_figure", "save_experiment_plot"]
@@ -101,4 +100,4 @@ def save_experiment_plot(
 ) -> Path:
     """Write :func:`experiment_figure` to ``path`` (PNG, atomically)."""
     fig = experiment_figure(runs, title)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from morphomove.io import write_atomic
 from morphomove.mission.flight_experiments import FlightExperimentRun
 from morphomove.viz.style import (
     PALETTE,
@@ -27,7 +26,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["flight_figure", "save_flight_plot"]
@@ -84,4 +83,4 @@ def save_flight_plot(
 ) -> Path:
     """Write :func:`flight_figure` to ``path`` (PNG, atomically)."""
     fig = flight_figure(runs, title)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

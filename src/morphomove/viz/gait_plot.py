@@ -22,7 +22,6 @@ from matplotlib.figure import Figure
 from morphomove.gait.kinematics import LegIK, body_fk, leg_fk, leg_ik
 from morphomove.gait.schedule import JointSchedule
 from morphomove.gait.trajectory import FootLoop
-from morphomove.io import write_atomic
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
 from morphomove.viz.style import (
     PALETTE,
@@ -35,7 +34,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["gait_figure", "save_gait_plot", "save_schedule_plot", "schedule_figure"]
@@ -211,7 +210,7 @@ def save_gait_plot(
 ) -> Path:
     """Render :func:`gait_figure` to ``path`` (PNG, SVG, PDF by suffix), atomically."""
     fig = gait_figure(loop, params, ik)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)
 
 
 def schedule_figure(schedule: JointSchedule, params: MorphoGearParams) -> Figure:
@@ -302,4 +301,4 @@ def save_schedule_plot(
 ) -> Path:
     """Render :func:`schedule_figure` to ``path``, atomically."""
     fig = schedule_figure(schedule, params)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

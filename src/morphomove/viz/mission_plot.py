@@ -22,7 +22,6 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from morphomove.control.reference import make_path, project
-from morphomove.io import write_atomic
 from morphomove.mission.metrics import cross_track_errors
 from morphomove.mission.results import EventKind, MissionResult, SegmentRun
 from morphomove.viz.common import box_edges, frame_3d_view, frame_top_view
@@ -35,7 +34,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["mission_figure", "save_mission_plot"]
@@ -232,4 +231,4 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
 def save_mission_plot(result: MissionResult, scenario: Any, path: str | os.PathLike[str]) -> Path:
     """Write :func:`mission_figure` to ``path`` (PNG, atomically)."""
     fig = mission_figure(result, scenario)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

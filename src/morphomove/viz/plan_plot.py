@@ -19,7 +19,6 @@ from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from morphomove.io import write_atomic
 from morphomove.planning.plan import Mode, Plan
 from morphomove.viz.common import box_faces, frame_3d_view, frame_top_view
 from morphomove.viz.style import (
@@ -31,7 +30,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 if TYPE_CHECKING:
@@ -208,4 +207,4 @@ def plan_figure(plan: Plan, scenario: Scenario) -> Figure:
 def save_plan_plot(plan: Plan, scenario: Scenario, path: str | os.PathLike[str]) -> Path:
     """Render :func:`plan_figure` to ``path`` (PNG, PDF... by suffix), whole or not at all."""
     fig = plan_figure(plan, scenario)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)

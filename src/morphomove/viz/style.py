@@ -18,6 +18,7 @@ using :mod:`morphomove.viz` never changes the caller's global ``matplotlib.rcPar
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, fields
@@ -28,6 +29,8 @@ from typing import Any
 import matplotlib
 from cycler import cycler
 from matplotlib.figure import Figure
+
+from morphomove.io import write_atomic
 
 __all__ = [
     "DPI",
@@ -51,6 +54,7 @@ __all__ = [
     "figure_title",
     "new_figure",
     "save_figure",
+    "write_figure",
 ]
 
 
@@ -204,3 +208,9 @@ def save_figure(fig: Figure, path: Path) -> None:
     matplotlib reads at drawing time, e.g. the layout's padding, is the project's too)."""
     with figure_style():
         fig.savefig(path, dpi=DPI)
+
+
+def write_figure(fig: Figure, path: str | os.PathLike[str]) -> Path:
+    """:func:`save_figure` to ``path`` whole or not at all (:func:`morphomove.io.write_atomic`);
+    the path written."""
+    return write_atomic(path, lambda tmp: save_figure(fig, tmp))

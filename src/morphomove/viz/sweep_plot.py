@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from morphomove.io import write_atomic
 from morphomove.viz.style import (
     PALETTE,
     SERIES,
@@ -24,7 +23,7 @@ from morphomove.viz.style import (
     figure_style,
     figure_title,
     new_figure,
-    save_figure,
+    write_figure,
 )
 
 __all__ = ["save_sweep_plot", "sweep_figure"]
@@ -113,4 +112,4 @@ def save_sweep_plot(
 ) -> Path:
     """Write :func:`sweep_figure` to ``path`` atomically."""
     fig = sweep_figure(summary, metric)
-    return write_atomic(path, lambda tmp: save_figure(fig, tmp))
+    return write_figure(fig, path)
