@@ -9,8 +9,9 @@ module only opens and closes them:
   (:mod:`multiprocessing`) on this machine, ``jobs`` workers, started for the batch and ended
   with it; ``jobs = 1`` runs in this process, no pool. On Linux the workers are forked: they
   start with this process's imports done, in milliseconds (joblib's loky workers are fresh
-  interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep took 25 %
-  longer on them). Items go to the workers in chunks (:func:`chunk_size`).
+  interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep ran at a
+  parallel efficiency of 0.65 on them, 0.84 here). Items go to the workers in guided chunks
+  (:func:`chunk_bounds`).
 * ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
   the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
   on this machine by ``ray start --head``), or, without an address, on a local Ray instance of
