@@ -38,7 +38,7 @@ from typing import Any
 
 from common import Row, machine, parse_args
 from morphomove.batch.backends import open_backend
-from morphomove.batch.sweep import make_sweep, run_sweep
+from morphomove.batch.sweep import load_sweep, run_sweep
 from morphomove.io import write_json
 
 TWIN_ARGS = ["experiment", "paper-table", "--sim", "twin"]
@@ -128,16 +128,7 @@ def main() -> None:
             short_pairs,
         )
     )
-    sweep = make_sweep(
-        {
-            "controllers": ["mpc", "open-loop"],
-            "seeds": sweep_seeds,
-            "grid": {
-                "controller.r": [0.1, 0.2, 0.5, 1.0, 2.0],
-                "simulator.disturbance": ["default", "rough"],
-            },
-        }
-    )
+    sweep = load_sweep(spec)  # the same 200 walks as the CLI rows
     with open_backend("local", 2) as local:
         list(local.map(_noop, list(range(4))))  # start the pool
         t0 = time.perf_counter()
