@@ -21,18 +21,11 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
-from typing import IO
+from typing import IO, TYPE_CHECKING
 
-from rich.console import Console
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
+if TYPE_CHECKING:  # rich is imported only to draw a bar (not for pipes and logs: 50 ms saved)
+    from rich.console import Console
+    from rich.progress import Progress, TaskID
 
 Say = Callable[[str], None]
 """A line-of-text sink (``print`` to stderr, a reporter's :meth:`ProgressReporter.say`)."""
@@ -68,8 +61,8 @@ class ProgressReporter:
     total : int or None
         Number of steps (``None``: unknown, no ETA; :meth:`set_total` may give it later).
     console : rich ``Console`` or None
-        Where to draw; default a console on ``sys.stderr`` (at the time of the call), a
-        terminal exactly when ``sys.stderr.isatty()``. The bar is shown when
+        Where to draw; default ``sys.stderr`` (at the time of the call), with a bar exactly
+        when ``sys.stderr.isatty()`` (rich is imported only then). The bar is shown when
         ``console.is_terminal`` (a test passes ``Console(file=StringIO(),
         force_terminal=True)``).
     """
@@ -77,14 +70,25 @@ class ProgressReporter:
     def __init__(
         self, description: str, total: int | None = None, *, console: Console | None = None
     ) -> None:
-        if console is None:  # decided here, so FORCE_COLOR & co. cannot put a bar into a pipe
-            console = Console(file=sys.stderr, force_terminal=_isatty(sys.stderr))
-        self.console = console
-        self.shown = self.console.is_terminal
         self.done = 0
         self._progress: Progress | None = None
         self._task: TaskID | None = None
+        self._plain: IO[str] = sys.stderr if console is None else console.file
+        # decided here, so FORCE_COLOR & co. cannot put a bar into a pipe
+        self.shown = console.is_terminal if console is not None else _isatty(sys.stderr)
         if self.shown:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+
+            if console is None:
+                console = Console(file=sys.stderr, force_terminal=True)
             self._progress = Progress(
                 TextColumn("[progress.description]{task.description}"),
                 BarColumn(),
@@ -92,7 +96,7 @@ class ProgressReporter:
                 TimeElapsedColumn(),
                 TextColumn("ETA"),
                 TimeRemainingColumn(),
-                console=self.console,
+                console=console,
                 transient=True,
             )
             self._task = self._progress.add_task(description, total=total)
@@ -114,7 +118,7 @@ class ProgressReporter:
         if self._progress is not None:
             self._progress.console.print(text, markup=False, highlight=False)
         else:
-            print(text, file=self._plain_stream(), flush=True)
+            print(text, file=self._plain, flush=True)
 
     def step(self, text: str) -> None:
         """One line of text for a step done (:meth:`say`, then :meth:`advance` by one)."""
@@ -126,9 +130,6 @@ class ProgressReporter:
         if self._progress is not None:
             self._progress.stop()
             self._progress = None
-
-    def _plain_stream(self) -> IO[str]:
-        return self.console.file
 
     def __enter__(self) -> ProgressReporter:
         return self

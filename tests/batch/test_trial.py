@@ -1,3 +1,4 @@
+import dataclasses
 import pickle
 
 import pytest
@@ -54,7 +55,7 @@ def test_a_failing_trial_is_a_result_with_its_message_and_exit_code():
 def test_spec_hash_names_what_changes_the_numbers():
     a = TrialSpec("walk", seed=1, overrides=(("controller.r", 0.5),))
     assert a.spec_hash == TrialSpec("walk", seed=1, overrides=(("controller.r", 0.5),)).spec_hash
-    assert a.spec_hash == TrialSpec(**{**a.__dict__, "keep_run": True}).spec_hash
+    assert a.spec_hash == dataclasses.replace(a, keep_run=True).spec_hash
     assert a.spec_hash != TrialSpec("walk", seed=2, overrides=a.overrides).spec_hash
     assert a.spec_hash != TrialSpec("walk", seed=1, overrides=(("controller.r", 0.6),)).spec_hash
     assert len(a.spec_hash) == 16

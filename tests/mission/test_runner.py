@@ -327,8 +327,8 @@ def toy_roles(monkeypatch):
     from morphomove.control import base as control_base
     from morphomove.planning import base as planning_base
 
-    monkeypatch.setattr(planning_base, "_REGISTRY", dict(planning_base._REGISTRY))
-    monkeypatch.setattr(control_base, "_WALK", dict(control_base._WALK))
+    monkeypatch.setattr(planning_base, "_REGISTRY", planning_base._REGISTRY.copy())
+    monkeypatch.setattr(control_base, "_WALK", control_base._WALK.copy())
     register_planner("hand", HandPlanner())
     register_walk_controller("creep", Creep)
 

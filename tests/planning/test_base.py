@@ -56,7 +56,7 @@ class GroundOnly(Planner):
 @pytest.fixture
 def toy(monkeypatch: pytest.MonkeyPatch) -> GroundOnly:
     """The toy planner, registered for one test only."""
-    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+    monkeypatch.setattr(base, "_REGISTRY", base._REGISTRY.copy())
     planner = GroundOnly()
     register_planner(planner.name, planner)
     return planner

@@ -39,6 +39,7 @@ from typing import Any, Protocol, TypeVar
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
 from morphomove.errors import ScenarioError
+from morphomove.registry import Registry
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -256,21 +257,22 @@ def _optional(module: str, extra: str) -> Any:
 
 BackendFactory = Callable[[int, "str | None"], Backend]
 
-_BACKENDS: dict[str, BackendFactory] = {
-    "local": LocalBackend,
-    "ray": RayBackend,
-    "dask": DaskBackend,
-}
+_BACKENDS: Registry[BackendFactory] = Registry(
+    "backend",
+    "--backend",
+    {"local": LocalBackend, "ray": RayBackend, "dask": DaskBackend},
+    ordered=True,
+)
 
 
 def register_backend(name: str, factory: BackendFactory) -> None:
     """Make ``factory(jobs, address)`` available as backend ``name`` (``--backend NAME``)."""
-    _BACKENDS[name] = factory
+    _BACKENDS.register(name, factory)
 
 
 def backend_names() -> list[str]:
     """The registered backends."""
-    return list(_BACKENDS)
+    return _BACKENDS.names()
 
 
 class open_backend:
@@ -285,11 +287,8 @@ class open_backend:
     """
 
     def __init__(self, name: str = "local", jobs: int | None = None, address: str | None = None):
-        if name not in _BACKENDS:
-            raise ScenarioError(
-                f"unknown backend {name!r}; choose one of {', '.join(_BACKENDS)}", "--backend"
-            )
-        self.backend = _BACKENDS[name](jobs if jobs is not None else default_jobs(), address)
+        factory = _BACKENDS.get(name)
+        self.backend = factory(jobs if jobs is not None else default_jobs(), address)
 
     def __enter__(self) -> Backend:
         return self.backend

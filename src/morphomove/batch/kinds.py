@@ -9,19 +9,24 @@ the process that dispatches a batch imports only the kinds it runs too.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Sequence
 
 from morphomove.batch.trial import TrialResult, TrialSpec, guarded
 from morphomove.errors import ScenarioError
+from morphomove.registry import Registry
 
 TrialRunner = Callable[[TrialSpec], TrialResult]
 """A kind's trial function: picklable by reference (a module-level function)."""
 
-_RUNNERS: dict[str, TrialRunner | str] = {
-    "walk": "morphomove.batch.walk:run_walk_trial",
-    "plan": "morphomove.batch.plan:run_plan_trial",
-}
+_RUNNERS: Registry[TrialRunner] = Registry(
+    "trial kind",
+    "kind",
+    {
+        "walk": "morphomove.batch.walk:run_walk_trial",
+        "plan": "morphomove.batch.plan:run_plan_trial",
+    },
+    ordered=True,
+)
 """Kind -> its runner, or the runner's ``"module:function"`` until first used."""
 
 
@@ -29,22 +34,17 @@ def register_trial_kind(kind: str, runner: TrialRunner | str) -> None:
     """Make ``runner`` run the trials of kind ``kind``: a module-level function (so that the
     workers of every backend can unpickle it), or its ``"module:function"`` name, imported
     when a trial of the kind first runs."""
-    _RUNNERS[kind] = runner
+    _RUNNERS.register(kind, runner)
 
 
 def trial_kinds() -> list[str]:
     """The registered kinds."""
-    return list(_RUNNERS)
+    return _RUNNERS.names()
 
 
 def runner_of(kind: str) -> TrialRunner | None:
     """The runner of ``kind`` (its module imported on first use), ``None`` if unknown."""
-    entry = _RUNNERS.get(kind)
-    if isinstance(entry, str):
-        module, _, name = entry.partition(":")
-        entry = getattr(importlib.import_module(module), name)
-        _RUNNERS[kind] = entry
-    return entry
+    return _RUNNERS.find(kind)
 
 
 def run_trial(spec: TrialSpec) -> TrialResult:
@@ -66,5 +66,5 @@ def trial_runner(specs: Sequence[TrialSpec]) -> TrialRunner:
 
 def _unknown(spec: TrialSpec) -> tuple[str, dict[str, float | int], None]:
     raise ScenarioError(
-        f"unknown trial kind {spec.kind!r}; choose one of {', '.join(_RUNNERS)}", "kind"
+        f"unknown trial kind {spec.kind!r}; choose one of {', '.join(trial_kinds())}", "kind"
     )

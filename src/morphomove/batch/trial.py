@@ -19,6 +19,7 @@ Each kind of trial has its own module, so that a worker imports only what its ki
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import json
 import time
@@ -117,10 +118,10 @@ class TrialSpec:
         d["overrides"] = {k: thaw(v) for k, v in self.overrides}
         return d
 
-    @property
+    @functools.cached_property
     def spec_hash(self) -> str:
         """A 16-hex-digit SHA-256 digest of :meth:`to_json` (the key a resumed sweep skips
-        finished trials by)."""
+        finished trials by; computed once per spec, which is immutable)."""
         text = json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 

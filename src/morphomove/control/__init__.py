@@ -1,10 +1,7 @@
 """Control: the walk controllers (MPC, open loop) and flight control, behind the roles of
 :mod:`morphomove.control.base`.
 
-Importing the package registers the built-in controllers: walk controllers ``mpc`` and
-``open-loop``, flight controller ``cascaded``.
+The built-in controllers (walk controllers ``mpc`` and ``open-loop``, flight controllers
+``cascaded`` and ``mpc``) are registered in :mod:`morphomove.control.base` by module name and
+imported when first built, so importing this package imports none of them.
 """
-
-from morphomove.control import flight, mpc_walker, open_loop
-
-__all__ = ["flight", "mpc_walker", "open_loop"]

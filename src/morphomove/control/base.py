@@ -20,10 +20,12 @@ CLI choices and the experiments, so a new controller is one new module and one
 
     register_walk_controller("creep", lambda params, mpc_config: Creep())
 
-The built-in controllers register when :mod:`morphomove.control` is imported: ``mpc``
+The built-in controllers are registered here by ``"module:attribute"``
+(:class:`~morphomove.registry.Registry`) and imported when first built: ``mpc``
 (:mod:`morphomove.control.mpc_walker`) and ``open-loop`` (:mod:`morphomove.control.open_loop`)
 walking, ``cascaded`` (:mod:`morphomove.control.flight.cascaded`) and ``mpc``
-(:mod:`morphomove.control.flight.mpc`) flying.
+(:mod:`morphomove.control.flight.mpc`) flying. Listing the names imports none of them: a walk
+batch never loads the flight controllers.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ from numpy.typing import NDArray
 from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.mpc import MPCConfig
 from morphomove.control.reference import PathReference
-from morphomove.errors import ParameterError, ScenarioError
+from morphomove.errors import ParameterError
+from morphomove.registry import Registry
 from morphomove.robot import MorphoGearParams
 
 if TYPE_CHECKING:  # for the annotation only: control.flight imports this module
@@ -218,28 +221,44 @@ FlightControllerFactory = Callable[..., FlightController]
 """``factory(vehicle, rotors) -> FlightController`` (vehicle and rotor parameters of the plant)."""
 
 
-_WALK: dict[str, WalkControllerFactory] = {}
-_FLIGHT: dict[str, FlightControllerFactory] = {}
+_WALK: Registry[WalkControllerFactory] = Registry(
+    "walk controller",
+    "controller",
+    {
+        "mpc": "morphomove.control.mpc_walker:make_mpc_walker",
+        "open-loop": "morphomove.control.open_loop:make_open_loop_walker",
+    },
+)
+_FLIGHT: Registry[FlightControllerFactory] = Registry(
+    "flight controller",
+    "controller.flight",
+    {
+        "cascaded": "morphomove.control.flight.cascaded:CascadedFlightController",
+        "mpc": "morphomove.control.flight.mpc:FlightMPC",
+    },
+)
 
 
-def register_walk_controller(name: str, factory: WalkControllerFactory) -> None:
-    """Make walk controller ``name`` available (a later registration replaces one)."""
-    _WALK[name] = factory
+def register_walk_controller(name: str, factory: WalkControllerFactory | str) -> None:
+    """Make walk controller ``name`` available: ``factory(params, mpc_config)``, or its
+    ``"module:attribute"`` (imported on first use); a later registration replaces one."""
+    _WALK.register(name, factory)
 
 
-def register_flight_controller(name: str, factory: FlightControllerFactory) -> None:
-    """Make flight controller ``name`` available (a later registration replaces one)."""
-    _FLIGHT[name] = factory
+def register_flight_controller(name: str, factory: FlightControllerFactory | str) -> None:
+    """Make flight controller ``name`` available: ``factory(vehicle, rotors)``, or its
+    ``"module:attribute"`` (imported on first use); a later registration replaces one."""
+    _FLIGHT.register(name, factory)
 
 
 def walk_controller_names() -> list[str]:
     """Registered walk controllers, sorted."""
-    return sorted(_WALK)
+    return _WALK.names()
 
 
 def flight_controller_names() -> list[str]:
     """Registered flight controllers, sorted."""
-    return sorted(_FLIGHT)
+    return _FLIGHT.names()
 
 
 def make_walk_controller(
@@ -252,12 +271,7 @@ def make_walk_controller(
     ScenarioError
         On key ``controller`` for an unknown name (CLI exit 2).
     """
-    if name not in _WALK:
-        raise ScenarioError(
-            f"unknown walk controller {name!r}; choose one of {', '.join(walk_controller_names())}",
-            "controller",
-        )
-    return _WALK[name](params, mpc_config)
+    return _WALK.get(name)(params, mpc_config)
 
 
 def make_flight_controller(name: str, *args: object) -> FlightController:
@@ -268,10 +282,4 @@ def make_flight_controller(name: str, *args: object) -> FlightController:
     ScenarioError
         On key ``controller.flight`` for an unknown name (CLI exit 2).
     """
-    if name not in _FLIGHT:
-        raise ScenarioError(
-            f"unknown flight controller {name!r}; choose one of "
-            f"{', '.join(flight_controller_names())}",
-            "controller.flight",
-        )
-    return _FLIGHT[name](*args)
+    return _FLIGHT.get(name)(*args)

@@ -70,7 +70,7 @@ from morphomove.control.measurements import (
     OdometryMeasurement,
     PoseMeasurement,
 )
-from morphomove.errors import ScenarioError
+from morphomove.registry import Registry
 
 _DIAG = slice(0, 36, 7)
 """The diagonal of a flattened (6, 6) matrix."""
@@ -419,17 +419,18 @@ class KalmanEstimator:
 EstimatorFactory = Callable[[float], Estimator]
 """``factory(gravity_m_s2) -> Estimator``: one per plant."""
 
-_ESTIMATORS: dict[str, EstimatorFactory] = {}
+_ESTIMATORS: Registry[EstimatorFactory] = Registry("estimator", "estimator")
 
 
-def register_estimator(name: str, factory: EstimatorFactory) -> None:
-    """Make estimator ``name`` available (a later registration replaces one)."""
-    _ESTIMATORS[name] = factory
+def register_estimator(name: str, factory: EstimatorFactory | str) -> None:
+    """Make estimator ``name`` available: ``factory(gravity_m_s2)``, or its
+    ``"module:attribute"`` (imported on first use); a later registration replaces one."""
+    _ESTIMATORS.register(name, factory)
 
 
 def estimator_names() -> list[str]:
     """Registered estimators, sorted."""
-    return sorted(_ESTIMATORS)
+    return _ESTIMATORS.names()
 
 
 def make_estimator(name: str, gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> Estimator:
@@ -440,12 +441,7 @@ def make_estimator(name: str, gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> Es
     ScenarioError
         On key ``estimator`` for an unknown name.
     """
-    if name not in _ESTIMATORS:
-        raise ScenarioError(
-            f"unknown estimator {name!r}; choose one of {', '.join(estimator_names())}",
-            "estimator",
-        )
-    return _ESTIMATORS[name](gravity_m_s2)
+    return _ESTIMATORS.get(name)(gravity_m_s2)
 
 
 register_estimator("passthrough", lambda gravity_m_s2: PassthroughEstimator())

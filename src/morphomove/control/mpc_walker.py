@@ -18,10 +18,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from morphomove.control.base import WalkSettings, register_walk_controller
+from morphomove.control.base import WalkSettings
 from morphomove.control.commands import BodyPose, WalkCommand
-from morphomove.control.mpc import MPC, penalised_stages
+from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
 from morphomove.control.reference import PathReference, project, stage_references
+from morphomove.robot import MorphoGearParams
 
 
 class MPCWalker:
@@ -88,4 +89,7 @@ class MPCWalker:
         )
 
 
-register_walk_controller("mpc", lambda params, mpc_config: MPCWalker(MPC(params, mpc_config)))
+def make_mpc_walker(params: MorphoGearParams, mpc_config: MPCConfig) -> MPCWalker:
+    """Walk controller ``mpc`` (:mod:`morphomove.control.base`'s registry): the MPC follower
+    with its optimiser built once for ``params`` and ``mpc_config``."""
+    return MPCWalker(MPC(params, mpc_config))

@@ -17,8 +17,9 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from morphomove.control.base import WalkSettings, register_walk_controller
+from morphomove.control.base import WalkSettings
 from morphomove.control.commands import BodyPose, WalkCommand
+from morphomove.control.mpc import MPCConfig
 from morphomove.control.reference import PathReference, point_at, progress_schedule, project
 from morphomove.gait.stepping import PAIR_SIGNS
 from morphomove.robot import MorphoGearParams
@@ -131,4 +132,7 @@ class OpenLoopWalker:
         )
 
 
-register_walk_controller("open-loop", lambda params, mpc_config: OpenLoopWalker(params))
+def make_open_loop_walker(params: MorphoGearParams, mpc_config: MPCConfig) -> OpenLoopWalker:
+    """Walk controller ``open-loop`` (:mod:`morphomove.control.base`'s registry); the MPC
+    settings do not apply to it."""
+    return OpenLoopWalker(params)

@@ -31,7 +31,6 @@ from morphomove.control.base import (
     walk_settings,
 )
 from morphomove.errors import ScenarioError
-from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS
 from morphomove.mission.follower import WalkLog, follow_path
 from morphomove.mission.metrics import (
     Stat,
@@ -57,6 +56,18 @@ PATHS: dict[str, list[tuple[float, float, float]]] = {
     ],
 }
 """Reference polylines [m] of the experiments."""
+
+FLIGHT_PATHS: dict[str, list[tuple[float, float, float]]] = {
+    "flight-line": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (2.0, 1.0, 1.5)],
+    "flight-gusts": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (2.0, 1.0, 1.5)],
+    "flight-reach": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
+}
+"""Flight paths [m] of the flight experiments (:mod:`morphomove.mission.flight_experiments`)
+in plan coordinates (z above the standing height): take-off, then the
+line; the last point is held."""
+
+FLIGHT_EXPERIMENTS: tuple[str, ...] = tuple(FLIGHT_PATHS)
+"""Names of the flight experiments (``morphomove experiment NAME --sim twin``)."""
 
 CONTROLLERS: tuple[str, str] = ("mpc", "open-loop")
 """The controllers the paper compares (walk controller names, :mod:`morphomove.control.base`)."""

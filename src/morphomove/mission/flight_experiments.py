@@ -39,6 +39,7 @@ from morphomove.control.base import FlightController, FlightState, flight_contro
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import RefPoint, polyline_reference
 from morphomove.errors import ScenarioError
+from morphomove.mission.experiments import FLIGHT_EXPERIMENTS, FLIGHT_PATHS
 from morphomove.mission.metrics import Stat
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.hardware import LEVELS
@@ -50,17 +51,6 @@ from morphomove.status import ExitStatus
 
 if TYPE_CHECKING:
     from morphomove.sim.twin.plant import TwinPlant
-
-FLIGHT_PATHS: dict[str, list[tuple[float, float, float]]] = {
-    "flight-line": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (2.0, 1.0, 1.5)],
-    "flight-gusts": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (2.0, 1.0, 1.5)],
-    "flight-reach": [(0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
-}
-"""Flight paths [m] in plan coordinates (z above the standing height): take-off, then the
-line; the last point is held."""
-
-FLIGHT_EXPERIMENTS: tuple[str, ...] = tuple(FLIGHT_PATHS)
-"""Names of the flight experiments (``morphomove experiment NAME --sim twin``)."""
 
 HOVER_S = 2.0
 """Hover at the path's end after the line [s] (``flight-line``, ``flight-gusts``)."""

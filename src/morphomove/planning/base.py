@@ -40,6 +40,7 @@ from morphomove.planning.flight.planners import FlightSettings
 from morphomove.planning.flight.space import require_ompl
 from morphomove.planning.plan import Plan
 from morphomove.planning.repair import keep_or_replan, replan_from_cell
+from morphomove.registry import Registry
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.world.grid import Box, VoxelGrid
 from morphomove.world.scenario import Scenario
@@ -249,17 +250,17 @@ def warm_up_problem(wall: bool) -> tuple[PlanningProblem, Plan]:
     return problem, Plan.from_cells(path, 0.1, 0, 0.0)
 
 
-_REGISTRY: dict[str, Planner] = {}
+_REGISTRY: Registry[Planner] = Registry("planner", "planner.objective")
 
 
 def register_planner(name: str, planner: Planner) -> None:
     """Register (or replace) the planner for ``planner.objective`` = ``name``."""
-    _REGISTRY[name] = planner
+    _REGISTRY.register(name, planner)
 
 
 def planner_names() -> list[str]:
     """The registered planner names, sorted."""
-    return sorted(_REGISTRY)
+    return _REGISTRY.names()
 
 
 def get_planner(name: str) -> Planner:
@@ -271,7 +272,7 @@ def get_planner(name: str) -> Planner:
         On key ``planner.objective`` when no planner is registered as ``name`` (the message
         lists the registered names).
     """
-    found = _REGISTRY.get(name)
+    found = _REGISTRY.find(name)
     if found is None:
         raise ScenarioError(
             f"no planner for objective {name!r}; available: {', '.join(planner_names())}",

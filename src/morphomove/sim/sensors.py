@@ -45,7 +45,7 @@ from morphomove.control.measurements import (
     OdometryMeasurement,
     PoseMeasurement,
 )
-from morphomove.errors import ScenarioError
+from morphomove.registry import Registry
 
 DEG = math.pi / 180.0
 
@@ -416,20 +416,21 @@ class OnboardSensor:
 SensorFactory = Callable[[], PoseSensor]
 """``factory() -> PoseSensor``: a fresh sensor for one plant."""
 
-_SENSORS: dict[str, SensorFactory] = {}
+_SENSORS: Registry[SensorFactory] = Registry("sensor", "sensor")
 
 DEFAULT_SENSOR = "mocap"
 """The sensor of a plant built by name (``simulator.sensor``'s default)."""
 
 
-def register_sensor(name: str, factory: SensorFactory) -> None:
-    """Make sensor ``name`` available (a later registration replaces one)."""
-    _SENSORS[name] = factory
+def register_sensor(name: str, factory: SensorFactory | str) -> None:
+    """Make sensor ``name`` available: ``factory()``, or its ``"module:attribute"`` (imported
+    on first use); a later registration replaces one."""
+    _SENSORS.register(name, factory)
 
 
 def sensor_names() -> list[str]:
     """Registered sensors, sorted."""
-    return sorted(_SENSORS)
+    return _SENSORS.names()
 
 
 def make_sensor(sensor: str | PoseSensor | None = None, key: str = "sensor") -> PoseSensor:
@@ -445,11 +446,7 @@ def make_sensor(sensor: str | PoseSensor | None = None, key: str = "sensor") -> 
         sensor = DEFAULT_SENSOR
     if not isinstance(sensor, str):
         return sensor
-    if sensor not in _SENSORS:
-        raise ScenarioError(
-            f"unknown sensor {sensor!r}; choose one of {', '.join(sensor_names())}", key
-        )
-    return _SENSORS[sensor]()
+    return _SENSORS.get(sensor, key)()
 
 
 class Sensing:

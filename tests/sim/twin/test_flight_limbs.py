@@ -95,7 +95,8 @@ def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
         built.append("spy")
         return CascadedFlightController(vehicle, rotors)
 
-    monkeypatch.setitem(base._FLIGHT, "spy", factory)
+    monkeypatch.setattr(base, "_FLIGHT", base._FLIGHT.copy())
+    base.register_flight_controller("spy", factory)
     plant = make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="spy")
     assert built == ["spy"] and isinstance(plant, TwinPlant)
     with pytest.raises(ScenarioError) as info:
@@ -112,7 +113,8 @@ def _spy(monkeypatch: pytest.MonkeyPatch) -> list[int]:
             steps.append(1)
             return super().step(*args, **kw)
 
-    monkeypatch.setitem(base._FLIGHT, "spy", lambda vehicle, rotors: Spy(vehicle, rotors))
+    monkeypatch.setattr(base, "_FLIGHT", base._FLIGHT.copy())
+    base.register_flight_controller("spy", lambda vehicle, rotors: Spy(vehicle, rotors))
     return steps
 
 

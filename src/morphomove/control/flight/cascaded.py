@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightState, register_flight_controller
+from morphomove.control.base import FlightState
 from morphomove.control.flight.allocation import Allocation, RotorLayout, allocate, mixer_matrix
 from morphomove.control.flight.dynamics import MassModel
 from morphomove.control.flight.reference import RefPoint
@@ -207,9 +207,3 @@ class CascadedFlightController:
         wrench = np.array([thrust, tau[0], tau[1], tau[2]])
         alloc = allocate(wrench, self.mixer, self.rotors.thrust_max_n, self.mixer_pinv)
         return FlightOutput(wrench=wrench, allocation=alloc, desired_rotation=rd)
-
-
-register_flight_controller(
-    "cascaded",
-    lambda vehicle, rotors: CascadedFlightController(vehicle, rotors, FlightGains()),
-)

@@ -57,7 +57,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightState, register_flight_controller
+from morphomove.control.base import FlightState
 from morphomove.control.flight.allocation import RotorLayout
 from morphomove.control.flight.cascaded import CascadedFlightController, FlightGains, VehicleParams
 from morphomove.control.flight.dynamics import (
@@ -526,6 +526,3 @@ class FlightMPC:
         nx, nu, n = self._nx, self._nu, self.config.horizon
         xs = [self._guess[k * (nx + nu) + nu : (k + 1) * (nx + nu)] for k in range(n)]
         return np.array([self._x0, *xs])
-
-
-register_flight_controller("mpc", lambda vehicle, rotors: FlightMPC(vehicle, rotors))
