@@ -1,6 +1,12 @@
 import numpy as np
 
-from morphomove.batch.summary import PERCENTILES, format_summary, metric_stats, summarise
+from morphomove.batch.summary import (
+    PERCENTILES,
+    columns_stats,
+    format_summary,
+    metric_stats,
+    summarise,
+)
 
 
 def test_stats_are_numpy_mean_std_and_percentiles():
@@ -27,3 +33,12 @@ def test_groups_are_cells_and_controllers_and_failures_are_counted_not_averaged(
     assert "elapsed_s" not in groups[0]["metrics"] and "k" not in groups[0]["metrics"]
     assert groups[0]["params"] == {"k": 1} and groups[1]["outcomes"] == {"missed_goal": 1}
     assert "0.2" in format_summary(groups, "rmse_m", ["k"])
+
+
+def test_stacked_columns_give_each_column_s_own_numbers():
+    rng = np.random.default_rng(3)
+    columns = {f"m{i}": list(rng.normal(size=n)) for i, n in enumerate([10, 10, 37, 1, 10, 200])}
+    stacked = columns_stats(columns)
+    assert list(stacked) == list(columns)
+    for name, values in columns.items():
+        assert stacked[name] == metric_stats(values)  # exactly, not approximately

@@ -30,6 +30,27 @@ def metric_stats(values: Sequence[float]) -> dict[str, float]:
     return out
 
 
+def columns_stats(columns: dict[str, list[float]]) -> dict[str, dict[str, float]]:
+    """:func:`metric_stats` of every column (each at least one value), in the columns' order.
+
+    The columns of one length are stacked row by row and reduced along the rows, one NumPy
+    call per statistic instead of one per column (the same numbers: each row is reduced as
+    its own contiguous array)."""
+    by_length: dict[int, list[str]] = {}
+    for name, values in columns.items():
+        by_length.setdefault(len(values), []).append(name)
+    stats: dict[str, dict[str, float]] = {}
+    for names in by_length.values():
+        a = np.array([columns[name] for name in names], dtype=float)
+        means, stds = a.mean(axis=1), a.std(axis=1)
+        pcts = np.percentile(a, PERCENTILES, axis=1)
+        for i, name in enumerate(names):
+            stats[name] = {"mean": float(means[i]), "std": float(stds[i])}
+            for j, p in enumerate(PERCENTILES):
+                stats[name][f"p{p}"] = float(pcts[j, i])
+    return {name: stats[name] for name in columns}
+
+
 def summarise(rows: Iterable[dict[str, Any]], keys: Sequence[str]) -> list[dict[str, Any]]:
     """One entry per cell and controller, in cell order: ``{"cell", "controller", "params":
     {key: value}, "trials", "failed", "outcomes": {outcome: count}, "metrics": {name:
@@ -47,11 +68,8 @@ def summarise(rows: Iterable[dict[str, Any]], keys: Sequence[str]) -> list[dict[
         names: list[str] = []
         for r in ok:
             names += [k for k, v in r.items() if k not in skip and k not in names and _num(v)]
-        metrics = {}
-        for name in names:
-            values = [float(r[name]) for r in ok if _num(r.get(name))]
-            if values:
-                metrics[name] = metric_stats(values)
+        columns = {name: [float(r[name]) for r in ok if _num(r.get(name))] for name in names}
+        metrics = columns_stats({name: values for name, values in columns.items() if values})
         out.append(
             {
                 "cell": cell,
