@@ -70,3 +70,46 @@ def test_a_signal_swallowed_on_the_way_still_ends_the_command(monkeypatch, capsy
     assert main(["scenarios"]) == code  # never raised again: still reported as interrupted
     monkeypatch.undo()
     assert main(["scenarios"]) == 0  # a fresh run starts with no signal recorded
+
+
+def test_the_console_script_freezes_the_heap_before_exit_and_a_caller_s_main_does_not(
+    monkeypatch, capsys
+):
+    """The console script's process skips the last collections at exit (``gc.freeze``); a
+    Python caller of ``main(argv)`` keeps its collector as it was."""
+    import gc
+    import sys
+
+    frozen: list[bool] = []
+    monkeypatch.setattr(gc, "freeze", lambda: frozen.append(True))
+    assert main(["scenarios"]) == 0 and frozen == []
+    monkeypatch.setattr(sys, "argv", ["morphomove", "scenarios"])
+    assert main() == 0 and frozen == [True]
+    assert "paper-barrier" in capsys.readouterr().out
+
+
+def test_a_command_s_parser_imports_only_its_own_module():
+    """``morphomove sweep ...`` builds the sweep parser alone; the top level's help and an
+    unknown command still see every command."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from morphomove.cli import build_parser\n"
+        "build_parser('export-model').parse_args(['export-model', '--help'])\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0 and "--urdf" in run.stdout
+    code = (
+        "import sys\n"
+        "from morphomove.cli import build_parser\n"
+        "build_parser('sweep')\n"
+        "print(sorted(m for m in sys.modules if m.startswith('morphomove.cli.')))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
+    assert out.strip() == "['morphomove.cli.sweep']"
+    from morphomove.cli import build_parser
+
+    full = build_parser("no-such-command").format_help()
+    assert all(name in full for name in ("scenarios", "sweep", "export-model"))
