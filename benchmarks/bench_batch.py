@@ -7,7 +7,15 @@ Rows (``benchmarks/common.py`` contract, plus ``efficiency`` or ``overhead_s`` w
   t(jobs 1) / (2 t(jobs 2)), the target >= 0.8 on a 2-core machine;
 * ``sweep-kinematic-200``: ``morphomove sweep`` of 200 kinematic straight-line walks
   (5 values of ``controller.r`` x 2 disturbance levels x 2 controllers x 10 seeds), jobs 2
-  against jobs 1, ``efficiency`` as above;
+  against jobs 1, ``efficiency`` as above. Its diagnostics say where the rest goes:
+  ``trial_slowdown``, the trials' own summed wall time (``elapsed_s`` of the results table)
+  with jobs 2 over jobs 1 (above 1: a trial runs slower beside another); ``machine_slowdown``,
+  the same ratio for a fixed NumPy loop (:data:`PROBE`) run alone and two at once in fresh
+  processes beside each pair, which shares nothing with our code; ``serial_s``, the wall time
+  of jobs 1 outside its trials (start-up, imports, outputs, exit); and
+  ``efficiency_equal_speed``, the efficiency had the trials run two at a time as fast as
+  alone (jobs 2's wall time less half the trials' extra time): the cost of our batch
+  machinery alone;
 * ``paper-table-kin-40``: the short job ``paper-table --sim kinematic --seeds 40``, jobs 2
   against jobs 1; ``overhead_s`` = t(jobs 2) - t(jobs 1), the target <= 3 s (worker start-up:
   imports, the MPC built once per worker);
@@ -47,8 +55,19 @@ TWIN_ARGS = ["experiment", "paper-table", "--sim", "twin"]
 TWIN_PAIRS = 2
 """Alternating jobs 1 / jobs 2 runs of the twin case (about 2 minutes each pair)."""
 
-SHORT_PAIRS = 5
+SHORT_PAIRS = 9
 """Alternating jobs 1 / jobs 2 runs of the short cases (seconds each): their medians."""
+
+PROBE = (
+    "import time\n"
+    "import numpy as np\n"
+    "a = np.random.default_rng(0).random(20000)\n"
+    "t = time.process_time()\n"
+    "for _ in range(2000):\n"
+    "    b = np.sin(a) * 1.0001 + a\n"
+    "print(time.process_time() - t)\n"
+)
+"""The machine probe: a fixed CPU-bound NumPy loop (about a second), its CPU time printed."""
 
 NOOP_TRIALS = 500
 """Items of the per-trial overhead rows (``--quick``: 50)."""
@@ -81,19 +100,63 @@ def cli_seconds(argv: list[str]) -> float:
     return time.perf_counter() - t0
 
 
-def jobs_pair(case: str, argv_of: Any, pairs: int) -> tuple[Row, dict[str, float]]:
+def probe_slowdown() -> float:
+    """CPU time of :data:`PROBE` two at once (the mean) over alone: the machine's own slow-down
+    of a CPU-bound process beside another."""
+
+    def start() -> subprocess.Popen[str]:
+        return subprocess.Popen(
+            [sys.executable, "-c", PROBE], stdout=subprocess.PIPE, text=True, env=os.environ
+        )
+
+    def seconds(*procs: subprocess.Popen[str]) -> list[float]:
+        return [float(p.communicate()[0]) for p in procs]
+
+    (alone,) = seconds(start())
+    both = seconds(start(), start())
+    return statistics.fmean(both) / alone
+
+
+def trials_seconds(folder: Path) -> float:
+    """The summed ``elapsed_s`` of a sweep's results table in ``folder`` [s]."""
+    import pyarrow.parquet as pq
+
+    return float(sum(pq.read_table(folder / "results.parquet").column("elapsed_s").to_pylist()))
+
+
+def jobs_pair(
+    case: str, argv_of: Any, pairs: int, outputs: Any = None
+) -> tuple[Row, dict[str, float]]:
     """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI), ``pairs`` times alternating; the
     row (medians) and its extras: ``efficiency`` from the medians, and the lowest and highest
-    of the pairs' own efficiencies (the machine's noise)."""
-    t1s, t2s = [], []
+    of the pairs' own efficiencies (the machine's noise). ``outputs``: for a sweep, the folder
+    its last run wrote (then the diagnostics of the module docstring, medians over the
+    pairs)."""
+    t1s, t2s, slow, probe, serial, equal = [], [], [], [], [], []
     for _ in range(pairs):
         t1s.append(cli_seconds(argv_of("1")))
+        e1 = trials_seconds(outputs()) if outputs else 0.0
         t2s.append(cli_seconds(argv_of("2")))
+        if outputs:
+            e2 = trials_seconds(outputs())
+            slow.append(e2 / e1)
+            serial.append(t1s[-1] - e1)
+            equal.append(t1s[-1] / (2 * (t2s[-1] - (e2 - e1) / 2)))
+            probe.append(probe_slowdown())
     t1, t2 = statistics.median(t1s), statistics.median(t2s)
     each = [a / (2 * b) for a, b in zip(t1s, t2s, strict=True)]
     extra = {"efficiency": t1 / (2 * t2), "overhead_s": t2 - t1}
     if pairs > 1:
         extra |= {"efficiency_min": min(each), "efficiency_max": max(each), "pairs": pairs}
+    if outputs:
+        extra |= {
+            "trial_slowdown": statistics.median(slow),
+            "trial_slowdown_min": min(slow),
+            "trial_slowdown_max": max(slow),
+            "machine_slowdown": statistics.median(probe),
+            "serial_s": statistics.median(serial),
+            "efficiency_equal_speed": statistics.median(equal),
+        }
     return Row(case, t2, "jobs 1", t1), extra
 
 
@@ -109,9 +172,11 @@ def main() -> None:
     spec.write_text(sweep_spec(sweep_seeds))
     rows: list[tuple[Row, dict[str, float]]] = []
     runs = iter(range(1000))
+    last: list[Path] = []
 
     def sweep_argv(jobs: str) -> list[str]:
-        return ["sweep", str(spec), "--out", str(tmp / f"out{next(runs)}"), "--jobs", jobs]
+        last[:] = [tmp / f"out{next(runs)}"]
+        return ["sweep", str(spec), "--out", str(last[0]), "--jobs", jobs]
 
     rows.append(
         jobs_pair(
@@ -120,7 +185,7 @@ def main() -> None:
             twin_pairs,
         )
     )
-    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv, short_pairs))
+    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv, short_pairs, lambda: last[0]))
     rows.append(
         jobs_pair(
             "paper-table-kin-40",
