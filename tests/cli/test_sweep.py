@@ -74,3 +74,24 @@ def test_paper_table_json_is_the_same_for_any_jobs(tmp_path, capsys):
     assert docs[0] == docs[1]
     err = capsys.readouterr().err.splitlines()
     assert err[:4] == err[4:] and err[0].startswith("seed 0 mpc: RMSE")  # progress in order
+
+
+def test_the_eta_counts_whole_bursts_of_results():
+    """A worker's chunk of a dozen results arrives at once: the estimate waits for the burst
+    to end instead of promising minutes from its first result."""
+    from morphomove.cli.sweep import Eta
+
+    now = [0.0]
+    eta = Eta(lambda: now[0])
+    now[0] = 0.6
+    first = [eta.result(48) for _ in range(12)]  # one chunk of 12 at 0.6 s
+    assert first == ["?"] * 12
+    now[0] = 1.2
+    assert eta.result(48) == "2 s"  # 12 trials took 0.6 s: 35 left take 1.75 s
+    one_by_one = Eta(lambda: now[0])
+    now[0] += 1.0
+    assert one_by_one.result(3) == "?"
+    now[0] += 1.0
+    assert one_by_one.result(3) == "1 s"  # 1 s per trial, one left
+    now[0] += 200.0
+    assert one_by_one.result(400) == "6.6 min"  # 2 s for 2 trials, 397 left

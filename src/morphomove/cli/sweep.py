@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
@@ -62,11 +63,37 @@ def _check_out(path: str) -> None:
         raise ScenarioError(f"folder {parent!r} does not exist", "--out")
 
 
-def _eta(started: float, done: int, total: int) -> str:
-    if done == 0:
-        return "?"
-    left = (time.monotonic() - started) / done * (total - done)
-    return f"{left:.0f} s" if left < 120 else f"{left / 60:.1f} min"
+BURST_GAP_S = 0.02
+"""Results closer together than this came back in one burst (a worker's chunk of trials)."""
+
+
+class Eta:
+    """The time left, from the results that had come back before the current burst.
+
+    A local worker returns its trials a chunk at a time, so a dozen results arrive within a
+    millisecond: a rate counted result by result would start at one trial per chunk time and
+    promise minutes for seconds of work. The estimate uses only whole bursts (the time and
+    count at the end of the last one) and is ``?`` until one has ended.
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
+        self._clock = clock
+        self._started = self._last = clock()
+        self._done = 0
+        self._mark: tuple[float, int] = (self._started, 0)
+
+    def result(self, total: int) -> str:
+        """Count one result of ``total``; the time left, as text."""
+        now = self._clock()
+        if now - self._last > BURST_GAP_S:
+            self._mark = (self._last, self._done)
+        self._last = now
+        self._done += 1
+        at, done = self._mark
+        if done == 0:
+            return "?"
+        left = (at - self._started) / done * (total - self._done)
+        return f"{left:.0f} s" if left < 120 else f"{left / 60:.1f} min"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.spec, args.seed)
     total = len(sweep.trials)
     counts = {"done": 0, "failed": 0, "todo": total}
-    started = time.monotonic()
+    eta = Eta()
     with (
         open_backend(args.backend, args.jobs, args.address) as backend,
         ProgressReporter("sweep", total=total) as bar,
@@ -105,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
             )
             bar.step(
                 f"[{counts['done']}/{counts['todo']}, {counts['failed']} failed, ETA "
-                f"{_eta(started, counts['done'], counts['todo'])}] "
+                f"{eta.result(counts['todo'])}] "
                 f"{trial.spec.label()}: {what}"
             )
 
