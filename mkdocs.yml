@@ -93,3 +93,4 @@ nav:
       - sim.registry: reference/sim-registry.md
       - world.scenario: reference/world-scenario.md
       - robot: reference/robot.md
+      - registry: reference/registry.md
