@@ -2,15 +2,14 @@
 
 ``make_plant("kinematic", params, seed=0, disturbance="default", sensor="mocap")`` builds the
 kinematic plant sensing with motion capture (:mod:`morphomove.sim.sensors`);
-other plants (the MuJoCo twin, ``"twin"``) register themselves with :func:`register_plant`, or
-are imported lazily from :data:`LAZY_MODULES` the first time they are asked for, so that the
-cores never import MuJoCo. Every factory builds its plant from the ``params`` it is given, so a
+other plants register with :func:`register_plant`; the MuJoCo twin (``"twin"``) is registered
+by ``"module:attribute"`` and imported the first time it is asked for, so that the cores never
+import MuJoCo. Every factory builds its plant from the ``params`` it is given, so a
 plant walks with the robot's nominal sub-step duration ``params.walk_substep_time_s``.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from typing import Any
 
@@ -18,6 +17,7 @@ import numpy as np
 
 from morphomove.control.base import flight_controller_names
 from morphomove.errors import ScenarioError
+from morphomove.registry import Registry
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
 from morphomove.sim.kinematic import SLIP_CAUSES, KinematicPlant, SlipModel
@@ -41,38 +41,34 @@ kinematic plant maps them onto :meth:`~morphomove.sim.kinematic.SlipModel.level`
 DEFAULT_FLIGHT_CONTROLLER = "cascaded"
 """The flight controller a plant flies with when none is named (``controller.flight``)."""
 
-_REGISTRY: dict[str, PlantFactory] = {}
+_REGISTRY: Registry[PlantFactory] = Registry(
+    "simulator", "sim", {"twin": "morphomove.sim.twin:make_twin_plant"}
+)
+"""Plant kinds; ``twin`` is imported on first use (importing it registers its causes)."""
 _CAUSES: dict[str, tuple[str, ...]] = {}
 
-LAZY_MODULES: dict[str, str] = {"twin": "morphomove.sim.twin"}
-"""Modules imported on first use of a kind; importing them must call :func:`register_plant`."""
 
-
-def register_plant(kind: str, factory: PlantFactory, causes: tuple[str, ...] = ()) -> None:
-    """Make ``kind`` available to :func:`make_plant` (a later registration replaces one).
+def register_plant(kind: str, factory: PlantFactory | str, causes: tuple[str, ...] = ()) -> None:
+    """Make ``kind`` available to :func:`make_plant` (a later registration replaces one):
+    ``factory``, or its ``"module:attribute"`` (imported on first use; the module may register
+    the plant's causes itself, as ``twin`` does).
 
     ``causes``: the names of the plant's disturbance causes, each of which the factory can turn
     on alone (``cause=``) for an ablation; empty: the plant offers no such selection.
     """
-    _REGISTRY[kind] = factory
+    _REGISTRY.register(kind, factory)
     _CAUSES[kind] = tuple(causes)
 
 
 def _registered(kind: str) -> PlantFactory:
-    """The factory of ``kind``, importing a lazy module first (:data:`LAZY_MODULES`).
+    """The factory of ``kind``, imported on first use.
 
     Raises
     ------
     ScenarioError
         Unknown ``kind`` (key ``sim``).
     """
-    if kind not in _REGISTRY and kind in LAZY_MODULES:
-        importlib.import_module(LAZY_MODULES[kind])
-    if kind not in _REGISTRY:
-        raise ScenarioError(
-            f"unknown simulator {kind!r}; choose one of {', '.join(plant_kinds())}", "sim"
-        )
-    return _REGISTRY[kind]
+    return _REGISTRY.get(kind)
 
 
 def plant_causes(kind: str) -> tuple[str, ...]:
@@ -84,12 +80,12 @@ def plant_causes(kind: str) -> tuple[str, ...]:
         Unknown ``kind``.
     """
     _registered(kind)
-    return _CAUSES[kind]
+    return _CAUSES.get(kind, ())
 
 
 def plant_kinds() -> list[str]:
-    """Names accepted by :func:`make_plant` (registered or lazily importable)."""
-    return sorted(set(_REGISTRY) | set(LAZY_MODULES))
+    """Names accepted by :func:`make_plant`, sorted."""
+    return _REGISTRY.names()
 
 
 def make_plant(
@@ -130,7 +126,7 @@ def make_plant(
     factory = _registered(kind)
     only: dict[str, str] = {}  # a factory is called with ``cause`` only when one is asked for
     if cause is not None:
-        causes = _CAUSES[kind]
+        causes = _CAUSES.get(kind, ())
         if cause not in causes:
             offered = ", ".join(causes) if causes else "none"
             raise ScenarioError(
@@ -157,7 +153,6 @@ def check_flight_controller(name: str, key: str = "controller.flight") -> None:
     ScenarioError
         On ``key`` for an unknown name, listing the registered ones (CLI exit 2).
     """
-    importlib.import_module("morphomove.control")  # registers the built-in controllers
     names = flight_controller_names()
     if name not in names:
         raise ScenarioError(
