@@ -63,3 +63,10 @@ def test_listing_and_building_a_walk_controller_imports_no_flight_controller():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "[]"
+
+
+def test_check_names_an_unknown_entry_without_importing_a_known_one():
+    reg: Registry[object] = Registry("thing", "thing", {"lazy": "no_such_module_here:attr"})
+    reg.check("lazy")  # known: nothing imported (the module does not even exist)
+    with pytest.raises(ScenarioError, match="unknown thing 'other'; choose one of lazy"):
+        reg.check("other")

@@ -1,7 +1,7 @@
 """Named implementations of one role: the mechanics every registry of the toolkit shares.
 
-A role (walk controller, flight controller, sensor, estimator, planner, trial kind, batch
-backend) keeps one :class:`Registry`: names mapped to an implementation (a factory, a class, a
+A role (walk controller, flight controller, plant, sensor, estimator, planner, trial kind,
+batch backend) keeps one :class:`Registry`: names mapped to an implementation (a factory, a class, a
 planner object), or to its ``"module:attribute"`` name, imported the first time the name is
 asked for. Built-ins registered by name cost nothing until used, so listing the names (the
 scenario schema's choices, the command line's help, an error message) imports none of them: a
@@ -73,18 +73,29 @@ class Registry(Generic[T]):
             self._entries[name] = entry
         return entry
 
-    def get(self, name: str, key: str | None = None) -> T:
-        """The implementation of ``name``.
+    def check(self, name: str, key: str | None = None) -> None:
+        """Check that ``name`` is registered, importing nothing.
 
         Raises
         ------
         ScenarioError
             On ``key`` (default the registry's) for an unknown name, listing the known ones.
         """
-        found = self.find(name)
-        if found is None:
+        if name not in self._entries:
             raise ScenarioError(
                 f"unknown {self.role} {name!r}; choose one of {', '.join(self.names())}",
                 key if key is not None else self.key,
             )
+
+    def get(self, name: str, key: str | None = None) -> T:
+        """The implementation of ``name`` (imported on first use).
+
+        Raises
+        ------
+        ScenarioError
+            As :meth:`check`, for an unknown name.
+        """
+        self.check(name, key)
+        found = self.find(name)
+        assert found is not None  # checked just above
         return found

@@ -283,3 +283,14 @@ def make_flight_controller(name: str, *args: object) -> FlightController:
         On key ``controller.flight`` for an unknown name (CLI exit 2).
     """
     return _FLIGHT.get(name)(*args)
+
+
+def check_flight_controller(name: str, key: str = "controller.flight") -> None:
+    """Check that ``name`` is a registered flight controller, importing none.
+
+    Raises
+    ------
+    ScenarioError
+        On ``key`` for an unknown name, listing the registered ones (CLI exit 2).
+    """
+    _FLIGHT.check(name, key)

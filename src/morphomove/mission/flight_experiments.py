@@ -35,7 +35,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController, FlightState, flight_controller_names
+from morphomove.control.base import (
+    FlightController,
+    FlightState,
+    check_flight_controller,
+    flight_controller_names,
+)
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import RefPoint, polyline_reference
 from morphomove.errors import ScenarioError
@@ -44,7 +49,7 @@ from morphomove.mission.metrics import Stat
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.hardware import LEVELS
 from morphomove.sim.plant import PlantFailure
-from morphomove.sim.registry import DEFAULT_FLIGHT_CONTROLLER, check_flight_controller
+from morphomove.sim.registry import DEFAULT_FLIGHT_CONTROLLER
 from morphomove.sim.sensors import DEFAULT_SENSOR, make_sensor
 from morphomove.sim.wind import WindParams
 from morphomove.status import ExitStatus

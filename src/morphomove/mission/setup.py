@@ -12,14 +12,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from morphomove.control.base import WalkController, make_walk_controller
+from morphomove.control.base import WalkController, check_flight_controller, make_walk_controller
 from morphomove.control.mpc import MPCConfig
 from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
 from morphomove.mission.results import MissionResult
 from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
 from morphomove.planning.plan import Plan
 from morphomove.sim.plant import Plant
-from morphomove.sim.registry import check_flight_controller, make_plant
+from morphomove.sim.registry import make_plant
 from morphomove.sim.sensors import PoseSensor, make_sensor
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from morphomove.control.base import flight_controller_names
+from morphomove.control.base import check_flight_controller
 from morphomove.errors import ScenarioError
 from morphomove.registry import Registry
 from morphomove.robot import MorphoGearParams
@@ -143,21 +143,6 @@ def make_plant(
         flight_controller=flight_controller,
         **only,
     )
-
-
-def check_flight_controller(name: str, key: str = "controller.flight") -> None:
-    """Check that ``name`` is a registered flight controller.
-
-    Raises
-    ------
-    ScenarioError
-        On ``key`` for an unknown name, listing the registered ones (CLI exit 2).
-    """
-    names = flight_controller_names()
-    if name not in names:
-        raise ScenarioError(
-            f"unknown flight controller {name!r}; choose one of {', '.join(names)}", key
-        )
 
 
 def _kinematic_factory(
