@@ -41,8 +41,8 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 from common import Row, machine, parse_args
 from morphomove.batch.backends import open_backend
@@ -125,7 +125,10 @@ def trials_seconds(folder: Path) -> float:
 
 
 def jobs_pair(
-    case: str, argv_of: Any, pairs: int, outputs: Any = None
+    case: str,
+    argv_of: Callable[[str], list[str]],
+    pairs: int,
+    outputs: Callable[[], Path] | None = None,
 ) -> tuple[Row, dict[str, float]]:
     """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI), ``pairs`` times alternating; the
     row (medians) and its extras: ``efficiency`` from the medians, and the lowest and highest
