@@ -11,7 +11,11 @@ Rows (``benchmarks/common.py`` contract, plus ``efficiency`` or ``overhead_s`` w
   ``trial_slowdown``, the trials' own summed wall time (``elapsed_s`` of the results table)
   with jobs 2 over jobs 1 (above 1: a trial runs slower beside another); ``machine_slowdown``,
   the same ratio for a fixed NumPy loop (:data:`PROBE`) run alone and two at once in fresh
-  processes beside each pair, which shares nothing with our code; ``serial_s``, the wall time
+  processes beside each pair, which shares nothing with our code; ``workload_slowdown``, the
+  same ratio for the sweep's own trials run in this process and then in two bare forked
+  processes (:data:`FORK_PROBE`: no pool, no command line), the machine's slow-down of this
+  workload with none of our batch machinery (``trial_slowdown`` near it: the pool adds
+  nothing to a trial's time); ``serial_s``, the wall time
   of jobs 1 outside its trials (start-up, imports, outputs, exit); and
   ``efficiency_equal_speed``, the efficiency had the trials run two at a time as fast as
   alone (jobs 2's wall time less half the trials' extra time): the cost of our batch
@@ -69,6 +73,35 @@ PROBE = (
 )
 """The machine probe: a fixed CPU-bound NumPy loop (about a second), its CPU time printed."""
 
+FORK_PROBE = (
+    "import os, sys, time\n"
+    "from pathlib import Path\n"
+    "from morphomove.batch.kinds import trial_runner\n"
+    "from morphomove.batch.sweep import load_sweep\n"
+    "specs = [t.spec for t in load_sweep(Path(sys.argv[1])).trials]\n"
+    "run = trial_runner(specs)\n"
+    "run(specs[0])\n"
+    "t = time.process_time()\n"
+    "for spec in specs:\n"
+    "    run(spec)\n"
+    "alone = time.process_time() - t\n"
+    "pids = []\n"
+    "for k in range(2):\n"
+    "    pid = os.fork()\n"
+    "    if pid == 0:\n"
+    "        for spec in specs[k::2]:\n"
+    "            run(spec)\n"
+    "        os._exit(0)\n"
+    "    pids.append(pid)\n"
+    "for pid in pids:\n"
+    "    os.waitpid(pid, 0)\n"
+    "c = os.times()\n"
+    "print((c.children_user + c.children_system) / alone)\n"
+)
+"""The workload probe (Linux): a sweep's trials in this process one after another, then in two
+bare forked processes, half each, at once (no pool, no command line, no outputs); the CPU time
+two at once over alone: the machine's own slow-down of *these* trials beside each other."""
+
 NOOP_TRIALS = 500
 """Items of the per-trial overhead rows (``--quick``: 50)."""
 
@@ -117,6 +150,18 @@ def probe_slowdown() -> float:
     return statistics.fmean(both) / alone
 
 
+def workload_slowdown(spec: Path) -> float:
+    """:data:`FORK_PROBE` on the sweep file ``spec``, in a fresh process."""
+    out = subprocess.run(
+        [sys.executable, "-c", FORK_PROBE, str(spec)],
+        check=True,
+        capture_output=True,
+        text=True,
+        env=os.environ,
+    )
+    return float(out.stdout)
+
+
 def trials_seconds(folder: Path) -> float:
     """The summed ``elapsed_s`` of a sweep's results table in ``folder`` [s]."""
     import pyarrow.parquet as pq
@@ -129,13 +174,14 @@ def jobs_pair(
     argv_of: Callable[[str], list[str]],
     pairs: int,
     outputs: Callable[[], Path] | None = None,
+    spec: Path | None = None,
 ) -> tuple[Row, dict[str, float]]:
     """``case`` with ``--jobs 2`` against ``--jobs 1`` (CLI), ``pairs`` times alternating; the
     row (medians) and its extras: ``efficiency`` from the medians, and the lowest and highest
     of the pairs' own efficiencies (the machine's noise). ``outputs``: for a sweep, the folder
-    its last run wrote (then the diagnostics of the module docstring, medians over the
-    pairs)."""
-    t1s, t2s, slow, probe, serial, equal = [], [], [], [], [], []
+    its last run wrote, and ``spec`` its file (then the diagnostics of the module docstring,
+    medians over the pairs)."""
+    t1s, t2s, slow, probe, work, serial, equal = [], [], [], [], [], [], []
     for _ in range(pairs):
         t1s.append(cli_seconds(argv_of("1")))
         e1 = trials_seconds(outputs()) if outputs else 0.0
@@ -146,6 +192,8 @@ def jobs_pair(
             serial.append(t1s[-1] - e1)
             equal.append(t1s[-1] / (2 * (t2s[-1] - (e2 - e1) / 2)))
             probe.append(probe_slowdown())
+            if spec is not None:
+                work.append(workload_slowdown(spec))
     t1, t2 = statistics.median(t1s), statistics.median(t2s)
     each = [a / (2 * b) for a, b in zip(t1s, t2s, strict=True)]
     extra = {"efficiency": t1 / (2 * t2), "overhead_s": t2 - t1}
@@ -157,6 +205,15 @@ def jobs_pair(
             "trial_slowdown_min": min(slow),
             "trial_slowdown_max": max(slow),
             "machine_slowdown": statistics.median(probe),
+        }
+    if work:
+        extra |= {
+            "workload_slowdown": statistics.median(work),
+            "workload_slowdown_min": min(work),
+            "workload_slowdown_max": max(work),
+        }
+    if outputs:
+        extra |= {
             "serial_s": statistics.median(serial),
             "efficiency_equal_speed": statistics.median(equal),
         }
@@ -188,7 +245,7 @@ def main() -> None:
             twin_pairs,
         )
     )
-    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv, short_pairs, lambda: last[0]))
+    rows.append(jobs_pair("sweep-kinematic-200", sweep_argv, short_pairs, lambda: last[0], spec))
     rows.append(
         jobs_pair(
             "paper-table-kin-40",

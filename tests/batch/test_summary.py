@@ -5,6 +5,7 @@ from morphomove.batch.summary import (
     columns_stats,
     format_summary,
     metric_stats,
+    percentiles,
     summarise,
 )
 
@@ -42,3 +43,13 @@ def test_stacked_columns_give_each_column_s_own_numbers():
     assert list(stacked) == list(columns)
     for name, values in columns.items():
         assert stacked[name] == metric_stats(values)  # exactly, not approximately
+
+
+def test_percentiles_are_numpy_s_to_the_bit():
+    rng = np.random.default_rng(7)
+    for n in [1, 2, 3, 4, 5, 11, 20, 21, 99, 100, 1000]:
+        rows = rng.normal(size=(3, n)) * 10.0 ** rng.integers(-6, 6, size=(3, 1))
+        rows[2] = np.round(rows[2], 1)  # ties
+        got = percentiles(rows)
+        assert got.shape == (len(PERCENTILES), 3)
+        assert np.array_equal(got, np.percentile(rows, PERCENTILES, axis=1)), n

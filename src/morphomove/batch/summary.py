@@ -21,11 +21,34 @@ PERCENTILES = (5, 25, 50, 75, 95)
 """The percentiles given per metric (``p5`` ... ``p95``; NumPy's linear interpolation)."""
 
 
+def percentiles(rows: np.ndarray) -> np.ndarray:
+    """The :data:`PERCENTILES` of each row of the 2-D float array ``rows`` (finite values,
+    at least one per row), shape ``(len(PERCENTILES), rows)``.
+
+    NumPy's ``percentile`` with its default linear method, to the bit: virtual index
+    ``(n - 1) q``, the sorted neighbours ``a`` and ``b`` at its floor and ceiling and
+    ``a + (b - a) g`` for a fraction ``g`` below one half, ``b - (b - a)(1 - g)`` from one
+    half (NumPy's ``_lerp``). Written out because ``np.percentile`` imports ``numpy.ma``
+    on its first call (about 45 ms, a tenth of a short sweep's start-up)."""
+    ordered = np.sort(rows, axis=1)
+    n = ordered.shape[1]
+    virtual = (n - 1) * (np.asarray(PERCENTILES) / 100)
+    below = np.floor(virtual)
+    above = below + 1
+    last = virtual >= n - 1
+    below[last] = above[last] = -1
+    gamma = virtual - below
+    a = ordered[:, below.astype(np.intp)]
+    b = ordered[:, above.astype(np.intp)]
+    diff = b - a
+    return np.where(gamma >= 0.5, b - diff * (1 - gamma), a + diff * gamma).T
+
+
 def metric_stats(values: Sequence[float]) -> dict[str, float]:
     """``{"mean", "std", "p5", ..., "p95"}`` of ``values`` (at least one)."""
     a = np.asarray(values, dtype=float)
     out = {"mean": float(a.mean()), "std": float(a.std())}
-    for p, v in zip(PERCENTILES, np.percentile(a, PERCENTILES), strict=True):
+    for p, v in zip(PERCENTILES, percentiles(a[np.newaxis])[:, 0], strict=True):
         out[f"p{p}"] = float(v)
     return out
 
@@ -43,7 +66,7 @@ def columns_stats(columns: dict[str, list[float]]) -> dict[str, dict[str, float]
     for names in by_length.values():
         a = np.array([columns[name] for name in names], dtype=float)
         means, stds = a.mean(axis=1), a.std(axis=1)
-        pcts = np.percentile(a, PERCENTILES, axis=1)
+        pcts = percentiles(a)
         for i, name in enumerate(names):
             stats[name] = {"mean": float(means[i]), "std": float(stds[i])}
             for j, p in enumerate(PERCENTILES):
