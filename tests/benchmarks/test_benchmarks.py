@@ -22,6 +22,15 @@ EXPECTED_CASES = {
     "twin": {"twin-walk", "twin-fly", "estimator-step"},
     "load": {"load-1k", "load-10k", "load-10k-vs-nogc"},  # load-100k in a full run
     "aerial": {"fly-rrt-connect", "fly-bitstar", "site-100m-0.25m", "site-100m-0.05m"},
+    "flight_mpc": {"flight-mpc-step", "flight-mpc-step-p99", "flight-mpc-step-cpu"},
+    "record": {"record-cli", "record-cli-cpu", "record-paper-barrier", "record-write"},
+    "batch": {  # smaller batches and one pair with --quick; Ray and Dask on local clusters
+        "paper-table-twin-20",
+        "sweep-kinematic-200",
+        "paper-table-kin-40",
+        "ray-per-trial",
+        "dask-per-trial",
+    },
 }
 
 
@@ -46,3 +55,8 @@ def test_benchmark_runs_and_writes_the_contract(name, tmp_path):
         assert row["ours_s"] > 0 and row["peer_s"] > 0
         assert row["ratio"] == pytest.approx(row["ours_s"] / row["peer_s"])
     assert "ratio" in proc.stdout  # the table is printed too
+
+
+def test_every_benchmark_script_is_smoke_tested():
+    scripts = {p.stem.removeprefix("bench_") for p in BENCHMARKS.glob("bench_*.py")}
+    assert scripts == set(EXPECTED_CASES)
