@@ -224,7 +224,7 @@ def main() -> None:
     """Run every case and report the rows."""
     args = parse_args(__doc__.splitlines()[0])
     quick = args.quick
-    twin_seeds, kin_seeds, sweep_seeds = (2, 4, 2) if quick else (20, 40, 10)
+    twin_seeds, kin_seeds, sweep_seeds = (1, 4, 2) if quick else (20, 40, 10)
     twin_pairs, short_pairs = (1, 1) if quick else (TWIN_PAIRS, SHORT_PAIRS)
     noop_n = 50 if quick else NOOP_TRIALS
     tmp = Path(tempfile.mkdtemp(prefix="bench_batch."))

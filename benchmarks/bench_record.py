@@ -20,8 +20,8 @@ Rows (``benchmarks/common.py`` contract):
   of the physics, which on a loaded machine the whole-mission rows cannot resolve.
 
 Each mission is timed whole (planning, execution, writing), median over the repeats (5;
-``--quick``: 1), the two variants taking turns going first so drifting machine load hits them
-alike.
+``--quick``: 1, without the warm-up run), the two variants taking turns going first so
+drifting machine load hits them alike.
 
     .venv/bin/python benchmarks/bench_record.py --json bench_record.json [--quick]
 """
@@ -76,7 +76,8 @@ def main() -> None:
         return t2 - t0, t2 - t1
 
     try:
-        plain()  # warm-up: numba and CasADi compile, MuJoCo loads
+        if not args.quick:  # (--quick checks that the script runs, not its times)
+            plain()  # warm-up: numba and CasADi compile, MuJoCo loads
         without, with_, writes = [], [], []
         for k in range(repeats):  # alternating which goes first
             if k % 2:
