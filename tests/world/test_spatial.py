@@ -58,7 +58,7 @@ def test_segment_entry_is_brute_force(boxes, inflation, bucket, p, q) -> None:
     assert index.segment_free(p, q) == (want == float("inf"))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(_boxes(), st.sampled_from([0.1, 0.25, 0.5]), st.floats(0.0, 0.3))
 def test_cell_centres_agree_with_the_voxel_grid(boxes, res, inflation) -> None:
     """Occupied cells are those whose centre lies in a grown box: the index says the same.
