@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from morphomove.batch.trial import TrialResult, TrialSpec, guarded
-from morphomove.errors import ScenarioError
 from morphomove.registry import Registry
 
 TrialRunner = Callable[[TrialSpec], TrialResult]
@@ -65,6 +64,6 @@ def trial_runner(specs: Sequence[TrialSpec]) -> TrialRunner:
 
 
 def _unknown(spec: TrialSpec) -> tuple[str, dict[str, float | int], None]:
-    raise ScenarioError(
-        f"unknown trial kind {spec.kind!r}; choose one of {', '.join(trial_kinds())}", "kind"
-    )
+    """The failure of a trial whose kind has no runner: the registry's unknown-name error."""
+    _RUNNERS.check(spec.kind)
+    raise AssertionError(f"trial kind {spec.kind!r} is registered but has no runner")
