@@ -200,24 +200,18 @@ def jobs_pair(
     if pairs > 1:
         extra |= {"efficiency_min": min(each), "efficiency_max": max(each), "pairs": pairs}
     if outputs:
-        extra |= {
-            "trial_slowdown": statistics.median(slow),
-            "trial_slowdown_min": min(slow),
-            "trial_slowdown_max": max(slow),
-            "machine_slowdown": statistics.median(probe),
-        }
-    if work:
-        extra |= {
-            "workload_slowdown": statistics.median(work),
-            "workload_slowdown_min": min(work),
-            "workload_slowdown_max": max(work),
-        }
-    if outputs:
-        extra |= {
-            "serial_s": statistics.median(serial),
-            "efficiency_equal_speed": statistics.median(equal),
-        }
+        extra |= _spread("trial_slowdown", slow)
+        extra["machine_slowdown"] = statistics.median(probe)
+        if work:
+            extra |= _spread("workload_slowdown", work)
+        extra["serial_s"] = statistics.median(serial)
+        extra["efficiency_equal_speed"] = statistics.median(equal)
     return Row(case, t2, "jobs 1", t1), extra
+
+
+def _spread(name: str, values: list[float]) -> dict[str, float]:
+    """``name``: the median of ``values``; ``name_min``, ``name_max``: their range."""
+    return {name: statistics.median(values), f"{name}_min": min(values), f"{name}_max": max(values)}
 
 
 def main() -> None:
