@@ -265,8 +265,9 @@ _BACKENDS: Registry[BackendFactory] = Registry(
 )
 
 
-def register_backend(name: str, factory: BackendFactory) -> None:
-    """Make ``factory(jobs, address)`` available as backend ``name`` (``--backend NAME``)."""
+def register_backend(name: str, factory: BackendFactory | str) -> None:
+    """Make ``factory(jobs, address)``, or its ``"module:attribute"`` (imported on first use),
+    available as backend ``name`` (``--backend NAME``)."""
     _BACKENDS.register(name, factory)
 
 
