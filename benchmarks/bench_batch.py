@@ -15,7 +15,7 @@ Rows (``benchmarks/common.py`` contract, plus ``efficiency`` or ``overhead_s`` w
   same ratio for the sweep's own trials run in this process and then in two bare forked
   processes (:data:`FORK_PROBE`: no pool, no command line), the machine's slow-down of this
   workload with none of our batch machinery (``trial_slowdown`` near it: the pool adds
-  nothing to a trial's time); ``serial_s``, the wall time
+  little to a trial's time); ``serial_s``, the wall time
   of jobs 1 outside its trials (start-up, imports, outputs, exit); and
   ``efficiency_equal_speed``, the efficiency had the trials run two at a time as fast as
   alone (jobs 2's wall time less half the trials' extra time): the cost of our batch

@@ -10,7 +10,7 @@ module only opens and closes them:
   with it; ``jobs = 1`` runs in this process, no pool. On Linux the workers are forked: they
   start with this process's imports done, in milliseconds (joblib's loky workers are fresh
   interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep ran at a
-  parallel efficiency of 0.65 on them, 0.77-0.84 here). Items go to the workers in guided chunks
+  parallel efficiency of 0.65 on them, 0.78-0.86 here). Items go to the workers in guided chunks
   (:func:`chunk_bounds`).
 * ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
   the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
