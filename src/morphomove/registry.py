@@ -1,20 +1,27 @@
 """Named implementations of one role: the mechanics every registry of the toolkit shares.
 
 A role (walk controller, flight controller, plant, sensor, estimator, planner, trial kind,
-batch backend) keeps one :class:`Registry`: names mapped to an implementation (a factory, a class, a
-planner object), or to its ``"module:attribute"`` name, imported the first time the name is
-asked for. Built-ins registered by name cost nothing until used, so listing the names (the
-scenario schema's choices, the command line's help, an error message) imports none of them: a
-walk batch's process never loads the flight controllers, and a module that registers its own
-implementation may import the role's module without a cycle.
+batch backend, experiment, ...) keeps one :class:`Registry`: names mapped to an implementation
+(a factory, a class, a planner object), or to its ``"module:attribute"`` name, imported the
+first time the name is asked for, each with a one-line description. Built-ins registered by
+name cost nothing until used, so listing the names (the scenario schema's choices, the command
+line's help, ``morphomove list``, an error message) imports none of them: a walk batch's process
+never loads the flight controllers, and a module that registers its own implementation may
+import the role's module without a cycle.
+
+Every registry made is kept in one index (:func:`registries`), by role, so that
+``morphomove list`` shows them all; every "unknown name" error is written by one helper
+(:func:`unknown_name_message`), with a "did you mean" for a near miss.
 
 Base layer: imports nothing from the project's other layers but :mod:`morphomove.errors`.
 """
 
 from __future__ import annotations
 
+import difflib
 import importlib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from typing import Generic, TypeVar
 
 from morphomove.errors import ScenarioError
@@ -22,15 +29,45 @@ from morphomove.errors import ScenarioError
 T = TypeVar("T")
 
 
+def unknown_name_message(role: str, name: object, known: Iterable[str]) -> str:
+    """The one wording of an unknown name, for every registry and every choice:
+    ``unknown flight planner 'rrt': known are astar, bitstar, ...; did you mean
+    'rrt-connect'?`` (the suggestion only for a close match)."""
+    names = list(known)
+    text = f"unknown {role} {name!r}: known are {', '.join(names) if names else 'none'}"
+    if isinstance(name, str) and names:
+        close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+        if not close:  # a prefix ("rrt" of "rrt-connect") is a near miss too
+            close = [n for n in names if name and n.startswith(name)][:1]
+        if close:
+            text += f"; did you mean {close[0]!r}?"
+    return text
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One registered name as ``morphomove list`` shows it: the name, its one-line description
+    and where it comes from (``"module:attribute"``, or the module of an object)."""
+
+    name: str
+    description: str
+    source: str
+
+
+_INDEX: dict[str, Registry[object]] = {}
+
+
 class Registry(Generic[T]):
     """Names -> implementations of one role.
 
     Parameters
     ----------
-    role : what an entry is, for messages (``"walk controller"``)
-    key : the key an unknown name is reported on (``"controller"``; CLI exit 2)
+    role : what an entry is, for messages and ``morphomove list`` (``"walk controller"``)
+    key : the key an unknown name is reported on (``"controller.walk"``; CLI exit 2)
     entries : the built-ins, each an implementation or its ``"module:attribute"``
     ordered : list the names in registration order (the built-ins' first), not sorted
+    descriptions : one line per built-in name (what ``morphomove list`` prints)
+    index : keep the registry in the index of :func:`registries` (a copy made by a test is not)
     """
 
     def __init__(
@@ -40,26 +77,59 @@ class Registry(Generic[T]):
         entries: Mapping[str, T | str] | None = None,
         *,
         ordered: bool = False,
+        descriptions: Mapping[str, str] | None = None,
+        index: bool = True,
     ) -> None:
         self.role = role
         self.key = key
         self.ordered = ordered
-        self._entries: dict[str, T | str] = dict(entries or {})
+        self._entries: dict[str, T | str] = {}
+        self._descriptions: dict[str, str] = {}
+        self._sources: dict[str, str] = {}
+        for name, entry in (entries or {}).items():
+            self.register(name, entry, (descriptions or {}).get(name, ""))
+        if index:
+            _INDEX[role] = self  # type: ignore[assignment]
 
-    def register(self, name: str, entry: T | str) -> None:
+    def register(self, name: str, entry: T | str, description: str = "") -> None:
         """Make ``entry`` (an implementation, or its ``"module:attribute"``) available as
-        ``name``; a later registration replaces one."""
+        ``name``, described by one line; a later registration replaces one.
+
+        Raises
+        ------
+        ValueError
+            An empty name, or a lazy entry that is not ``"module:attribute"``.
+        """
+        if not isinstance(name, str) or not name.strip():
+            raise ValueError(f"a {self.role} needs a non-empty name, got {name!r}")
         if isinstance(entry, str) and ":" not in entry:
             raise ValueError(f"a lazy {self.role} is 'module:attribute', got {entry!r}")
         self._entries[name] = entry
+        self._descriptions[name] = " ".join(description.split())
+        self._sources[name] = entry if isinstance(entry, str) else _source_of(entry)
 
     def copy(self) -> Registry[T]:
         """A registry with the same entries (a test registers into it and puts it back)."""
-        return Registry(self.role, self.key, self._entries, ordered=self.ordered)
+        out: Registry[T] = Registry(self.role, self.key, ordered=self.ordered, index=False)
+        out._entries = dict(self._entries)
+        out._descriptions = dict(self._descriptions)
+        out._sources = dict(self._sources)
+        return out
 
     def names(self) -> list[str]:
         """The registered names: sorted, or in registration order (``ordered``)."""
         return list(self._entries) if self.ordered else sorted(self._entries)
+
+    def describe(self, name: str) -> str:
+        """The one-line description of ``name`` (empty when it was registered without one)."""
+        return self._descriptions.get(name, "")
+
+    def entries(self) -> list[Entry]:
+        """Every name with its description and source, in :meth:`names` order; imports
+        nothing."""
+        return [
+            Entry(n, self._descriptions.get(n, ""), self._sources.get(n, "")) for n in self.names()
+        ]
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -73,6 +143,10 @@ class Registry(Generic[T]):
             self._entries[name] = entry
         return entry
 
+    def unknown(self, name: object) -> str:
+        """The message for an unknown ``name`` (:func:`unknown_name_message`)."""
+        return unknown_name_message(self.role, name, self.names())
+
     def check(self, name: str, key: str | None = None) -> None:
         """Check that ``name`` is registered, importing nothing.
 
@@ -82,10 +156,7 @@ class Registry(Generic[T]):
             On ``key`` (default the registry's) for an unknown name, listing the known ones.
         """
         if name not in self._entries:
-            raise ScenarioError(
-                f"unknown {self.role} {name!r}; choose one of {', '.join(self.names())}",
-                key if key is not None else self.key,
-            )
+            raise ScenarioError(self.unknown(name), key if key is not None else self.key)
 
     def get(self, name: str, key: str | None = None) -> T:
         """The implementation of ``name`` (imported on first use).
@@ -99,3 +170,16 @@ class Registry(Generic[T]):
         found = self.find(name)
         assert found is not None  # checked just above
         return found
+
+
+def _source_of(entry: object) -> str:
+    module = getattr(entry, "__module__", None) or type(entry).__module__
+    qual = getattr(entry, "__qualname__", None) or type(entry).__qualname__
+    return f"{module}:{qual}"
+
+
+def registries() -> dict[str, Registry[object]]:
+    """Every registry made so far, by role, in the order they were made (a role's module must
+    have been imported for its registry to be here: :mod:`morphomove.catalog` imports them
+    all, lightly)."""
+    return dict(_INDEX)

@@ -67,7 +67,7 @@ def test_planner_name_is_checked_against_the_registry() -> None:
 
     for name in planner_names():
         assert planner_name(name) == name
-    with pytest.raises(argparse.ArgumentTypeError, match="choose one of distance, energy"):
+    with pytest.raises(argparse.ArgumentTypeError, match="known are distance, energy"):
         planner_name("teleport")
 
 

@@ -33,6 +33,7 @@ from typing import NoReturn
 from morphomove import __version__
 from morphomove.errors import MorphoMoveError, ScenarioError
 from morphomove.io import FIGURE_SUFFIXES, is_direct_target, output_path_problem
+from morphomove.registry import unknown_name_message
 from morphomove.sim.hardware import LEVELS
 
 COMMAND_MODULES = (
@@ -125,9 +126,7 @@ def _registered(text: str, names: list[str], what: str) -> str:
     """``text`` if it is one of a registry's ``names``, else argparse's usage error (exit 2
     naming the option) listing them."""
     if text not in names:
-        raise argparse.ArgumentTypeError(
-            f"unknown {what} {text!r}; choose one of {', '.join(names)}"
-        )
+        raise argparse.ArgumentTypeError(unknown_name_message(what, text, names))
     return text
 
 

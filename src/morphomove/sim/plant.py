@@ -68,6 +68,10 @@ class PlantCapabilities:
     flight_controller : the registered name of the flight controller its flights use when given
         none (:func:`~morphomove.control.base.flight_controller_names`; empty: it flies without
         one, as the kinematic plant flies its paths exactly)
+    physics, flight, servos, realtime : what kind of plant it is (each attribute says). A kind
+        declares these before it is built (``register_plant(..., declares=)``, read by
+        :func:`~morphomove.sim.registry.plant_declares`), so callers ask for a capability
+        instead of comparing plant names
     """
 
     name: str
@@ -78,6 +82,15 @@ class PlantCapabilities:
     """The disturbance level its hardware model is (``none``, ``default``, ``rough``;
     ``custom`` for other magnitudes, e.g. one cause alone; empty: not declared)."""
     flight_controller: str = ""
+    physics: bool = False
+    """It simulates rigid-body physics (contacts, inertia), not a kinematic model."""
+    flight: bool = False
+    """It flies on its own rotors under a flight controller (not a path played exactly):
+    the flight experiments need it."""
+    servos: bool = False
+    """Its joints are driven by servo models (a joint-level command path)."""
+    realtime: bool = False
+    """It runs against the wall clock (a live robot), not as fast as it can."""
 
 
 FrameHook = Callable[[Any, Any], None]

@@ -11,6 +11,7 @@ plant walks with the robot's nominal sub-step duration ``params.walk_substep_tim
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -21,7 +22,7 @@ from morphomove.registry import Registry
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
 from morphomove.sim.kinematic import SLIP_CAUSES, KinematicPlant, SlipModel
-from morphomove.sim.plant import Plant
+from morphomove.sim.plant import Plant, PlantCapabilities
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor, make_sensor
 
 PlantFactory = Callable[..., Plant]
@@ -41,23 +42,69 @@ kinematic plant maps them onto :meth:`~morphomove.sim.kinematic.SlipModel.level`
 DEFAULT_FLIGHT_CONTROLLER = "cascaded"
 """The flight controller a plant flies with when none is named (``controller.flight``)."""
 
+_TWIN_DESCRIPTION = "the MuJoCo digital twin: walks on its joints' servos, flies on its rotors"
+
 _REGISTRY: Registry[PlantFactory] = Registry(
-    "simulator", "sim", {"twin": "morphomove.sim.twin:make_twin_plant"}
+    "simulator",
+    "sim",
+    {"twin": "morphomove.sim.twin:make_twin_plant"},
+    descriptions={"twin": _TWIN_DESCRIPTION},
 )
 """Plant kinds; ``twin`` is imported on first use (importing it registers its causes)."""
 _CAUSES: dict[str, tuple[str, ...]] = {}
+_DECLARES: dict[str, PlantCapabilities] = {
+    "twin": PlantCapabilities(
+        "twin", renders=True, physics=True, flight=True, servos=True, realtime=False
+    ),
+}
 
 
-def register_plant(kind: str, factory: PlantFactory | str, causes: tuple[str, ...] = ()) -> None:
+def register_plant(
+    kind: str,
+    factory: PlantFactory | str,
+    causes: tuple[str, ...] = (),
+    *,
+    declares: PlantCapabilities | None = None,
+    description: str = "",
+) -> None:
     """Make ``kind`` available to :func:`make_plant` (a later registration replaces one):
     ``factory``, or its ``"module:attribute"`` (imported on first use; the module may register
     the plant's causes itself, as ``twin`` does).
 
     ``causes``: the names of the plant's disturbance causes, each of which the factory can turn
     on alone (``cause=``) for an ablation; empty: the plant offers no such selection.
+    ``declares``: what the kind is before it is built (physics, flight, servos, real time,
+    renders; :func:`plant_declares`); ``None`` keeps an earlier declaration, else none.
     """
-    _REGISTRY.register(kind, factory)
+    _REGISTRY.register(kind, factory, description or _REGISTRY.describe(kind))
     _CAUSES[kind] = tuple(causes)
+    if declares is not None:
+        _DECLARES[kind] = replace(declares, name=kind)
+    else:
+        _DECLARES.setdefault(kind, PlantCapabilities(kind))
+
+
+def plant_declares(kind: str) -> PlantCapabilities:
+    """What plant ``kind`` declares before it is built (physics, flight, servos, real time,
+    renders), importing nothing: ask this instead of comparing a plant's name.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown ``kind`` (key ``sim``).
+    """
+    _REGISTRY.check(kind)
+    return _DECLARES.get(kind, PlantCapabilities(kind))
+
+
+def plant_kinds_with(**flags: bool) -> list[str]:
+    """The plant kinds whose declaration has every given flag (``flight=True``)."""
+    out = []
+    for kind in plant_kinds():
+        declared = plant_declares(kind)
+        if all(getattr(declared, flag) == want for flag, want in flags.items()):
+            out.append(kind)
+    return out
 
 
 def _registered(kind: str) -> PlantFactory:
@@ -169,4 +216,10 @@ def _kinematic_factory(
     )
 
 
-register_plant("kinematic", _kinematic_factory, tuple(SLIP_CAUSES))
+register_plant(
+    "kinematic",
+    _kinematic_factory,
+    tuple(SLIP_CAUSES),
+    declares=PlantCapabilities("kinematic"),
+    description="the paper's zig-zag sub-step model with seeded slip: fast, flies paths exactly",
+)

@@ -271,6 +271,9 @@ class TwinPlant:
             sensor=self.sensing.name,
             disturbance=level,
             flight_controller=flight_controller,
+            physics=True,
+            flight=True,
+            servos=True,
         )
 
     # ------------------------------------------------------------------ declared
