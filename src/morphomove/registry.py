@@ -105,7 +105,8 @@ class Registry(Generic[T]):
         if isinstance(entry, str) and ":" not in entry:
             raise ValueError(f"a lazy {self.role} is 'module:attribute', got {entry!r}")
         self._entries[name] = entry
-        self._descriptions[name] = " ".join(description.split())
+        # an entry registered again without a description keeps the one it had
+        self._descriptions[name] = " ".join(description.split()) or self._descriptions.get(name, "")
         self._sources[name] = entry if isinstance(entry, str) else _source_of(entry)
 
     def copy(self) -> Registry[T]:

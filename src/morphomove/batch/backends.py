@@ -36,6 +36,7 @@ from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
 from typing import Any, Protocol, TypeVar
 
+from morphomove import roles
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
 from morphomove.errors import ScenarioError
@@ -257,12 +258,7 @@ def _optional(module: str, extra: str) -> Any:
 
 BackendFactory = Callable[[int, "str | None"], Backend]
 
-_BACKENDS: Registry[BackendFactory] = Registry(
-    "backend",
-    "--backend",
-    {"local": LocalBackend, "ray": RayBackend, "dask": DaskBackend},
-    ordered=True,
-)
+_BACKENDS: Registry[BackendFactory] = roles.BACKENDS
 
 
 def register_backend(name: str, factory: BackendFactory | str) -> None:

@@ -11,21 +11,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+from morphomove import roles
 from morphomove.batch.trial import TrialResult, TrialSpec, guarded
 from morphomove.registry import Registry
 
 TrialRunner = Callable[[TrialSpec], TrialResult]
 """A kind's trial function: picklable by reference (a module-level function)."""
 
-_RUNNERS: Registry[TrialRunner] = Registry(
-    "trial kind",
-    "kind",
-    {
-        "walk": "morphomove.batch.walk:run_walk_trial",
-        "plan": "morphomove.batch.plan:run_plan_trial",
-    },
-    ordered=True,
-)
+_RUNNERS: Registry[TrialRunner] = roles.TRIAL_KINDS
 """Kind -> its runner, or the runner's ``"module:function"`` until first used."""
 
 

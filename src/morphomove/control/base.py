@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove import roles
 from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.control.mpc import MPCConfig
 from morphomove.control.reference import PathReference
@@ -221,22 +222,8 @@ FlightControllerFactory = Callable[..., FlightController]
 """``factory(vehicle, rotors) -> FlightController`` (vehicle and rotor parameters of the plant)."""
 
 
-_WALK: Registry[WalkControllerFactory] = Registry(
-    "walk controller",
-    "controller",
-    {
-        "mpc": "morphomove.control.mpc_walker:make_mpc_walker",
-        "open-loop": "morphomove.control.open_loop:make_open_loop_walker",
-    },
-)
-_FLIGHT: Registry[FlightControllerFactory] = Registry(
-    "flight controller",
-    "controller.flight",
-    {
-        "cascaded": "morphomove.control.flight.cascaded:CascadedFlightController",
-        "mpc": "morphomove.control.flight.mpc:FlightMPC",
-    },
-)
+_WALK: Registry[WalkControllerFactory] = roles.WALK_CONTROLLERS
+_FLIGHT: Registry[FlightControllerFactory] = roles.FLIGHT_CONTROLLERS
 
 
 def register_walk_controller(name: str, factory: WalkControllerFactory | str) -> None:

@@ -62,6 +62,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove import roles
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
 from morphomove.control.measurements import (
@@ -419,7 +420,7 @@ class KalmanEstimator:
 EstimatorFactory = Callable[[float], Estimator]
 """``factory(gravity_m_s2) -> Estimator``: one per plant."""
 
-_ESTIMATORS: Registry[EstimatorFactory] = Registry("estimator", "estimator")
+_ESTIMATORS: Registry[EstimatorFactory] = roles.ESTIMATORS
 
 
 def register_estimator(name: str, factory: EstimatorFactory | str) -> None:

@@ -487,3 +487,7 @@ class Algorithm1Planner(Planner):
             return
         self.repair(*warm_up_problem(wall=True))
         self._warm = True
+
+
+PAPER_PLANNER = Algorithm1Planner()
+"""The ``paper`` objective (:data:`morphomove.roles.PLANNERS`)."""

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove import roles
 from morphomove.errors import ScenarioError
 from morphomove.planning.costs import plan_extras
 from morphomove.planning.flight.planners import FlightSettings
@@ -250,7 +251,7 @@ def warm_up_problem(wall: bool) -> tuple[PlanningProblem, Plan]:
     return problem, Plan.from_cells(path, 0.1, 0, 0.0)
 
 
-_REGISTRY: Registry[Planner] = Registry("planner", "planner.objective")
+_REGISTRY: Registry[Planner] = roles.PLANNERS
 
 
 def register_planner(name: str, planner: Planner) -> None:

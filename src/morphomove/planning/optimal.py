@@ -604,3 +604,11 @@ class OptimalPlanner(Planner):
         blocked, _ = warm_up_problem(wall=True)
         self.repair(replace(problem, grid=blocked.grid), first)
         self._warm = True
+
+
+ENERGY_PLANNER = OptimalPlanner("energy")
+"""The ``energy`` objective (:data:`morphomove.roles.PLANNERS`)."""
+TIME_PLANNER = OptimalPlanner("time")
+"""The ``time`` objective."""
+DISTANCE_PLANNER = OptimalPlanner("distance")
+"""The ``distance`` objective."""

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from morphomove import roles
 from morphomove.control.base import check_flight_controller
 from morphomove.errors import ScenarioError
 from morphomove.registry import Registry
@@ -42,14 +43,7 @@ kinematic plant maps them onto :meth:`~morphomove.sim.kinematic.SlipModel.level`
 DEFAULT_FLIGHT_CONTROLLER = "cascaded"
 """The flight controller a plant flies with when none is named (``controller.flight``)."""
 
-_TWIN_DESCRIPTION = "the MuJoCo digital twin: walks on its joints' servos, flies on its rotors"
-
-_REGISTRY: Registry[PlantFactory] = Registry(
-    "simulator",
-    "sim",
-    {"twin": "morphomove.sim.twin:make_twin_plant"},
-    descriptions={"twin": _TWIN_DESCRIPTION},
-)
+_REGISTRY: Registry[PlantFactory] = roles.PLANTS
 """Plant kinds; ``twin`` is imported on first use (importing it registers its causes)."""
 _CAUSES: dict[str, tuple[str, ...]] = {}
 _DECLARES: dict[str, PlantCapabilities] = {
@@ -192,7 +186,7 @@ def make_plant(
     )
 
 
-def _kinematic_factory(
+def make_kinematic_plant(
     params: MorphoGearParams,
     *,
     seed: int,
@@ -218,8 +212,7 @@ def _kinematic_factory(
 
 register_plant(
     "kinematic",
-    _kinematic_factory,
+    make_kinematic_plant,
     tuple(SLIP_CAUSES),
     declares=PlantCapabilities("kinematic"),
-    description="the paper's zig-zag sub-step model with seeded slip: fast, flies paths exactly",
 )

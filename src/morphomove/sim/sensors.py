@@ -36,6 +36,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove import roles
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
 from morphomove.control.estimation import Estimator, make_estimator, so3_exp, so3_log
@@ -416,7 +417,7 @@ class OnboardSensor:
 SensorFactory = Callable[[], PoseSensor]
 """``factory() -> PoseSensor``: a fresh sensor for one plant."""
 
-_SENSORS: Registry[SensorFactory] = Registry("sensor", "sensor")
+_SENSORS: Registry[SensorFactory] = roles.SENSORS
 
 DEFAULT_SENSOR = "mocap"
 """The sensor of a plant built by name (``simulator.sensor``'s default)."""

@@ -1,0 +1,241 @@
+"""Every choice point of the toolkit: one :class:`~morphomove.registry.Registry` per role.
+
+The registries live here, in the base layer, so that every layer can check a name against them
+without importing an implementation: the scenario schema checks ``planner.flight`` or
+``simulator.sensor`` at validation time, the command line builds its choices, and
+``morphomove list`` prints every role, all without loading CasADi, numba, MuJoCo or OMPL. The
+built-ins are registered by ``"module:attribute"`` and imported the first time they are used;
+a role's own module (for example :mod:`morphomove.control.base`) offers its ``register_*``,
+``*_names`` and ``make_*`` functions over the registry kept here, so adding an implementation is
+one class or function and one ``register_*`` call, from any module, inside the package or not.
+
+The roles, in the data flow's order (architecture guide): planners (objectives) and flight
+planners; walk and flight controllers; plants, sensors and estimators; disturbance profiles and
+servo models; trial kinds, experiments and batch backends; recorders and model exporters.
+
+Base layer: imports only :mod:`morphomove.registry`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from morphomove.registry import Registry
+
+PLANNERS: Registry[Any] = Registry(
+    "planner",
+    "planner.objective",
+    {
+        "paper": "morphomove.planning.algorithm1:PAPER_PLANNER",
+        "energy": "morphomove.planning.optimal:ENERGY_PLANNER",
+        "time": "morphomove.planning.optimal:TIME_PLANNER",
+        "distance": "morphomove.planning.optimal:DISTANCE_PLANNER",
+    },
+    descriptions={
+        "paper": "Algorithm 1: A* on the ground first, 3D A* flights from the nearest explored "
+        "cell, landing as soon as the obstacle is cleared",
+        "energy": "one (cell, mode) search over walking and flying that minimises energy",
+        "time": "one (cell, mode) search over walking and flying that minimises time",
+        "distance": "one (cell, mode) search over walking and flying that minimises length",
+    },
+)
+"""``planner.objective``: :class:`~morphomove.planning.base.Planner` objects."""
+
+FLIGHT_PLANNERS: Registry[Any] = Registry(
+    "flight planner",
+    "planner.flight",
+    {
+        "astar": "morphomove.planning.flight.planners:ASTAR",
+        "rrt-connect": "morphomove.planning.flight.planners:RRT_CONNECT",
+        "rrtstar": "morphomove.planning.flight.planners:RRT_STAR",
+        "informed-rrtstar": "morphomove.planning.flight.planners:INFORMED_RRT_STAR",
+        "bitstar": "morphomove.planning.flight.planners:BIT_STAR",
+    },
+    ordered=True,
+    descriptions={
+        "astar": "3D A* on the voxel grid (Algorithm 1's own flights)",
+        "rrt-connect": "OMPL RRT-Connect against the exact boxes: stops at its first solution",
+        "rrtstar": "OMPL RRT*: anytime, refines its path for its whole iteration budget",
+        "informed-rrtstar": "OMPL Informed RRT*: RRT* sampling only where a shorter path can lie",
+        "bitstar": "OMPL BIT*: batch-informed trees, anytime",
+    },
+)
+"""``planner.flight``: how the paper planner plans its flight legs (OMPL ones need the
+``aerial`` extra)."""
+
+WALK_CONTROLLERS: Registry[Any] = Registry(
+    "walk controller",
+    "controller",
+    {
+        "mpc": "morphomove.control.mpc_walker:make_mpc_walker",
+        "open-loop": "morphomove.control.open_loop:make_open_loop_walker",
+    },
+    descriptions={
+        "mpc": "the paper's MPC path follower: one QP per gait cycle over the sub-step lengths",
+        "open-loop": "nominal sub-steps along the path, no feedback (the paper's 'without MPC')",
+    },
+)
+"""``controller.walk`` / ``--controller``: ``factory(params, mpc_config) -> WalkController``."""
+
+FLIGHT_CONTROLLERS: Registry[Any] = Registry(
+    "flight controller",
+    "controller.flight",
+    {
+        "cascaded": "morphomove.control.flight.cascaded:CascadedFlightController",
+        "mpc": "morphomove.control.flight.mpc:FlightMPC",
+    },
+    descriptions={
+        "cascaded": "cascaded PID: position -> attitude -> rotor thrusts",
+        "mpc": "nonlinear MPC on the rigid-body flight model with the limbs' inertia",
+    },
+)
+"""``controller.flight``: ``factory(vehicle, rotors) -> FlightController``."""
+
+PLANTS: Registry[Any] = Registry(
+    "simulator",
+    "sim",
+    {
+        "kinematic": "morphomove.sim.registry:make_kinematic_plant",
+        "twin": "morphomove.sim.twin:make_twin_plant",
+    },
+    descriptions={
+        "kinematic": "the paper's zig-zag sub-step model with seeded slip: fast, flies paths "
+        "exactly",
+        "twin": "the MuJoCo digital twin: walks on its joints' servos, flies on its rotors",
+    },
+)
+"""``--sim``: plant factories (:func:`morphomove.sim.registry.make_plant`)."""
+
+SENSORS: Registry[Any] = Registry(
+    "sensor",
+    "sensor",
+    {
+        "ideal": "morphomove.sim.sensors:IdealSensor",
+        "mocap": "morphomove.sim.sensors:MocapSensor",
+        "onboard": "morphomove.sim.sensors:OnboardSensor",
+    },
+    descriptions={
+        "ideal": "the simulator's true pose, unchanged",
+        "mocap": "a motion-capture lab: noisy, delayed pose at the mocap rate, and an IMU",
+        "onboard": "no external pose: IMU and leg odometry through a Kalman filter",
+    },
+)
+"""``simulator.sensor`` / ``--sensor``: sensor factories."""
+
+ESTIMATORS: Registry[Any] = Registry(
+    "estimator",
+    "estimator",
+    {
+        "passthrough": "morphomove.control.estimation:make_passthrough_estimator",
+        "kalman": "morphomove.control.estimation:make_kalman_estimator",
+    },
+    descriptions={
+        "passthrough": "the latest pose measurement as the estimate",
+        "kalman": "an error-state Kalman filter over IMU, pose and odometry measurements",
+    },
+)
+"""Pose estimators: ``factory(gravity_m_s2) -> Estimator``."""
+
+DISTURBANCES: Registry[Any] = Registry(
+    "disturbance profile",
+    "simulator.disturbance",
+    {
+        "none": "morphomove.sim.hardware:PROFILE_NONE",
+        "default": "morphomove.sim.hardware:PROFILE_DEFAULT",
+        "rough": "morphomove.sim.hardware:PROFILE_ROUGH",
+    },
+    ordered=True,
+    descriptions={
+        "none": "the ideal robot: no tolerances, no slip, no latency",
+        "default": "the nominal robot: its tolerance classes and calibrated zeros",
+        "rough": "each tolerance's documented worst case, with wind",
+    },
+)
+"""``simulator.disturbance`` / ``--disturbance``: the hardware imperfection levels."""
+
+SERVOS: Registry[Any] = Registry(
+    "servo model",
+    "simulator.servo",
+    {"xm540-w270": "morphomove.sim.hardware:XM540_W270"},
+    descriptions={"xm540-w270": "ROBOTIS Dynamixel XM540-W270 (e-manual figures)"},
+)
+"""Servo models of the twin's joints."""
+
+TRIAL_KINDS: Registry[Any] = Registry(
+    "trial kind",
+    "kind",
+    {
+        "walk": "morphomove.batch.walk:run_walk_trial",
+        "plan": "morphomove.batch.plan:run_plan_trial",
+    },
+    ordered=True,
+    descriptions={
+        "walk": "one experiment path walked once with one controller on a plant",
+        "plan": "one scenario, with overrides, planned once",
+    },
+)
+"""Batch trial kinds: ``runner(spec) -> TrialResult`` (module-level, picklable)."""
+
+EXPERIMENTS: Registry[Any] = Registry(
+    "experiment",
+    "NAME",
+    ordered=True,
+)
+"""``morphomove experiment NAME``: the experiments (registered by the mission layer)."""
+
+BACKENDS: Registry[Any] = Registry(
+    "backend",
+    "--backend",
+    {
+        "local": "morphomove.batch.backends:LocalBackend",
+        "ray": "morphomove.batch.backends:RayBackend",
+        "dask": "morphomove.batch.backends:DaskBackend",
+    },
+    ordered=True,
+    descriptions={
+        "local": "a process pool on this machine's cores",
+        "ray": "a Ray cluster (the 'ray' extra)",
+        "dask": "a Dask distributed cluster (the 'dask' extra)",
+    },
+)
+"""``--backend``: ``factory(jobs, address) -> Backend``."""
+
+RECORDERS: Registry[Any] = Registry(
+    "recorder",
+    "--record",
+    {"rosbag2-mcap": "morphomove.record.recorders:ROSBAG2_MCAP"},
+    descriptions={"rosbag2-mcap": "a ROS 2 bag (rosbag2 directory, MCAP storage)"},
+)
+"""``--record``: what writes a mission's recording."""
+
+EXPORTERS: Registry[Any] = Registry(
+    "model exporter",
+    "--format",
+    {
+        "urdf": "morphomove.record.exporters:export_urdf",
+        "mjcf": "morphomove.record.exporters:export_mjcf",
+    },
+    descriptions={
+        "urdf": "the robot as URDF (links, joints, limits, inertias)",
+        "mjcf": "the twin's MuJoCo model as MJCF XML",
+    },
+)
+"""``export-model``: robot model writers."""
+
+ROLES: tuple[Registry[Any], ...] = (
+    PLANNERS,
+    FLIGHT_PLANNERS,
+    WALK_CONTROLLERS,
+    FLIGHT_CONTROLLERS,
+    PLANTS,
+    SENSORS,
+    ESTIMATORS,
+    DISTURBANCES,
+    SERVOS,
+    TRIAL_KINDS,
+    EXPERIMENTS,
+    BACKENDS,
+    RECORDERS,
+    EXPORTERS,
+)
+"""Every role, in the order ``morphomove list`` prints them."""
