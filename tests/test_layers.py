@@ -22,7 +22,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "morphomove"
 
 LAYERS = [
-    {"errors", "status", "io", "robot", "progress", "registry"},  # base
+    {"errors", "status", "io", "robot", "progress", "registry", "rotations", "vehicle"},  # base
     {"world"},
     {"planning"},
     {"gait"},

@@ -10,22 +10,18 @@ import numpy as np
 import pytest
 
 from morphomove.control.estimation import (
-    KalmanConfig,
-    KalmanEstimator,
     PassthroughEstimator,
     estimator_names,
-    inv3,
     make_estimator,
-    rot_z,
-    so3_exp,
-    so3_log,
 )
+from morphomove.control.kalman import KalmanConfig, KalmanEstimator, inv3
 from morphomove.control.measurements import (
     ImuMeasurement,
     OdometryMeasurement,
     PoseMeasurement,
 )
 from morphomove.errors import ScenarioError
+from morphomove.rotations import rot_z, so3_exp, so3_log
 
 SIGMA_M = 0.01
 SIGMA_RAD = math.radians(1.0)

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from morphomove.control.commands import WalkCommand
-from morphomove.control.estimation import rot_z, so3_log
 from morphomove.control.measurements import (
     ImuMeasurement,
     OdometryMeasurement,
@@ -17,6 +16,7 @@ from morphomove.control.measurements import (
 )
 from morphomove.errors import ScenarioError
 from morphomove.robot import DEFAULT_PARAMS
+from morphomove.rotations import rot_z, so3_log
 from morphomove.sim.kinematic import KinematicPlant, SlipModel
 from morphomove.sim.registry import make_plant
 from morphomove.sim.sensors import (

@@ -10,156 +10,54 @@ Two estimators, by name (:func:`make_estimator`):
 * ``passthrough``: the latest :class:`~morphomove.control.measurements.PoseMeasurement` as it
   is (with its velocity and rate when the sensor sends them). For the ``ideal`` sensor, whose
   measurement is the truth: the controllers then get exactly the simulator's state.
-* ``kalman``: :class:`KalmanEstimator`, a linear Kalman filter on position and velocity plus a
-  multiplicative (error-state) filter on the attitude, as below.
+* ``kalman``: :class:`~morphomove.control.kalman.KalmanEstimator`, a linear Kalman filter on
+  position and velocity plus a multiplicative (error-state) filter on the attitude (its
+  equations in :mod:`morphomove.control.kalman`).
 
-Equations of :class:`KalmanEstimator`
--------------------------------------
-Translation, state ``x = (p, v)`` (world position [m], velocity [m/s]), covariance ``P``
-(6 x 6); per tick of length ``dt``:
-
-* prediction, IMU present and no leg odometry (flight): the accelerometer's specific force
-  ``f`` rotated into the world is the input, ``a = R f + g`` with ``g = (0, 0, -9.81)``:
-  ``p += v dt + a dt^2 / 2``, ``v += a dt``, ``P = F P F^T + Q`` with
-  ``F = [[I, dt I], [0, I]]`` and the white-acceleration ``Q = q [[dt^3/3, dt^2/2],
-  [dt^2/2, dt]] (x) I`` of spectral density ``q = sigma_f^2 dt + b_f^2 tau`` (the reading's
-  white noise and its bias ``b_f`` [m/s^2] held for :attr:`KalmanConfig.bias_time_s`);
-* prediction without an IMU: the same constant-velocity model with ``a = 0`` and
-  ``q = (`` :attr:`KalmanConfig.walk_accel_psd` ``)^2``;
-* leg odometry ``d = (dx, dy, dz)`` over the tick (standing, walking): dead reckoning
-  replaces the position's motion model, ``p += R_z(psi) d``, ``P_pp += R_z Sigma R_z^T``;
-  the velocity is predicted with the accelerometer (when there is an IMU) and corrected by
-  the odometry's ``R_z d / dt`` as a measurement of covariance ``R_z Sigma R_z^T / dt^2``
-  (without an IMU it is that velocity). The legs cannot tell that a stance foot slipped, so
-  the position error grows with the distance walked. The legs' height over the floor
-  (``height_m``, the floor at z = 0) is a measurement of ``p_z`` of variance
-  :attr:`KalmanConfig.height_sigma_m` squared;
-* a pose measurement ``z`` captured ``tau`` before now (the link's latency): under constant
-  velocity the pose then was ``p - tau v``, so ``H = [I, -tau I]``,
-  ``K = P H^T (H P H^T + R_z)^-1``, ``x += K (z - H x)``, ``P = (I - K H) P`` (kept
-  symmetric).
-
-Attitude ``R`` (body to world) with a per-axis error variance ``P_a`` (3,) [rad^2]:
-
-* gyro ``w`` over ``dt``: ``R = R exp([w dt]x)``, ``P_a += (sigma_w^2 + b_w^2) dt^2``
-  (reading noise and bias); without an IMU the heading is a random walk,
-  ``P_a += (`` :attr:`KalmanConfig.yaw_rate_psd` ``)^2 dt``, turned only by the odometry's
-  ``dpsi``;
-* a pose measurement's rotation ``R_m``, brought to now with the latest gyro
-  (``R_m exp([w tau]x)``): error ``e = log(R^T R_m)``, gain ``k = P_a / (P_a + sigma_m^2)``
-  per axis, ``R = R exp([k e]x)``, ``P_a = (1 - k) P_a``.
-
-The flight state's body rate is the latest gyro reading (zero without an IMU).
+The rotation helpers once defined here (``skew``, ``so3_exp``, ``so3_log``, ``rot_z``) live in
+:mod:`morphomove.rotations`, the Kalman filter's ``KalmanConfig``, ``KalmanEstimator`` and
+``inv3`` in :mod:`morphomove.control.kalman`; both stay importable from here.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
-from morphomove.control.measurements import (
-    ImuMeasurement,
-    Measurement,
-    OdometryMeasurement,
-    PoseMeasurement,
+from morphomove.control.kalman import (
+    STANDARD_GRAVITY_M_S2,
+    KalmanConfig,
+    KalmanEstimator,
+    inv3,
+    kalman_estimator,
 )
+from morphomove.control.measurements import Measurement, PoseMeasurement, pose_of
 from morphomove.registry import Registry
+from morphomove.rotations import rot_z, skew, so3_exp, so3_log
 
-_DIAG = slice(0, 36, 7)
-"""The diagonal of a flattened (6, 6) matrix."""
-_DIAG_PV = slice(3, 18, 7)
-"""The diagonal of the (position, velocity) block of a flattened (6, 6) matrix."""
-_DIAG_VP = slice(18, 36, 7)
-"""The diagonal of the (velocity, position) block of a flattened (6, 6) matrix."""
-
-STANDARD_GRAVITY_M_S2 = 9.81
-"""Gravity the accelerometer's specific force is corrected by [m/s^2] (the plant passes the
-robot's ``gravity_m_s2``)."""
-
-
-def skew(w: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``[w]x``: the (3, 3) cross-product matrix of ``w`` (3,)."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def so3_exp(w: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrix of the rotation vector ``w`` (3,) [rad] (Rodrigues; scalar arithmetic,
-    as it runs at every control tick)."""
-    x, y, z = float(w[0]), float(w[1]), float(w[2])
-    t2 = x * x + y * y + z * z
-    if t2 < 1e-18:
-        a, b = 1.0, 0.5
-    else:
-        t = math.sqrt(t2)
-        a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
-    return np.array(
-        [
-            [1.0 - b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z],
-            [a * z + b * x * y, 1.0 - b * (x * x + z * z), -a * x + b * y * z],
-            [-a * y + b * x * z, a * x + b * y * z, 1.0 - b * (x * x + y * y)],
-        ]
-    )
-
-
-def so3_log(r: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation vector [rad] (3,) of the rotation matrix ``r`` (angle below pi; scalar
-    arithmetic, as it runs at every control tick)."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(r, dtype=float).tolist()
-    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
-    angle = math.acos(c)
-    f = 0.5 if angle < 1e-9 else angle / (2.0 * math.sin(angle))
-    return np.array([f * (r21 - r12), f * (r02 - r20), f * (r10 - r01)])
-
-
-def inv3(s: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Inverse of a (3, 3) matrix by its adjugate and determinant (scalar arithmetic: at every
-    control tick, where ``np.linalg.solve``'s overhead dwarfs the nine products).
-
-    Raises
-    ------
-    numpy.linalg.LinAlgError
-        When ``s`` is singular (determinant zero or not finite).
-    """
-    (a, b, c), (d, e, f), (g, h, i) = np.asarray(s, dtype=float).tolist()
-    c00, c01, c02 = e * i - f * h, f * g - d * i, d * h - e * g
-    det = a * c00 + b * c01 + c * c02
-    if det == 0.0 or not math.isfinite(det):
-        raise np.linalg.LinAlgError("singular 3 x 3 matrix")
-    r = 1.0 / det
-    return np.array(
-        [
-            [c00 * r, (c * h - b * i) * r, (b * f - c * e) * r],
-            [c01 * r, (a * i - c * g) * r, (c * d - a * f) * r],
-            [c02 * r, (b * g - a * h) * r, (a * e - b * d) * r],
-        ]
-    )
-
-
-def rot_z(yaw_rad: float) -> NDArray[np.float64]:
-    """(3, 3) rotation by ``yaw_rad`` about the world z axis."""
-    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def pose_of(t_s: float, position_m: NDArray[np.float64], rotation: NDArray[np.float64]) -> BodyPose:
-    """The :class:`BodyPose` of a position (3,) [m] and a body-to-world rotation (3, 3): yaw,
-    roll and pitch [rad] as the twin reads them (z-y-x Euler angles)."""
-    return BodyPose(
-        t_s=float(t_s),
-        x_m=float(position_m[0]),
-        y_m=float(position_m[1]),
-        z_m=float(position_m[2]),
-        yaw_rad=math.atan2(rotation[1, 0], rotation[0, 0]),
-        roll_rad=math.atan2(rotation[2, 1], rotation[2, 2]),
-        pitch_rad=-math.asin(max(-1.0, min(1.0, float(rotation[2, 0])))),
-    )
+__all__ = [
+    "STANDARD_GRAVITY_M_S2",
+    "Estimator",
+    "EstimatorFactory",
+    "KalmanConfig",
+    "KalmanEstimator",
+    "PassthroughEstimator",
+    "estimator_names",
+    "inv3",
+    "kalman_estimator",
+    "make_estimator",
+    "passthrough_estimator",
+    "pose_of",
+    "register_estimator",
+    "rot_z",
+    "skew",
+    "so3_exp",
+    "so3_log",
+]
 
 
 @runtime_checkable
@@ -224,198 +122,6 @@ class PassthroughEstimator:
         )
 
 
-@dataclass(frozen=True)
-class KalmanConfig:
-    """Tuning of :class:`KalmanEstimator` (module docstring).
-
-    Attributes
-    ----------
-    gravity_m_s2 : gravity removed from the accelerometer's specific force [m/s^2]
-    walk_accel_psd : spectral density of the unmodelled acceleration without an IMU
-        [m/s^2/sqrt(Hz)]: the canter gait's velocity turns by 90 deg between sub-steps
-        (0.085 m/s along each diagonal at 0.12 m per 1 s sub-step), ~0.2 m/s^2 averaged over a
-        sub-step; 0.5 leaves margin, the pose measurements correct it
-    yaw_rate_psd : heading random walk without a gyro [rad/s/sqrt(Hz)] (the kinematic plant's
-        heading drift, 2.4 mrad per 1 s sub-step, with margin)
-    gyro_bias_rad_s, accel_bias_m_s2 : unmodelled sensor biases the filter allows for
-        [rad/s, m/s^2]
-    bias_time_s : how long a bias error is taken to persist in ``q`` [s]
-    start_sigma_m, start_sigma_rad : uncertainty of the start pose [m, rad]
-    height_sigma_m : std of the legs' height over the floor [m]: 5 mm, the feet's sinking and
-        rolling and the encoders' error over the 0.31 m leg
-    """
-
-    gravity_m_s2: float = STANDARD_GRAVITY_M_S2
-    walk_accel_psd: float = 0.5
-    yaw_rate_psd: float = 0.01
-    gyro_bias_rad_s: float = 1e-4
-    accel_bias_m_s2: float = 0.01
-    bias_time_s: float = 1.0
-    start_sigma_m: float = 1e-3
-    start_sigma_rad: float = 1e-3
-    height_sigma_m: float = 0.005
-
-
-class KalmanEstimator:
-    """Kalman filter on position / velocity and an error-state filter on the attitude (module
-    docstring)."""
-
-    def __init__(self, config: KalmanConfig | None = None) -> None:
-        self.config = config if config is not None else KalmanConfig()
-        self.t_s = 0.0
-        self.x = np.zeros(6)
-        self.P = np.eye(6)
-        self.R = np.eye(3)
-        self.P_att = np.ones(3)
-        self.omega = np.zeros(3)
-        self._gravity = np.array([0.0, 0.0, -self.config.gravity_m_s2])
-
-    def reset(self, start: PoseMeasurement) -> None:
-        """Start at ``start``, standing still (velocity zero, known to within 1 mm/s)."""
-        cfg = self.config
-        self.t_s = float(start.t_s)
-        self.x = np.concatenate([np.asarray(start.position_m, dtype=float), np.zeros(3)])
-        self.P = np.diag([cfg.start_sigma_m**2] * 3 + [1e-6] * 3)
-        self.R = np.array(start.rotation, dtype=float)
-        self.P_att = np.full(3, cfg.start_sigma_rad**2)
-        self.omega = np.zeros(3)
-
-    # ------------------------------------------------------------------ prediction
-    def _propagate(self, dt: float, accel_world: NDArray[np.float64] | None, q: float) -> None:
-        if not self.P.flags.c_contiguous:
-            self.P = np.ascontiguousarray(self.P)
-        x, p = self.x, self.P
-        x[:3] += dt * x[3:]
-        if accel_world is not None:
-            x[:3] += 0.5 * dt * dt * accel_world
-            x[3:] += dt * accel_world
-        # P = F P F^T + Q by blocks, F = [[I, dt I], [0, I]]
-        a, b, c = p[:3, :3], p[:3, 3:], p[3:, 3:]
-        b_new = b + dt * c
-        a_new = a + dt * (b + b.T) + dt * dt * c
-        p[:3, :3] = a_new
-        p[:3, 3:] = b_new
-        p[3:, :3] = b_new.T
-        flat = p.reshape(-1)  # a view: P is C-contiguous
-        q_pp, q_pv, q_vv = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
-        flat[_DIAG] += (q_pp, q_pp, q_pp, q_vv, q_vv, q_vv)
-        flat[_DIAG_PV] += q_pv
-        flat[_DIAG_VP] += q_pv
-
-    def _dead_reckon(
-        self,
-        odo: OdometryMeasurement,
-        yaw_rad: float,
-        accel_world: NDArray[np.float64] | None,
-        accel_var: float = 0.0,
-    ) -> None:
-        rz = rot_z(yaw_rad)
-        d = rz @ np.array([odo.delta_xy_m[0], odo.delta_xy_m[1], odo.delta_z_m])
-        c = np.asarray(odo.covariance, dtype=float)
-        cov = rz @ np.diag([c[0, 0], c[1, 1], c[0, 0]]) @ rz.T
-        cov[:2, :2] = rz[:2, :2] @ c[:2, :2] @ rz[:2, :2].T
-        dt = max(odo.dt_s, 1e-9)
-        self.x[:3] += d
-        self.P[:3, :3] += cov
-        self.P[:3, 3:] = 0.0
-        self.P[3:, :3] = 0.0
-        r_v = cov / dt**2 + 1e-12 * np.eye(3)
-        if accel_world is None:
-            self.x[3:] = d / dt
-            self.P[3:, 3:] = r_v
-        else:  # the accelerometer predicts the velocity, the legs' velocity corrects it
-            self.x[3:] += dt * accel_world
-            p_v = self.P[3:, 3:] + accel_var * np.eye(3)
-            k = p_v @ np.linalg.inv(p_v + r_v)
-            self.x[3:] += k @ (d / dt - self.x[3:])
-            self.P[3:, 3:] = (np.eye(3) - k) @ p_v
-        if odo.height_m is not None:  # the legs' height over the floor measures z
-            var = self.P[2, 2] + self.config.height_sigma_m**2
-            gain = self.P[2, :] / var
-            self.x = self.x + gain * (odo.height_m - self.x[2])
-            self.P = self.P - np.outer(gain, self.P[2, :])
-
-    def step(self, t_s: float, measurements: Sequence[Measurement]) -> None:
-        """Predict to ``t_s`` with the tick's IMU reading and leg odometry, then correct with
-        its pose measurements (module docstring)."""
-        cfg = self.config
-        dt = max(0.0, float(t_s) - self.t_s)
-        imu: list[ImuMeasurement] = []
-        odo: list[OdometryMeasurement] = []
-        poses: list[PoseMeasurement] = []
-        for meas in measurements:  # one pass, in delivery order
-            if isinstance(meas, ImuMeasurement):
-                imu.append(meas)
-            elif isinstance(meas, OdometryMeasurement):
-                odo.append(meas)
-            elif isinstance(meas, PoseMeasurement):
-                poses.append(meas)
-        yaw0 = math.atan2(self.R[1, 0], self.R[0, 0])
-        for m in imu:  # attitude from the gyro
-            self.R = self.R @ so3_exp(np.asarray(m.gyro_rad_s) * m.dt_s)
-            self.P_att += (m.gyro_sigma_rad_s**2 + cfg.gyro_bias_rad_s**2) * m.dt_s**2
-            self.omega = np.array(m.gyro_rad_s, dtype=float)
-        if not imu:
-            for o in odo:
-                self.R = rot_z(o.delta_yaw_rad) @ self.R
-                self.P_att[2] += float(o.covariance[2, 2])
-            self.P_att += cfg.yaw_rate_psd**2 * dt
-        gravity = self._gravity
-        if odo:
-            accel, accel_var = None, 0.0
-            if imu:
-                accel = np.mean([self.R @ np.asarray(m.accel_m_s2) for m in imu], axis=0) + gravity
-                accel_var = sum(
-                    (m.accel_sigma_m_s2**2 + cfg.accel_bias_m_s2**2) * m.dt_s**2 for m in imu
-                )
-            for o in odo:
-                self._dead_reckon(o, yaw0, accel, accel_var)
-        elif imu:
-            for m in imu:
-                a = self.R @ np.asarray(m.accel_m_s2) + gravity
-                q = m.accel_sigma_m_s2**2 * m.dt_s + cfg.accel_bias_m_s2**2 * cfg.bias_time_s
-                self._propagate(m.dt_s, a, q)
-        elif dt > 0.0:
-            self._propagate(dt, None, cfg.walk_accel_psd**2)
-        self.t_s = float(t_s)
-        for p in poses:
-            self._correct(p)
-
-    # ------------------------------------------------------------------ correction
-    def _correct(self, m: PoseMeasurement) -> None:
-        tau = max(0.0, self.t_s - m.t_s)
-        cov = np.asarray(m.covariance, dtype=float)
-        hp = self.P[:3] - tau * self.P[3:]  # H P with H = [I, -tau I]
-        r_z = cov[:3, :3].copy()
-        r_z.reshape(-1)[::4] += 1e-12
-        s = hp[:, :3] - tau * hp[:, 3:] + r_z  # H P H^T + R
-        k = (inv3(s) @ hp).T  # P H^T S^-1 (S and P symmetric)
-        innovation = np.asarray(m.position_m, dtype=float) - (self.x[:3] - tau * self.x[3:])
-        self.x = self.x + k @ innovation
-        p = self.P - k @ hp
-        self.P = 0.5 * (p + p.T)
-        r_m = np.asarray(m.rotation, dtype=float) @ so3_exp(self.omega * tau)
-        e = so3_log(self.R.T @ r_m)
-        var_m = cov.diagonal()[3:6] + 1e-12
-        gain = self.P_att / (self.P_att + var_m)
-        self.R = self.R @ so3_exp(gain * e)
-        self.P_att = (1.0 - gain) * self.P_att
-
-    # ------------------------------------------------------------------ outputs
-    def pose(self) -> BodyPose:
-        """The estimated pose at the last step."""
-        return pose_of(self.t_s, self.x[:3], self.R)
-
-    def flight_state(self) -> FlightState:
-        """Estimated position, velocity, attitude and the latest gyro rate."""
-        return FlightState(
-            position_m=self.x[:3].copy(),
-            velocity_m_s=self.x[3:].copy(),
-            rotation=self.R.copy(),
-            omega_rad_s=self.omega.copy(),
-        )
-
-
 EstimatorFactory = Callable[[float], Estimator]
 """``factory(gravity_m_s2) -> Estimator``: one per plant."""
 
@@ -444,7 +150,19 @@ def make_estimator(name: str, gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> Es
     return _ESTIMATORS.get(name)(gravity_m_s2)
 
 
-register_estimator("passthrough", lambda gravity_m_s2: PassthroughEstimator())
-register_estimator(
-    "kalman", lambda gravity_m_s2: KalmanEstimator(KalmanConfig(gravity_m_s2=gravity_m_s2))
+def passthrough_estimator(gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> PassthroughEstimator:
+    """A :class:`PassthroughEstimator` (the ``passthrough`` estimator's factory; gravity does not
+    enter)."""
+    return PassthroughEstimator()
+
+
+_ESTIMATORS.register(
+    "passthrough",
+    passthrough_estimator,
+    "the latest pose measurement as it is (for the ideal sensor's truth)",
+)
+_ESTIMATORS.register(
+    "kalman",
+    kalman_estimator,
+    "Kalman filter on position and velocity, error-state filter on the attitude",
 )

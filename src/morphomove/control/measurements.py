@@ -25,6 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.commands import BodyPose
+from morphomove.rotations import euler_zyx
+
 
 @dataclass(frozen=True, eq=False)
 class PoseMeasurement:
@@ -104,3 +107,19 @@ class OdometryMeasurement:
 
 Measurement = PoseMeasurement | ImuMeasurement | OdometryMeasurement
 """Any message a sensor sends."""
+
+
+def pose_of(t_s: float, position_m: NDArray[np.float64], rotation: NDArray[np.float64]) -> BodyPose:
+    """The :class:`~morphomove.control.commands.BodyPose` of a position (3,) [m] and a
+    body-to-world rotation (3, 3): yaw, roll and pitch [rad] as the twin reads them (z-y-x
+    Euler angles, :func:`morphomove.rotations.euler_zyx`)."""
+    yaw, roll, pitch = euler_zyx(rotation)
+    return BodyPose(
+        t_s=float(t_s),
+        x_m=float(position_m[0]),
+        y_m=float(position_m[1]),
+        z_m=float(position_m[2]),
+        yaw_rad=yaw,
+        roll_rad=roll,
+        pitch_rad=pitch,
+    )

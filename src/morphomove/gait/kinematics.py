@@ -61,6 +61,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from morphomove.errors import KinematicsError
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
+from morphomove.vehicle import hip_positions_m
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -207,13 +208,6 @@ def leg_ik_strict(
 
 
 # --------------------------------------------------------------------------- body frame
-def hip_positions_m(params: MorphoGearParams) -> FloatArray:
-    """(4, 3) float array [m]: each hip in the body frame, in :data:`LIMB_NAMES` order."""
-    az = np.asarray(params.limb_azimuth_rad, dtype=float)
-    r = params.hip_radius_m
-    return np.stack([r * np.cos(az), r * np.sin(az), np.zeros(4)], axis=-1)
-
-
 def _limb_index(limb: int | str) -> int:
     if isinstance(limb, str):
         if limb not in LIMB_NAMES:

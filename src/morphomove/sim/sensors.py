@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
-from morphomove.control.estimation import Estimator, make_estimator, so3_exp, so3_log
+from morphomove.control.estimation import Estimator, make_estimator
 from morphomove.control.measurements import (
     ImuMeasurement,
     Measurement,
@@ -46,6 +46,7 @@ from morphomove.control.measurements import (
     PoseMeasurement,
 )
 from morphomove.registry import Registry
+from morphomove.rotations import so3_exp, so3_log
 
 DEG = math.pi / 180.0
 

@@ -51,9 +51,9 @@ def test_controller_hover_balances_weight_and_corrects_an_offset():
 
 
 def test_cross_product_is_numpys_to_the_last_bit():
-    from morphomove.control.flight.cascaded import _cross
+    from morphomove.rotations import cross3
 
     rng = np.random.default_rng(3)
     for _ in range(200):
         a, b = rng.normal(size=3) * 10.0 ** rng.integers(-3, 3), rng.normal(size=3)
-        assert np.array_equal(_cross(a, b), np.cross(a, b))
+        assert np.array_equal(cross3(a, b), np.cross(a, b))

@@ -6,14 +6,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from morphomove.control.flight.dynamics import (
-    FlightModel,
-    quat_to_rotation,
-    rk_step,
-    rotation_to_quat,
-)
+from morphomove.control.flight.dynamics import FlightModel, quat_to_rotation, rk_step
 from morphomove.gait.kinematics import body_fk
 from morphomove.robot import DEFAULT_PARAMS
+from morphomove.rotations import rotation_to_quat
 
 ACCEL_TOL_M_S2 = 1e-9
 """Model vs MuJoCo, linear acceleration [m/s^2]: the same rigid-body physics, so round-off only

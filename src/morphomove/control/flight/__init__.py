@@ -18,7 +18,7 @@ from morphomove.control.flight.cascaded import (
     FlightOutput,
     VehicleParams,
 )
-from morphomove.control.flight.dynamics import FlightModel, MassModel
+from morphomove.control.flight.dynamics import FlightModel
 from morphomove.control.flight.mpc import FlightMPC, FlightMPCConfig
 from morphomove.control.flight.reference import (
     PolylineReference,
@@ -26,6 +26,7 @@ from morphomove.control.flight.reference import (
     RefPoint,
     polyline_reference,
 )
+from morphomove.vehicle import MassModel
 
 __all__ = [
     "Allocation",

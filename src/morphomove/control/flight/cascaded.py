@@ -21,8 +21,9 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.flight.allocation import Allocation, RotorLayout, allocate, mixer_matrix
-from morphomove.control.flight.dynamics import MassModel
 from morphomove.control.flight.reference import RefPoint
+from morphomove.rotations import cross3, vee
+from morphomove.vehicle import MassModel
 
 
 @dataclass(frozen=True)
@@ -86,18 +87,6 @@ class FlightOutput:
     wrench: NDArray[np.float64]
     allocation: Allocation
     desired_rotation: NDArray[np.float64]
-
-
-def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``a x b`` of two 3-vectors, the products written out: the same numbers as
-    ``np.cross`` without its general-shape machinery (a third of a flight tick's cost)."""
-    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
-    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _vee(m: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.array([m[2, 1], m[0, 2], m[1, 0]])
 
 
 class CascadedFlightController:
@@ -195,15 +184,15 @@ class CascadedFlightController:
         force = np.array([fxy[0], fxy[1], fz])
         b3 = force / np.linalg.norm(force)
         b1c = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
-        b2 = _cross(b3, b1c)
+        b2 = cross3(b3, b1c)
         b2 /= np.linalg.norm(b2)
-        b1 = _cross(b2, b3)
+        b1 = cross3(b2, b3)
         rd = np.column_stack([b1, b2, b3])
         r = state.rotation
         thrust = float(force @ r[:, 2]) * thrust_scale
-        e_r = 0.5 * _vee(rd.T @ r - r.T @ rd)
+        e_r = 0.5 * vee(rd.T @ r - r.T @ rd)
         w = state.omega_rad_s
-        tau = -self._kr * e_r - self._kw * w + _cross(w, self._inertia * w)
+        tau = -self._kr * e_r - self._kw * w + cross3(w, self._inertia * w)
         wrench = np.array([thrust, tau[0], tau[1], tau[2]])
         alloc = allocate(wrench, self.mixer, self.rotors.thrust_max_n, self.mixer_pinv)
         return FlightOutput(wrench=wrench, allocation=alloc, desired_rotation=rd)

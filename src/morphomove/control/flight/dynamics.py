@@ -37,192 +37,50 @@ rotors' (:class:`~morphomove.control.flight.allocation.RotorLayout`); the yaw re
 thrust ``k_Q`` is the twin's (:data:`~morphomove.sim.twin.model.ROTOR_TORQUE_PER_THRUST_M`,
 from APC-style 13x4.5 static data), carried in the same ``RotorLayout``.
 
-Mass properties: :class:`MassModel` holds the base and the twelve links (mass, centre of mass
-and inertia in each link's frame), read from the twin's compiled model
+Mass properties: :class:`~morphomove.vehicle.MassModel` (the base and the twelve links, with
+the chain's geometry from the robot parameters), read from the twin's compiled model
 (:func:`morphomove.sim.twin.state.flight_mass_model`, MuJoCo's own numbers from the MJCF that
-:mod:`morphomove.sim.twin.model` writes from :class:`~morphomove.robot.MorphoGearParams`), and
-the chain's geometry from the robot parameters: hip at
-:func:`~morphomove.gait.kinematics.hip_positions_m`, shoulder yaw ``theta0`` about body z after
-the limb's azimuth, hip and knee hinges about the leg plane's ``-y`` axis, knee ``l_F`` out
-along the femur (the forward kinematics of :mod:`morphomove.gait.kinematics`).
+:mod:`morphomove.sim.twin.model` writes from :class:`~morphomove.robot.MorphoGearParams`);
+``MassModel`` and ``limb_geometry`` are re-exported here from :mod:`morphomove.vehicle`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from morphomove import rotations
 from morphomove.control.flight.allocation import RotorLayout, mixer_matrix
-from morphomove.gait.kinematics import hip_positions_m
-from morphomove.robot import MorphoGearParams
+from morphomove.rotations import rotation_to_quat
+from morphomove.vehicle import MassModel, limb_geometry
+
+__all__ = [
+    "N_PARAMS",
+    "FlightModel",
+    "MassModel",
+    "flight_dynamics",
+    "limb_geometry",
+    "quat_to_rotation",
+    "rk_step",
+    "rotation_to_quat",
+]
 
 FloatArray = NDArray[np.float64]
 
 
-def _rot_z(a: float) -> FloatArray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot_neg_y(a: float) -> FloatArray:
-    """Rotation by ``a`` about ``-y`` (the hip and knee hinges' axis)."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
-
-
-@dataclass(frozen=True, eq=False)
-class MassModel:
-    """Mass properties of the flying robot: the base and four three-link limbs.
-
-    Attributes
-    ----------
-    base_mass_kg : mass of the base body [kg]
-    base_com_m : (3,) its centre of mass, body frame [m]
-    base_inertia_kg_m2 : (3, 3) its inertia about that centre, body axes [kg m^2]
-    hip_m : (4, 3) shoulder joints in the body frame [m]
-    azimuth_rad : (4,) each limb's azimuth (its leg plane at ``theta0 = 0``) [rad]
-    femur_m : (4,) hip-to-knee distance along the femur [m]
-    link_mass_kg : (4, 3) shoulder, femur, tibia (with its foot) masses [kg]
-    link_com_m : (4, 3, 3) each link's centre of mass in its own frame [m]
-    link_inertia_kg_m2 : (4, 3, 3, 3) each link's inertia about its centre, own axes [kg m^2]
-    standing_rad : (4, 3) the joint angles assumed when a state carries none [rad]
-    gravity_m_s2 : gravity [m/s^2]
-    """
-
-    base_mass_kg: float
-    base_com_m: FloatArray
-    base_inertia_kg_m2: FloatArray
-    hip_m: FloatArray
-    azimuth_rad: FloatArray
-    femur_m: FloatArray
-    link_mass_kg: FloatArray
-    link_com_m: FloatArray
-    link_inertia_kg_m2: FloatArray
-    standing_rad: FloatArray
-    gravity_m_s2: float = 9.81
-
-    @property
-    def mass_kg(self) -> float:
-        """Total mass [kg]."""
-        return float(self.base_mass_kg + self.link_mass_kg.sum())
-
-    def link_frames(self, joints_rad: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Origins (4, 3, 3) [m] and rotations (4, 3, 3, 3) of every link frame in the body
-        frame for the joint angles ``joints_rad`` (4, 3) or (12,) [rad]."""
-        q = np.asarray(joints_rad, dtype=float).reshape(4, 3)
-        pos = np.zeros((4, 3, 3))
-        rot = np.zeros((4, 3, 3, 3))
-        for i in range(4):
-            r0 = _rot_z(float(self.azimuth_rad[i]) + q[i, 0])
-            r1 = r0 @ _rot_neg_y(q[i, 1])
-            r2 = r1 @ _rot_neg_y(q[i, 2])
-            hip = self.hip_m[i]
-            pos[i] = [hip, hip, hip + r1[:, 0] * self.femur_m[i]]
-            rot[i] = [r0, r1, r2]
-        return pos, rot
-
-    def composite(self, joints_rad: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
-        """Centre of mass (3,) [m] and inertia about it (3, 3) [kg m^2], body frame, for the
-        joint angles ``joints_rad`` (``None``: :attr:`standing_rad`)."""
-        q = self.standing_rad if joints_rad is None else joints_rad
-        pos, rot = self.link_frames(q)
-        masses = [self.base_mass_kg]
-        coms = [np.asarray(self.base_com_m, dtype=float)]
-        inertias = [np.asarray(self.base_inertia_kg_m2, dtype=float)]
-        for i in range(4):
-            for j in range(3):
-                r = rot[i, j]
-                masses.append(float(self.link_mass_kg[i, j]))
-                coms.append(pos[i, j] + r @ self.link_com_m[i, j])
-                inertias.append(r @ self.link_inertia_kg_m2[i, j] @ r.T)
-        m = np.array(masses)
-        com = (m[:, None] * np.array(coms)).sum(0) / m.sum()
-        total = np.zeros((3, 3))
-        for mk, ck, ik in zip(m, coms, inertias, strict=True):
-            d = ck - com
-            total += ik + mk * (float(d @ d) * np.eye(3) - np.outer(d, d))
-        return com, total
-
-    def matched(self, mass_kg: float, inertia_kg_m2: ArrayLike) -> MassModel:
-        """This model made to agree with a vehicle estimate: every mass and inertia scaled by
-        ``mass_kg / self.mass_kg``, then the base's principal moments shifted so that the
-        standing composite's diagonal is ``inertia_kg_m2`` (3,) [kg m^2] (the flight
-        controller's belief about the robot, e.g. a drawn estimate error,
-        :class:`~morphomove.control.flight.cascaded.VehicleParams`); the limbs still move the
-        centre of mass and the inertia around it.
-
-        Raises
-        ------
-        ValueError
-            When the shift would leave the base's inertia not positive definite.
-        """
-        k = float(mass_kg) / self.mass_kg
-        scaled = replace(
-            self,
-            base_mass_kg=self.base_mass_kg * k,
-            base_inertia_kg_m2=self.base_inertia_kg_m2 * k,
-            link_mass_kg=self.link_mass_kg * k,
-            link_inertia_kg_m2=self.link_inertia_kg_m2 * k,
-        )
-        _, j_stand = scaled.composite()
-        shift = np.asarray(inertia_kg_m2, dtype=float).reshape(3) - np.diag(j_stand)
-        base = scaled.base_inertia_kg_m2 + np.diag(shift)
-        if np.any(np.linalg.eigvalsh(base) <= 0.0):
-            raise ValueError(
-                f"inertia estimate {inertia_kg_m2!r} leaves the base's inertia negative"
-            )
-        return replace(scaled, base_inertia_kg_m2=base)
-
-
-def limb_geometry(params: MorphoGearParams) -> dict[str, FloatArray]:
-    """The chain's geometry of :class:`MassModel` from the robot parameters: ``hip_m``,
-    ``azimuth_rad``, ``femur_m`` (Table I, :mod:`morphomove.gait.kinematics`)."""
-    return {
-        "hip_m": hip_positions_m(params),
-        "azimuth_rad": np.asarray(params.limb_azimuth_rad, dtype=float),
-        "femur_m": np.full(4, params.femur_m),
-    }
-
-
 # ----------------------------------------------------------------------------- the dynamics
 def quat_to_rotation(q: Any) -> Any:
-    """(3, 3) rotation of the unit quaternion ``q = (w, x, y, z)`` (NumPy or CasADi)."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
-    rows = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ]
+    """(3, 3) rotation of the unit quaternion ``q = (w, x, y, z)``: a NumPy array for a NumPy
+    ``q`` (:func:`morphomove.rotations.quat_to_rotation`), else a CasADi matrix of the same
+    expression (:func:`morphomove.rotations.quat_to_rotation_rows`)."""
     if isinstance(q, np.ndarray):
-        return np.array(rows, dtype=float)
+        return rotations.quat_to_rotation(q)
+    rows = rotations.quat_to_rotation_rows(q[0], q[1], q[2], q[3])
     return ca.vertcat(*[ca.horzcat(*r) for r in rows])
-
-
-def rotation_to_quat(rot: ArrayLike) -> FloatArray:
-    """Unit quaternion ``(w, x, y, z)`` (``w >= 0``) of a (3, 3) rotation matrix."""
-    r = np.asarray(rot, dtype=float)
-    tr = float(np.trace(r))
-    if tr > 0.0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        q = np.array(
-            [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
-        )
-    else:
-        i = int(np.argmax(np.diag(r)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(max(1.0 + r[i, i] - r[j, j] - r[k, k], 1e-300))
-        q = np.zeros(4)
-        q[0] = (r[k, j] - r[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (r[j, i] + r[i, j]) / s
-        q[1 + k] = (r[k, i] + r[i, k]) / s
-    q = q / np.linalg.norm(q)
-    return q if q[0] >= 0.0 else -q
 
 
 N_PARAMS = 1 + 3 + 9 + 9 + 3

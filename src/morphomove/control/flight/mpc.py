@@ -63,12 +63,12 @@ from morphomove.control.flight.cascaded import CascadedFlightController, FlightG
 from morphomove.control.flight.dynamics import (
     N_PARAMS,
     FlightModel,
-    MassModel,
     quat_to_rotation,
     rk_step,
 )
 from morphomove.control.flight.reference import RefPoint
 from morphomove.errors import ParameterError
+from morphomove.vehicle import MassModel
 
 log = logging.getLogger(__name__)
 

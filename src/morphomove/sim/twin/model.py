@@ -77,6 +77,7 @@ from typing import Any
 import numpy as np
 
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
+from morphomove.rotations import quat_axis, quat_mul
 from morphomove.sim.hardware import SERVO_STALL_TORQUE_NM, SERVO_STIFF_KP_NM_RAD
 from morphomove.sim.twin.imperfections import ImperfectionDraw
 from morphomove.world.grid import Box
@@ -306,24 +307,13 @@ def _obstacle_geoms(boxes: Sequence[Box]) -> list[str]:
     return out
 
 
-def _quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    )
-
-
 def shoulder_quat(azimuth_rad: float, tilt_x_rad: float, tilt_y_rad: float) -> tuple[float, ...]:
     """MuJoCo quaternion of a shoulder frame: the limb's ``azimuth_rad`` about body z, then the
-    mounting tilts about the leg frame's x and y axes [rad]."""
-    qz = (math.cos(azimuth_rad / 2), 0.0, 0.0, math.sin(azimuth_rad / 2))
-    qx = (math.cos(tilt_x_rad / 2), math.sin(tilt_x_rad / 2), 0.0, 0.0)
-    qy = (math.cos(tilt_y_rad / 2), 0.0, math.sin(tilt_y_rad / 2), 0.0)
-    return _quat_mul(_quat_mul(qz, qx), qy)
+    mounting tilts about the leg frame's x and y axes [rad] (``qz qx qy``)."""
+    q = quat_mul(
+        quat_mul(quat_axis(2, azimuth_rad), quat_axis(0, tilt_x_rad)), quat_axis(1, tilt_y_rad)
+    )
+    return tuple(float(v) for v in q)
 
 
 def _foot_geom(name: str, centre_m: float, foot: FootModel, friction: Sequence[float]) -> str:

@@ -83,7 +83,6 @@ from numpy.typing import NDArray
 from morphomove.control.base import FlightController, FlightState, make_flight_controller
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand, WalkCommand
 from morphomove.control.flight import ReferenceLimits, VehicleParams
-from morphomove.control.flight.dynamics import MassModel
 from morphomove.errors import ParameterError
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
@@ -111,6 +110,7 @@ from morphomove.sim.twin.state import (
 )
 from morphomove.sim.twin.walk import stream, walk_schedule
 from morphomove.status import ExitStatus
+from morphomove.vehicle import MassModel
 from morphomove.world.grid import Box
 
 TWIN_STANCE_CENTER_M = 0.055

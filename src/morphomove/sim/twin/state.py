@@ -23,9 +23,26 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
-from morphomove.control.flight.dynamics import MassModel, limb_geometry
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
+from morphomove.rotations import euler_zyx, quat_yaw, yaw_of
 from morphomove.sim.twin.model import TwinLayout
+from morphomove.vehicle import MassModel, limb_geometry
+
+__all__ = [
+    "TwinIndex",
+    "body_pose",
+    "composite_com_m",
+    "composite_inertia",
+    "feet_on_ground",
+    "flight_mass_model",
+    "flight_state",
+    "index_model",
+    "quat_yaw",
+    "robot_radius_m",
+    "rotation",
+    "tilt_rad",
+    "yaw_of",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,16 +77,6 @@ def index_model(model: Any, layout: TwinLayout) -> TwinIndex:
     )
 
 
-def yaw_of(rotation: NDArray[np.float64]) -> float:
-    """Heading [rad] of a (3, 3) body-to-world rotation."""
-    return math.atan2(rotation[1, 0], rotation[0, 0])
-
-
-def quat_yaw(yaw_rad: float) -> NDArray[np.float64]:
-    """MuJoCo quaternion ``(w, x, y, z)`` of a pure yaw [rad]."""
-    return np.array([math.cos(yaw_rad / 2), 0.0, 0.0, math.sin(yaw_rad / 2)])
-
-
 def rotation(data: Any, index: TwinIndex) -> NDArray[np.float64]:
     """(3, 3) body-to-world rotation of the base (a copy)."""
     return data.xmat[index.base_body].reshape(3, 3).copy()
@@ -78,15 +85,13 @@ def rotation(data: Any, index: TwinIndex) -> NDArray[np.float64]:
 def body_pose(data: Any, index: TwinIndex, stand_z_m: float) -> BodyPose:
     """The body pose: ``x, y`` of the body centre, ``z`` above the standing height ``stand_z_m``
     [m] (the plan's convention, see :mod:`morphomove.sim.twin.plant`), yaw, roll, pitch [rad]."""
-    rot = rotation(data, index)
-    roll = math.atan2(rot[2, 1], rot[2, 2])
-    pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
+    yaw, roll, pitch = euler_zyx(rotation(data, index))
     return BodyPose(
         t_s=float(data.time),
         x_m=float(data.qpos[0]),
         y_m=float(data.qpos[1]),
         z_m=float(data.qpos[2] - stand_z_m),
-        yaw_rad=yaw_of(rot),
+        yaw_rad=yaw,
         roll_rad=roll,
         pitch_rad=pitch,
     )
@@ -174,10 +179,10 @@ def _body_inertia(model: Any, body: int) -> NDArray[np.float64]:
 def flight_mass_model(
     model: Any, params: MorphoGearParams, standing_rad: NDArray[np.float64]
 ) -> MassModel:
-    """The :class:`~morphomove.control.flight.dynamics.MassModel` of a twin ``MjModel``: the
+    """The :class:`~morphomove.vehicle.MassModel` of a twin ``MjModel``: the
     base's and every link's mass, centre of mass and inertia as MuJoCo compiled them (from the
     geoms :mod:`~morphomove.sim.twin.model` writes), the chain's geometry from ``params``
-    (:func:`~morphomove.control.flight.dynamics.limb_geometry`), ``standing_rad`` (4, 3) [rad]
+    (:func:`~morphomove.vehicle.limb_geometry`), ``standing_rad`` (4, 3) [rad]
     the pose assumed when a flight state carries no joint angles. A drawn model's link-length
     and mounting errors are not in the chain (the controller knows the nominal robot)."""
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
