@@ -279,6 +279,20 @@ def body_fk(angles_rad: ArrayLike, params: MorphoGearParams) -> FloatArray:
     )
 
 
+def leg_plane_to_body_m(
+    leg_x_m: ArrayLike, leg_z_m: ArrayLike, params: MorphoGearParams
+) -> FloatArray:
+    """Feet in the body frame (..., 4, 3) [m] from their leg-plane coordinates ``x`` (outward)
+    and ``z`` (..., 4) [m] with the shoulders at ``theta0 = 0``: the hip plus ``x`` along the
+    limb's azimuth, ``z`` up."""
+    x, z = np.asarray(leg_x_m, dtype=float), np.asarray(leg_z_m, dtype=float)
+    hips = hip_positions_m(params)
+    az = np.asarray(params.limb_azimuth_rad, dtype=float)
+    return np.stack(
+        [hips[:, 0] + x * np.cos(az), hips[:, 1] + x * np.sin(az), hips[:, 2] + z], axis=-1
+    )
+
+
 @dataclass(frozen=True)
 class LimbIK:
     """Result of :func:`limb_ik_body`: body-frame IK of one limb for ``N`` points.

@@ -52,8 +52,6 @@ at ``x_c`` back to it, one pair at a time (``lead_out``), with no body motion.
 
 from __future__ import annotations
 
-import bisect
-import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -62,8 +60,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from morphomove.errors import KinematicsError, ParameterError
-from morphomove.gait.kinematics import hip_positions_m, leg_ik
+from morphomove.gait.kinematics import leg_ik, leg_plane_to_body_m
 from morphomove.gait.params import DEFAULT_GAIT, GaitParams
+from morphomove.gait.schedule_types import PHASE_LABELS, GaitState, JointSchedule
+from morphomove.gait.stance import limb_pair_signs, stance_fits, standing_pose_rad
 from morphomove.gait.stepping import PAIR_SIGNS, rollout
 from morphomove.gait.trajectory import (
     check_step_length,
@@ -76,194 +76,18 @@ from morphomove.robot import DEFAULT_PARAMS, DIAGONAL_PAIRS, LIMB_NAMES, MorphoG
 
 FloatArray = NDArray[np.float64]
 
-PHASE_LABELS: tuple[str, ...] = ("stand", "lead_in", "walk", "lead_out")
-"""Values of :attr:`JointSchedule.phase`."""
+__all__ = [
+    "GROUND_TOL_M",
+    "PHASE_LABELS",
+    "GaitState",
+    "JointSchedule",
+    "build_schedule",
+    "limb_pair_signs",
+    "stance_fits",
+    "standing_pose_rad",
+]
 
 GROUND_TOL_M = 1e-9
-
-
-# --------------------------------------------------------------------------- geometry
-def limb_pair_signs(params: MorphoGearParams) -> FloatArray:
-    """(4,) ``sigma`` per limb: +1 if its outward axis is its pair's direction, -1 if opposite.
-
-    The canter gait needs every limb on its pair's diagonal (X layout, ``theta0 = 0``); any
-    other layout raises :class:`ParameterError`.
-    """
-    theta = params.diagonal_angle_rad
-    sig = np.zeros(4)
-    for p, limbs in enumerate(DIAGONAL_PAIRS):
-        d = np.array([math.cos(theta), PAIR_SIGNS[p] * math.sin(theta)])
-        for i in limbs:
-            az = params.limb_azimuth_rad[i]
-            s = float(np.dot(d, [math.cos(az), math.sin(az)]))
-            if abs(abs(s) - 1.0) > 1e-9:
-                raise ParameterError(
-                    f"limb {LIMB_NAMES[i]} (azimuth {math.degrees(az):.1f} deg) is not on the "
-                    f"diagonal of pair {p} (direction {math.degrees(PAIR_SIGNS[p] * theta):.1f} "
-                    "deg); the canter gait needs limbs at theta, 180-theta, 180+theta, 360-theta",
-                    "limb_azimuth_rad",
-                )
-            sig[i] = math.copysign(1.0, s)
-    return sig
-
-
-def stance_fits(
-    offsets_m: ArrayLike,
-    step_m: float,
-    pair: int,
-    sigma: ArrayLike,
-    max_step_m: float,
-) -> bool:
-    """True when pair ``pair`` can push a stance of ``step_m`` from where its feet stand.
-
-    The feet of the pair (``offsets_m``: (4,) leg-plane ``x`` minus ``x_c`` [m]) move by
-    ``-sigma_i step_m`` during the stance; it fits when both ends stay within
-    ``|offset| <= max_step_m / 2``, the band every loop of :mod:`morphomove.gait.trajectory`
-    lies in (its placement makes every stance point and every swing between two of them
-    reachable and inside the joint limits). ``sigma``: (4,) from :func:`limb_pair_signs`.
-    """
-    off = np.asarray(offsets_m, dtype=float).reshape(4)
-    sig = np.asarray(sigma, dtype=float).reshape(4)
-    half = 0.5 * max_step_m + 1e-9
-    for i in DIAGONAL_PAIRS[pair]:
-        if abs(off[i]) > half or abs(off[i] - sig[i] * step_m) > half:
-            return False
-    return True
-
-
-def standing_pose_rad(
-    params: MorphoGearParams = DEFAULT_PARAMS, gait: GaitParams = DEFAULT_GAIT
-) -> FloatArray:
-    """(4, 3) joint angles ``(theta0, theta1, theta2)`` with every foot at ``(x_c, -H)``.
-
-    For Table I this is ``theta1 = -51.4 deg, theta2 = -61.6 deg``. (The authors' own standing
-    pose, -30 / -60 deg, puts the feet at ``z = -0.283 m`` with Table I's lengths, not at
-    ``-H``; starting the walk from it would need a vertical transition first.)
-    """
-    xc = stance_center_m(params, gait)
-    ik = leg_ik(np.array([[xc, -params.body_height_m]]), params).require_valid(
-        params, "standing pose"
-    )
-    pose = np.zeros((4, 3))
-    pose[:, 1] = ik.theta1_rad[0]
-    pose[:, 2] = ik.theta2_rad[0]
-    return pose
-
-
-# --------------------------------------------------------------------------- state / result
-@dataclass(frozen=True)
-class GaitState:
-    """Where the feet are between sub-steps, to chain schedules.
-
-    Attributes
-    ----------
-    offsets_m : (4,) leg-plane ``x`` of each foot minus ``x_c`` [m] (all feet on the ground)
-    next_pair : the pair that performs the next stance (0 or 1)
-    last_step_m : length of the last stance of each pair [m], indexed by pair
-    """
-
-    offsets_m: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
-    next_pair: int = 0
-    last_step_m: tuple[float, float] = (0.0, 0.0)
-
-    @property
-    def standing(self) -> bool:
-        """True when every foot is at the neutral position."""
-        return all(abs(o) < 1e-12 for o in self.offsets_m)
-
-
-@dataclass(frozen=True)
-class JointSchedule:
-    """Time-stamped joint targets of all 12 joints, plus what the body is expected to do.
-
-    Attributes
-    ----------
-    times_s : (T,) strictly increasing sample times [s], from ``t0_s``
-    angles_rad : (T, 4, 3) targets ``(theta0, theta1, theta2)`` per limb, :data:`LIMB_NAMES`
-        order [rad]
-    phase : (T,) labels from :data:`PHASE_LABELS`
-    stance_pair : (T,) int: the pair whose feet push (0 or 1); -1 while all four stand
-    substep_index : (T,) int: index into ``step_lengths_m`` of the running sub-step, else -1
-    feet_body_m : (T, 4, 3) targeted feet in the body frame [m]
-    on_ground : (T, 4) bool: the foot target is on the ground (``z = -H``)
-    body_xy_m : (T, 2) expected body position in the frame of the body at ``t0_s`` [m]: the
-        stepping model (eq. (X)) interpolated with the same time profile as the feet, so stance
-        feet are fixed in that frame
-    step_lengths_m : (K,) the signed sub-step lengths
-    pairs : (K,) pair performing each sub-step
-    substep_start_s, substep_end_s : (K,) [s]
-    substep_displacement_m : (K, 2) body displacement of each sub-step [m] (stepping model,
-        body frame at ``t0_s``)
-    end_state : :class:`GaitState` at the end (to chain the next schedule)
-    """
-
-    times_s: FloatArray
-    angles_rad: FloatArray
-    phase: NDArray[np.str_]
-    stance_pair: NDArray[np.int64]
-    substep_index: NDArray[np.int64]
-    feet_body_m: FloatArray
-    on_ground: NDArray[np.bool_]
-    body_xy_m: FloatArray
-    step_lengths_m: FloatArray
-    pairs: NDArray[np.int64]
-    substep_start_s: FloatArray
-    substep_end_s: FloatArray
-    substep_displacement_m: FloatArray
-    end_state: GaitState
-
-    @property
-    def duration_s(self) -> float:
-        """``times_s[-1] - times_s[0]`` [s]."""
-        return float(self.times_s[-1] - self.times_s[0])
-
-    def _interp(self, values: FloatArray, t: ArrayLike) -> FloatArray:
-        if isinstance(t, (float, int)) and self.times_s.size > 1:
-            return self._interp_scalar(values, float(t))
-        ts = np.asarray(t, dtype=float)
-        flat = ts.reshape(-1)
-        tt = self.times_s
-        if tt.size == 1:
-            out = np.repeat(values[:1], flat.size, axis=0)
-        else:
-            tc = np.clip(flat, tt[0], tt[-1])
-            j = np.clip(np.searchsorted(tt, tc, side="right") - 1, 0, tt.size - 2)
-            w = (tc - tt[j]) / (tt[j + 1] - tt[j])
-            shape = (-1,) + (1,) * (values.ndim - 1)
-            out = values[j] + (values[j + 1] - values[j]) * w.reshape(shape)
-        return out.reshape(ts.shape + values.shape[1:])
-
-    def _interp_scalar(self, values: FloatArray, t: float) -> FloatArray:
-        """:meth:`_interp` at one time, in scalar arithmetic (the same numbers: clamp, the
-        right-sided search, the weight and the blend as the array path computes them), as the
-        twin's control loop asks for one tick's targets 250 times per simulated second."""
-        tt: list[float] = self._times_list
-        tc = min(max(t, tt[0]), tt[-1])
-        j = min(max(bisect.bisect_right(tt, tc) - 1, 0), len(tt) - 2)
-        w = (tc - tt[j]) / (tt[j + 1] - tt[j])
-        return values[j] + (values[j + 1] - values[j]) * w
-
-    @functools.cached_property
-    def _times_list(self) -> list[float]:
-        """:attr:`times_s` as a list of floats, for :func:`bisect.bisect_right`."""
-        return [float(v) for v in self.times_s]
-
-    def at(self, t_s: ArrayLike) -> FloatArray:
-        """Joint targets at time(s) ``t_s``, linearly interpolated, clamped to the ends.
-
-        Parameters
-        ----------
-        t_s : scalar or (M,) times [s]
-
-        Returns
-        -------
-        (4, 3) or (M, 4, 3) float array [rad].
-        """
-        return self._interp(self.angles_rad, t_s)
-
-    def body_xy_at(self, t_s: ArrayLike) -> FloatArray:
-        """Expected body position at ``t_s``: (2,) or (M, 2) [m], frame of the body at t0."""
-        return self._interp(self.body_xy_m, t_s)
 
 
 # --------------------------------------------------------------------------- builder
@@ -491,6 +315,16 @@ def _joint_targets(
     return angles
 
 
+def _end_state(samples: _Samples, next_pair: int) -> GaitState:
+    """The :class:`GaitState` after the last sample (feet offsets, last stance lengths)."""
+    offsets, last_step = samples.offsets, samples.last_step
+    return GaitState(
+        offsets_m=(float(offsets[0]), float(offsets[1]), float(offsets[2]), float(offsets[3])),
+        next_pair=int(next_pair),
+        last_step_m=(float(last_step[0]), float(last_step[1])),
+    )
+
+
 def build_schedule(
     step_lengths_m: Sequence[float] | ArrayLike,
     first_pair: int = 0,
@@ -527,7 +361,6 @@ def build_schedule(
         step_lengths_m, first_pair, params, gait, start, next_step_m
     )
     sigma = limb_pair_signs(params)
-    H = params.body_height_m
     K = steps.size
     pairs = (np.arange(K) + first_pair) % 2
     offsets0 = np.array(start.offsets_m if start is not None else (0.0,) * 4, dtype=float)
@@ -543,33 +376,22 @@ def build_schedule(
     corners, body_xy = _body_motion(slots, first_pair, samples, params)
     angles = _joint_targets(X, Z, times, samples.phase, params)
 
-    hips = hip_positions_m(params)
-    az = np.asarray(params.limb_azimuth_rad, dtype=float)
-    feet = np.stack(
-        [hips[:, 0] + X * np.cos(az), hips[:, 1] + X * np.sin(az), hips[:, 2] + Z], axis=-1
-    )
     walk_slots = [j for j, sl in enumerate(slots) if sl.substep >= 0]
     sub_start = np.array([samples.starts_s[j] for j in walk_slots], dtype=float)
     disp = np.array([corners[j + 1] - corners[j] for j in walk_slots], dtype=float).reshape(-1, 2)
-    offsets, last_step = samples.offsets, samples.last_step
-    end_state = GaitState(
-        offsets_m=(float(offsets[0]), float(offsets[1]), float(offsets[2]), float(offsets[3])),
-        next_pair=int((first_pair + K) % 2),
-        last_step_m=(float(last_step[0]), float(last_step[1])),
-    )
     return JointSchedule(
         times_s=times,
         angles_rad=angles,
         phase=np.asarray(samples.phase),
         stance_pair=np.asarray(samples.stance_pair, dtype=np.int64),
         substep_index=np.asarray(samples.sub_idx, dtype=np.int64),
-        feet_body_m=feet,
-        on_ground=Z <= -H + GROUND_TOL_M,
+        feet_body_m=leg_plane_to_body_m(X, Z, params),
+        on_ground=-params.body_height_m + GROUND_TOL_M >= Z,
         body_xy_m=body_xy,
         step_lengths_m=steps.copy(),
         pairs=pairs.astype(np.int64),
         substep_start_s=sub_start,
         substep_end_s=sub_start + gait.substep_s,
         substep_displacement_m=disp,
-        end_state=end_state,
+        end_state=_end_state(samples, (first_pair + K) % 2),
     )

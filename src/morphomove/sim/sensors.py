@@ -21,14 +21,15 @@ Built-in sensors (:func:`make_sensor`):
 The MorphoGear papers do not say how the real robot's pose was measured (motion capture,
 odometry or none; /work/shared/docs/morphogear-facts.md), so ``mocap``, the default, is an
 assumption: a laboratory with motion capture, as most legged and aerial robot labs test in.
-Sources and derivations are beside each constant; the page ``docs/models/sensing.md``
-collects them.
+The sensors' parameters (:class:`MocapSpec`, :class:`ImuSpec`, :class:`EncoderSpec`) are in
+:mod:`morphomove.sim.sensor_specs`, the true state (:class:`TrueState`, :class:`TruthBuffer`) in
+:mod:`morphomove.sim.truth`; both are importable from here. Sources and derivations are beside
+each constant; the page ``docs/models/sensing.md`` collects them.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -47,168 +48,27 @@ from morphomove.control.measurements import (
 )
 from morphomove.registry import Registry
 from morphomove.rotations import so3_exp, so3_log
+from morphomove.sim.sensor_specs import DEG, EncoderSpec, ImuSpec, MocapSpec
+from morphomove.sim.truth import TrueState, TruthBuffer
 
-DEG = math.pi / 180.0
-
-
-@dataclass(frozen=True, eq=False)
-class TrueState:
-    """The simulator's state of the body at ``t_s`` [s], as a plant hands it to its sensor.
-
-    Attributes
-    ----------
-    t_s : simulator time [s]
-    position_m : (3,) body centre, world [m]
-    rotation : (3, 3) body-to-world rotation
-    velocity_m_s : (3,) world velocity [m/s]
-    omega_rad_s : (3,) angular rate, body frame [rad/s]
-    attitude_rad : (yaw, roll, pitch) of ``rotation`` as the plant reads them [rad] (``None``:
-        from ``rotation``); the ``ideal`` sensor passes them on
-    """
-
-    t_s: float
-    position_m: NDArray[np.float64]
-    rotation: NDArray[np.float64]
-    velocity_m_s: NDArray[np.float64]
-    omega_rad_s: NDArray[np.float64]
-    attitude_rad: tuple[float, float, float] | None = None
-
-
-class TruthBuffer:
-    """The last ``size`` true states, to read the state at a past capture time."""
-
-    def __init__(self, size: int = 64) -> None:
-        self._states: deque[TrueState] = deque(maxlen=size)
-
-    def clear(self) -> None:
-        """Forget every state (a new run)."""
-        self._states.clear()
-
-    def push(self, state: TrueState) -> None:
-        """Append the newest state."""
-        self._states.append(state)
-
-    @property
-    def latest(self) -> TrueState:
-        """The newest state."""
-        return self._states[-1]
-
-    @property
-    def previous(self) -> TrueState | None:
-        """The state before the newest, or ``None``."""
-        return self._states[-2] if len(self._states) > 1 else None
-
-    def at(self, t_s: float) -> TrueState | None:
-        """The state at ``t_s`` [s]: position and velocity interpolated linearly between the
-        two states around it (exact for the kinematic plant, whose samples move linearly),
-        the attitude and rate of the later one; ``None`` before the oldest state held."""
-        states = self._states
-        if not states or t_s < states[0].t_s - 1e-12:
-            return None
-        for i in range(len(states) - 1, -1, -1):
-            s0 = states[i]
-            if s0.t_s <= t_s + 1e-12:
-                if i == len(states) - 1 or abs(s0.t_s - t_s) <= 1e-12:
-                    return s0
-                s1 = states[i + 1]
-                f = (t_s - s0.t_s) / (s1.t_s - s0.t_s)
-                return TrueState(
-                    t_s,
-                    s0.position_m + f * (s1.position_m - s0.position_m),
-                    s1.rotation,
-                    s0.velocity_m_s + f * (s1.velocity_m_s - s0.velocity_m_s),
-                    s1.omega_rad_s,
-                )
-        return None  # pragma: no cover - the first check returns before
-
-
-@dataclass(frozen=True)
-class MocapSpec:
-    """A motion-capture system streaming the body's rigid-body pose to the robot.
-
-    Defaults: an OptiTrack Prime 13 / Vicon Vantage class system (data sheets: 240 Hz / up to
-    330 Hz at full resolution, sub-millimetre marker accuracy, a few milliseconds from exposure
-    to the solved pose). Assumptions, since the robot's papers name no system:
-
-    Attributes
-    ----------
-    rate_hz : poses per second [Hz]: 120, a common streaming rate in aerial-robot labs (half
-        the Prime 13's 240 Hz; the ROS link, not the cameras, limits it)
-    position_sigma_m : std of each position component [m]: 0.3 mm, the rigid-body jitter of a
-        marker set seen by several cameras (the data sheets quote +-0.2 mm per marker)
-    angle_sigma_rad : std of each orientation-error component [rad]: 0.1 deg (0.3 mm of
-        marker jitter over a ~0.2 m marker base is 0.09 deg)
-    latency_s : capture to arrival at the robot [s]: 5 ms for the cameras and the solver plus
-        10 ms for the ROS bridge and the Wi-Fi link, 15 ms in all
-    """
-
-    rate_hz: float = 120.0
-    position_sigma_m: float = 0.3e-3
-    angle_sigma_rad: float = 0.1 * DEG
-    latency_s: float = 0.015
-
-    @property
-    def period_s(self) -> float:
-        """Time between two captures [s]."""
-        return 1.0 / self.rate_hz
-
-
-@dataclass(frozen=True)
-class ImuSpec:
-    """A MEMS IMU on the flight computer. Defaults: Bosch BMI088 (data sheet
-    BST-BMI088-DS001, typical values), the IMU of the Pixhawk-class flight controllers.
-
-    Attributes
-    ----------
-    gyro_density_rad_s_sqrt_hz : gyro noise density, 0.014 deg/s/sqrt(Hz)
-    gyro_bias_rad_s : residual gyro bias per axis (std) [rad/s]: the data sheet's bias
-        stability, 2 deg/h, the offset itself calibrated standing before the run
-    accel_density_m_s2_sqrt_hz : accelerometer noise density, 175 ug/sqrt(Hz)
-    accel_bias_m_s2 : residual accelerometer bias per axis (std) [m/s^2]: 0.2 mg, the offset's
-        temperature drift (0.2 mg/K, data sheet TCO) over ~1 K after the calibration
-    """
-
-    gyro_density_rad_s_sqrt_hz: float = 0.014 * DEG
-    gyro_bias_rad_s: float = 2.0 * DEG / 3600.0
-    accel_density_m_s2_sqrt_hz: float = 175e-6 * 9.80665
-    accel_bias_m_s2: float = 0.2e-3 * 9.80665
-
-
-@dataclass(frozen=True)
-class EncoderSpec:
-    """The joint encoders leg odometry reads. Default: Dynamixel servos' contactless absolute
-    encoders, 4096 pulses per revolution.
-
-    Attributes
-    ----------
-    counts_per_rev : encoder resolution; one count is 2 pi / 4096 = 1.53 mrad, a uniform
-        quantisation error of std 1.53 / sqrt(12) = 0.44 mrad
-    lever_m : distance from a joint to the foot the error acts over [m]: 0.33 m, the hip to
-        foot lever (0.31 m below, 0.06-0.18 m out)
-    stance_width_m : distance between a stance pair's feet [m] (2 x (0.12 + 0.13) m), which
-        turns foot errors into a heading error
-    """
-
-    counts_per_rev: int = 4096
-    lever_m: float = 0.33
-    stance_width_m: float = 0.5
-
-    @property
-    def resolution_rad(self) -> float:
-        """One encoder count [rad]."""
-        return 2.0 * math.pi / self.counts_per_rev
-
-    def substep_sigma(self) -> tuple[float, float]:
-        """(std of each horizontal component [m], of the heading [rad]) of one sub-step's leg
-        odometry: per foot three joints of ``lever_m * resolution / sqrt(12)``
-        (x sqrt(3)); a stroke is the difference of two readings (x sqrt(2)); the body is the
-        mean of the two stance feet (/ sqrt(2)); the heading is the difference of the two
-        feet's lateral errors over ``stance_width_m`` (x sqrt(2) / width). 0.25 mm and
-        1.0 mrad for the defaults."""
-        foot = self.lever_m * self.resolution_rad / math.sqrt(12.0) * math.sqrt(3.0)
-        xy = foot * math.sqrt(2.0) / math.sqrt(2.0)
-        yaw = foot * math.sqrt(2.0) * math.sqrt(2.0) / self.stance_width_m
-        return xy, yaw
+__all__ = [
+    "DEFAULT_SENSOR",
+    "DEG",
+    "EncoderSpec",
+    "IdealSensor",
+    "ImuSpec",
+    "MocapSensor",
+    "MocapSpec",
+    "OnboardSensor",
+    "PoseSensor",
+    "Sensing",
+    "SensorFactory",
+    "TrueState",
+    "TruthBuffer",
+    "make_sensor",
+    "register_sensor",
+    "sensor_names",
+]
 
 
 @runtime_checkable
@@ -496,6 +356,10 @@ class Sensing:
         return self.estimator.flight_state()
 
 
-register_sensor("ideal", IdealSensor)
-register_sensor("mocap", MocapSensor)
-register_sensor("onboard", OnboardSensor)
+_SENSORS.register("ideal", IdealSensor, "the true state every tick, no noise, no latency")
+_SENSORS.register(
+    "mocap", MocapSensor, "motion-capture poses with latency plus the flight computer's IMU"
+)
+_SENSORS.register(
+    "onboard", OnboardSensor, "the IMU plus leg odometry from the joint encoders, no absolute pose"
+)

@@ -1,0 +1,102 @@
+"""The sensors' parameters: a motion-capture system, the flight computer's IMU and the joint
+encoders leg odometry reads, each from its data sheet (sources beside every default; the page
+``docs/models/sensing.md`` collects them). The sensor models of :mod:`morphomove.sim.sensors`
+draw their noise from these.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+DEG = math.pi / 180.0
+"""One degree [rad]."""
+
+
+@dataclass(frozen=True)
+class MocapSpec:
+    """A motion-capture system streaming the body's rigid-body pose to the robot.
+
+    Defaults: an OptiTrack Prime 13 / Vicon Vantage class system (data sheets: 240 Hz / up to
+    330 Hz at full resolution, sub-millimetre marker accuracy, a few milliseconds from exposure
+    to the solved pose). Assumptions, since the robot's papers name no system:
+
+    Attributes
+    ----------
+    rate_hz : poses per second [Hz]: 120, a common streaming rate in aerial-robot labs (half
+        the Prime 13's 240 Hz; the ROS link, not the cameras, limits it)
+    position_sigma_m : std of each position component [m]: 0.3 mm, the rigid-body jitter of a
+        marker set seen by several cameras (the data sheets quote +-0.2 mm per marker)
+    angle_sigma_rad : std of each orientation-error component [rad]: 0.1 deg (0.3 mm of
+        marker jitter over a ~0.2 m marker base is 0.09 deg)
+    latency_s : capture to arrival at the robot [s]: 5 ms for the cameras and the solver plus
+        10 ms for the ROS bridge and the Wi-Fi link, 15 ms in all
+    """
+
+    rate_hz: float = 120.0
+    position_sigma_m: float = 0.3e-3
+    angle_sigma_rad: float = 0.1 * DEG
+    latency_s: float = 0.015
+
+    @property
+    def period_s(self) -> float:
+        """Time between two captures [s]."""
+        return 1.0 / self.rate_hz
+
+
+@dataclass(frozen=True)
+class ImuSpec:
+    """A MEMS IMU on the flight computer. Defaults: Bosch BMI088 (data sheet
+    BST-BMI088-DS001, typical values), the IMU of the Pixhawk-class flight controllers.
+
+    Attributes
+    ----------
+    gyro_density_rad_s_sqrt_hz : gyro noise density, 0.014 deg/s/sqrt(Hz)
+    gyro_bias_rad_s : residual gyro bias per axis (std) [rad/s]: the data sheet's bias
+        stability, 2 deg/h, the offset itself calibrated standing before the run
+    accel_density_m_s2_sqrt_hz : accelerometer noise density, 175 ug/sqrt(Hz)
+    accel_bias_m_s2 : residual accelerometer bias per axis (std) [m/s^2]: 0.2 mg, the offset's
+        temperature drift (0.2 mg/K, data sheet TCO) over ~1 K after the calibration
+    """
+
+    gyro_density_rad_s_sqrt_hz: float = 0.014 * DEG
+    gyro_bias_rad_s: float = 2.0 * DEG / 3600.0
+    accel_density_m_s2_sqrt_hz: float = 175e-6 * 9.80665
+    accel_bias_m_s2: float = 0.2e-3 * 9.80665
+
+
+@dataclass(frozen=True)
+class EncoderSpec:
+    """The joint encoders leg odometry reads. Default: Dynamixel servos' contactless absolute
+    encoders, 4096 pulses per revolution.
+
+    Attributes
+    ----------
+    counts_per_rev : encoder resolution; one count is 2 pi / 4096 = 1.53 mrad, a uniform
+        quantisation error of std 1.53 / sqrt(12) = 0.44 mrad
+    lever_m : distance from a joint to the foot the error acts over [m]: 0.33 m, the hip to
+        foot lever (0.31 m below, 0.06-0.18 m out)
+    stance_width_m : distance between a stance pair's feet [m] (2 x (0.12 + 0.13) m), which
+        turns foot errors into a heading error
+    """
+
+    counts_per_rev: int = 4096
+    lever_m: float = 0.33
+    stance_width_m: float = 0.5
+
+    @property
+    def resolution_rad(self) -> float:
+        """One encoder count [rad]."""
+        return 2.0 * math.pi / self.counts_per_rev
+
+    def substep_sigma(self) -> tuple[float, float]:
+        """(std of each horizontal component [m], of the heading [rad]) of one sub-step's leg
+        odometry: per foot three joints of ``lever_m * resolution / sqrt(12)``
+        (x sqrt(3)); a stroke is the difference of two readings (x sqrt(2)); the body is the
+        mean of the two stance feet (/ sqrt(2)); the heading is the difference of the two
+        feet's lateral errors over ``stance_width_m`` (x sqrt(2) / width). 0.25 mm and
+        1.0 mrad for the defaults."""
+        foot = self.lever_m * self.resolution_rad / math.sqrt(12.0) * math.sqrt(3.0)
+        xy = foot * math.sqrt(2.0) / math.sqrt(2.0)
+        yaw = foot * math.sqrt(2.0) * math.sqrt(2.0) / self.stance_width_m
+        return xy, yaw
