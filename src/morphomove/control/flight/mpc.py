@@ -26,14 +26,14 @@ solution shifted by one stage (the warm start), with the Gauss-Newton Hessian ``
 cost's residuals (first derivatives only), and solves that QP with HPIPM, whose Riccati-based
 interior point exploits the stage structure (variables ``u0 x1 u1 ... xN``, the measured state
 a parameter; per stage the dynamics' gap, then the tilt rows): ``O(N (nx + nu)^3)`` per
-iteration, three iterations per QP in flight. Why not an NLP solver to convergence: fatrop
-(also shipped with CasADi, structure-exploiting) needs the exact Hessian of the Lagrangian of
-the discretised model, and solving to convergence took 80-120 ms a step here, twenty times the
-budget; one Gauss-Newton step costs about 2 ms and its first-stage thrusts differ from IPOPT's
-converged ones by a median 0.001 N over the benchmark's flights. The problem, its derivative
-functions and the QP solver are built once per controller (``__init__``), with the state,
-reference and mass properties as parameters. ``solver="ipopt"`` builds the same problem as an
-NLP for IPOPT (the benchmark's peer).
+iteration. Why not an NLP solver to convergence: fatrop (also shipped with CasADi,
+structure-exploiting) needs the exact Hessian of the Lagrangian of the discretised model, and
+solving to convergence at every control period costs many QP-sized iterations, where the RTI
+scheme spends one; its first-stage thrusts stay close to IPOPT's converged ones (the benchmark
+``benchmarks/bench_flight_mpc.py`` compares the two). The problem, its derivative functions and
+the QP solver are built once per controller (``__init__``, :mod:`~.mpc_problem`), with the
+state, reference and mass properties as parameters. ``solver="ipopt"`` builds the same problem
+as an NLP for IPOPT (the benchmark's peer).
 
 Fallback: a solve that fails (HPIPM's status not success, an exception, or a non-finite
 answer) is counted in :attr:`FlightMPC.failures` and logged once per flight (one warning line);
@@ -51,121 +51,42 @@ import logging
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
 
-import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.flight.allocation import RotorLayout
 from morphomove.control.flight.cascaded import CascadedFlightController, FlightGains, VehicleParams
-from morphomove.control.flight.dynamics import (
-    N_PARAMS,
-    FlightModel,
-    quat_to_rotation,
-    rk_step,
+from morphomove.control.flight.dynamics import N_PARAMS, FlightModel
+from morphomove.control.flight.mpc_problem import (
+    DEFAULT_MPC_CONFIG,
+    QP_FEASIBILITY_TOL,
+    QP_INF,
+    REGULARISATION,
+    FlightMPCConfig,
+    MPCProblem,
+    build_problem,
+    tilt_octagon_bound,
 )
 from morphomove.control.flight.reference import RefPoint
 from morphomove.errors import ParameterError
 from morphomove.vehicle import MassModel
 
+__all__ = [
+    "QP_FEASIBILITY_TOL",
+    "QP_INF",
+    "REGULARISATION",
+    "FlightMPC",
+    "FlightMPCConfig",
+    "MPCProblem",
+    "SolveRecord",
+    "tilt_octagon_bound",
+]
+
 log = logging.getLogger(__name__)
 
-QP_INF = 1e4
-"""What HPIPM is given for an unbounded variable (its interface turns infinities into this
-number, default 1e8, and keeps them as bounds: 1e8 stalls its interior point at the iteration
-cap; 1e4, far beyond any state of a flight, converges in 6-7 iterations)."""
-
-QP_FEASIBILITY_TOL = 1e-6
-"""A QP step counts as solved when it meets the linearised dynamics and tilt constraints to
-this (the gaps in [m], [m/s], quaternion units, [rad/s], [N]; the tilt in cosine units)."""
-
-REGULARISATION = 1e-8
-"""Added to the Gauss-Newton Hessian's diagonal: the quaternion's norm direction and the motor
-states carry no cost of their own, so ``J'J`` alone is only positive semi-definite."""
-
 FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class FlightMPCConfig:
-    """Settings of :class:`FlightMPC`.
-
-    Attributes
-    ----------
-    horizon : stages N
-    dt_s : stage length and solve period [s] (``1 / dt_s`` >= 50 Hz)
-    w_pos_xy, w_pos_z : position error weights [1/m^2]
-    w_vel : velocity error weight [s^2/m^2]
-    w_tilt : weight of the body z axis' horizontal components (tilt regulariser)
-    w_yaw : heading error weight (``sin`` of the error)
-    w_omega : body-rate weight [s^2/rad^2]
-    w_thrust : thrust deviation from hover [1/N^2]
-    terminal_factor : the last stage's state weights times this
-    tilt_max_rad : tilt limit of every predicted state (the cascaded controller's, 25 deg)
-    ki_xy, ki_z : integral gains on the position error [1/s^2]
-    integral_limit_m_s2 : bound of the integral's acceleration [m/s^2]
-    motor_time_constant_s : motor lag the model assumes [s]; ``None``: the rotors' nominal one
-        (:attr:`~morphomove.control.flight.allocation.RotorLayout.time_constant_s`; the twin
-        gives :data:`~morphomove.sim.hardware.MOTOR_TIME_CONSTANT_S`); ``0``: no lag
-    solver : ``"rti"`` (Gauss-Newton real-time iteration, HPIPM QPs; default) or ``"ipopt"``
-        (the same problem solved to convergence: the benchmark's peer)
-    max_iter : iteration cap of one QP (``rti``) or one NLP solve (``ipopt``)
-    tol : IPOPT's tolerance
-    qp_tol : HPIPM's exit tolerances (its ``res_g/b/d/m_max``: stationarity, equalities,
-        inequalities, complementarity)
-    iterations : Gauss-Newton iterations per solve (``rti``; 1: one QP per control step)
-    rk_stages : Runge-Kutta stages of the discretisation (4 or 2, :func:`~.dynamics.rk_step`)
-    ground_handover : while the plant says the robot is on its feet (``integrate=False``: the
-        take-off before the feet leave the ground) the cascaded controller flies
-    """
-
-    horizon: int = 20
-    dt_s: float = 0.02
-    w_pos_xy: float = 2000.0
-    w_pos_z: float = 500.0
-    w_vel: float = 6.0
-    w_tilt: float = 2.0
-    w_yaw: float = 20.0
-    w_omega: float = 0.5
-    w_thrust: float = 0.002
-    terminal_factor: float = 10.0
-    tilt_max_rad: float = math.radians(25.0)
-    ki_xy: float = 2.0
-    ki_z: float = 1.0
-    integral_limit_m_s2: float = 2.0
-    motor_time_constant_s: float | None = None
-    solver: str = "rti"
-    max_iter: int = 50
-    tol: float = 1e-6
-    qp_tol: float = 1e-6
-    iterations: int = 1
-    rk_stages: int = 2
-    ground_handover: bool = True
-
-    def __post_init__(self) -> None:
-        if self.horizon < 2:
-            raise ValueError(f"horizon must be >= 2, got {self.horizon}")
-        if not 0.0 < self.dt_s <= 0.02:
-            raise ValueError(f"dt_s must be in (0, 0.02] (>= 50 Hz), got {self.dt_s}")
-        if self.solver not in ("rti", "ipopt"):
-            raise ValueError(f"solver must be 'rti' or 'ipopt', got {self.solver!r}")
-        if self.rk_stages not in (2, 4):
-            raise ValueError(f"rk_stages must be 2 or 4, got {self.rk_stages}")
-        if self.iterations < 1:
-            raise ValueError(f"iterations must be >= 1, got {self.iterations}")
-
-
-def tilt_octagon_bound(tilt_max_rad: float) -> float:
-    """Face distance of the regular octagon inscribed in the circle ``|(q_x, q_y)| =
-    sin(tilt_max / 2)`` (the quaternion's horizontal part; its norm is ``sin(tilt / 2)`` at any
-    heading): the tilt limit as eight *linear* constraints ``|q_x|, |q_y|, |q_x +- q_y| / sqrt 2
-    <= bound``. Linear, because the tilt's cosine ``R_zz = 1 - 2 (q_x^2 + q_y^2)`` has no
-    gradient at the level attitude, so its linearisation (one Gauss-Newton step from a level
-    guess) would not constrain anything; inscribed, so a state inside never tilts beyond the
-    limit (at the faces' middles it stops ``cos(pi / 8)`` short: 23.1 deg for 25 deg)."""
-    return math.sin(tilt_max_rad / 2.0) * math.cos(math.pi / 8.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -205,7 +126,7 @@ class FlightMPC:
         self,
         vehicle: VehicleParams,
         rotors: RotorLayout,
-        config: FlightMPCConfig = FlightMPCConfig(),
+        config: FlightMPCConfig = DEFAULT_MPC_CONFIG,
         mass_model: MassModel | None = None,
     ) -> None:
         self.config = config
@@ -235,120 +156,16 @@ class FlightMPC:
 
     # ------------------------------------------------------------------ problem
     def _build(self) -> None:
-        """The problem once, for the chosen solver: stage variables ``u0 x1 u1 ... xN`` (the
-        measured state ``x0`` a parameter), constraints stage by stage (the dynamics' gap, then
-        the next stage's tilt rows)."""
-        cfg, fm = self.config, self.model
-        n, nx, nu = cfg.horizon, fm.nx, self.rotors.count
-        self._nx, self._nu = nx, nu
-        step = rk_step(fm.f, nx, nu, cfg.dt_s, cfg.rk_stages)
-        # parameters: x0 (nx), refs (6 (N+1)), model p (N_PARAMS), yaw, hover thrusts (nu)
-        n_p = nx + 6 * (n + 1) + N_PARAMS + 1 + nu
-        p = ca.SX.sym("p", n_p)
-        x0 = p[0:nx]
-        refs = ca.reshape(p[nx : nx + 6 * (n + 1)], 6, n + 1)
-        off = nx + 6 * (n + 1)
-        mp = p[off : off + N_PARAMS]
-        yaw = p[off + N_PARAMS]
-        u_hover = p[off + N_PARAMS + 1 :]
-        xs = [x0] + [ca.SX.sym(f"x{k}", nx) for k in range(1, n + 1)]  # x0: the measured state
-        us = [ca.SX.sym(f"u{k}", nu) for k in range(n)]
-        cy, sy = ca.cos(yaw), ca.sin(yaw)
-        t_max = self.rotors.thrust_max_n
-        tilt_bound = tilt_octagon_bound(cfg.tilt_max_rad)
-
-        def residual(x: Any, ref: Any, factor: float) -> Any:
-            """Weighted state residual: the stage cost is half its squared norm."""
-            rot = quat_to_rotation(x[6:10])
-            e = x[0:3] - ref[0:3]
-            w = [cfg.w_pos_xy, cfg.w_pos_xy, cfg.w_pos_z] + [cfg.w_vel] * 3
-            w += [cfg.w_tilt] * 2 + [cfg.w_yaw] + [cfg.w_omega] * 3
-            r = ca.vertcat(
-                e,
-                x[3:6] - ref[3:6],
-                rot[0, 2],
-                rot[1, 2],
-                cy * rot[1, 0] - sy * rot[0, 0],
-                x[10:13],
-            )
-            return r * ca.DM(np.sqrt(2.0 * factor * np.array(w)))
-
-        w_u = math.sqrt(2.0 * cfg.w_thrust)
-        z: list[Any] = []
-        for k in range(n + 1):
-            if k > 0:
-                z.append(xs[k])
-            if k < n:
-                z.append(us[k])
-        zz = ca.vertcat(*z)
-        res = []
-        g: list[Any] = []
-        lbg: list[float] = []
-        ubg: list[float] = []
-        ng: list[int] = []
-        for k in range(n + 1):
-            res.append(residual(xs[k], refs[:, k], cfg.terminal_factor if k == n else 1.0))
-            if k < n:
-                res.append(w_u * (us[k] - u_hover))
-                g.append(step(xs[k], us[k], mp) - xs[k + 1])  # the gap: A x + B u - x+
-                lbg += [0.0] * nx
-                ubg += [0.0] * nx
-            if k > 0:
-                qx, qy = xs[k][7], xs[k][8]
-                g += [qx, qy, (qx + qy) / math.sqrt(2.0), (qx - qy) / math.sqrt(2.0)]
-                lbg += [-tilt_bound] * 4
-                ubg += [tilt_bound] * 4
-                ng.append(4)
-            else:
-                ng.append(0)
-        rr = ca.vertcat(*res)
-        gg = ca.vertcat(*g)
-        inf = np.inf
-        stage_lo, stage_hi = (
-            np.r_[np.full(nx, -inf), np.zeros(nu)],
-            np.r_[np.full(nx, inf), np.full(nu, t_max)],
-        )
-        lbz = np.concatenate([stage_lo] * n + [np.full(nx, -inf)])[nx:]
-        ubz = np.concatenate([stage_hi] * n + [np.full(nx, inf)])[nx:]
-        self._lbz, self._ubz = lbz, ubz
-        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
-        self._n_w = int(zz.numel())
-        structure: dict[str, Any] = {"nx": [0] + [nx] * n, "nu": [nu] * n + [0], "ng": ng, "N": n}
-        if cfg.solver == "rti":
-            # Gauss-Newton QP in the step dz about the guess z: H = J'J, g = J'r, A = dg/dz
-            jr = ca.jacobian(rr, zz)
-            h = ca.mtimes(jr.T, jr) + REGULARISATION * ca.SX.eye(self._n_w)
-            grad = ca.mtimes(jr.T, rr)
-            a = ca.jacobian(gg, zz)
-            qp_data = ca.Function("flight_mpc_qp_data", [zz, p], [h, grad, a, gg])
-            qp = {"h": h.sparsity(), "a": a.sparsity()}
-            self.solver = ca.conic(
-                "flight_mpc_qp",
-                "hpipm",
-                qp,
-                {
-                    **structure,
-                    "error_on_fail": False,
-                    "inf": QP_INF,
-                    "hpipm": {
-                        "iter_max": cfg.max_iter,
-                        "mode": "speed",
-                        **{f"res_{r}_max": cfg.qp_tol for r in "gbdm"},
-                    },
-                },
-            )
-            self._qp_data = qp_data
-            return
-        nlp = {"x": zz, "p": p, "f": 0.5 * ca.sumsqr(rr), "g": gg}  # the peer: the same NLP
-        opts: dict[str, Any] = {
-            "expand": True,
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.max_iter": cfg.max_iter,
-            "ipopt.tol": cfg.tol,
-        }
-        self.solver = ca.nlpsol("flight_mpc", cfg.solver, nlp, opts)
+        """The problem once, for the chosen solver (:func:`~.mpc_problem.build_problem`)."""
+        rotors = self.rotors
+        problem = build_problem(self.model, rotors.count, rotors.thrust_max_n, self.config)
+        self.problem = problem
+        self._nx, self._nu, self._n_w = problem.nx, problem.nu, problem.n_w
+        self._lbz, self._ubz = problem.lbz, problem.ubz
+        self._lbg, self._ubg = problem.lbg, problem.ubg
+        self.solver = problem.solver
+        if problem.qp_data is not None:
+            self._qp_data = problem.qp_data
 
     # ------------------------------------------------------------------ protocol
     def reset(self) -> None:
