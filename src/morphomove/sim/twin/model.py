@@ -69,349 +69,101 @@ Layout (world frame z up; body frame x forward, y left, z up, origin at the hip 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
-from morphomove.robot import LIMB_NAMES, MorphoGearParams
-from morphomove.rotations import quat_axis, quat_mul
+from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import SERVO_STALL_TORQUE_NM, SERVO_STIFF_KP_NM_RAD
+from morphomove.sim.twin.bodies import (
+    base_geoms,
+    fmt,
+    fmt_vec,
+    limb_xml,
+    obstacle_geoms,
+    shoulder_quat,
+)
 from morphomove.sim.twin.imperfections import ImperfectionDraw
+from morphomove.sim.twin.parts import (
+    AIR_DENSITY_KG_M3,
+    ARM_MASS_KG,
+    ARM_RADIUS_M,
+    BATTERY_GEOM_RADIUS_M,
+    DEFAULT_FOOT,
+    FEMUR_MASS_KG,
+    FEMUR_RADIUS_M,
+    FOOT_MASS_KG,
+    FOOT_ROLLING_FRICTION_M,
+    FOOT_TORSIONAL_FRICTION_M,
+    GRIPPER_STROKE_M,
+    GROUND_FRICTION,
+    JOINT_DAMPING_NMS_RAD,
+    LIMB_MASS_KG,
+    MOTOR_HEIGHT_M,
+    MOTOR_MASS_KG,
+    MOTOR_RADIUS_M,
+    NOMINAL_FOOT_FRICTION,
+    PROP_DISC_MASS_KG,
+    PROP_DISC_THICKNESS_M,
+    ROTOR_ELECTRIC_POWER_MAX_W,
+    ROTOR_FIGURE_OF_MERIT,
+    ROTOR_TORQUE_PER_THRUST_M,
+    SERVO_ARMATURE_KG_M2,
+    SERVO_KV_NMS_RAD,
+    SHOULDER_HALF_SIZE_M,
+    SHOULDER_MASS_KG,
+    TIBIA_MASS_KG,
+    TIBIA_RADIUS_M,
+    TIMESTEP_S,
+    FootModel,
+    TwinLayout,
+    base_mass_kg,
+    layout,
+    rotor_azimuths_rad,
+    rotor_thrust_max_n,
+)
 from morphomove.world.grid import Box
 
-# ----------------------------------------------------------------------------------------------
-# Physical constants (every one named, with its source or reasoning)
-# ----------------------------------------------------------------------------------------------
-TIMESTEP_S = 0.002
-"""Physics step [s]: 2 ms resolves the servo loop (natural period ~40 ms) with margin."""
-
-AIR_DENSITY_KG_M3 = 1.225
-"""ISA sea level."""
-
-ROTOR_ELECTRIC_POWER_MAX_W = 600.0
-"""Peak electrical power of one motor [W]: a 13-inch class multirotor motor on 6S (e.g. a
-T-Motor MN4014-400KV is rated ~600 W peak)."""
-
-ROTOR_FIGURE_OF_MERIT = 0.6
-"""Propeller figure of merit (ideal / actual power) times motor efficiency folded in; 0.6 is
-typical of small fixed-pitch props."""
-
-
-def rotor_thrust_max_n(propeller_diameter_m: float) -> float:
-    """Static thrust limit of one rotor from momentum theory with a power limit [N].
-
-    Ideal hover power ``P = T^(3/2) / sqrt(2 rho A)``; with a figure of merit ``FM`` the
-    shaft power available is ``FM * P_max``, so ``T_max = (FM P_max sqrt(2 rho A))^(2/3)``.
-    For D = 13 in (A = 0.0856 m^2) this gives about 30 N (3.1 kg) per rotor, consistent with
-    13x4.4 prop / 400 KV motor thrust tables (2.5-3.2 kg at full throttle on 6S), and a total
-    thrust-to-weight ratio of about 1.8 for the 10.4 kg robot.
-    """
-    area = math.pi * (propeller_diameter_m / 2.0) ** 2
-    p_shaft = ROTOR_FIGURE_OF_MERIT * ROTOR_ELECTRIC_POWER_MAX_W
-    return float((p_shaft * math.sqrt(2.0 * AIR_DENSITY_KG_M3 * area)) ** (2.0 / 3.0))
-
-
-ROTOR_TORQUE_PER_THRUST_M = 0.02
-"""Yaw reaction torque per newton of thrust [m]: ``Q/T = (C_P / (2 pi)) D / C_T``; with
-``C_T ~ 0.09``, ``C_P ~ 0.04`` (APC-style 13x4.5 static data) and D = 0.33 m, ~0.023 m."""
-
-SERVO_KV_NMS_RAD = 8.0
-"""Velocity damping [N m s / rad] (damping ratio ~0.3 on the armature alone, more with the
-link inertia; implicit in ``implicitfast``)."""
-SERVO_ARMATURE_KG_M2 = 0.02
-"""Reflected rotor inertia of the geared servo [kg m^2] (rotor ~3e-7 kg m^2 x 272.5^2)."""
-JOINT_DAMPING_NMS_RAD = 0.1
-"""Gearbox friction as viscous damping [N m s / rad]."""
-
-# Mass budget, summing to ``params.mass_kg`` (checked by the tests).
-SHOULDER_MASS_KG = 0.22
-"""Shoulder-yaw servo and bracket, on the shoulder body [kg]."""
-FEMUR_MASS_KG = 0.30
-"""Hip servo, femur tube and knee servo [kg] (two XM540s are 0.33 kg; the servos sit at the
-joints, so the femur carries most of them)."""
-TIBIA_MASS_KG = 0.16
-"""Carbon tibia tube and the gripper at the tip [kg]."""
-FOOT_MASS_KG = 0.04
-"""Foot ball [kg]."""
-LIMB_MASS_KG = SHOULDER_MASS_KG + FEMUR_MASS_KG + TIBIA_MASS_KG + FOOT_MASS_KG
-MOTOR_MASS_KG = 0.16
-"""One 13-inch class motor with its propeller [kg] (MN4014: 0.15 kg + prop)."""
-ARM_MASS_KG = 0.08
-"""One carbon rotor arm [kg]."""
-PROP_DISC_MASS_KG = 0.001
-"""The propeller disc geom only marks the swept area (its mass is in the motor)."""
-PROP_DISC_THICKNESS_M = 0.01
-SHOULDER_HALF_SIZE_M = (0.03, 0.025, 0.025)
-"""Shoulder servo bracket box, half sizes [m] (an XM540 is 33.5 x 58.5 x 44 mm)."""
-FEMUR_RADIUS_M = 0.018
-"""Femur tube with the servos' width, for collision and inertia [m]."""
-TIBIA_RADIUS_M = 0.012
-"""Carbon tibia tube radius [m]."""
-ARM_RADIUS_M = 0.012
-"""Rotor arm tube radius [m] (25 mm carbon tube)."""
-MOTOR_RADIUS_M = 0.025
-"""Motor can radius [m] (a 40 mm class stator, 50 mm can)."""
-GROUND_FRICTION = (1.0, 0.01, 0.0005)
-"""Floor friction: used by contacts of every robot geom but the feet (the feet have a higher
-``priority``, so their own friction is the one a foot contact uses)."""
-BATTERY_GEOM_RADIUS_M = 0.01
-"""Radius of the battery's point-mass geom [m] (it never collides and is not drawn)."""
-MOTOR_HEIGHT_M = 0.04
-"""Motor can height; the rotor plane (thrust sites) lies this far above the hip plane."""
-
-FOOT_TORSIONAL_FRICTION_M = 0.01
-"""Torsional friction of a foot contact [m] (MuJoCo's second friction coefficient): small, a
-rubber tip resists spinning about the normal only over its small contact patch."""
-FOOT_ROLLING_FRICTION_M = 0.0005
-"""Rolling friction of a foot contact [m] (MuJoCo's third coefficient; a ``condim="4"``
-contact does not use it)."""
-NOMINAL_FOOT_FRICTION = 1.0
-"""Sliding friction of a foot without a draw: rubber on concrete, mu ~1.0, the middle of
-:data:`~morphomove.sim.hardware.FOOT_FRICTION_RANGE`."""
-
-GRIPPER_STROKE_M = (0.020, 0.075)
-"""Jaw spacing range of a Dynamixel-driven two-finger servo gripper of the robot's size class
-[m]: the ROBOTIS OpenMANIPULATOR-X gripper (XM430-W350 driven, rubber pads), stroke 20-75 mm
-(its specification table). MorphoGear's own gripper dimensions are not published (paper
-Section III-A says only "a two-finger gripper attached at the end of each limb"), so the foot
-is sized from this class (module docstring)."""
-
-
-@dataclass(frozen=True)
-class FootModel:
-    """Geometry and friction of the twin's feet: the two fingertips of the limb's gripper.
-
-    Assumption (module docstring, "Feet"): the robot stands on the two fingertips of its
-    spread gripper, side by side across the leg plane. In MuJoCo each foot is one capsule
-    geom lying across the leg plane: its axis ``2 half_width_m`` long, its radius the tip's.
-    On flat ground a capsule touches at its two end spheres (MuJoCo's capsule-plane collider
-    makes one contact per end), so the capsule *is* two spherical fingertips ``2 half_width_m``
-    apart on the floor; it differs from two separate spheres only on an edge narrower than
-    the spacing. ``half_width_m = 0`` builds a single sphere (a ball or point-like foot).
-
-    Attributes
-    ----------
-    radius_m : fingertip radius [m], at least the tibia tube's :data:`TIBIA_RADIUS_M` (or the
-        tube's end would touch the ground first); the kinematics (and the gait's IK) place the tip's
-        centre, so the hip plane stands ``H + radius_m`` above the ground, and in stance the
-        tip rolls ``radius_m`` per radian the tibia turns (module docstring, "Rolling")
-    half_width_m : half the fingertip spacing across the leg plane [m] (>= 0)
-    sliding_friction : mu of a foot built without an imperfection draw; a draw's per-foot
-        value (:attr:`~morphomove.sim.twin.imperfections.ImperfectionDraw.foot_friction`,
-        from :attr:`~morphomove.sim.twin.imperfections.Imperfections.foot_friction_range`)
-        replaces it
-    torsional_friction_m, rolling_friction_m : MuJoCo's other two coefficients [m]
-    """
-
-    radius_m: float = 0.02
-    half_width_m: float = 0.03
-    sliding_friction: float = NOMINAL_FOOT_FRICTION
-    torsional_friction_m: float = FOOT_TORSIONAL_FRICTION_M
-    rolling_friction_m: float = FOOT_ROLLING_FRICTION_M
-
-    def __post_init__(self) -> None:
-        if not self.radius_m >= TIBIA_RADIUS_M:
-            raise ValueError(
-                f"foot radius_m = {self.radius_m} must be >= the tibia tube's radius "
-                f"{TIBIA_RADIUS_M} m (a smaller tip leaves the tube's end to touch the ground)"
-            )
-        if not self.half_width_m >= 0:
-            raise ValueError(f"foot half_width_m = {self.half_width_m} must be >= 0")
-        if min(self.sliding_friction, self.torsional_friction_m, self.rolling_friction_m) < 0:
-            raise ValueError("foot friction coefficients must be >= 0")
-
-    def friction(self, sliding: float | None = None) -> tuple[float, float, float]:
-        """MuJoCo's ``friction`` triple, with ``sliding`` (a drawn mu) if given."""
-        mu = self.sliding_friction if sliding is None else float(sliding)
-        return (mu, self.torsional_friction_m, self.rolling_friction_m)
-
-
-DEFAULT_FOOT = FootModel()
-"""The twin's feet: fingertips of radius 2 cm, 6 cm apart (the gripper spread to 60 mm, inside
-:data:`GRIPPER_STROKE_M`), mu 1.0 without a draw."""
-
-
-@dataclass(frozen=True)
-class TwinLayout:
-    """Names and indices the plant needs to read the compiled model (no MuJoCo types here).
-
-    Attributes
-    ----------
-    joint_names : (12,) names in ``(limb, theta0, theta1, theta2)`` order
-    rotor_names : (6,) rotor site names
-    rotor_xy_m : (6, 2) rotor positions in the body frame [m]
-    rotor_spin : (6,) +1 (counter-clockwise seen from above, reacts clockwise) or -1
-    thrust_max_n : per-rotor thrust limit [N]
-    torque_per_thrust_m : yaw reaction torque per thrust [m]
-    robot_geom_prefix : every robot geom name starts with it
-    obstacle_geom_prefix : every obstacle geom name starts with it
-    """
-
-    joint_names: tuple[str, ...]
-    rotor_names: tuple[str, ...]
-    rotor_xy_m: tuple[tuple[float, float], ...]
-    rotor_spin: tuple[float, ...]
-    thrust_max_n: float
-    torque_per_thrust_m: float
-    robot_geom_prefix: str = "robot_"
-    obstacle_geom_prefix: str = "obstacle_"
-
-
-def base_mass_kg(params: MorphoGearParams) -> float:
-    """Mass of the base (frame, battery, avionics, arms, motors) [kg]: the rest of the budget."""
-    return params.mass_kg - 4 * LIMB_MASS_KG
-
-
-def rotor_azimuths_rad(params: MorphoGearParams) -> list[float]:
-    """Rotor azimuths: hexacopter X-layout at 30 + 60 k deg (between the limb diagonals)."""
-    n = params.rotor_count
-    return [math.radians(30.0) + 2.0 * math.pi * k / n for k in range(n)]
-
-
-def layout(params: MorphoGearParams) -> TwinLayout:
-    """The :class:`TwinLayout` of the model that :func:`build_mjcf` writes for ``params``."""
-    az = rotor_azimuths_rad(params)
-    joints = tuple(f"{limb}_theta{j}" for limb in LIMB_NAMES for j in range(3))
-    return TwinLayout(
-        joint_names=joints,
-        rotor_names=tuple(f"rotor_{k}" for k in range(params.rotor_count)),
-        rotor_xy_m=tuple(
-            (params.rotor_arm_m * math.cos(a), params.rotor_arm_m * math.sin(a)) for a in az
-        ),
-        rotor_spin=tuple(1.0 if k % 2 == 0 else -1.0 for k in range(params.rotor_count)),
-        thrust_max_n=rotor_thrust_max_n(params.propeller_diameter_m),
-        torque_per_thrust_m=ROTOR_TORQUE_PER_THRUST_M,
-    )
-
-
-def _f(v: float) -> str:
-    return f"{v:.12g}"
-
-
-def _v(values: Sequence[float]) -> str:
-    return " ".join(_f(v) for v in values)
-
-
-def _obstacle_geoms(boxes: Sequence[Box]) -> list[str]:
-    out = []
-    for i, (lo, hi) in enumerate(boxes):
-        centre = [(a + b) / 2.0 for a, b in zip(lo, hi, strict=True)]
-        half = [max((b - a) / 2.0, 1e-4) for a, b in zip(lo, hi, strict=True)]
-        out.append(
-            f'<geom name="obstacle_{i}" type="box" pos="{_v(centre)}" size="{_v(half)}" '
-            'contype="1" conaffinity="2" rgba="0.55 0.45 0.4 1"/>'
-        )
-    return out
-
-
-def shoulder_quat(azimuth_rad: float, tilt_x_rad: float, tilt_y_rad: float) -> tuple[float, ...]:
-    """MuJoCo quaternion of a shoulder frame: the limb's ``azimuth_rad`` about body z, then the
-    mounting tilts about the leg frame's x and y axes [rad] (``qz qx qy``)."""
-    q = quat_mul(
-        quat_mul(quat_axis(2, azimuth_rad), quat_axis(0, tilt_x_rad)), quat_axis(1, tilt_y_rad)
-    )
-    return tuple(float(v) for v in q)
-
-
-def _foot_geom(name: str, centre_m: float, foot: FootModel, friction: Sequence[float]) -> str:
-    """The foot geom at the tibia tip: a capsule across the leg plane, or a sphere when the
-    foot has no width."""
-    common = (
-        f'size="{_f(foot.radius_m)}" mass="{_f(FOOT_MASS_KG)}" condim="4" priority="1" '
-        f'friction="{_v(friction)}" contype="2" conaffinity="1" rgba="0.9 0.5 0.1 1"'
-    )
-    w = foot.half_width_m
-    if w == 0:
-        return f'<geom name="robot_{name}_foot" type="sphere" pos="{_f(centre_m)} 0 0" {common}/>'
-    return (
-        f'<geom name="robot_{name}_foot" type="capsule" '
-        f'fromto="{_f(centre_m)} {_f(-w)} 0 {_f(centre_m)} {_f(w)} 0" {common}/>'
-    )
-
-
-def _limb_xml(
-    params: MorphoGearParams, index: int, draw: ImperfectionDraw | None, foot: FootModel
-) -> str:
-    name = LIMB_NAMES[index]
-    az = params.limb_azimuth_rad[index]
-    r = params.hip_radius_m
-    lf, lt = params.femur_m, params.tibia_m
-    friction = foot.friction()
-    orient = f'euler="0 0 {_f(az)}"'  # leg frame: x outward along the diagonal
-    if draw is not None:
-        lf += float(draw.femur_error_m[index])
-        lt += float(draw.tibia_error_m[index])
-        friction = foot.friction(float(draw.foot_friction[index]))
-        tilt = draw.mounting_rad[index]
-        if np.any(tilt):
-            orient = f'quat="{_v(shoulder_quat(az, float(tilt[0]), float(tilt[1])))}"'
-    t0, t1, t2 = params.theta0_range_rad, params.theta1_range_rad, params.theta2_range_rad
-    hip = (r * math.cos(az), r * math.sin(az), 0.0)
-    foot_centre = lt  # the fingertips' centre is the tibia tip, the point the gait's IK places
-    g = 'contype="2" conaffinity="1"'
-    return f"""
-      <body name="{name}_shoulder" pos="{_v(hip)}" {orient}>
-        <joint name="{name}_theta0" type="hinge" axis="0 0 1" range="{_v(t0)}"/>
-        <geom name="robot_{name}_shoulder" type="box" size="{_v(SHOULDER_HALF_SIZE_M)}" mass="{_f(SHOULDER_MASS_KG)}" {g} rgba="0.2 0.2 0.25 1"/>
-        <body name="{name}_femur">
-          <joint name="{name}_theta1" type="hinge" axis="0 -1 0" range="{_v(t1)}"/>
-          <geom name="robot_{name}_femur" type="capsule" fromto="0 0 0 {_f(lf)} 0 0" size="{_f(FEMUR_RADIUS_M)}" mass="{_f(FEMUR_MASS_KG)}" {g} rgba="0.15 0.15 0.15 1"/>
-          <body name="{name}_tibia" pos="{_f(lf)} 0 0">
-            <joint name="{name}_theta2" type="hinge" axis="0 -1 0" range="{_v(t2)}"/>
-            <geom name="robot_{name}_tibia" type="capsule" fromto="0 0 0 {_f(foot_centre)} 0 0" size="{_f(TIBIA_RADIUS_M)}" mass="{_f(TIBIA_MASS_KG)}" {g} rgba="0.3 0.3 0.3 1"/>
-            {_foot_geom(name, foot_centre, foot, friction)}
-          </body>
-        </body>
-      </body>"""
-
-
-def _base_geoms(params: MorphoGearParams, draw: ImperfectionDraw | None) -> list[str]:
-    g = 'contype="2" conaffinity="1"'
-    n = params.rotor_count
-    az = rotor_azimuths_rad(params)
-    core_mass = base_mass_kg(params) - n * (MOTOR_MASS_KG + ARM_MASS_KG + PROP_DISC_MASS_KG)
-    battery = []
-    if draw is not None and np.any(draw.battery_offset_m):
-        m_bat = draw.imperfections.battery_mass_kg
-        core_mass -= m_bat
-        pos = (float(draw.battery_offset_m[0]), float(draw.battery_offset_m[1]), 0.0)
-        battery.append(
-            f'<geom name="battery" type="sphere" pos="{_v(pos)}" size="{_f(BATTERY_GEOM_RADIUS_M)}" '
-            f'mass="{_f(m_bat)}" contype="0" conaffinity="0" group="3" rgba="0 0 0 0"/>'
-        )
-    if core_mass <= 0:
-        raise ValueError(f"mass_kg = {params.mass_kg} is too small for the twin's mass budget")
-    out = [
-        f'<geom name="robot_core" type="cylinder" size="{_f(params.body_radius_m)} '
-        f'{_f(params.body_thickness_m / 2)}" mass="{_f(core_mass)}" {g} rgba="0.25 0.3 0.4 1"/>',
-        *battery,
-    ]
-    prop_r = params.propeller_diameter_m / 2.0
-    for k, a in enumerate(az):
-        c, s = math.cos(a), math.sin(a)
-        end = (params.rotor_arm_m * c, params.rotor_arm_m * s)
-        start = (params.body_radius_m * c, params.body_radius_m * s)
-        out.append(
-            f'<geom name="robot_arm_{k}" type="capsule" fromto="{_v(start)} 0 {_v(end)} 0" '
-            f'size="{_f(ARM_RADIUS_M)}" mass="{_f(ARM_MASS_KG)}" {g} rgba="0.1 0.1 0.1 1"/>'
-        )
-        out.append(
-            f'<geom name="robot_motor_{k}" type="cylinder" pos="{_v(end)} {_f(MOTOR_HEIGHT_M / 2)}" '
-            f'size="{_f(MOTOR_RADIUS_M)} {_f(MOTOR_HEIGHT_M / 2)}" mass="{_f(MOTOR_MASS_KG)}" {g} '
-            'rgba="0.6 0.6 0.65 1"/>'
-        )
-        spin_rgba = "0.2 0.6 1 0.35" if k % 2 == 0 else "1 0.3 0.2 0.35"
-        out.append(
-            f'<geom name="robot_prop_{k}" type="cylinder" '
-            f'pos="{_v(end)} {_f(MOTOR_HEIGHT_M + PROP_DISC_THICKNESS_M / 2)}" '
-            f'size="{_f(prop_r)} {_f(PROP_DISC_THICKNESS_M / 2)}" mass="{_f(PROP_DISC_MASS_KG)}" '
-            f'{g} rgba="{spin_rgba}"/>'
-        )
-        out.append(f'<site name="rotor_{k}" pos="{_v(end)} {_f(MOTOR_HEIGHT_M)}" size="0.01"/>')
-    return out
+__all__ = [
+    "AIR_DENSITY_KG_M3",
+    "ARM_MASS_KG",
+    "ARM_RADIUS_M",
+    "BATTERY_GEOM_RADIUS_M",
+    "DEFAULT_FOOT",
+    "FEMUR_MASS_KG",
+    "FEMUR_RADIUS_M",
+    "FOOT_MASS_KG",
+    "FOOT_ROLLING_FRICTION_M",
+    "FOOT_TORSIONAL_FRICTION_M",
+    "GRIPPER_STROKE_M",
+    "GROUND_FRICTION",
+    "JOINT_DAMPING_NMS_RAD",
+    "LIMB_MASS_KG",
+    "MOTOR_HEIGHT_M",
+    "MOTOR_MASS_KG",
+    "MOTOR_RADIUS_M",
+    "NOMINAL_FOOT_FRICTION",
+    "PROP_DISC_MASS_KG",
+    "PROP_DISC_THICKNESS_M",
+    "ROTOR_ELECTRIC_POWER_MAX_W",
+    "ROTOR_FIGURE_OF_MERIT",
+    "ROTOR_TORQUE_PER_THRUST_M",
+    "SERVO_ARMATURE_KG_M2",
+    "SERVO_KV_NMS_RAD",
+    "SHOULDER_HALF_SIZE_M",
+    "SHOULDER_MASS_KG",
+    "TIBIA_MASS_KG",
+    "TIBIA_RADIUS_M",
+    "TIMESTEP_S",
+    "FootModel",
+    "TwinLayout",
+    "base_mass_kg",
+    "build_mjcf",
+    "build_model",
+    "layout",
+    "rotor_azimuths_rad",
+    "rotor_thrust_max_n",
+    "shoulder_quat",
+]
 
 
 def build_mjcf(
@@ -434,9 +186,9 @@ def build_mjcf(
         replaces its sliding mu)
     """
     lay = layout(params)
-    limbs = "".join(_limb_xml(params, i, draw, foot) for i in range(4))
-    base = "\n        ".join(_base_geoms(params, draw))
-    obstacles = "\n    ".join(_obstacle_geoms(boxes))
+    limbs = "".join(limb_xml(params, i, draw, foot) for i in range(4))
+    base = "\n        ".join(base_geoms(params, draw))
+    obstacles = "\n    ".join(obstacle_geoms(boxes))
     sx, sy = world_size_m[0], world_size_m[1]
     plane_half = (sx / 2 + 5.0, sy / 2 + 5.0)
     stand_z = params.body_height_m + 0.05
@@ -444,26 +196,26 @@ def build_mjcf(
     if draw is not None:
         kp, stall = draw.imperfections.servo_kp_nm_rad, draw.imperfections.servo_stall_torque_nm
     servo = (
-        f'kp="{_f(kp)}" kv="{_f(SERVO_KV_NMS_RAD)}" forcelimited="true" '
-        f'forcerange="{_f(-stall)} {_f(stall)}"'
+        f'kp="{fmt(kp)}" kv="{fmt(SERVO_KV_NMS_RAD)}" forcelimited="true" '
+        f'forcerange="{fmt(-stall)} {fmt(stall)}"'
     )
     joint_ranges = (params.theta0_range_rad, params.theta1_range_rad, params.theta2_range_rad)
     servos = "\n    ".join(
         f'<position name="servo_{jn}" joint="{jn}" {servo} ctrllimited="true" '
-        f'ctrlrange="{_v(joint_ranges[i % 3])}"/>'
+        f'ctrlrange="{fmt_vec(joint_ranges[i % 3])}"/>'
         for i, jn in enumerate(lay.joint_names)
     )
     rotors = "\n    ".join(
         f'<motor name="thrust_{k}" site="rotor_{k}" ctrllimited="true" '
-        f'ctrlrange="0 {_f(lay.thrust_max_n)}" '
-        f'gear="0 0 1 0 0 {_f(-spin * lay.torque_per_thrust_m)}"/>'
+        f'ctrlrange="0 {fmt(lay.thrust_max_n)}" '
+        f'gear="0 0 1 0 0 {fmt(-spin * lay.torque_per_thrust_m)}"/>'
         for k, spin in enumerate(lay.rotor_spin)
     )
     return f"""<mujoco model="morphogear">
   <compiler angle="radian" inertiafromgeom="true" autolimits="true"/>
-  <option timestep="{_f(TIMESTEP_S)}" integrator="implicitfast" gravity="0 0 {_f(-params.gravity_m_s2)}"/>
+  <option timestep="{fmt(TIMESTEP_S)}" integrator="implicitfast" gravity="0 0 {fmt(-params.gravity_m_s2)}"/>
   <default>
-    <joint damping="{_f(JOINT_DAMPING_NMS_RAD)}" armature="{_f(SERVO_ARMATURE_KG_M2)}" limited="true"/>
+    <joint damping="{fmt(JOINT_DAMPING_NMS_RAD)}" armature="{fmt(SERVO_ARMATURE_KG_M2)}" limited="true"/>
   </default>
   <visual>
     <global offwidth="1280" offheight="720"/>
@@ -475,11 +227,11 @@ def build_mjcf(
     <material name="grid" texture="grid" texrepeat="16 16" reflectance="0.05"/>
   </asset>
   <worldbody>
-    <light name="sun" pos="{_f(sx / 2)} {_f(sy / 2)} 8" dir="0 0 -1" directional="true"/>
-    <geom name="ground" type="plane" pos="{_f(sx / 2)} {_f(sy / 2)} 0" size="{_v(plane_half)} 0.1" material="grid" contype="1" conaffinity="2" friction="{_v(GROUND_FRICTION)}"/>
+    <light name="sun" pos="{fmt(sx / 2)} {fmt(sy / 2)} 8" dir="0 0 -1" directional="true"/>
+    <geom name="ground" type="plane" pos="{fmt(sx / 2)} {fmt(sy / 2)} 0" size="{fmt_vec(plane_half)} 0.1" material="grid" contype="1" conaffinity="2" friction="{fmt_vec(GROUND_FRICTION)}"/>
     {obstacles}
-    <camera name="side" pos="{_f(sx / 2)} {_f(-sy * 1.2)} {_f(2.5)}" xyaxes="1 0 0 0 0.45 0.89" mode="fixed"/>
-    <body name="base" pos="0 0 {_f(stand_z)}">
+    <camera name="side" pos="{fmt(sx / 2)} {fmt(-sy * 1.2)} {fmt(2.5)}" xyaxes="1 0 0 0 0.45 0.89" mode="fixed"/>
+    <body name="base" pos="0 0 {fmt(stand_z)}">
       <freejoint name="base_free"/>
       <camera name="chase" pos="-2.2 -2.2 1.6" xyaxes="0.707 -0.707 0 0.3 0.3 0.9" mode="trackcom"/>
         {base}{limbs}
