@@ -1,25 +1,13 @@
 """Offscreen video of the twin: MuJoCo's ``Renderer`` on a headless OpenGL backend -> mp4.
 
-Backends: MuJoCo picks its OpenGL context from ``MUJOCO_GL`` **when mujoco is first imported**.
-On a headless machine use ``egl`` (Mesa's EGL, Debian package ``libegl1`` + ``libegl-mesa0``,
-software-rendered by llvmpipe when there is no GPU) or ``osmesa`` (Debian package
-``libosmesa6``). :func:`prepare_gl` sets ``MUJOCO_GL=egl`` when nothing is set; the CLI calls
-it before anything imports mujoco. Without a working backend :class:`VideoRecorder` raises
+OpenGL backends: :mod:`morphomove.sim.twin.gl` (:func:`prepare_gl`, :func:`guard_gl`); without
+a working backend :class:`VideoRecorder` raises
 :class:`~morphomove.errors.SimulatorUnavailableError` with what to install, and the mission
 itself is unaffected.
 
-MuJoCo 3.2+ loads the ``MUJOCO_GL`` backend **inside** ``import mujoco``, and a backend whose
-system library is missing (``osmesa`` without libOSMesa, ``egl`` without libEGL) makes that
-import itself fail (PyOpenGL raises ``AttributeError``, not ``ImportError``), which would take
-the whole twin down with the video. :func:`guard_gl` (called by :func:`prepare_gl` and on
-importing :mod:`morphomove.sim.twin`) therefore checks the backend's libraries first
-(:data:`GL_LIBRARIES`, the names PyOpenGL loads) and, if one is missing, switches rendering
-off (``MUJOCO_GL=disabled``) and keeps the reason for the video's error message.
-
-Encoding: mp4 (H.264) through the ffmpeg binary shipped by the ``imageio-ffmpeg`` wheel (the
-``video`` extra: ``pip install -e '.[video]'``). Frames stream to a temporary file in the
-target folder, which replaces the target only when the video is complete (written whole or not
-at all, like every output file).
+Encoding: :mod:`morphomove.sim.twin.video` (:class:`~morphomove.sim.twin.video.Mp4Writer`):
+mp4 (H.264) through the ffmpeg binary of the ``imageio-ffmpeg`` wheel, written whole or not at
+all.
 
 What a frame shows (:class:`VideoRecorder`): the robot from a follow camera, obstacles between
 the camera and the robot see-through, the planned path as a thin line in the scene, and the
@@ -28,11 +16,7 @@ simulated time, the mode (walk / fly) and the height in the top-left corner.
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
-import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -42,101 +26,40 @@ from numpy.typing import ArrayLike, NDArray
 from PIL import Image, ImageDraw, ImageFont
 
 from morphomove.errors import SimulatorUnavailableError
+from morphomove.sim.twin.gl import (
+    GL_BACKENDS,
+    GL_LIBRARIES,
+    GL_PACKAGES,
+    gl_backend_problem,
+    gl_problem,
+    guard_gl,
+    prepare_gl,
+)
+from morphomove.sim.twin.video import ENCODER_PARAMS, Mp4Writer, encoder
 from morphomove.world.boxes import segment_boxes_entry
 from morphomove.world.grid import Box
 from morphomove.world.polyline import simplify_polyline
 
-GL_BACKENDS = ("egl", "osmesa")
-"""Headless backends that work without a display."""
-
-
-GL_LIBRARIES: dict[str, tuple[tuple[str, ...], ...]] = {
-    "egl": (("EGL",), ("OpenGL", "GL")),
-    "osmesa": (("OSMesa",),),
-}
-"""Shared libraries each headless backend needs: one name of every group must load (as
-PyOpenGL's ``egl`` / ``osmesa`` platforms load them)."""
-
-GL_PACKAGES = {"egl": "libegl1 libegl-mesa0", "osmesa": "libosmesa6"}
-"""Debian packages that provide them."""
-
-_gl_problem: str | None = None
-"""Why rendering was switched off by :func:`guard_gl` (``None``: it was not)."""
-
-
-def _loads(name: str) -> bool:
-    path = ctypes.util.find_library(name)
-    if path is None:
-        return False
-    try:
-        ctypes.CDLL(path)
-    except OSError:
-        return False
-    return True
-
-
-def gl_backend_problem(backend: str) -> str | None:
-    """What is missing for the headless ``backend`` (``"egl"``, ``"osmesa"``), or ``None``.
-
-    Other values (``glfw``, ``glx``, ...) are not checked: MuJoCo reports their absence as an
-    ``ImportError`` it handles itself.
-    """
-    for group in GL_LIBRARIES.get(backend, ()):
-        if not any(_loads(name) for name in group):
-            names = " or ".join(f"lib{n}" for n in group)
-            return (
-                f"MUJOCO_GL={backend} needs {names}, which is not installed "
-                f"(Debian: {GL_PACKAGES[backend]})"
-            )
-    return None
-
-
-def guard_gl() -> str | None:
-    """Before mujoco's first import: switch rendering off if ``MUJOCO_GL``'s libraries are
-    missing, so that ``import mujoco`` (and with it the twin) still works; return the reason.
-
-    With no ``MUJOCO_GL`` and no display (``DISPLAY``, ``WAYLAND_DISPLAY``) it chooses ``egl``
-    first, so that a recorder made after the twin was imported still finds a headless backend.
-    """
-    global _gl_problem
-    if "mujoco" not in sys.modules and _gl_problem is None:
-        backend = os.environ.get("MUJOCO_GL", "").strip().lower()
-        if not backend and _no_display():  # MuJoCo's default (glfw) cannot render headless
-            os.environ["MUJOCO_GL"] = backend = "egl"
-        problem = gl_backend_problem(backend)
-        if problem is not None:
-            os.environ["MUJOCO_GL"] = "disabled"
-            _gl_problem = problem
-    return _gl_problem
-
-
-def _no_display() -> bool:
-    return not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def prepare_gl() -> str:
-    """Choose a headless OpenGL backend (``MUJOCO_GL``) if none is set; return the choice.
-
-    Effective only before mujoco is imported for the first time in the process; a backend
-    whose libraries are missing is switched off (:func:`guard_gl`).
-    """
-    current = os.environ.get("MUJOCO_GL", "").strip().lower()
-    if not current:
-        os.environ["MUJOCO_GL"] = current = "egl"
-    guard_gl()
-    return current
-
-
-def _encoder() -> Any:
-    try:
-        import imageio_ffmpeg
-    except ImportError:
-        raise SimulatorUnavailableError(
-            "--video needs an mp4 encoder: install the 'video' extra "
-            "(.venv/bin/pip install -e '.[video]', which brings imageio-ffmpeg and its ffmpeg)"
-        ) from None
-    return imageio_ffmpeg
-
+__all__ = [
+    "ENCODER_PARAMS",
+    "GL_BACKENDS",
+    "GL_LIBRARIES",
+    "GL_PACKAGES",
+    "PATH_RGBA",
+    "PATH_TURN_TOL",
+    "PATH_WIDTH_M",
+    "ROTOR_ON_N",
+    "SHADOW_MAP_PX",
+    "XRAY_ALPHA",
+    "FrameCallback",
+    "VideoRecorder",
+    "gl_backend_problem",
+    "guard_gl",
+    "obstacle_boxes",
+    "occluding",
+    "prepare_gl",
+    "video_frames",
+]
 
 FrameCallback = Callable[[int], None]
 """Called after every rendered frame with the number of frames so far (a progress bar's step)."""
@@ -154,22 +77,14 @@ PATH_TURN_TOL = 1e-6
 """Sine of the turn under which a point of the planned path is on the line of its neighbours
 and dropped (:func:`~morphomove.world.polyline.simplify_polyline`): a plan resampled every
 5 cm along straight legs is drawn as one capsule per leg, the same line. Each capsule costs a
-draw call in the colour and the shadow pass; with software OpenGL the 168 capsules of the
-default plan were more than half of a frame's time, its 5 legs are nothing."""
+draw call in the colour and the shadow pass, so a leg drawn as one capsule instead of one per
+sample saves most of the path's share of a frame with software OpenGL."""
 
 SHADOW_MAP_PX = 1024
 """Side of the shadow map the recorder renders with [px] (the model asks for 2048): a quarter
-of the shadow pass's texels, 15 % of a frame's time. The map spans the directional light's
-``2 * shadowclip * extent`` (about 10.8 m), so a texel is about 11 mm instead of 5 mm, some
-3.5 pixels at the robot for the follow camera; the shadows' rims are filtered either way, and
-a frame of the default mission differs from the 2048 one in 0.13 % of its pixels (along those
-rims): the shadows of the feet and of the robot in flight read the same."""
-
-ENCODER_PARAMS = ("-preset", "veryfast")
-"""x264 options of the mp4: the ``veryfast`` preset at the same quality (``quality=6``, a
-constant rate factor of 20) halves the encoder's CPU time per 1280 x 720 frame (34 ms -> 18 ms
-measured on the default mission's frames) for a file 8 % larger; ffmpeg runs beside the
-renderer, on the same cores."""
+of the shadow pass's texels. The map spans the directional light's ``2 * shadowclip *
+extent`` (about 10.8 m), so a texel is about 11 mm instead of 5 mm; the shadows' rims are
+filtered either way, and the shadows of the feet and of the robot in flight read the same."""
 
 ROTOR_ON_N = 1e-6
 """A rotor thrust above this [N] means the robot is flying (the overlay's mode)."""
@@ -204,7 +119,7 @@ def occluding(camera_m: ArrayLike, target_m: ArrayLike, boxes: dict[int, Box]) -
 
 class _Boxes:
     """Obstacle boxes as arrays, for the per-frame occlusion test (one vectorised slab test
-    over every box instead of a Python loop: a world of 10,000 boxes costs milliseconds)."""
+    over every box instead of a Python loop over them)."""
 
     def __init__(self, ids: NDArray[np.int64], lo: NDArray[np.float64], hi: NDArray[np.float64]):
         self.ids, self.lo, self.hi = ids, lo, hi
@@ -222,6 +137,40 @@ class _Boxes:
         p, q = np.asarray(camera_m, dtype=float), np.asarray(target_m, dtype=float)
         entry = segment_boxes_entry(p, q, self.lo, self.hi, 0.0)
         return [int(i) for i in self.ids[np.isfinite(entry)]]
+
+
+def _renderer(model: Any, width: int, height: int, backend: str) -> Any:
+    """MuJoCo's offscreen ``Renderer`` for ``model`` at ``width x height`` [px], its offscreen
+    buffer enlarged to fit, the shadow map at :data:`SHADOW_MAP_PX`, the floor's reflection off
+    (a second pass over the scene that adds nothing readable; shadows stay: they show the feet's
+    contact and the height in flight).
+
+    Raises
+    ------
+    SimulatorUnavailableError
+        When the renderer cannot start on ``backend``.
+    """
+    import mujoco
+
+    model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
+    model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
+    model.vis.quality.shadowsize = min(int(model.vis.quality.shadowsize), SHADOW_MAP_PX)
+    try:
+        renderer = mujoco.Renderer(model, height, width)
+    except Exception as exc:  # any GL failure means: no usable backend here
+        raise SimulatorUnavailableError(
+            f"--video: MuJoCo's offscreen renderer could not start (MUJOCO_GL={backend}): "
+            f"{exc}. Install an OpenGL backend, e.g. Debian 'libegl1 libegl-mesa0' "
+            "(MUJOCO_GL=egl) or 'libosmesa6' (MUJOCO_GL=osmesa)"
+        ) from None
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+    return renderer
+
+
+def _body_id(model: Any, name: str) -> int:
+    import mujoco
+
+    return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name))
 
 
 class VideoRecorder:
@@ -246,8 +195,8 @@ class VideoRecorder:
     path : output ``.mp4``
     fps : frames per second of the video
     speed : simulated seconds per video second (8: the video plays 8x faster than real time;
-        software rendering (llvmpipe) takes about 0.2 s of CPU a 1280 x 720 frame, so the
-        default 80 s mission, 248 frames, costs about 60 s of CPU more than without video)
+        every frame is rendered, in software (llvmpipe) without a GPU, so fewer frames per
+        simulated second cost less CPU)
     width, height : frame size [px] (1280 x 720: the legs stay visible)
     camera : a camera name in the model (``"chase"``, ``"side"``), or ``None``: the follow
         camera described above
@@ -278,33 +227,18 @@ class VideoRecorder:
         on_frame: FrameCallback | None = None,
     ) -> None:
         backend = prepare_gl()
-        if _gl_problem is not None:
+        problem = gl_problem()
+        if problem is not None:
             raise SimulatorUnavailableError(
-                f"--video: no OpenGL backend for MuJoCo's offscreen renderer: {_gl_problem}. "
+                f"--video: no OpenGL backend for MuJoCo's offscreen renderer: {problem}. "
                 "Install one, e.g. Debian 'libegl1 libegl-mesa0' (MUJOCO_GL=egl) or "
                 "'libosmesa6' (MUJOCO_GL=osmesa)"
             )
-        ffmpeg = _encoder()
-        import mujoco
-
-        model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
-        model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
-        model.vis.quality.shadowsize = min(int(model.vis.quality.shadowsize), SHADOW_MAP_PX)
-        try:
-            self.renderer = mujoco.Renderer(model, height, width)
-        except Exception as exc:  # any GL failure means: no usable backend here
-            raise SimulatorUnavailableError(
-                f"--video: MuJoCo's offscreen renderer could not start (MUJOCO_GL={backend}): "
-                f"{exc}. Install an OpenGL backend, e.g. Debian 'libegl1 libegl-mesa0' "
-                "(MUJOCO_GL=egl) or 'libosmesa6' (MUJOCO_GL=osmesa)"
-            ) from None
-        # the floor's mirror image is a second pass over the scene (about 40 % of a frame's
-        # software rendering at 1280 x 720) and adds nothing readable; shadows stay (they show
-        # the feet's contact and the height in flight)
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        ffmpeg = encoder()
+        self.renderer = _renderer(model, width, height, backend)
         self.model = model
         self.camera = self._camera(model, camera, distance_m, elevation_deg, azimuth_deg)
-        self.base_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+        self.base_id = _body_id(model, "base")
         self.boxes = obstacle_boxes(model)
         self._box_arrays = _Boxes.of(self.boxes)
         self.xray = xray
@@ -316,27 +250,12 @@ class VideoRecorder:
         self.font = ImageFont.load_default(size=max(12, height // 30))
         self.xray_frames = 0
         self.occluded_frames = 0
-        self.target = Path(path)
-        self.target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.target.stem}.", suffix=".mp4", dir=self.target.parent
-        )
-        os.close(fd)
-        self.tmp = Path(tmp)
         self.fps, self.speed = fps, speed
         self.period_s = speed / fps
         self.next_t_s = 0.0
         self.frames = 0
-        self._writer = ffmpeg.write_frames(
-            str(self.tmp),
-            (width, height),
-            fps=fps,
-            quality=6,
-            macro_block_size=8,
-            ffmpeg_log_level="error",
-            output_params=list(ENCODER_PARAMS),
-        )
-        self._writer.send(None)  # start the generator
+        self.video = Mp4Writer(path, (width, height), fps, ffmpeg)
+        self.target, self.tmp = self.video.target, self.video.tmp
 
     @staticmethod
     def _camera(
@@ -436,7 +355,7 @@ class VideoRecorder:
         """Render a frame if the simulated time reached the next frame's time."""
         if data.time + 1e-9 < self.next_t_s:
             return
-        self._writer.send(np.ascontiguousarray(self.render_frame(data)))
+        self.video.send(self.render_frame(data))
         self.frames += 1
         self.next_t_s = data.time + self.period_s
         if self.on_frame is not None:
@@ -445,22 +364,14 @@ class VideoRecorder:
     def close(self, target: str | os.PathLike[str] | None = None) -> Path:
         """Finish the file and rename it onto ``target`` (default: the recorder's path; a
         rename, so in the same file system); return the path written."""
-        self._writer.close()
-        self.renderer.close()
-        if self.frames == 0:
-            self.tmp.unlink(missing_ok=True)
-            raise SimulatorUnavailableError("--video: no frame was rendered")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(self.tmp, 0o666 & ~umask)  # mkstemp made it private; give it the usual mode
-        dest = self.target if target is None else Path(target)
-        os.replace(self.tmp, dest)
-        return dest
+        try:
+            return self.video.close(self.frames, target)
+        finally:
+            self.renderer.close()
 
     def abort(self) -> None:
         """Drop the partial file (the target is left untouched)."""
         try:
-            self._writer.close()
+            self.video.abort()
         finally:
             self.renderer.close()
-            self.tmp.unlink(missing_ok=True)
