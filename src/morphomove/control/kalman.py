@@ -58,7 +58,7 @@ from morphomove.control.measurements import (
     PoseMeasurement,
     pose_of,
 )
-from morphomove.rotations import rot_z, so3_exp, so3_log
+from morphomove.rotations import rot_z, so3_exp, so3_log, yaw_of
 
 _DIAG = slice(0, 36, 7)
 """The diagonal of a flattened (6, 6) matrix."""
@@ -222,7 +222,7 @@ class KalmanEstimator:
                 odo.append(meas)
             elif isinstance(meas, PoseMeasurement):
                 poses.append(meas)
-        yaw0 = math.atan2(self.R[1, 0], self.R[0, 0])
+        yaw0 = yaw_of(self.R)
         for m in imu:  # attitude from the gyro
             self.R = self.R @ so3_exp(np.asarray(m.gyro_rad_s) * m.dt_s)
             self.P_att += (m.gyro_sigma_rad_s**2 + cfg.gyro_bias_rad_s**2) * m.dt_s**2

@@ -7,8 +7,10 @@ prediction from the very function the tests compare with MuJoCo, so the NumPy an
 cannot diverge. Why a CasADi function rather than a function generic over the array module: the
 model needs matrix products, cross products and a quaternion rate; written over ``np``/``ca``
 ops each of them needs a shim (``np.cross`` vs ``ca.cross``, ``vertcat`` vs ``concatenate``),
-while a ``Function`` called with NumPy arrays is the same graph with no shim to get wrong
-(about 10 us a call, far below a control tick).
+while a ``Function`` called with NumPy arrays is the same graph with no shim to get wrong.
+The one formula the rotation helpers share, the quaternion's rotation matrix, is written once
+in :func:`morphomove.rotations.quat_to_rotation_rows` and stacked here as a CasADi matrix
+(:func:`quat_to_rotation`).
 
 Model (frames: world z up; body x forward, y left, z up, origin at the hip plane, the twin's
 ``base`` body; rotations map body to world)
