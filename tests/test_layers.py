@@ -22,7 +22,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "morphomove"
 
 LAYERS = [
-    {"errors", "status", "io", "robot", "progress", "registry", "roles"},  # base
+    {"errors", "status", "io", "robot", "progress", "registry", "roles", "rotations", "vehicle"},
     {"world"},
     {"planning"},
     {"gait"},

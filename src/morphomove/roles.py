@@ -126,8 +126,8 @@ ESTIMATORS: Registry[Any] = Registry(
     "estimator",
     "estimator",
     {
-        "passthrough": "morphomove.control.estimation:make_passthrough_estimator",
-        "kalman": "morphomove.control.estimation:make_kalman_estimator",
+        "passthrough": "morphomove.control.estimation:passthrough_estimator",
+        "kalman": "morphomove.control.kalman:kalman_estimator",
     },
     descriptions={
         "passthrough": "the latest pose measurement as the estimate",

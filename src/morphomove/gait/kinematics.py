@@ -61,6 +61,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from morphomove.errors import KinematicsError
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
+from morphomove.vehicle import hip_positions_m
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -207,13 +208,6 @@ def leg_ik_strict(
 
 
 # --------------------------------------------------------------------------- body frame
-def hip_positions_m(params: MorphoGearParams) -> FloatArray:
-    """(4, 3) float array [m]: each hip in the body frame, in :data:`LIMB_NAMES` order."""
-    az = np.asarray(params.limb_azimuth_rad, dtype=float)
-    r = params.hip_radius_m
-    return np.stack([r * np.cos(az), r * np.sin(az), np.zeros(4)], axis=-1)
-
-
 def _limb_index(limb: int | str) -> int:
     if isinstance(limb, str):
         if limb not in LIMB_NAMES:
@@ -282,6 +276,20 @@ def body_fk(angles_rad: ArrayLike, params: MorphoGearParams) -> FloatArray:
             hip[:, 2] + leg[..., 1],
         ],
         axis=-1,
+    )
+
+
+def leg_plane_to_body_m(
+    leg_x_m: ArrayLike, leg_z_m: ArrayLike, params: MorphoGearParams
+) -> FloatArray:
+    """Feet in the body frame (..., 4, 3) [m] from their leg-plane coordinates ``x`` (outward)
+    and ``z`` (..., 4) [m] with the shoulders at ``theta0 = 0``: the hip plus ``x`` along the
+    limb's azimuth, ``z`` up."""
+    x, z = np.asarray(leg_x_m, dtype=float), np.asarray(leg_z_m, dtype=float)
+    hips = hip_positions_m(params)
+    az = np.asarray(params.limb_azimuth_rad, dtype=float)
+    return np.stack(
+        [hips[:, 0] + x * np.cos(az), hips[:, 1] + x * np.sin(az), hips[:, 2] + z], axis=-1
     )
 
 
