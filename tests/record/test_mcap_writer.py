@@ -1,4 +1,5 @@
-"""The array MCAP writer: what the mcap reader and the rosbags reader read back, chunk by chunk."""
+"""The MCAP writer (the mcap package's Writer fed from message arrays): what the mcap reader and
+the rosbags reader read back, chunk by chunk."""
 
 from __future__ import annotations
 
@@ -89,3 +90,32 @@ def test_a_bag_of_template_rows_and_single_messages_reads_back(tmp_path) -> None
     assert span == (0, 4 * 10**8 + 1)  # rosbags' end time is exclusive
     counts, schemas, _ = read_mcap(tmp_path / "b")
     assert counts == {"/tf": 5, "/mode": 2} and schemas["/mode"] == "std_msgs/msg/String"
+
+
+def test_a_written_bag_has_the_summary_and_indexes_the_mcap_reader_seeks_by(tmp_path) -> None:
+    from mcap.reader import SeekingReader, make_reader
+
+    msgs = Messages()
+    t = np.arange(300, dtype=np.int64) * 10**7
+    values = np.tile([1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0], (300, 1))
+    msgs.add_rows(tp.TF, t, tf_template([("world", "base")]).render(values, t))
+    for k, mode in enumerate(["walk", "fly", "walk"]):
+        msgs.add(tp.MODE, k * 10**9, string_message(mode))
+    write_bag(tmp_path / "s", msgs)
+    with open(tmp_path / "s" / "s.mcap", "rb") as f:
+        reader = make_reader(f)
+        assert isinstance(reader, SeekingReader)  # a file: the reader seeks by the summary
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        stats = summary.statistics
+        topics = {c.id: c.topic for c in summary.channels.values()}
+        assert topics == {1: "/tf", 2: "/mode"}
+        assert stats.message_count == 303 and stats.channel_message_counts == {1: 300, 2: 3}
+        assert {s.name for s in summary.schemas.values()} == {tp.TF.msgtype, tp.MODE.msgtype}
+        assert summary.chunk_indexes and all(
+            c.compression == "zstd" and c.message_index_offsets for c in summary.chunk_indexes
+        )
+        assert [m.name for m in summary.metadata_indexes] == ["rosbag2"]
+        assert (stats.message_start_time, stats.message_end_time) == (0, 299 * 10**7)
+        late = list(reader.iter_messages(topics=["/mode"], starting_at=10**9))
+        assert [m.log_time for _, _, m in late] == [10**9, 2 * 10**9]

@@ -3,11 +3,11 @@ all.
 
 :func:`write_bag` writes :class:`~morphomove.record.messages.Messages` as a rosbag2 directory
 of version 8 (no ROS installation needed): the MCAP file by
-:func:`~morphomove.record.mcap_writer.write_mcap` (every topic's messages as arrays, written
-chunk by chunk in global time order), the message definitions and type hashes from the rosbags
-typestore, and ``metadata.yaml`` as rosbag2 writes it (the files ``ros2 bag info`` and the
-rosbags reader read), the latched topics offered with transient-local durability (so
-``ros2 bag play`` and Foxglove give them to late subscribers).
+:func:`~morphomove.record.mcap_writer.write_mcap` (every topic's messages as arrays, handed
+in global time order to the ``mcap`` package's writer), the message definitions and type
+hashes from the rosbags typestore, and ``metadata.yaml`` as rosbag2 writes it (the files
+``ros2 bag info`` and the rosbags reader read), the latched topics offered with
+transient-local durability (so ``ros2 bag play`` and Foxglove give them to late subscribers).
 
 A bag is a directory, so the CLI's file contract (:class:`morphomove.io.Outputs`: render into a
 temporary beside the target, rename when every output is complete) is kept by
@@ -33,6 +33,7 @@ from typing import Any, Literal
 from morphomove.errors import OutputError, ScenarioError, SimulatorUnavailableError
 from morphomove.io import NAME_MAX_BYTES, TEMP_NAME_EXTRA_BYTES, hold_signals
 from morphomove.record import topics as tp
+from morphomove.record.blocks import MessageBlock
 from morphomove.record.cdr_messages import typestore
 from morphomove.record.mcap_writer import ChannelSpec, write_mcap
 from morphomove.record.messages import Messages
@@ -198,17 +199,12 @@ def bag_metadata(
     }
 
 
-def write_bag(path: str | os.PathLike[str], messages: Messages) -> None:
-    """Write ``messages`` as a new rosbag2 directory at ``path`` (MCAP, zstd chunks).
-
-    Topics are those of :data:`morphomove.record.topics.TOPICS` that have messages, in that
-    order (channel ids 1, 2, ...); messages of all topics interleaved in time order
-    (:func:`~morphomove.record.mcap_writer.write_mcap`). ``metadata.yaml`` is written last, as
-    rosbag2 and rosbags do, and the MCAP file carries the same text in its ``rosbag2``
-    metadata record.
-    """
-    folder = Path(path)
-    folder.mkdir()
+def bag_channels(
+    messages: Messages,
+) -> tuple[list[ChannelSpec], list[MessageBlock], list[tuple[tp.Topic, int]]]:
+    """The MCAP channels of ``messages``, their message blocks and ``(topic, message count)``:
+    the topics of :data:`morphomove.record.topics.TOPICS` that have messages, in that order
+    (channel ids 1, 2, ...), each with its ``ros2msg`` definition and its QoS profile."""
     channels, blocks, counts = [], [], []
     for topic in tp.TOPICS:
         block = messages.topic(topic.name)
@@ -227,6 +223,20 @@ def write_bag(path: str | os.PathLike[str], messages: Messages) -> None:
         )
         blocks.append(block)
         counts.append((topic, len(block)))
+    return channels, blocks, counts
+
+
+def write_bag(path: str | os.PathLike[str], messages: Messages) -> None:
+    """Write ``messages`` as a new rosbag2 directory at ``path`` (MCAP, zstd chunks).
+
+    The channels are :func:`bag_channels`'; messages of all topics interleaved in time order
+    (:func:`~morphomove.record.mcap_writer.write_mcap`). ``metadata.yaml`` is written last, as
+    rosbag2 and rosbags do, and the MCAP file carries the same text in its ``rosbag2``
+    metadata record.
+    """
+    folder = Path(path)
+    folder.mkdir()
+    channels, blocks, counts = bag_channels(messages)
     times = [b.t_ns for b in blocks if len(b)]
     start = int(min(t.min() for t in times)) if times else 0
     end = int(max(t.max() for t in times)) if times else 0

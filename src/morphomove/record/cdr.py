@@ -5,8 +5,7 @@ names, the same twelve joint names): only the numbers do. :class:`CdrTemplate` s
 message with :meth:`rosbags.typesys.store.Typestore.serialize_cdr`, in which every number is a
 unique sentinel, finds where each sentinel landed in the bytes, and then writes the numbers of
 all the messages into copies of those bytes at once (numpy: one fancy-indexed assignment per
-field kind), about a hundred times faster
-than serialising each message object (measured: 320 us per 17-transform ``TFMessage``).
+field kind), instead of serialising one message object after the other.
 
 Only numbers that sit at a fixed offset are templated: strings and sequence lengths must be
 the same in every message (they are, by construction, in :mod:`morphomove.record.recorder`).

@@ -6,7 +6,7 @@ Everything here is a function of what the run left: the
 tick) and the :class:`~morphomove.record.sampler.SubstepLog` of the walk commands. The
 high-rate topics (``/tf``, ``/joint_states``, ``/rotor_thrust``, ``/estimate``) go through a
 :class:`~morphomove.record.cdr.CdrTemplate` and stay arrays, one
-:class:`~morphomove.record.mcap_writer.MessageBlock` per topic, up to the MCAP chunks
+:class:`~morphomove.record.blocks.MessageBlock` per topic, up to the MCAP chunks
 (:mod:`morphomove.record.bag`); the others are serialised one by one
 (:mod:`morphomove.record.cdr_messages`, :mod:`~morphomove.record.paths`,
 :mod:`~morphomove.record.markers`).
@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from morphomove.mission.results import MissionResult
 from morphomove.record import topics as tp
+from morphomove.record.blocks import MessageBlock
 from morphomove.record.cdr_messages import (
     float_template,
     joint_state_template,
@@ -39,7 +40,6 @@ from morphomove.record.cdr_messages import (
 )
 from morphomove.record.frames import base_tf_values, foot_offsets, link_tf_values, standing_offset_m
 from morphomove.record.markers import obstacle_markers
-from morphomove.record.mcap_writer import MessageBlock
 from morphomove.record.paths import EXECUTED_PATH_PERIOD_S, growing_paths, path_message
 from morphomove.record.rotations import quat_from_rpy, ros_quat
 from morphomove.record.sampler import TwinSampler
