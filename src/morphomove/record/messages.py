@@ -96,14 +96,11 @@ def mission_messages(
         :attr:`SubstepLog.commands <morphomove.record.sampler.SubstepLog>`
     default_offset_m : the ``plan`` frame's height when the sampler cannot measure it [m]
     """
-    T = typestore().types
     msgs = Messages()
+    sampled = sampler if sampler is not None and sampler.n else None
     poses = result.poses
-    t_first = (
-        min([p.t_s for p in poses[:1]] + ([float(sampler.t_s[0])] if sampler and sampler.n else []))
-        if poses or (sampler and sampler.n)
-        else 0.0
-    )
+    starts = [p.t_s for p in poses[:1]] + ([float(sampled.t_s[0])] if sampled else [])
+    t_first = min(starts) if starts else 0.0
     t0 = int(ns(t_first))
     offset = standing_offset_m(result, sampler, default_offset_m)
 
@@ -113,40 +110,65 @@ def mission_messages(
         (body, frame, (*off, 0.0, 0.0, 0.0, 1.0)) for body, frame, off in foot_offsets(model)
     ]
     msgs.add(tp.TF_STATIC, t0, tf_static(static, t0))
-
-    if sampler is not None and sampler.n:
-        names = sampler.body_names
-        edges = [
-            (parent or tp.WORLD_FRAME, name)
-            for name, parent in zip(names, sampler.parent_names, strict=True)
-        ]
-        t_ns = ns(sampler.t_s)
-        values = link_tf_values(sampler).reshape(sampler.n, -1)
-        msgs.add_rows(tp.TF, t_ns, tf_template(edges).render(values, t_ns))
-        joints = np.concatenate(
-            [sampler.joint_rad, sampler.joint_rate_rad_s, sampler.joint_torque_nm], axis=1
-        )
-        msgs.add_rows(
-            tp.JOINT_STATES, t_ns, joint_state_template(sampler.joint_names).render(joints, t_ns)
-        )
-        if sampler.rotor_count:
-            tmpl = multiarray_template("rotor", sampler.rotor_count)
-            msgs.add_rows(
-                tp.ROTOR_THRUST, t_ns, tmpl.render(sampler.rotor_thrust_n, np.zeros((sampler.n, 0)))
-            )
+    if sampled is not None:
+        _add_sampled(msgs, sampled)
     elif poses:
         t_ns = ns([p.t_s for p in poses])
         tmpl = tf_template([(tp.WORLD_FRAME, "base")])
         msgs.add_rows(tp.TF, t_ns, tmpl.render(base_tf_values(poses, offset), t_ns))
+    _add_plans_and_paths(msgs, result, t_first)
+    _add_obstacles(msgs, result, t0)
+    _add_modes_and_errors(msgs, result)
+    T = typestore().types
+    for t, steps in commands:
+        raw = serialize(ros_multiarray(T, "substep", steps), tp.MPC_SUBSTEPS.msgtype)
+        msgs.add(tp.MPC_SUBSTEPS, int(ns(t)), raw)
+    _add_events(msgs, result)
+    return msgs
 
-    # plans: the first at the start, each repair's at its sighting
+
+def _add_sampled(msgs: Messages, sampler: TwinSampler) -> None:
+    """The twin's high-rate topics from its tick buffer: ``/tf`` (every link in its parent),
+    ``/joint_states``, ``/rotor_thrust`` (a robot with rotors) and ``/estimate`` (a sampled
+    pose estimate), one template render each."""
+    edges = [
+        (parent or tp.WORLD_FRAME, name)
+        for name, parent in zip(sampler.body_names, sampler.parent_names, strict=True)
+    ]
+    t_ns = ns(sampler.t_s)
+    values = link_tf_values(sampler).reshape(sampler.n, -1)
+    msgs.add_rows(tp.TF, t_ns, tf_template(edges).render(values, t_ns))
+    joints = np.concatenate(
+        [sampler.joint_rad, sampler.joint_rate_rad_s, sampler.joint_torque_nm], axis=1
+    )
+    msgs.add_rows(
+        tp.JOINT_STATES, t_ns, joint_state_template(sampler.joint_names).render(joints, t_ns)
+    )
+    if sampler.rotor_count:
+        tmpl = multiarray_template("rotor", sampler.rotor_count)
+        msgs.add_rows(
+            tp.ROTOR_THRUST, t_ns, tmpl.render(sampler.rotor_thrust_n, np.zeros((sampler.n, 0)))
+        )
+    if sampler.estimate_xyz_yaw is not None:
+        est = sampler.estimate_xyz_yaw
+        q = ros_quat(quat_from_rpy(np.zeros(len(est)), np.zeros(len(est)), est[:, 3]))
+        values = np.concatenate([est[:, :3], q], axis=1)
+        msgs.add_rows(tp.ESTIMATE, t_ns, pose_template(tp.PLAN_FRAME).render(values, t_ns))
+
+
+def _add_plans_and_paths(msgs: Messages, result: MissionResult, t_first: float) -> None:
+    """``/planned_path``: the first plan at the start, each repair's at its sighting;
+    ``/executed_path``: the path so far every :data:`EXECUTED_PATH_PERIOD_S`."""
     times = [t_first] + [r.t_s for r in result.replans]
     for plan, t in zip(result.plans, times, strict=False):
         msgs.add(tp.PLANNED_PATH, int(ns(t)), path_message(plan.points, int(ns(t)), tp.PLAN_FRAME))
-
-    for t_ns_k, raw in growing_paths(poses, tp.PLAN_FRAME, EXECUTED_PATH_PERIOD_S):
+    for t_ns_k, raw in growing_paths(result.poses, tp.PLAN_FRAME, EXECUTED_PATH_PERIOD_S):
         msgs.add(tp.EXECUTED_PATH, t_ns_k, raw)
 
+
+def _add_obstacles(msgs: Messages, result: MissionResult, t0: int) -> None:
+    """``/obstacles``: the known and hidden boxes at the start, again at every sighting with
+    the boxes revealed so far."""
     known = tuple(result.scenario.boxes) if result.scenario is not None else ()
     hidden = tuple(result.hidden_boxes)
     msgs.add(tp.OBSTACLES, t0, obstacle_markers(known, hidden, set(), t0))
@@ -157,30 +179,23 @@ def mission_messages(
             tp.OBSTACLES, int(ns(r.t_s)), obstacle_markers(known, hidden, set(seen), int(ns(r.t_s)))
         )
 
+
+def _add_modes_and_errors(msgs: Messages, result: MissionResult) -> None:
+    """``/mode`` at every change of mode, ``/tracking_error`` at every walk error sample."""
     last = None
-    for p, mode in zip(poses, pose_modes(result), strict=True):
+    for p, mode in zip(result.poses, pose_modes(result), strict=True):
         if mode != last:
             msgs.add(tp.MODE, int(ns(p.t_s)), string_message(mode))
             last = mode
-
     errors = np.array(walk_errors(result), dtype=float).reshape(-1, 2)
     if len(errors):
         t_ns = ns(errors[:, 0])
         msgs.add_rows(tp.TRACKING_ERROR, t_ns, float_template().render(errors[:, 1:], t_ns))
 
-    for t, steps in commands:
-        raw = serialize(ros_multiarray(T, "substep", steps), tp.MPC_SUBSTEPS.msgtype)
-        msgs.add(tp.MPC_SUBSTEPS, int(ns(t)), raw)
 
-    if sampler is not None and sampler.n and sampler.estimate_xyz_yaw is not None:
-        est = sampler.estimate_xyz_yaw
-        q = ros_quat(quat_from_rpy(np.zeros(len(est)), np.zeros(len(est)), est[:, 3]))
-        t_ns = ns(sampler.t_s)
-        values = np.concatenate([est[:, :3], q], axis=1)
-        msgs.add_rows(tp.ESTIMATE, t_ns, pose_template(tp.PLAN_FRAME).render(values, t_ns))
-
+def _add_events(msgs: Messages, result: MissionResult) -> None:
+    """``/events``: the run's events and sightings as JSON, in time order."""
     events = [(e.t_s, {"kind": e.kind.value, **e.to_json()}) for e in result.events]
     events += [(r.t_s, {"kind": "sighting", **r.to_json()}) for r in result.replans]
     for t, doc in sorted(events, key=lambda e: e[0]):
         msgs.add(tp.EVENTS, int(ns(t)), string_message(json.dumps(doc, sort_keys=True)))
-    return msgs
