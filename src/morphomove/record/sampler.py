@@ -87,10 +87,10 @@ def local_frames(
 class TwinSampler:
     """A frame hook buffering the robot's state at every call (module docstring).
 
-    The hook copies the generalised state only (time, ``qpos``, ``qvel``, ``actuator_force``:
-    a few microseconds); the link poses are the forward kinematics of the buffered ``qpos``
-    on the same model (``mj_kinematics``, the computation that gave the simulator its body
-    poses), done once when they are first read.
+    The hook copies the generalised state only (time, ``qpos``, ``qvel``, ``actuator_force``);
+    the link poses are the forward kinematics of the buffered ``qpos`` on the same model
+    (``mj_kinematics``, the computation that gave the simulator its body poses), done once when
+    they are first read.
 
     Parameters
     ----------
