@@ -1,4 +1,5 @@
-"""The flight experiments on the twin: the contract, seeding, the metrics, the table."""
+"""The flight experiments on the twin: the contract, seeding, the metrics, the table; any plant
+that declares physics and flight flies them as the twin does."""
 
 from __future__ import annotations
 
@@ -79,6 +80,35 @@ def test_every_flight_experiment_is_an_experiment_name_and_bad_input_names_its_k
         with pytest.raises(ScenarioError) as info:
             run_flight_experiment(**kw)  # type: ignore[arg-type]
         assert info.value.key == key
+
+
+def test_any_plant_that_declares_physics_and_flight_flies_them(monkeypatch):
+    """A plant kind of another name, declaring physics and flight, is built by the registry and
+    flown as the twin; one that flies without physics is refused on key ``sim``."""
+    from morphomove.sim import registry
+    from morphomove.sim.plant import PlantCapabilities
+    from morphomove.sim.twin import make_twin_plant
+
+    built: list[dict[str, object]] = []
+
+    def factory(params, **kw):  # type: ignore[no-untyped-def]
+        built.append(kw)
+        return make_twin_plant(params, **kw)
+
+    monkeypatch.setattr(registry, "_REGISTRY", registry._REGISTRY.copy())
+    monkeypatch.setattr(registry, "_DECLARES", dict(registry._DECLARES))
+    flies = PlantCapabilities("", physics=True, flight=True)
+    registry.register_plant("copter", factory, declares=flies)
+    registry.register_plant("drone", factory, declares=PlantCapabilities("", flight=True))
+    run = run_flight_experiment("flight-reach", "cascaded", "copter", seed=3)
+    assert len(built) == 1 and built[0]["flight_controller"] == "cascaded"
+    assert run.sim == "copter"
+    twin = _reach("cascaded", 3)
+    assert run.errors_m.tolist() == twin.errors_m.tolist()
+    assert run.metrics == twin.metrics
+    with pytest.raises(ScenarioError, match="physics") as info:
+        run_flight_experiment("flight-line", "cascaded", "drone")
+    assert info.value.key == "sim" and "copter" in str(info.value)
 
 
 def test_the_watch_counts_commands_outside_the_rotor_limits():

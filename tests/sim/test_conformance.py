@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from morphomove.control.commands import FlyCommand, WalkCommand
+from morphomove.mission.flight import fly
 from morphomove.sim.plant import Plant, PlantCapabilities, PlantFailure, RenderingPlant
 from morphomove.sim.registry import make_plant, plant_kinds
 from morphomove.sim.sensors import sensor_names
@@ -127,7 +128,7 @@ def test_fly_with_landing_ends_on_the_ground_at_the_path_end(plant: Plant) -> No
     end = START + np.array([0.5, 0.0, 0.0])
     up = np.array([0.0, 0.0, 0.5])
     path = np.array([START, START + up, end + up, end])
-    poses = plant.fly(FlyCommand(path, land=True))
+    poses = fly(plant, FlyCommand(path, land=True))
     assert max(p.z_m for p in poses) > 0.4
     last = poses[-1]
     landing = LANDING_TOLERANCE_M.get(plant.capabilities.sensor, 0.05)

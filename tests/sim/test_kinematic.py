@@ -7,6 +7,7 @@ import pytest
 from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.errors import ScenarioError
 from morphomove.gait.stepping import rollout
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim import hardware as hw
 from morphomove.sim.kinematic import (
@@ -16,7 +17,7 @@ from morphomove.sim.kinematic import (
     SlipModel,
     slip_from_hardware,
 )
-from morphomove.sim.plant import Plant, PlantCapabilities, PlantFailure
+from morphomove.sim.plant import PathPlant, Plant, PlantCapabilities, PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 
@@ -49,6 +50,8 @@ def test_declares_its_clearance_only_with_obstacles_and_no_rendering():
 
 
 def test_ideal_flight_ignores_the_flight_controller():
+    """The mission's flight plays the kinematic plant's path exactly: no controller is used."""
+
     class Refuses:
         def reset(self):
             raise AssertionError("the kinematic plant has no rotors to control")
@@ -58,8 +61,9 @@ def test_ideal_flight_ignores_the_flight_controller():
 
     path = np.array([[0.5, -0.2, 1.0], [1.5, -0.2, 1.0]])
     a, b = _plant(), _plant()
-    with_ctrl = a.fly(FlyCommand(path), controller=Refuses())
-    assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly(FlyCommand(path))]
+    with_ctrl = fly(a, FlyCommand(path), Refuses())
+    assert isinstance(a, PathPlant) and not a.capabilities.flight
+    assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly_exactly(FlyCommand(path))]
 
 
 def test_ideal_plant_follows_the_stepping_model():
@@ -139,7 +143,7 @@ def test_fly_takes_off_follows_and_lands_within_limits():
     p = KinematicPlant(DEFAULT_PARAMS, np.random.default_rng(0), flight=lim)
     p.reset(np.array([1.0, 2.0, 0.0]))
     path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 1.5], [4.0, 2.0, 1.5], [4.0, 2.0, 0.0]])
-    poses = p.fly(FlyCommand(path, land=True))
+    poses = p.fly_exactly(FlyCommand(path, land=True))
     xyz = np.array([q.xyz for q in poses])
     t = np.array([q.t_s for q in poses])
     assert np.all(np.diff(t) > 0)
@@ -157,7 +161,7 @@ def test_fly_takes_off_follows_and_lands_within_limits():
 
 def test_cannot_walk_in_the_air():
     p = _plant()
-    p.fly(FlyCommand(np.array([[0.5, -0.2, 1.0]]), land=False))
+    p.fly_exactly(FlyCommand(np.array([[0.5, -0.2, 1.0]]), land=False))
     with pytest.raises(PlantFailure):
         p.walk(WalkCommand(np.array([0.1])))
 
@@ -202,7 +206,7 @@ def test_flying_through_a_thin_wall_between_samples_is_caught():
     p = _walled(WALL)
     # 0.05 s samples at up to 1 m/s straddle a 5 cm wall: the segment test sees it
     with pytest.raises(PlantFailure) as info:
-        p.fly(FlyCommand(np.array([[0.9, 0.0, 0.5], [2.0, 0.0, 0.5]]), land=True))
+        p.fly_exactly(FlyCommand(np.array([[0.9, 0.0, 0.5], [2.0, 0.0, 0.5]]), land=True))
     assert info.value.status is ExitStatus.COLLIDED and "flying" in str(info.value)
     end = p.truth()
     assert end.x_m == pytest.approx(1.0, abs=1e-5) and end.z_m == pytest.approx(0.5)
@@ -212,7 +216,7 @@ def test_flying_through_a_thin_wall_between_samples_is_caught():
 
 def test_flying_over_and_walking_beside_an_obstacle_is_fine():
     p = _walled(WALL)
-    p.fly(FlyCommand(np.array([[0.9, 0.0, 1.2], [1.5, 0.0, 1.2]]), land=True))
+    p.fly_exactly(FlyCommand(np.array([[0.9, 0.0, 1.2], [1.5, 0.0, 1.2]]), land=True))
     assert p.truth().x_m == pytest.approx(1.5)
     q = _walled(((1.0, -1.0, 0.0), (1.05, -0.05, 1.0)))
     q.walk(WalkCommand(np.array([0.1, 0.1, 0.1, 0.1])))  # along y = 0, past its end at -0.05

@@ -4,9 +4,10 @@ controller, each on the plant, each checked against the true obstacles.
 A piece is a polyline of one mode (a plan segment, possibly cut where the robot must stop to
 sense). :func:`execute_walk` follows it with the walk follower
 (:func:`morphomove.mission.follower.follow_path`: the paper's MPC loop, Section V-B);
-:func:`execute_fly` hands it to the plant's flight (``Plant.fly``) with the mission's flight
-controller. Both return a :class:`PieceRun`: the new poses (ending at the first one inside a
-true obstacle, if any), the piece's record for the result, and how it ended.
+:func:`execute_fly` flies it (:func:`morphomove.mission.flight.fly`: the flight loop with the
+mission's flight controller on a plant with rotors, the path played exactly on one without).
+Both return a :class:`PieceRun`: the new poses (ending at the first one inside a true obstacle,
+if any), the piece's record for the result, and how it ended.
 
 Walk errors are the cross-track errors of the executed poses to the piece's polyline
 (:func:`morphomove.mission.metrics.cross_track_errors`): at the gait-cycle ends, the state
@@ -23,6 +24,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightController, WalkController, WalkSettings
 from morphomove.control.commands import BodyPose, FlyCommand
+from morphomove.mission.flight import fly
 from morphomove.mission.follower import follow_path
 from morphomove.mission.metrics import (
     along_track_m,
@@ -162,12 +164,12 @@ def execute_fly(
     index: int,
     first_pose: int,
 ) -> PieceRun:
-    """Fly ``points_m`` (K, 3) [m] with ``flyer`` (``None``: the plant's default controller),
-    landing at the end if ``land``."""
+    """Fly ``points_m`` (K, 3) [m] with ``flyer`` (``None``: the plant's default controller,
+    :func:`~morphomove.mission.flight.flight_controller_for`), landing at the end if ``land``."""
     failure: ExitStatus | None = None
     message = ""
     try:
-        new = plant.fly(FlyCommand(points_m, land=land), flyer)
+        new = fly(plant, FlyCommand(points_m, land=land), flyer)
     except PlantFailure as exc:
         new, failure, message = [], exc.status, str(exc)
     new, collided = _truncate_at_entry(new, true_boxes)

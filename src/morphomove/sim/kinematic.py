@@ -18,56 +18,10 @@ ideal motion. Per executed sub-step of signed nominal length ``a`` by pair ``i``
 * **pair biases** ``s_i ~ N(0, sigma_s)`` and ``beta_i ~ N(0, sigma_beta)``, drawn once per run
   for each diagonal pair: the two pairs do not stride equally nor exactly along the diagonals.
 
-Default magnitudes (:class:`SlipModel`), from the robot's hardware, not from the MPC's results:
-:func:`slip_from_hardware` computes them by the formulas below from the servo backlash ``b``,
-the servo zero trim ``z``, the effective tibia tolerance ``t`` and the stance roll ``r`` of
-:mod:`morphomove.sim.hardware`, the same numbers the twin's imperfections draw from
-(:mod:`morphomove.sim.twin.imperfections`), so the two plants assume the same robot. Nominal
-(``disturbance="default"``): ``b = 0.25 deg`` (the XM540-W270's datasheet backlash), ``z = +-1
-deg``, ``t = +-2 mm``, ``r = +-1 deg``; worst case (``"rough"``, :meth:`SlipModel.rough`): the
-twin's rough backlash ``b = 0.5 deg``, ``z = +-2 deg``, ``t = +-4.2 mm``, ``r = +-2 deg``.
-A loaded stance foot is pinned by friction (the horizontal force that starts and stops the
-10.4 kg body over a 0.12 m, 1 s sub-step is about 7 N, far below mu N = 0.5 * 51 N per foot),
-so no gross slip: the errors come from the play, which re-seats in an unknown position every
-time a foot is unloaded and loaded again (lift-off, touchdown), and from the two-point support.
-Uniform spans give sigma = span / sqrt(12).
-
-* ``sigma_a`` (0.49 mm nominal). Horizontal foot error per re-seat: hip play at the
-  hip-to-foot lever (~0.33 m: 0.31 m below, 0.06-0.18 m out) spans ``0.33 b``, knee play at
-  l_T = 0.206 m spans ``0.206 b`` (1.44 and 0.90 mm for 0.25 deg), together
-  ``b sqrt(0.33^2 + 0.206^2) / sqrt(12)``. A foot's stroke error is the difference of two
-  re-seats (x sqrt 2) and the body follows the mean of its two stance feet (/ sqrt 2).
-* ``sigma_l`` (3.1 mm nominal). (i) Shoulder-yaw play at the foot's mean horizontal distance
-  from the shoulder axis (0.12 m) spans ``0.12 b``: 0.15 mm on the body by the same steps. (ii)
-  During a sub-step the body stands on one diagonal pair only, i.e. on a line, and rolls about
-  it until the swing pair lands; with the roll within ``+-r`` (the twin walks within 1 deg of
-  level), the body at the hip height 0.31 m shifts sideways uniformly within ``+-0.31 r``
-  (+-5.4 mm): 3.1 mm. Together ``sqrt((i)^2 + (ii)^2)``.
-* ``sigma_psi`` (0.60 mrad nominal). The stance feet of a pair stand 0.5 m apart (2 x (hip
-  radius 0.12 m + foot reach 0.13 m)); their independent lateral errors from the shoulder play
-  (``sqrt 2 x 0.12 b / sqrt 12`` each per sub-step, 0.21 mm) turn the body by sqrt(2) times
-  that over 0.5 m. The roll of (ii) moves the body as a whole and does not turn it.
-* ``sigma_beta`` (7.1 mrad, 0.41 deg, nominal). Each shoulder-yaw servo's zero is trimmed to
-  within ``+-z`` (sigma ``z / sqrt 3`` = 0.58 deg per leg); a pair pushes along the mean of its
-  two legs' planes: / sqrt(2).
-* ``sigma_s`` (0.46 % nominal). Tibia length plus where the rounded gripper tip touches the
-  ground vary by ``+-t`` (sigma ``t / sqrt 3``, 1.15 mm); with the same joint sequence a tibia
-  longer by e lengthens the stroke by e (cos phi_far - cos phi_near) = 0.67 e (the tibia turns
-  from -104 to -64 deg over a 0.06-0.18 m stance, eqs. IK1-IK3): 0.77 mm, 0.64 % of a 0.12 m
-  stroke per leg, / sqrt(2) per pair. (A 1 deg zero error at the hip or knee changes the stroke
-  by only 0.02 % or 0.2 %.)
-
-An earlier version assumed hobby-grade servos (``b = 1 deg``: sigma_a 2.0 mm, sigma_l 3.2 mm,
-sigma_psi 2.4 mrad); the XM540's 0.25 deg shrinks the play terms fourfold, and the heading
-random walk with them, leaving the pair direction bias (the zero trims) and the stance roll as
-the main open-loop drift.
-
-With the nominal numbers a 3.6 m straight walk with nominal 0.12 m sub-steps and no feedback
-drifts by 2.0 cm RMSE and 3.7 cm max on average over 10 seeds (``morphomove experiment
-paper-table``; ``rough``: 4.0 / 7.4 cm), close to what the real MorphoGear measured walking
-without feedback (mean 1.9 cm, max 5.5 cm cross-track, best gait, MorphoGear AIM 2023) and
-below the paper's Unity twin (RMSE 9.77 cm, max 22.58 cm): the magnitudes were derived first
-and not adjusted afterwards.
+The magnitudes (:class:`~morphomove.sim.slip.SlipModel`) come from the robot's hardware, not
+from the MPC's results: :mod:`morphomove.sim.slip` derives them from the servo backlash, zero
+trims, tibia tolerances and stance roll of :mod:`morphomove.sim.hardware`, the numbers the
+twin's imperfections draw from, so the two plants assume the same robot.
 ``disturbance="none"`` sets every magnitude to zero (the ideal stepping model). The same seed
 gives the same run: all randomness comes from one ``numpy.random.Generator``.
 
@@ -79,217 +33,72 @@ gait that the energy model and the twin also read.
 
 Flying
 ------
-:meth:`KinematicPlant.fly` moves a point mass along the :class:`FlyCommand` polyline (from the
-current position; collinear points merged), stopping at every corner, with a trapezoidal speed
-profile per straight piece limited by ``v_max_m_s = 1.0`` and ``a_max_m_s2 = 1.0`` (a 10.4 kg
-hexacopter flying cautiously next to obstacles; the MorphoGear papers report no flight speeds).
-Vertical pieces share the same limits. Sampled every ``fly_dt_s``. Flight itself is ideal here
-(no wind): the paper evaluates tracking on the ground only. With ``land`` the robot descends to
-z = 0 below the last point and stands there.
+:meth:`KinematicPlant.fly_exactly` (a :class:`~morphomove.sim.plant.PathPlant`: the plant
+declares no ``flight`` and plays flight paths exactly) moves a point mass along the
+:class:`FlyCommand` polyline (from the current position; collinear points merged), stopping at
+every corner, with a trapezoidal speed profile per straight piece limited by ``v_max_m_s = 1.0``
+and ``a_max_m_s2 = 1.0`` (a 10.4 kg hexacopter flying cautiously next to obstacles; the
+MorphoGear papers report no flight speeds). Vertical pieces share the same limits. Sampled
+every ``fly_dt_s``. Flight itself is ideal here (no wind): the paper evaluates tracking on the
+ground only. With ``land`` the robot descends to z = 0 below the last point and stands there.
 
 Collisions
 ----------
-Given obstacle boxes (``obstacles``; :func:`morphomove.sim.registry.make_plant` passes the
-scenario's ``boxes``, as the twin gets them; the replanning mission builds its plant from the
-true world, hidden obstacles included), the plant ends the run with
-``PlantFailure(ExitStatus.COLLIDED, ...)`` when the **body centre** enters a box (deeper than
-1 um) while walking or flying. A walking pose has z = 0 (standing on the ground); its track is
-tested at the height ``walk_check_height_m`` above the ground, half a cell (the registry passes
-``world.resolution_m / 2``), the planner's rule for a walkable ground cell: boxes lower than
-that are stepped over, as the planner assumes. The test is exact on each straight piece of
-motion (a sub-step's displacement, a flight leg; segment against box by the slab method), not
-only at the samples, and the pose stops at the entry point (the last entry of ``history`` and
-what :meth:`~KinematicPlant.observe` returns after the failure).
-
-The centre, not a footprint disc: the planner's grid is a point robot's, and a disc of the body
-radius (0.15 m) would collide on plans that are valid for the point the planner models. The
-centre itself does not follow the planned polyline exactly: the canter gait zig-zags about it (a
-sub-step of ``a`` along a diagonal moves the body ``a sin(theta)`` sideways, 8.5 cm for the
-follower's 0.12 m sub-steps, and the MPC keeps the cycle ends, not the mid-cycle positions, on
-the path), and slip adds a few centimetres. So the plant declares a clearance in its
-:attr:`~KinematicPlant.capabilities` (:attr:`KinematicPlantConfig.clearance_m`, 0.11 m; 0
-without obstacles), and the mission runner
-plans with at least that inflation, as it does with the twin's larger clearance. Without it the
-walks of ``open-field`` and ``pen`` clip box corners (measured: collided on seeds 0-2).
+Given obstacle boxes (``obstacles``: the scenario's true boxes, hidden ones included), the plant
+ends the run with ``PlantFailure(ExitStatus.COLLIDED, ...)`` when the **body centre** enters a
+box (deeper than 1 um) while walking or flying. A walk's track is tested at
+``walk_check_height_m`` above the ground (half a cell: the planner's rule for a walkable ground
+cell, so lower boxes are stepped over). The test is exact on each straight piece of motion
+(segment against box by the slab method), not only at the samples, and the pose stops at the
+entry point. The centre, not a footprint disc: the planner's grid is a point robot's. The
+centre strays from the plan (the canter gait zig-zags ``a sin(theta)`` about it, 8.5 cm for
+0.12 m sub-steps, and slip adds a few centimetres), so the plant declares a clearance
+(:attr:`KinematicPlantConfig.clearance_m`; 0 without obstacles) that the mission runner plans
+with, as it does with the twin's larger one.
 
 Sensing
 -------
 The sensor (``sensor``, default ``mocap``; :mod:`morphomove.sim.sensors`) runs at every sample
-(walking: ``samples_per_substep`` per sub-step; flying: every ``fly_dt_s``) on the true state,
-and its estimator gives :meth:`~KinematicPlant.observe`; :meth:`~KinematicPlant.truth`, the
-returned samples and ``history`` are the truth. The samples move linearly between each other, so
-a motion-capture pose captured between two samples is read by interpolation. Leg odometry (the
-``onboard`` sensor) is the *commanded* sub-step displacement in the body frame plus the
-encoders' error (:meth:`~morphomove.sim.sensors.EncoderSpec.substep_sigma`): it cannot see any
-term of the slip model above, so it drifts as the open-loop walk does. The sensor draws from a
-child of ``rng``, so the slip draws of a seed are the same whatever the sensor.
+on the true state and its estimator gives :meth:`~KinematicPlant.observe`;
+:meth:`~KinematicPlant.truth`, the returned samples and ``history`` are the truth. Leg odometry
+(``onboard``) is the *commanded* sub-step displacement plus the encoders' error
+(:meth:`~morphomove.sim.sensors.EncoderSpec.substep_sigma`): blind to the slip, it drifts as
+the open-loop walk does. The sensor draws from a child of ``rng``, so the slip draws of a seed
+are the same whatever the sensor.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.control.estimation import rot_z
 from morphomove.control.measurements import OdometryMeasurement
-from morphomove.control.profiles import trapezoid
 from morphomove.gait.stepping import PAIR_SIGNS, substep_displacement
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim import hardware as hw
 from morphomove.sim.plant import PlantCapabilities, PlantFailure
+from morphomove.sim.point_mass import FlightLimits, point_mass_legs
 from morphomove.sim.sensors import PoseSensor, Sensing, TrueState
+from morphomove.sim.slip import SLIP_CAUSES, SlipModel, slip_from_hardware
 from morphomove.status import ExitStatus
 from morphomove.world.boxes import segment_boxes_entry
 from morphomove.world.grid import Box
-from morphomove.world.polyline import simplify_polyline
+
+__all__ = [
+    "SLIP_CAUSES",
+    "FlightLimits",
+    "KinematicPlant",
+    "KinematicPlantConfig",
+    "SlipModel",
+    "slip_from_hardware",
+]
 
 _STEP_TOL_M = 1e-9
-
-HIP_FOOT_LEVER_M = 0.33
-"""Hip axis to stance foot, the lever of hip play (0.31 m below, 0.06-0.18 m out) [m]."""
-KNEE_FOOT_LEVER_M = 0.206
-"""Knee axis to foot, the tibia l_T of Table I [m]."""
-SHOULDER_FOOT_LEVER_M = 0.12
-"""Mean horizontal distance of a stance foot from its shoulder-yaw axis [m]."""
-HIP_HEIGHT_M = 0.31
-"""Hip plane above the ground, the lever of the stance roll [m] (Table I's body height)."""
-STANCE_FOOT_SPAN_M = 0.5
-"""Distance between the two feet of a stance pair [m]: 2 x (0.12 m hip radius + 0.13 m)."""
-STROKE_PER_TIBIA = 0.67
-"""Stroke lengthening per unit of extra tibia length, ``cos phi_far - cos phi_near`` over a
-0.06-0.18 m stance (eqs. IK1-IK3)."""
-NOMINAL_STROKE_M = 0.12
-"""The sub-step the stride bias is expressed against [m]."""
-_SQRT12 = math.sqrt(12.0)
-
-
-def slip_from_hardware(
-    backlash_rad: float, zero_trim_rad: float, tibia_tol_m: float, stance_roll_rad: float
-) -> SlipModel:
-    """The :class:`SlipModel` of a robot with servo play ``backlash_rad`` (full play), servo zero
-    trims within ``+-zero_trim_rad``, effective tibia lengths within ``+-tibia_tol_m`` [m] and a
-    stance roll within ``+-stance_roll_rad`` (the formulas of the module docstring)."""
-    b = backlash_rad
-    step = b * math.hypot(HIP_FOOT_LEVER_M, KNEE_FOOT_LEVER_M) / _SQRT12
-    shoulder = b * SHOULDER_FOOT_LEVER_M / _SQRT12  # on the body: x sqrt 2 / sqrt 2
-    roll = 2.0 * HIP_HEIGHT_M * stance_roll_rad / _SQRT12
-    per_foot = math.sqrt(2.0) * shoulder
-    return SlipModel(
-        step_length_sigma_m=step,
-        lateral_sigma_m=math.hypot(shoulder, roll),
-        heading_sigma_rad=math.sqrt(2.0) * per_foot / STANCE_FOOT_SPAN_M,
-        pair_stride_sigma=(tibia_tol_m / math.sqrt(3.0))
-        * STROKE_PER_TIBIA
-        / NOMINAL_STROKE_M
-        / math.sqrt(2.0),
-        pair_direction_sigma_rad=zero_trim_rad / math.sqrt(3.0) / math.sqrt(2.0),
-    )
-
-
-@dataclass(frozen=True)
-class SlipModel:
-    """Magnitudes of the walking disturbance (see the module docstring for their derivation).
-
-    ``SlipModel()`` is the nominal robot (:meth:`default`, computed by
-    :func:`slip_from_hardware` from :mod:`morphomove.sim.hardware`), :meth:`rough` its worst
-    case, :meth:`none` the ideal stepping model.
-
-    Attributes
-    ----------
-    step_length_sigma_m : std of the additive step-length error per sub-step [m]
-    lateral_sigma_m : std of the slip perpendicular to each sub-step [m]
-    heading_sigma_rad : std of the yaw random-walk increment per sub-step [rad]
-    pair_stride_sigma : std of each pair's relative stride error, drawn once per run
-    pair_direction_sigma_rad : std of each pair's direction error, drawn once per run [rad]
-    """
-
-    step_length_sigma_m: float = 0.0
-    lateral_sigma_m: float = 0.0
-    heading_sigma_rad: float = 0.0
-    pair_stride_sigma: float = 0.0
-    pair_direction_sigma_rad: float = 0.0
-
-    @classmethod
-    def none(cls) -> SlipModel:
-        """The ideal stepping model."""
-        return cls(0.0, 0.0, 0.0, 0.0, 0.0)
-
-    @classmethod
-    def default(cls) -> SlipModel:
-        """The nominal robot: the datasheet backlash, +-1 deg zero trims, +-2 mm tibias, +-1 deg
-        stance roll (:mod:`morphomove.sim.hardware`)."""
-        return slip_from_hardware(
-            hw.SERVO_BACKLASH_RAD, hw.ZERO_OFFSET_TOL_RAD, hw.TIBIA_TIP_TOL_M, hw.STANCE_ROLL_RAD
-        )
-
-    @classmethod
-    def rough(cls) -> SlipModel:
-        """The worst case: doubled backlash (a worn gear train, as the twin's ``rough`` level),
-        +-2 deg zero trims, +-4.2 mm tibias, +-2 deg stance roll."""
-        return slip_from_hardware(
-            2.0 * hw.SERVO_BACKLASH_RAD,
-            hw.ZERO_OFFSET_TOL_ROUGH_RAD,
-            hw.TIBIA_TIP_TOL_ROUGH_M,
-            hw.STANCE_ROLL_ROUGH_RAD,
-        )
-
-    @classmethod
-    def only(cls, cause: str, level: str = "default") -> SlipModel:
-        """The model of ``level`` with every cause but ``cause`` (:data:`SLIP_CAUSES`) off, for
-        an ablation (what the drift is with one cause alone).
-
-        Raises
-        ------
-        ValueError
-            Unknown ``cause`` or ``level``.
-        """
-        if cause not in SLIP_CAUSES:
-            raise ValueError(
-                f"unknown slip cause {cause!r}; choose one of {', '.join(SLIP_CAUSES)}"
-            )
-        field = SLIP_CAUSES[cause]
-        return replace(cls.none(), **{field: getattr(cls.level(level), field)})
-
-    @classmethod
-    def level(cls, name: str) -> SlipModel:
-        """The model of a ``--disturbance`` level: ``none``, ``default`` or ``rough``.
-
-        Raises
-        ------
-        ValueError
-            Unknown ``name``.
-        """
-        levels = {"none": cls.none, "default": cls.default, "rough": cls.rough}
-        if name not in levels:
-            raise ValueError(
-                f"unknown disturbance level {name!r}; choose one of {', '.join(hw.LEVELS)}"
-            )
-        return levels[name]()
-
-
-SLIP_CAUSES: dict[str, str] = {
-    "step_length": "step_length_sigma_m",
-    "lateral": "lateral_sigma_m",
-    "heading": "heading_sigma_rad",
-    "pair_stride": "pair_stride_sigma",
-    "pair_direction": "pair_direction_sigma_rad",
-}
-"""The kinematic plant's disturbance causes (:meth:`SlipModel.only`) and their fields."""
-
-
-@dataclass(frozen=True)
-class FlightLimits:
-    """Limits of the point-mass flight model [m/s, m/s^2] and its sampling period [s]."""
-
-    v_max_m_s: float = 1.0
-    a_max_m_s2: float = 1.0
-    dt_s: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -553,51 +362,26 @@ class KinematicPlant:
             height_m=0.0,  # the kinematic plant walks with its body centre at z = 0
         )
 
-    def fly(
-        self, command: FlyCommand, controller: FlightController | None = None
-    ) -> list[BodyPose]:
+    def fly_exactly(self, command: FlyCommand) -> list[BodyPose]:
         """Fly the polyline from the current position (point mass, speed/acceleration limits).
 
         With ``command.land`` the robot then descends to z = 0 below the last point. The flight
-        is ideal (the point mass follows the speed profile exactly), so ``controller`` is
-        ignored: there are no rotors to give thrusts to.
+        is ideal (the point mass follows the speed profile exactly): no rotors, no controller
+        (a :class:`~morphomove.sim.plant.PathPlant`; module docstring, Flying).
         """
         path = np.asarray(command.path_m, dtype=float).reshape(-1, 3)
         if not np.all(np.isfinite(path)):
             raise PlantFailure(ExitStatus.CONTROL_FAILED, "non-finite flight path")
-        start = self._pose.xyz
-        pts = np.vstack([start, path])
-        if command.land and pts[-1, 2] > 0.0:
-            pts = np.vstack([pts, [pts[-1, 0], pts[-1, 1], 0.0]])
-        pts = simplify_polyline(pts)
-        lim = self.flight
         out: list[BodyPose] = []
-        t = self._pose.t_s
-        yaw = self._pose.yaw_rad
-        for p, q in itertools.pairwise(pts):
-            seg = q - p
-            length = float(np.linalg.norm(seg))
-            profile = trapezoid(length, lim.v_max_m_s, lim.a_max_m_s2)
-            s = profile.samples(lim.dt_s)
-            t_prev = t
-            for k, sk in enumerate(s):
-                pos = p + seg * (sk / length)
-                tk = t_prev + min((k + 1) * lim.dt_s, profile.duration_s)
-                before = out[-1] if out else self._pose
-                out.append(BodyPose(tk, float(pos[0]), float(pos[1]), float(pos[2]), yaw))
-                dt = tk - before.t_s
-                v = (out[-1].xyz - before.xyz) / dt if dt > 1e-12 else np.zeros(3)
-                self._sense(out[-1], v)
-            if out:
-                t = out[-1].t_s
-            if self.obstacles and length > 0.0:
-                hit = self._collide(p, q, t_prev, t)
+        for leg in point_mass_legs(self._pose, path, command.land, self.flight):
+            for pose, velocity in zip(leg.poses, leg.velocities_m_s, strict=True):
+                out.append(pose)
+                self._sense(pose, velocity)
+            if self.obstacles and leg.length_m > 0.0:
+                hit = self._collide(leg.start_m, leg.end_m, leg.t0_s, leg.t1_s)
                 if hit is not None:
-                    # the trapezoid profile is not linear in time: time the entry by arc length
-                    f = float(np.linalg.norm(hit.xyz - p)) / length
-                    arc = np.concatenate([[0.0], s]) / length
-                    times = np.concatenate([[t_prev], [b.t_s for b in out[-len(s) :]]])
-                    entry = replace(hit, t_s=float(np.interp(f, arc, times)), yaw_rad=yaw)
+                    f = float(np.linalg.norm(hit.xyz - leg.start_m)) / leg.length_m
+                    entry = replace(hit, t_s=leg.time_at(f), yaw_rad=self._pose.yaw_rad)
                     self._fail_collided(out, entry, "flying")
         if out:
             last = out[-1]

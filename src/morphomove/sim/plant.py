@@ -1,4 +1,5 @@
-"""The one small interface between controllers and plants (as the paper's ROS topics to Unity).
+"""The small interfaces between controllers, the mission loop and plants (as the paper's ROS
+topics to Unity).
 
 A plant executes commands and reports the body pose; it never knows which controller drives it,
 and controllers never reach into it. Two implementations: the kinematic plant
@@ -8,17 +9,26 @@ Two poses, kept apart: :meth:`Plant.observe` is the **estimate**, what the robot
 its sensor (:mod:`morphomove.sim.sensors`: ``ideal``, ``mocap``, ``onboard``) through its
 estimator (:mod:`morphomove.control.estimation`), run by the plant at its sample or control
 rate; the walk controller, the mission's decisions and the flight controller get only that.
-:meth:`Plant.truth` is the simulator's true pose, and the pose lists that :meth:`Plant.walk` and
-:meth:`Plant.fly` return (and a plant's ``history``) are true poses too: they are for records
-and metrics, which always score the truth.
+:meth:`Plant.truth` is the simulator's true pose, and the pose lists that :meth:`Plant.walk`
+returns (and a plant's ``history``) are true poses too: they are for records and metrics, which
+always score the truth.
 
-The commands and the pose are the messages of :mod:`morphomove.control.commands`. A plant with
-rotors flies with the :class:`~morphomove.control.base.FlightController` it is given.
+Flying comes in two kinds, told apart by the declared :attr:`PlantCapabilities.flight`:
+
+* a plant that declares ``flight`` is a :class:`RotorPlant`: it steps its physics under rotor
+  thrusts and reports what a flight loop needs (the estimated :class:`FlightState`, the vehicle
+  and rotor parameters a controller is built from, feet in contact, its control tick). The
+  mission layer flies it (:mod:`morphomove.mission.flight`: take-off and path following,
+  touchdown, thrust ramp-down, hover), the same way for every such plant;
+* a plant that does not is a :class:`PathPlant`: it has no rotors and plays a flight path
+  exactly (:meth:`PathPlant.fly_exactly`, the kinematic plant's point mass).
+
+The commands and the pose are the messages of :mod:`morphomove.control.commands`.
 
 What a plant can do beyond the protocol is *declared*, not probed: :attr:`Plant.capabilities`
 (a :class:`PlantCapabilities`) says the registry kind, the clearance its body needs from
-obstacles (the planner inflates them by it) and whether it renders; a plant that renders is a
-:class:`RenderingPlant`.
+obstacles (the planner inflates them by it), whether it renders, flies on rotors, simulates
+physics; a plant that renders is a :class:`RenderingPlant`.
 
 A plant that ends the run (fall, divergence, collision, time-out) raises :class:`PlantFailure`
 with the :class:`~morphomove.status.ExitStatus`; the pose history up to then stays available.
@@ -28,15 +38,19 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController
+from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose, FlyCommand, WalkCommand
 from morphomove.errors import MorphoMoveError
+from morphomove.robot import MorphoGearParams
 from morphomove.status import ExitStatus
+
+if TYPE_CHECKING:
+    from morphomove.control.flight import ReferenceLimits, RotorLayout, VehicleParams
 
 
 class PlantFailure(MorphoMoveError):
@@ -66,8 +80,9 @@ class PlantCapabilities:
         (:mod:`morphomove.sim.sensors`; empty: not declared)
     disturbance : see the attribute
     flight_controller : the registered name of the flight controller its flights use when given
-        none (:func:`~morphomove.control.base.flight_controller_names`; empty: it flies without
-        one, as the kinematic plant flies its paths exactly)
+        none (:func:`~morphomove.control.base.flight_controller_names`, chosen by
+        :func:`morphomove.mission.flight.flight_controller_for`; empty: it flies without one,
+        as the kinematic plant flies its paths exactly)
     physics, flight, servos, realtime : what kind of plant it is (each attribute says). A kind
         declares these before it is built (``register_plant(..., declares=)``, read by
         :func:`~morphomove.sim.registry.plant_declares`), so callers ask for a capability
@@ -85,8 +100,9 @@ class PlantCapabilities:
     physics: bool = False
     """It simulates rigid-body physics (contacts, inertia), not a kinematic model."""
     flight: bool = False
-    """It flies on its own rotors under a flight controller (not a path played exactly):
-    the flight experiments need it."""
+    """It flies on its own rotors under a flight controller (not a path played exactly): it is
+    a :class:`RotorPlant`, flown by :mod:`morphomove.mission.flight`; the flight experiments
+    need it (with ``physics``)."""
     servos: bool = False
     """Its joints are driven by servo models (a joint-level command path)."""
     realtime: bool = False
@@ -99,7 +115,8 @@ FrameHook = Callable[[Any, Any], None]
 
 @runtime_checkable
 class Plant(Protocol):
-    """What every plant offers to controllers and the mission runner."""
+    """What every plant offers to controllers and the mission runner (flying: a
+    :class:`PathPlant` or a :class:`RotorPlant`, module docstring)."""
 
     @property
     def capabilities(self) -> PlantCapabilities:
@@ -115,17 +132,6 @@ class Plant(Protocol):
         last one at the end of the command)."""
         ...
 
-    def fly(
-        self, command: FlyCommand, controller: FlightController | None = None
-    ) -> list[BodyPose]:
-        """Fly the path (taking off if standing, landing if asked); return the sampled true
-        poses.
-
-        ``controller`` computes the rotor thrusts of a plant with rotors (``None``: the plant's
-        default); a plant without a flight model may ignore it and say so.
-        """
-        ...
-
     def observe(self) -> BodyPose:
         """The estimated body pose: what the robot believes (its sensor through its estimator);
         what controllers and mission decisions get."""
@@ -133,6 +139,135 @@ class Plant(Protocol):
 
     def truth(self) -> BodyPose:
         """The simulator's true body pose (for metrics and records, never for control)."""
+        ...
+
+
+@runtime_checkable
+class PathPlant(Plant, Protocol):
+    """A plant without rotors (it does not declare ``flight``): it plays a flight path exactly,
+    as the kinematic plant's point mass follows its speed profile; no controller is involved."""
+
+    def fly_exactly(self, command: FlyCommand) -> list[BodyPose]:
+        """Move along ``command.path_m`` from the current pose (landing below its end if
+        ``command.land``); return the sampled true poses."""
+        ...
+
+
+@dataclass(frozen=True)
+class FlightTiming:
+    """How a :class:`RotorPlant` is flown: its control and sample periods and the landing it
+    can make (read by :mod:`morphomove.mission.flight`).
+
+    Attributes
+    ----------
+    control_tick_s : period of the flight controller [s] (one :meth:`RotorPlant.actuate`)
+    sample_period_s : true poses are sampled this often during a flight [s]
+    margin_s : simulated-time budget of a flight beyond its reference's duration [s]
+    touchdown_speed_m_s : descent speed of the final touchdown [m/s]
+    thrust_ramp_s : thrust ramp-down after touchdown [s]
+    settle_s : rest on the legs after the rotors are off [s]
+    """
+
+    control_tick_s: float
+    sample_period_s: float
+    margin_s: float
+    touchdown_speed_m_s: float
+    thrust_ramp_s: float
+    settle_s: float
+
+
+@runtime_checkable
+class RotorPlant(Plant, Protocol):
+    """A plant that declares ``flight``: it steps its physics under rotor thrusts and reports
+    what a flight loop needs, nothing more; :mod:`morphomove.mission.flight` flies it.
+
+    Coordinates: :meth:`flight_state` and the positions a loop computes with are the body
+    centre's in the world [m]; a plan's flight point at height ``z`` is the body at
+    ``stand_height_m + z`` (the plan coordinates of :meth:`Plant.truth`).
+    """
+
+    @property
+    def params(self) -> MorphoGearParams:
+        """The robot (joint ranges of a limb's reach)."""
+        ...
+
+    @property
+    def vehicle(self) -> VehicleParams:
+        """Mass and inertia a flight controller for this plant is built with (its estimate)."""
+        ...
+
+    @property
+    def rotors(self) -> RotorLayout:
+        """The rotors as a flight controller sees them (layout, limits, motor lag)."""
+        ...
+
+    @property
+    def flight_limits(self) -> ReferenceLimits:
+        """Speed and acceleration limits of its flight reference."""
+        ...
+
+    @property
+    def flight_timing(self) -> FlightTiming:
+        """Control tick, sample period and landing of its flights."""
+        ...
+
+    @property
+    def stand_height_m(self) -> float:
+        """Body-centre height of the robot standing on flat ground [m] (plan z = 0)."""
+        ...
+
+    @property
+    def heading_hold_rad(self) -> float:
+        """The yaw its flights hold [rad] (the heading it was put down with)."""
+        ...
+
+    @property
+    def clock_s(self) -> float:
+        """Its simulated time now [s]."""
+        ...
+
+    def flight_state(self) -> FlightState:
+        """The estimated flight state (its sensor through its estimator), with the limbs'
+        joint angles as the encoders read them; what a flight controller gets."""
+        ...
+
+    def feet_in_contact(self) -> int:
+        """A plant-reported measurement: how many feet touch the ground now (0: airborne)."""
+        ...
+
+    def joint_targets_rad(self) -> NDArray[np.float64]:
+        """(4, 3) the joint angles the limbs are heading for now [rad] (where a reach starts)."""
+        ...
+
+    def prepare_flight(self) -> list[BodyPose]:
+        """Get ready to take off: a walk left mid-gait stands up first, the limbs hold the
+        standing pose; return the true poses sampled doing so."""
+        ...
+
+    def actuate(
+        self,
+        thrusts_n: NDArray[np.float64],
+        dt_s: float,
+        *,
+        joints_rad: NDArray[np.float64] | None = None,
+        what: str = "flying",
+    ) -> None:
+        """Apply the (R,) rotor thrusts [N] (and, if given, the (4, 3) limb joint targets
+        [rad]) for ``dt_s`` [s] of physics; ``what`` names the activity in a failure.
+
+        Raises
+        ------
+        PlantFailure
+            The run ended (fell, diverged, collided).
+        """
+        ...
+
+    def rest(self, duration_s: float, what: str) -> None:
+        """Rotors off, the limbs as they are: let the robot settle for ``duration_s`` [s]."""
+        ...
+
+    def sample(self) -> BodyPose:
+        """Sample the true pose now (plan coordinates) into the plant's history; return it."""
         ...
 
 

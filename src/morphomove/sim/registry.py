@@ -25,6 +25,7 @@ from morphomove.sim.hardware import LEVELS
 from morphomove.sim.kinematic import SLIP_CAUSES, KinematicPlant, SlipModel
 from morphomove.sim.plant import Plant, PlantCapabilities
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor, make_sensor
+from morphomove.sim.wind import WindParams
 
 PlantFactory = Callable[..., Plant]
 """``factory(params, *, seed: int, disturbance: str, sensor: str | PoseSensor, scenario=None,
@@ -139,6 +140,7 @@ def make_plant(
     scenario: Any = None,
     cause: str | None = None,
     flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
+    wind: WindParams | None = None,
 ) -> Plant:
     """Build a plant of ``kind`` ("kinematic", "twin", ...) sensing with ``sensor`` (a name of
     :func:`~morphomove.sim.sensors.sensor_names` or a sensor object), flying with the
@@ -147,6 +149,8 @@ def make_plant(
 
     ``cause`` (one of :func:`plant_causes` of ``kind``) turns on that disturbance cause of the
     ``disturbance`` level alone, every other one off (an ablation); ``None``: all of them.
+    ``wind``: the wind to fly in, replacing the level's (passed to the factory only when given;
+    a plant without flight physics ignores it).
 
     Raises
     ------
@@ -175,6 +179,7 @@ def make_plant(
                 "cause",
             )
         only["cause"] = cause
+    extra: dict[str, Any] = {} if wind is None else {"wind": wind}
     return factory(
         params,
         seed=seed,
@@ -183,6 +188,7 @@ def make_plant(
         scenario=scenario,
         flight_controller=flight_controller,
         **only,
+        **extra,
     )
 
 
@@ -195,8 +201,9 @@ def make_kinematic_plant(
     scenario: Any = None,
     cause: str | None = None,
     flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
+    wind: WindParams | None = None,
 ) -> Plant:
-    # flight_controller: the kinematic plant flies its paths exactly, with no controller
+    # flight_controller, wind: the kinematic plant flies its paths exactly, with no controller
     slip = SlipModel.level(disturbance) if cause is None else SlipModel.only(cause, disturbance)
     if scenario is None:
         return KinematicPlant(params, rng=np.random.default_rng(seed), slip=slip, sensor=sensor)

@@ -1,6 +1,6 @@
 """Limbs in flight and wind on the twin: the reach moves the centre of mass while the robot
 hovers, the flight controller sees the joint angles, the mean wind pushes through the drag, and
-the twin flies with the controller it is told to build."""
+the twin flies with the controller it is told to build (chosen by mission.flight)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from morphomove.control.base import flight_controller_names
 from morphomove.control.commands import FlyCommand, ReachCommand
 from morphomove.control.flight import CascadedFlightController
 from morphomove.errors import ScenarioError
+from morphomove.mission.flight import flight_controller_for, fly, hover
 from morphomove.mission.runner import run_mission
 from morphomove.mission.setup import resolve_plant
 from morphomove.robot import DEFAULT_PARAMS
@@ -25,20 +26,27 @@ from morphomove.world.scenario import load_scenario
 REACH = ReachCommand(0, np.array([0.0, -0.1, -0.1]), duration_s=0.6, hold_s=0.3)
 
 
+def _joints(plant: TwinPlant) -> np.ndarray:
+    """(4, 3) the limbs' joint angles the encoders read [rad]."""
+    angles = plant.flight_state().joint_angles_rad
+    assert angles is not None
+    return angles.reshape(4, 3)
+
+
 def _airborne(**kw: object) -> TwinPlant:
     plant = TwinPlant(DEFAULT_PARAMS, seed=2, **kw)  # type: ignore[arg-type]
     plant.reset(np.zeros(3))
-    plant.fly(FlyCommand(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]), land=False))
+    fly(plant, FlyCommand(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]), land=False))
     return plant
 
 
 @pytest.mark.parametrize("controller", flight_controller_names())
 def test_a_reach_in_hover_moves_the_centre_of_mass_and_the_state_carries_the_angles(controller):
     plant = _airborne(flight_controller=controller)
-    standing = plant.joint_angles_rad()
-    com_standing = plant.com_offset_m()
+    standing = _joints(plant)
+    com_standing = composite_com_m(plant.model, standing)
     seen: list[np.ndarray] = []
-    inner = plant.flight_controller
+    inner = flight_controller_for(plant)
 
     class Spy:
         def reset(self) -> None:
@@ -48,15 +56,13 @@ def test_a_reach_in_hover_moves_the_centre_of_mass_and_the_state_carries_the_ang
             seen.append(state.joint_angles_rad.copy())
             return inner.step(state, ref, yaw_rad, dt_s, **kw)
 
-    out = plant.hover(REACH.duration_s + 0.5 * REACH.hold_s, reach=REACH, controller=Spy())
+    out = hover(plant, REACH.duration_s + 0.5 * REACH.hold_s, reach=REACH, controller=Spy())
     # mid-reach: the limb is out (within the servos' lag), the others stand, the CoM moved
-    q = plant.joint_angles_rad()
+    q = _joints(plant)
     np.testing.assert_allclose(q[0], REACH.joint_targets_rad, atol=0.03)
     np.testing.assert_allclose(q[1:], standing[1:], atol=0.01)
-    shift = plant.com_offset_m() - com_standing
+    shift = composite_com_m(plant.model, q) - com_standing
     assert np.linalg.norm(shift[:2]) > 3e-3  # 0.72 kg limb stretched out: ~5 mm sideways
-    model_shift = composite_com_m(plant.model, q) - composite_com_m(plant.model, standing)
-    np.testing.assert_allclose(shift, model_shift)
     # the controller saw the angles move, tick by tick, as the encoders read them
     assert len(seen) == round((REACH.duration_s + 0.5 * REACH.hold_s) / plant.config.fly_tick_s)
     np.testing.assert_allclose(seen[0], standing.reshape(-1), atol=0.01)
@@ -68,10 +74,10 @@ def test_hover_needs_the_robot_in_the_air_and_a_reach_inside_the_ranges():
     plant = TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none")
     plant.reset(np.zeros(3))
     with pytest.raises(PlantFailure, match="airborne"):
-        plant.hover(0.1)
+        hover(plant, 0.1)
     bad = ReachCommand(0, np.array([0.0, 0.5, 0.0]), 1.0)
     with pytest.raises(Exception, match="joint range"):
-        plant.hover(0.1, reach=bad)
+        hover(plant, 0.1, reach=bad)
 
 
 def test_a_mean_wind_pushes_the_body_downwind_through_the_drag():
@@ -98,7 +104,11 @@ def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
     monkeypatch.setattr(base, "_FLIGHT", base._FLIGHT.copy())
     base.register_flight_controller("spy", factory)
     plant = make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="spy")
-    assert built == ["spy"] and isinstance(plant, TwinPlant)
+    assert built == [] and isinstance(plant, TwinPlant)  # built when it first flies
+    assert isinstance(flight_controller_for(plant), CascadedFlightController)
+    assert flight_controller_for(plant) is flight_controller_for(plant)  # once per plant
+    assert built == ["spy"]
+    assert flight_controller_for(plant, "cascaded") is not flight_controller_for(plant)
     with pytest.raises(ScenarioError) as info:
         make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="pid")
     assert info.value.key == "controller.flight" and "cascaded" in str(info.value)
@@ -123,10 +133,10 @@ def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypat
     sc = load_scenario("paper-barrier")
     chosen = sc.replace(flight_controller="spy")
     plant = resolve_plant("twin", chosen, 0)
-    assert type(plant.flight_controller).__name__ == "Spy"  # type: ignore[attr-defined]
+    assert type(flight_controller_for(plant)).__name__ == "Spy"  # type: ignore[arg-type]
     assert plant.capabilities.flight_controller == "spy"  # declared, so missions record it
     plant = resolve_plant("twin", chosen, 0, flight_controller="cascaded")
-    assert type(plant.flight_controller) is CascadedFlightController  # type: ignore[attr-defined]
+    assert type(flight_controller_for(plant)) is CascadedFlightController  # type: ignore[arg-type]
     assert plant.capabilities.flight_controller == "cascaded"
     assert resolve_plant("kinematic", chosen, 0).capabilities.flight_controller == ""
     with pytest.raises(ScenarioError) as info:

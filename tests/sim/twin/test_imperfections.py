@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from morphomove.control.commands import FlyCommand, WalkCommand
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS, LIMB_NAMES
 from morphomove.sim import hardware as hw
 from morphomove.sim.twin.actuators import N_SERVOS, Rotors, Servos
@@ -380,6 +381,6 @@ def test_a_robot_on_unequal_legs_lands():
     plant = TwinPlant(DEFAULT_PARAMS, seed=1, disturbance="default")
     p0 = plant.reset(np.array([1.0, 2.0, 0.0]))
     path = np.array([[*p0.xy, 0.0], [*p0.xy, 0.4], [p0.x_m + 0.5, p0.y_m, 0.4]])
-    plant.fly(FlyCommand(path))  # a timed_out touchdown would raise PlantFailure
-    assert plant.feet_on_ground() >= 2 and abs(plant.observe().z_m) < 0.01
+    fly(plant, FlyCommand(path))  # a timed_out touchdown would raise PlantFailure
+    assert plant.feet_in_contact() >= 2 and abs(plant.observe().z_m) < 0.01
     assert plant.tilt_rad() < math.radians(3.0)

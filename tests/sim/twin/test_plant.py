@@ -9,8 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from morphomove.control.commands import FlyCommand
+from morphomove.mission.flight import flight_controller_for, fly
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.sim.plant import Plant, PlantFailure, RenderingPlant
+from morphomove.sim.plant import Plant, PlantFailure, RenderingPlant, RotorPlant
 from morphomove.sim.twin.plant import TwinPlant
 from morphomove.status import ExitStatus
 
@@ -24,8 +25,10 @@ def test_is_a_plant_and_registered():
     from morphomove.sim.registry import make_plant
 
     plant = make_plant("twin", DEFAULT_PARAMS, seed=1)
-    assert isinstance(plant, Plant)
+    assert isinstance(plant, Plant) and isinstance(plant, RotorPlant)
     assert isinstance(plant, TwinPlant)
+    caps = plant.capabilities
+    assert caps.physics and caps.flight and caps.servos
 
 
 def test_declares_its_clearance_and_rendering():
@@ -59,16 +62,16 @@ def test_fly_uses_the_controller_it_is_given():
     plant = TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none", sensor="ideal")
     path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.3]])
     plant.reset(path[0])
-    idle = _Recording(plant.flight_controller, gain=0.0)  # no thrust: it stays on its feet
-    poses = plant.fly(FlyCommand(path, land=False), controller=idle)
+    idle = _Recording(flight_controller_for(plant), gain=0.0)  # no thrust: it stays on its feet
+    poses = fly(plant, FlyCommand(path, land=False), idle)
     assert idle.resets == 1 and idle.steps > 100  # 0.3 m climb: about 1.5 s at 250 Hz
-    assert max(p.z_m for p in poses) < 0.01 and plant.feet_on_ground() == 4
+    assert max(p.z_m for p in poses) < 0.01 and plant.feet_in_contact() == 4
     # the same controller at full gain flies the same path as the default one
     plant.reset(path[0])
-    full = _Recording(plant.flight_controller)
-    flown = plant.fly(FlyCommand(path, land=False), controller=full)
+    full = _Recording(flight_controller_for(plant))
+    flown = fly(plant, FlyCommand(path, land=False), full)
     plant.reset(path[0])
-    default = plant.fly(FlyCommand(path, land=False))
+    default = fly(plant, FlyCommand(path, land=False))
     assert full.resets == 1 and full.steps > 100
     assert [p.as_row() for p in flown] == [p.as_row() for p in default]
     assert flown[-1].z_m > 0.25
@@ -84,7 +87,7 @@ def test_stands_still_for_5_s_within_1_cm():
     assert p1.t_s - p0.t_s == pytest.approx(5.0, abs=0.01)
     assert np.linalg.norm(p1.xyz - p0.xyz) < 0.01
     assert plant.tilt_rad() < math.radians(1.0)
-    assert plant.feet_on_ground() == 4
+    assert plant.feet_in_contact() == 4
 
 
 def test_hover_thrust_balances_the_weight():
@@ -92,7 +95,7 @@ def test_hover_thrust_balances_the_weight():
     plant.reset(np.array([1.0, 2.0, 0.0]))
     # hold 0.5 m up for a few seconds: the mean thrust then equals the weight
     path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.5]])
-    plant.fly(FlyCommand(path, land=False))
+    fly(plant, FlyCommand(path, land=False))
     thrusts = []
     from morphomove.control.flight import RefPoint
     from morphomove.sim.twin.state import flight_state
@@ -101,12 +104,12 @@ def test_hover_thrust_balances_the_weight():
     hold = RefPoint(np.array([1.0, 2.0, z_end]), np.zeros(3), np.zeros(3))
     for _ in range(500):
         state = flight_state(plant.data, plant.sim.index)
-        u = plant.flight_controller.step(state, hold, 0.0, plant.config.fly_tick_s)
+        u = flight_controller_for(plant).step(state, hold, 0.0, plant.config.fly_tick_s)
         plant.sim.rotors.command(u)
         plant.sim.advance(plant.config.fly_tick_s, "hovering")
         thrusts.append(u.sum())
     assert np.mean(thrusts[-250:]) == pytest.approx(DEFAULT_PARAMS.weight_n, rel=0.01)
-    assert plant.feet_on_ground() == 0
+    assert plant.feet_in_contact() == 0
     assert abs(plant.truth().z_m - 0.5) < 0.02
 
 
@@ -114,12 +117,12 @@ def test_take_off_fly_over_the_wall_and_land_standing():
     plant = TwinPlant(DEFAULT_PARAMS, [BOX], seed=3)
     plant.reset(np.array([2.8, 2.0, 0.0]))
     path = np.array([[2.8, 2.0, 0.0], [2.8, 2.0, 1.8], [4.5, 2.0, 1.8], [4.5, 2.0, 0.0]])
-    poses = plant.fly(FlyCommand(path))
+    poses = fly(plant, FlyCommand(path))
     end = poses[-1]
     assert max(p.z_m for p in poses) > 1.7
     assert np.hypot(end.x_m - 4.5, end.y_m - 2.0) < 0.05
     assert abs(end.z_m) < 0.02  # standing again at its standing height
-    assert plant.feet_on_ground() == 4 and plant.tilt_rad() < math.radians(2.0)
+    assert plant.feet_in_contact() == 4 and plant.tilt_rad() < math.radians(2.0)
 
 
 def test_flying_into_the_wall_is_a_collision():
@@ -127,7 +130,7 @@ def test_flying_into_the_wall_is_a_collision():
     plant.reset(np.array([2.8, 2.0, 0.0]))
     path = np.array([[2.8, 2.0, 0.0], [2.8, 2.0, 0.4], [4.5, 2.0, 0.4]])
     with pytest.raises(PlantFailure) as info:
-        plant.fly(FlyCommand(path))
+        fly(plant, FlyCommand(path))
     assert info.value.status is ExitStatus.COLLIDED
 
 
@@ -181,7 +184,7 @@ def test_a_short_walk_moves_the_body_by_the_commanded_amount():
     assert np.linalg.norm(p1.xy - expected) < 0.1 * np.linalg.norm(expected - p0.xy)
     assert p1.x_m - p0.x_m > 0.3
     assert max(abs(p.roll_rad) + abs(p.pitch_rad) for p in poses) < math.radians(5.0)
-    assert abs(p1.z_m) < 0.01 and plant.feet_on_ground() == 4
+    assert abs(p1.z_m) < 0.01 and plant.feet_in_contact() == 4
     # at least one sample per sub-step, in time order, the last at the end
     assert len(poses) >= 4 and all(b.t_s > a.t_s for a, b in itertools.pairwise(poses))
 
@@ -208,7 +211,7 @@ def test_any_gait_cycle_within_a_max_walks_upright_close_to_the_stepping_model(a
     plant.walk(WalkCommand(np.array([a0, a1]), 0))  # a fall would raise PlantFailure
     expected = rollout(p0.xy, [a0, a1], DEFAULT_PARAMS.diagonal_angle_rad, p0.yaw_rad)[-1]
     assert np.linalg.norm(plant.truth().xy - expected) < 0.025
-    assert plant.tilt_rad() < math.radians(2.0) and plant.feet_on_ground() == 4
+    assert plant.tilt_rad() < math.radians(2.0) and plant.feet_in_contact() == 4
 
 
 def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take_off():
@@ -223,7 +226,7 @@ def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take
     poses = []
     for cyc in cycles:
         poses += plant.walk(WalkCommand(np.array(cyc), 0, final=False, next_substep_m=0.1))
-        assert plant.gait_state is not None and plant.feet_on_ground() == 4
+        assert plant.gait_state is not None and plant.feet_in_contact() == 4
     # walking on: one lead-in, then only the commanded sub-steps (no stand-up in between)
     assert plant.truth().t_s - p0.t_s == pytest.approx(1.0 + 6.0, abs=0.01)
     expected = rollout(p0.xy, np.ravel(cycles), DEFAULT_PARAMS.diagonal_angle_rad, p0.yaw_rad)[-1]
@@ -231,8 +234,8 @@ def test_walks_on_across_commands_with_continuous_targets_and_stands_before_take
     assert max(abs(p.roll_rad) + abs(p.pitch_rad) for p in poses) < math.radians(5.0)
     # take-off from mid-gait: the twin stands up first (lead-out), then flies and lands
     path = np.array([[*expected, 0.0], [*expected, 0.3], [*expected, 0.0]])
-    plant.fly(FlyCommand(path))
-    assert plant.gait_state is None and plant.feet_on_ground() == 4
+    fly(plant, FlyCommand(path))
+    assert plant.gait_state is None and plant.feet_in_contact() == 4
     assert plant.tilt_rad() < math.radians(2.0)
     from morphomove.gait.schedule import standing_pose_rad
 
@@ -258,7 +261,7 @@ def test_walking_on_with_any_prediction_error_stays_upright_close_to_the_model(a
     plant.walk(WalkCommand(np.array(a[3:]), 0))
     expected = rollout(p0.xy, a[:2] + a[3:], DEFAULT_PARAMS.diagonal_angle_rad, p0.yaw_rad)[-1]
     assert np.linalg.norm(plant.truth().xy - expected) < 0.04
-    assert plant.tilt_rad() < math.radians(2.0) and plant.feet_on_ground() == 4
+    assert plant.tilt_rad() < math.radians(2.0) and plant.feet_in_contact() == 4
     assert max(abs(p.roll_rad) + abs(p.pitch_rad) for p in plant.history) < math.radians(5.0)
 
 

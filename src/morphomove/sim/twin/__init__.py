@@ -1,4 +1,4 @@
-"""MuJoCo digital twin of MorphoGear: model builder, actuators, state, safety, control loops,
+"""MuJoCo digital twin of MorphoGear: model builder, actuators, state, safety, the walk loop,
 the plant facade (:class:`~morphomove.sim.twin.plant.TwinPlant`), offscreen rendering.
 
 Importing this package registers the plant kind ``"twin"`` with
@@ -15,6 +15,7 @@ from morphomove.sim.plant import Plant
 from morphomove.sim.registry import register_plant
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor
 from morphomove.sim.twin.render import guard_gl
+from morphomove.sim.wind import WindParams
 
 guard_gl()  # before anything imports mujoco: a MUJOCO_GL without its libraries breaks the import
 
@@ -31,6 +32,7 @@ def make_twin_plant(
     scenario: Any = None,
     cause: str | None = None,
     flight_controller: str = "cascaded",
+    wind: WindParams | None = None,
 ) -> Plant:
     """Registry factory: a :class:`~morphomove.sim.twin.plant.TwinPlant` for ``scenario``.
 
@@ -38,7 +40,8 @@ def make_twin_plant(
     without a scenario the twin stands on an empty 8 x 4 m floor. ``cause`` (one of
     :data:`~morphomove.sim.twin.imperfections.CAUSES`): that imperfection of the level alone
     (:meth:`~morphomove.sim.twin.imperfections.Imperfections.only`). ``flight_controller``:
-    the registered flight controller its flights use.
+    the registered flight controller its flights use. ``wind``: the wind it flies in, in
+    place of the level's (:meth:`~morphomove.sim.twin.imperfections.Imperfections.with_wind`).
     """
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)
@@ -46,6 +49,8 @@ def make_twin_plant(
         boxes = tuple(scenario.boxes)
         size = tuple(scenario.spec.world.size_m)
     only = None if cause is None else Imperfections.only(cause, disturbance)
+    if wind is not None:
+        only = (only or Imperfections.level(disturbance)).with_wind(wind)
     return TwinPlant(
         params,
         boxes,

@@ -142,6 +142,17 @@ class Imperfections:
             self.wind_mean_m_s, (h, h, self.gust_vertical_sigma_m_s), self.gust_time_s
         )
 
+    def with_wind(self, wind: WindParams) -> Imperfections:
+        """These magnitudes with the wind ``wind`` (its mean, its horizontal gust std from the
+        x axis, its vertical one, its correlation time) in place of their own."""
+        return replace(
+            self,
+            wind_mean_m_s=wind.mean_m_s,
+            gust_sigma_m_s=wind.sigma_m_s[0],
+            gust_vertical_sigma_m_s=wind.sigma_m_s[2],
+            gust_time_s=wind.time_s,
+        )
+
     @classmethod
     def only(cls, cause: str, level: str = "default") -> Imperfections:
         """The imperfections of ``level`` with every cause but ``cause`` (:data:`CAUSES`) off.

@@ -6,8 +6,8 @@ tick, run the safety checks of :mod:`morphomove.sim.twin.safety`, call the frame
 :meth:`~TwinSim.record` (sample the **true** body pose into the run's output and the history,
 for records and metrics; the controllers get the plant's estimate, :attr:`TwinSim.sense`
 runs its sensor and estimator after every tick). The walk
-and flight loops (:mod:`morphomove.sim.twin.walk`, :mod:`morphomove.sim.twin.flight`) and the
-plant facade (:mod:`morphomove.sim.twin.plant`) all drive the physics through it.
+loop (:mod:`morphomove.sim.twin.walk`) and the plant facade (:mod:`morphomove.sim.twin.plant`,
+through which the mission layer flies) drive the physics through it.
 :class:`TwinConfig` holds the run settings they share.
 
 Every tick, before the physics steps, the servo and rotor chains of
@@ -28,12 +28,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose
-from morphomove.sim.plant import FrameHook
+from morphomove.sim.plant import FlightTiming, FrameHook
 from morphomove.sim.twin import safety
 from morphomove.sim.twin.actuators import N_SERVOS, Rotors, Servos
 from morphomove.sim.twin.imperfections import ImperfectionDraw
 from morphomove.sim.twin.model import TIMESTEP_S
-from morphomove.sim.twin.state import TwinIndex, body_pose
+from morphomove.sim.twin.state import TwinIndex, body_pose, quat_yaw
 from morphomove.sim.wind import Gusts, WindParams, drag_force_n
 
 
@@ -63,6 +63,18 @@ class TwinConfig:
     fly_margin_s: float = 20.0
     touchdown_speed_m_s: float = 0.15
     thrust_ramp_s: float = 1.0
+
+    def flight_timing(self) -> FlightTiming:
+        """The flight settings as a :class:`~morphomove.sim.plant.FlightTiming` (what
+        :mod:`morphomove.mission.flight` flies the twin with)."""
+        return FlightTiming(
+            control_tick_s=self.fly_tick_s,
+            sample_period_s=self.sample_period_s,
+            margin_s=self.fly_margin_s,
+            touchdown_speed_m_s=self.touchdown_speed_m_s,
+            thrust_ramp_s=self.thrust_ramp_s,
+            settle_s=self.settle_s,
+        )
 
 
 class Wind:
@@ -184,6 +196,29 @@ class TwinSim:
             self.sense()
         if self.frame_hook is not None:
             self.frame_hook(self.model, self.data)
+
+    def put_down(
+        self, xy_m: NDArray[np.float64], yaw_rad: float, joints_rad: NDArray[np.float64]
+    ) -> None:
+        """Reset the physics with the body at ``xy_m`` (2,) [m] and ``yaw_rad``, the joints
+        (and the servos) at ``joints_rad`` (4, 3) [rad], rotors off, the wind restarted, dropped
+        so that the lowest foot just touches the ground."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[0:2] = xy_m
+        d.qpos[3:7] = quat_yaw(yaw_rad)
+        d.qpos[7:19] = joints_rad.reshape(-1)
+        self.servos.hold(joints_rad)
+        self.rotors.off()
+        if self.wind is not None:
+            self.wind.reset()
+        feet = self.index.foot_geoms
+        d.qpos[2] = 1.0
+        mujoco.mj_forward(m, d)
+        lowest = min(float(d.geom_xpos[g][2]) for g in feet)
+        r_foot = float(m.geom_size[feet[0]][0])
+        d.qpos[2] = 1.0 - (lowest - r_foot) + 1e-4
+        mujoco.mj_forward(m, d)
 
     def settle(self, duration_s: float, what: str, *, tol_s: float = 0.0) -> None:
         """Advance in walking ticks (servos as they are) for ``duration_s`` [s], stopping once

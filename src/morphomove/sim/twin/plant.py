@@ -2,157 +2,104 @@
 
 It plays the part of the paper's Unity twin (Section VI-A, Fig. 6): the controllers send
 sub-step lengths (the MPC of Section V-B, turned into joint angles by eqs. IK1-IK3 through the
-gait schedule) and flight paths (Algorithm 1's 3D segments), and read back the body pose.
+gait schedule) and flight commands, and read back the body pose.
 
 The twin executes commands *physically*: walking streams the gait's joint targets
 (:mod:`morphomove.gait.schedule`) to the twelve position servos at :attr:`TwinConfig.walk_tick_s`
-(250 Hz) and the body moves only through foot contacts — the base is never moved or corrected
-by hand. Flying runs a flight controller (the one :meth:`TwinPlant.fly` is given, by default the
-cascaded controller of :mod:`morphomove.control.flight`, or the registered one named by
-``flight_controller``) on the measured state at :attr:`TwinConfig.fly_tick_s` and sends six
-rotor thrusts, legs held in the standing pose; :meth:`TwinPlant.hover` holds the body in the
-air, optionally while one limb reaches (:class:`~morphomove.control.commands.ReachCommand`),
-and the flight state the controller gets carries the limbs' joint angles.
-Between control ticks ``mj_step(model, data, nstep=k)`` advances the physics.
+and the body moves only through foot contacts, never moved or corrected by hand. The twin is a
+:class:`~morphomove.sim.plant.RotorPlant`: the mission layer flies it
+(:mod:`morphomove.mission.flight`), running a flight controller on the twin's estimated state
+(:meth:`TwinPlant.flight_state`, with the limbs' joint angles) every
+:attr:`TwinConfig.fly_tick_s` and handing six rotor thrusts (and a reach's joint targets) to
+:meth:`TwinPlant.actuate`; the feet in contact come from the MuJoCo contacts. Between control
+ticks ``mj_step(model, data, nstep=k)`` advances the physics.
 
-This module is the facade; the concepts live beside it: :mod:`~morphomove.sim.twin.model`
-(the MJCF builder), :mod:`~morphomove.sim.twin.actuators` (servos and rotors),
-:mod:`~morphomove.sim.twin.state` (reading the ``MjData``), :mod:`~morphomove.sim.twin.safety`
-(the checks that end a run), :mod:`~morphomove.sim.twin.physics` (stepping in control ticks),
-:mod:`~morphomove.sim.twin.walk` and :mod:`~morphomove.sim.twin.flight` (the control loops),
-:mod:`~morphomove.sim.twin.render` (video).
+The concepts live beside this facade: :mod:`~morphomove.sim.twin.model` (the MJCF builder),
+:mod:`~morphomove.sim.twin.actuators`, :mod:`~morphomove.sim.twin.state`,
+:mod:`~morphomove.sim.twin.safety`, :mod:`~morphomove.sim.twin.physics`,
+:mod:`~morphomove.sim.twin.walk`, :mod:`~morphomove.sim.twin.nominal` (nominal gait, clearance,
+mass model) and :mod:`~morphomove.sim.twin.render`.
 
 Coordinates of the reported :class:`BodyPose`: ``x, y`` of the body centre (hip plane) and
 ``z`` = the body's height **above its standing height** (0 while standing or walking on flat
-ground), the same convention as the plan, where walk points have ``z = 0`` and a fly point at
-``z`` means the robot's feet are ``z`` above the ground. ``FlyCommand`` paths are read the same
-way: the body flies ``standing height + z``.
-
-End of a run (raises :class:`PlantFailure`): tilt beyond :attr:`TwinConfig.fall_tilt_rad`
-(``fell``), a non-finite or exploding state (``diverged``), any contact between a robot geom and
-an obstacle geom (``collided``), a command that overruns its simulated-time budget
-(``timed_out``).
+ground), the plan's convention; a plan's fly point at ``z`` is the body at standing height
+plus ``z``. A run ends (:class:`~morphomove.sim.plant.PlantFailure`) on a tilt beyond
+:attr:`TwinConfig.fall_tilt_rad` (``fell``), a non-finite or exploding state (``diverged``),
+any robot contact with an obstacle geom (``collided``) or an overrun budget (``timed_out``).
 
 Walking on: a walk command with ``final=False`` ends mid-gait, all four feet down, the last
 swing landed where the next stance is predicted to start (``WalkCommand.next_substep_m``); the
-next command continues from there with no stop in between
-(:func:`~morphomove.sim.twin.walk.walk_schedule`),
-as the paper's robot walked on while its MPC ran once per gait cycle. Only the first command of
-a walk has the gait's lead-in and only the final one (or an empty final command, or a take-off)
-the lead-out to standing.
-
-The twin declares its :attr:`TwinPlant.capabilities`: kind ``"twin"``, the clearance its body
-needs from obstacles (which the mission runner uses as the planner's inflation), and that it
-renders (:meth:`TwinPlant.set_frame_hook`).
+next command continues from there (:func:`~morphomove.sim.twin.walk.walk_on`), as the paper's
+robot walked on while its MPC ran once per gait cycle.
 
 Sensing: the plant runs its sensor (``sensor``, default ``mocap``;
-:mod:`morphomove.sim.sensors`) and the estimator it names after every control tick, walking,
-flying and settling alike (the motion-capture pose at its own rate, the IMU every tick, leg
-odometry for ``onboard`` from the joint encoders, :mod:`~morphomove.sim.twin.odometry`).
-:meth:`TwinPlant.observe` and the flight controller's state are that estimate; the flight's
-reference starts where the robot believes it is. :meth:`TwinPlant.truth`, the returned samples
-and :attr:`TwinPlant.history` are the simulator's truth. The sensor draws from a child of the
-plant's generator, so its noise leaves the seeded perturbations below as they were.
+:mod:`morphomove.sim.sensors`) and its estimator after every control tick (leg odometry for
+``onboard`` from the joint encoders, :mod:`~morphomove.sim.twin.odometry`);
+:meth:`TwinPlant.observe` and :meth:`TwinPlant.flight_state` are that estimate,
+:meth:`TwinPlant.truth`, the samples and :attr:`TwinPlant.history` the simulator's truth. The
+sensor draws from a child of the plant's generator, leaving the seeded draws below as they were.
 
-Hardware imperfections and seeding: the physics itself is deterministic. The ``disturbance``
-level (:data:`~morphomove.sim.registry.DISTURBANCES`) picks the magnitudes
-(:meth:`~morphomove.sim.twin.imperfections.Imperfections.level`: ``none`` the ideal twin,
-``default`` the nominal hardware of :mod:`morphomove.sim.hardware`, ``rough`` its worst case;
-an explicit ``imperfections=`` replaces the level, e.g. one cause alone) and the ``seed``
-draws them once per plant (:func:`~morphomove.sim.twin.imperfections.draw`): the model is built
-with the drawn link lengths, mounting tilts, battery placement and foot friction, the servos
-and rotors carry their drawn offsets and factors, the wind (:mod:`morphomove.sim.wind`) its
-seed, and the flight controller
-is built with the drawn mass and inertia *estimates* (the true values times the drawn factors).
-Every :meth:`TwinPlant.reset` then sets the robot down with the level's initial-pose error,
-from the same generator.
+Hardware imperfections and seeding: the physics is deterministic. The ``disturbance`` level
+picks the magnitudes (:meth:`~morphomove.sim.twin.imperfections.Imperfections.level`; an
+explicit ``imperfections=`` replaces it) and the ``seed`` draws them once per plant
+(:func:`~morphomove.sim.twin.imperfections.draw`): link lengths, mounting tilts, battery
+placement and foot friction in the model, offsets and factors in the servos and rotors, the
+wind's seed, and the mass and inertia *estimates* of :attr:`TwinPlant.vehicle`. Every
+:meth:`TwinPlant.reset` sets the robot down with the level's initial-pose error, from the same
+generator.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import replace
-from functools import lru_cache
 from typing import Any
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController, FlightState, make_flight_controller
-from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand, WalkCommand
-from morphomove.control.flight import ReferenceLimits, VehicleParams
-from morphomove.control.flight.dynamics import MassModel
-from morphomove.errors import ParameterError
-from morphomove.gait.params import DEFAULT_GAIT, GaitParams
+from morphomove.control.base import FlightState, check_flight_controller
+from morphomove.control.commands import BodyPose, WalkCommand
+from morphomove.control.flight import ReferenceLimits, RotorLayout, VehicleParams
+from morphomove.gait.params import GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS, MOTOR_TIME_CONSTANT_S
-from morphomove.sim.plant import FrameHook, PlantCapabilities, PlantFailure
+from morphomove.sim.plant import FlightTiming, FrameHook, PlantCapabilities
 from morphomove.sim.sensors import PoseSensor, Sensing, TrueState
 from morphomove.sim.twin.actuators import rotor_layout
-from morphomove.sim.twin.flight import FlightRun, fly_path, hover
 from morphomove.sim.twin.imperfections import Imperfections, draw
 from morphomove.sim.twin.model import DEFAULT_FOOT, FootModel, build_model, layout
+from morphomove.sim.twin.nominal import (
+    CLEARANCE_MARGIN_M,
+    TWIN_GAIT,
+    TWIN_STANCE_CENTER_M,
+    twin_gait,
+    twin_mass_model,
+    vehicle_estimate,
+)
 from morphomove.sim.twin.odometry import LegOdometry
 from morphomove.sim.twin.physics import TwinConfig, TwinSim, Wind
 from morphomove.sim.twin.state import (
     body_pose,
-    composite_com_m,
-    composite_inertia,
     feet_on_ground,
-    flight_mass_model,
     index_model,
-    quat_yaw,
     robot_radius_m,
     rotation,
     tilt_rad,
 )
-from morphomove.sim.twin.walk import stream, walk_schedule
-from morphomove.status import ExitStatus
+from morphomove.sim.twin.walk import walk_on
 from morphomove.world.grid import Box
 
-TWIN_STANCE_CENTER_M = 0.055
-"""Leg-plane ``x`` of the middle of every stance [m] the twin walks with (the gait's default is
-the middle of the feasible range, 0.016 m for Table I, i.e. feet nearly under the hips).
-
-The smallest change that keeps the physical gait upright at every stride up to a_max: with the
-feet 1.6 cm outward of the hips, a full 0.183 m stride puts the leading foot of the stance
-pair 4.4 cm from the body centre and the trailing one 22.7 cm, so the leading knee carries 84 %
-of the weight, saturates its servo, and the robot rolls over (measured: 40 deg tilt within two
-cycles). At 0.055 m (still inside the feasible range, so every loop stays reachable and inside
-Table I's limits) the same strides walk within 0.1 deg of level, with the heading drifting
-< 0.3 deg per cycle."""
-
-
-CLEARANCE_MARGIN_M = 0.10
-"""Margin added to the robot's own radius for the twin's declared clearance [m]: the canter
-gait zig-zags ``a sin 45 deg`` = 8.5 cm off its path between gait-cycle ends (0.12 m
-sub-steps), and the flight controller overshoots corners by ~2.5 cm."""
-
-TWIN_GAIT = replace(DEFAULT_GAIT, stance_center_m=TWIN_STANCE_CENTER_M)
-"""The gait the twin walks with the default robot: the default canter gait with the stance at
-:data:`TWIN_STANCE_CENTER_M` (for other params see :func:`twin_gait`)."""
-
-
-@lru_cache(maxsize=4)
-def twin_mass_model(params: MorphoGearParams) -> MassModel:
-    """The :class:`~morphomove.control.flight.dynamics.MassModel` of the nominal twin of
-    ``params`` (no drawn imperfections: what a controller designed for the robot knows),
-    standing in the twin's pose; built once per parameters."""
-    stand = standing_pose_rad(params, twin_gait(params))
-    return flight_mass_model(build_model(params), params, stand)
-
-
-def twin_gait(params: MorphoGearParams) -> GaitParams:
-    """:data:`TWIN_GAIT` timed by the robot: ``substep_s = params.walk_substep_time_s``.
-
-    The robot's nominal gait has one source, :class:`~morphomove.robot.MorphoGearParams`
-    (``walk_substep_time_s``), so a scenario's ``robot: {walk_substep_time_s: ...}`` times the
-    twin's sub-steps as it times the energy model and the kinematic plant.
-    """
-    return TWIN_GAIT.for_robot(params)
+__all__ = [
+    "CLEARANCE_MARGIN_M",
+    "TWIN_GAIT",
+    "TWIN_STANCE_CENTER_M",
+    "TwinPlant",
+    "twin_gait",
+    "twin_mass_model",
+]
 
 
 class TwinPlant:
@@ -179,8 +126,9 @@ class TwinPlant:
     foot : the feet's geometry (:class:`~morphomove.sim.twin.model.FootModel`; default
         :data:`~morphomove.sim.twin.model.DEFAULT_FOOT`); their sliding friction is the draw's
         per-foot value (``imperfections.foot_friction_range``)
-    flight_controller : the registered flight controller :meth:`fly` and :meth:`hover` use
-        when given none (:func:`~morphomove.control.base.flight_controller_names`)
+    flight_controller : the registered flight controller its flights use when given none
+        (:func:`~morphomove.control.base.flight_controller_names`; declared in its
+        capabilities, built by :func:`morphomove.mission.flight.flight_controller_for`)
 
     Raises
     ------
@@ -191,9 +139,6 @@ class TwinPlant:
     ----------
     sim : the physics (:class:`~morphomove.sim.twin.physics.TwinSim`: ``data``, ``index``,
         ``advance``, ``history``)
-    vehicle, rotors : what a flight controller for this twin is built with
-    flight_controller : the controller :meth:`fly` and :meth:`hover` use when given none
-    flight_limits : speed and acceleration limits of the flight reference
     imperfections, draw : the magnitudes and this plant's draw of them
     foot : the feet it was built with
     gait_state : where the feet are after a non-final walk command (``None``: standing)
@@ -236,21 +181,15 @@ class TwinPlant:
         self.gait_state: GaitState | None = None
         self._stand = standing_pose_rad(params, self.gait)
         self._yaw_hold = 0.0
-        # what the flight controller believes the robot to be: the nominal motor lag and mass
+        # what a flight controller believes the robot to be: the nominal motor lag and mass
         # model, the mass and inertia estimate (with its drawn errors)
-        self.rotors = rotor_layout(self.layout, MOTOR_TIME_CONSTANT_S)
-        self.vehicle = VehicleParams(
-            mass_kg=float(mujoco.mj_getTotalmass(model)) * drawn.mass_factor,
-            inertia_kg_m2=composite_inertia(model, self._stand) * drawn.inertia_factor,
-            gravity_m_s2=params.gravity_m_s2,
-            mass_model=twin_mass_model(params),
-        )
-        self.flight_controller = make_flight_controller(
-            flight_controller, self.vehicle, self.rotors
-        )
+        self._rotors = rotor_layout(self.layout, MOTOR_TIME_CONSTANT_S)
+        self._vehicle = vehicle_estimate(model, params, self._stand, drawn)
+        check_flight_controller(flight_controller)  # chosen by mission.flight when it flies
         # the propeller tips (0.565 m for MorphoGear) plus the margin, 0.665 m in all
         clearance = robot_radius_m(model, self.sim.index, self._stand) + CLEARANCE_MARGIN_M
-        self.flight_limits = ReferenceLimits()
+        self._flight_limits = ReferenceLimits()
+        self._timing = config.flight_timing()
         self.sensing = Sensing(sensor, self.rng, params.gravity_m_s2)
         encoder = self.sensing.sensor.encoder
         self._odometry = (
@@ -329,15 +268,6 @@ class TwinPlant:
         joints = self.sim.data.qpos[self.sim.servos.qpos_adr]  # fancy indexing: a copy
         return FlightState(s.position_m, s.velocity_m_s, s.rotation, s.omega_rad_s, joints)
 
-    def joint_angles_rad(self) -> NDArray[np.float64]:
-        """(4, 3) the limbs' joint angles now [rad] (the servo encoders)."""
-        return np.array(self.sim.data.qpos[self.sim.servos.qpos_adr]).reshape(4, 3)
-
-    def com_offset_m(self) -> NDArray[np.float64]:
-        """(3,) where the robot's centre of mass is in the body frame now, from the model in
-        the current joint pose [m] (:func:`~morphomove.sim.twin.state.composite_com_m`)."""
-        return composite_com_m(self.sim.model, self.joint_angles_rad())
-
     def observe(self) -> BodyPose:
         """The estimated body pose (z above the standing height, see the module docstring):
         what the robot believes, from its sensor through its estimator."""
@@ -352,17 +282,89 @@ class TwinPlant:
         """Angle between the body z axis and the vertical [rad]."""
         return tilt_rad(self.sim.data, self.sim.index)
 
-    def feet_on_ground(self) -> int:
-        """Number of feet touching the ground."""
+    def feet_in_contact(self) -> int:
+        """Number of feet touching the ground (from the MuJoCo contacts)."""
         return feet_on_ground(self.sim.data, self.sim.index)
+
+    # ------------------------------------------------------------------ RotorPlant
+    @property
+    def vehicle(self) -> VehicleParams:
+        """Mass and inertia a flight controller for this twin is built with: the drawn
+        estimates (module docstring, Hardware imperfections) and the nominal mass model."""
+        return self._vehicle
+
+    @property
+    def rotors(self) -> RotorLayout:
+        """The six rotors as a flight controller sees them, with the nominal motor lag."""
+        return self._rotors
+
+    @property
+    def flight_limits(self) -> ReferenceLimits:
+        """Speed and acceleration limits of the flight reference."""
+        return self._flight_limits
+
+    @property
+    def flight_timing(self) -> FlightTiming:
+        """The flight settings of :attr:`config` (control tick, samples, landing)."""
+        return self._timing
+
+    @property
+    def stand_height_m(self) -> float:
+        """Body-centre height standing [m], as the last :meth:`reset` settled it."""
+        return self.sim.stand_z_m
+
+    @property
+    def heading_hold_rad(self) -> float:
+        """The yaw of the last :meth:`reset` [rad], held by every flight."""
+        return self._yaw_hold
+
+    @property
+    def clock_s(self) -> float:
+        """The simulated time [s]."""
+        return float(self.sim.data.time)
+
+    def joint_targets_rad(self) -> NDArray[np.float64]:
+        """(4, 3) where the servos are heading now [rad] (before their zero offsets)."""
+        return self.sim.servos.target_rad.reshape(4, 3)
+
+    def prepare_flight(self) -> list[BodyPose]:
+        """A walk left mid-gait leads out to standing; the servos hold the standing pose."""
+        out: list[BodyPose] = []
+        if self.gait_state is not None:
+            out += self.walk(WalkCommand(np.zeros(0), final=True))
+        self.sim.servos.command(self._stand)
+        return out
+
+    def actuate(
+        self,
+        thrusts_n: NDArray[np.float64],
+        dt_s: float,
+        *,
+        joints_rad: NDArray[np.float64] | None = None,
+        what: str = "flying",
+    ) -> None:
+        """Command the rotors (and the servos, if ``joints_rad``), then one control tick of
+        physics (:meth:`~morphomove.sim.twin.physics.TwinSim.advance`: its safety checks
+        raise :class:`~morphomove.sim.plant.PlantFailure`)."""
+        if joints_rad is not None:
+            self.sim.servos.command(joints_rad)
+        self.sim.rotors.command(thrusts_n)
+        self.sim.advance(dt_s, what)
+
+    def rest(self, duration_s: float, what: str) -> None:
+        """Rotors off; settle on the legs for ``duration_s`` [s]."""
+        self.sim.rotors.off()
+        self.sim.settle(duration_s, what)
+
+    def sample(self) -> BodyPose:
+        """Record the true pose into :attr:`history`; return it."""
+        return self.sim.record([])
 
     # ------------------------------------------------------------------ protocol
     def reset(self, position_m: NDArray[np.float64], yaw_rad: float = 0.0) -> BodyPose:
         """Stand the robot at ``position_m`` (xy; z = 0 on the ground), settle, return the true
         pose (the estimate starts there: the robot is put down where it is known to be)."""
         sim = self.sim
-        m, d = sim.model, sim.data
-        mujoco.mj_resetData(m, d)
         p = np.asarray(position_m, dtype=float).reshape(-1)
         imp = self.imperfections
         dxy, dyaw = np.zeros(2), 0.0
@@ -370,153 +372,23 @@ class TwinPlant:
             dxy = self.rng.uniform(-1, 1, 2) * imp.pose_jitter_m
             dyaw = float(self.rng.uniform(-1, 1)) * imp.yaw_jitter_rad
         self._yaw_hold = float(yaw_rad)
-        d.qpos[0:2] = p[:2] + dxy
-        d.qpos[3:7] = quat_yaw(yaw_rad + dyaw)
-        d.qpos[7:19] = self._stand.reshape(-1)
-        sim.servos.hold(self._stand)
-        sim.rotors.off()
-        if sim.wind is not None:
-            sim.wind.reset()
-        # drop height: the lowest foot just touches the ground
-        feet = sim.index.foot_geoms
-        d.qpos[2] = 1.0
-        mujoco.mj_forward(m, d)
-        lowest = min(float(d.geom_xpos[g][2]) for g in feet)
-        r_foot = float(m.geom_size[feet[0]][0])
-        d.qpos[2] = 1.0 - (lowest - r_foot) + 1e-4
-        mujoco.mj_forward(m, d)
+        sim.put_down(p[:2] + dxy, yaw_rad + dyaw, self._stand)
         self.sensing.start(self._true_state())  # the robot is put down where it is known to be
         if self._odometry is not None:
-            self._odometry.reset(d)
+            self._odometry.reset(sim.data)
         sim.settle(self.config.settle_s, "settling", tol_s=1e-9)
-        sim.stand_z_m = float(d.qpos[2])
+        sim.stand_z_m = float(sim.data.qpos[2])
         sim.history = []
         self.gait_state = None
         return sim.record([])
 
-    def fly(
-        self, command: FlyCommand, controller: FlightController | None = None
-    ) -> list[BodyPose]:
-        """Take off, follow ``command.path_m`` (plan coordinates) and land if asked.
-
-        ``controller`` gives the rotor thrusts (``None``: :attr:`flight_controller`, the
-        cascaded controller); it is reset before the flight. The first path point is replaced
-        by the current position, so the climb starts where the robot actually stands. After
-        the reference ends, a touchdown descent at :attr:`TwinConfig.touchdown_speed_m_s` runs
-        until all four feet touch the ground, then the thrust ramps down to zero and the robot
-        settles on its legs (:mod:`morphomove.sim.twin.flight`).
-        """
-        ctrl = controller if controller is not None else self.flight_controller
-        out: list[BodyPose] = []
-        if self.gait_state is not None:  # a walk left mid-gait: stand first (lead-out)
-            out += self.walk(WalkCommand(np.zeros(0), final=True))
-        path = np.array(command.path_m, dtype=float).reshape(-1, 3)
-        body_path = path + np.array([0.0, 0.0, self.sim.stand_z_m])
-        body_path[0] = self.sensing.flight_state().position_m  # where the robot believes it is
-        self.sim.servos.command(self._stand)
-        ctrl.reset()
-        out += fly_path(
-            self.sim,
-            ctrl,
-            body_path,
-            land=command.land,
-            yaw_rad=self._yaw_hold,
-            limits=self.flight_limits,
-            state=self.flight_state,
-        )
-        return out
-
-    def hover(
-        self,
-        duration_s: float,
-        position_m: Sequence[float] | None = None,
-        *,
-        reach: ReachCommand | None = None,
-        controller: FlightController | None = None,
-    ) -> list[BodyPose]:
-        """Hover in the air for ``duration_s`` [s], a limb reaching if asked.
-
-        The robot must be airborne (after ``fly`` with ``land=False``). The body is held at
-        ``position_m`` (plan coordinates, z above the standing height; ``None``: where the
-        robot believes it is). ``reach``: the limb moves as the command says from the pose it
-        holds (the standing pose after a flight), the servos streaming its joint targets every
-        tick; a reach longer than the hover is cut off where the hover ends. ``controller``:
-        ``None``: :attr:`flight_controller`; it is *not* reset, the hover continues the
-        flight. Returns the sampled true poses.
-
-        Raises
-        ------
-        ParameterError
-            A reach outside the joint ranges (:meth:`ReachCommand.check`) or a non-positive
-            ``duration_s`` (key ``hover.duration_s``).
-        PlantFailure
-            ``fell`` / ``diverged`` / ``collided`` as every flight; a robot standing on the
-            ground (``control_failed``).
-        """
-        if not (math.isfinite(duration_s) and duration_s > 0):
-            raise ParameterError(f"must be positive, got {duration_s}", "hover.duration_s")
-        if reach is not None:
-            reach.check(self.params)
-        if self.feet_on_ground() > 0:
-            raise PlantFailure(
-                ExitStatus.CONTROL_FAILED, "hover needs the robot airborne (fly first)"
-            )
-        ctrl = controller if controller is not None else self.flight_controller
-        if position_m is None:
-            hold = self.flight_state().position_m
-        else:
-            hold = np.asarray(position_m, dtype=float) + np.array([0.0, 0.0, self.sim.stand_z_m])
-        joints = None
-        if reach is not None:
-            start = self.sim.servos.target_rad.reshape(4, 3)
-            cmd = reach
-
-            def joints(t_s: float) -> NDArray[np.float64]:
-                return cmd.joints_at(t_s, start)
-
-        flight = FlightRun(
-            self.sim, ctrl, self._yaw_hold, self.flight_state, next_sample_s=float(self.data.time)
-        )
-        hover(flight, hold, duration_s, joints)
-        self.sim.record(flight.out)
-        return flight.out
-
     def walk(self, command: WalkCommand) -> list[BodyPose]:
-        """Execute the sub-steps by streaming the gait's joint targets to the servos.
-
-        Targets are set every :attr:`TwinConfig.walk_tick_s` (250 Hz) from
-        :meth:`JointSchedule.at` at the end of the tick; the rotors are off; the body moves only
-        through the feet (:func:`morphomove.sim.twin.walk.stream`). Poses are sampled every
-        :attr:`TwinConfig.sample_period_s` and at the end of every sub-step.
-
-        Consecutive commands walk on without stopping
-        (:func:`~morphomove.sim.twin.walk.walk_schedule`): a non-final command leaves the robot
-        mid-gait (:attr:`gait_state`) at the end of its last sub-step, and the next one
-        continues from there, as the paper's robot walked on while its MPC ran once per gait
-        cycle. A command whose ``first_pair`` is not the pair due next first brings the robot
-        to standing.
+        """Execute the sub-steps by streaming the gait's joint targets to the servos
+        (:func:`~morphomove.sim.twin.walk.walk_on`; poses sampled every
+        :attr:`TwinConfig.sample_period_s` and at every sub-step end). A non-final command
+        leaves the robot mid-gait (:attr:`gait_state`) and the next one walks on from there.
         """
-        sim, d = self.sim, self.sim.data
-        steps = np.asarray(command.substeps_m, dtype=float).reshape(-1)
-        start = self.gait_state
-        out: list[BodyPose] = []
-        if steps.size == 0:
-            if command.final and start is not None:
-                stream(sim, walk_schedule(command, start, self.params, self.gait), out)
-                self.gait_state = None
-            if not out:
-                sim.record(out)
-            return out
-        if start is not None and start.next_pair != int(command.first_pair):
-            stand_up = WalkCommand(np.zeros(0))
-            stream(sim, walk_schedule(stand_up, start, self.params, self.gait), out)
-            start = self.gait_state = None
-        sched = walk_schedule(command, start, self.params, self.gait)
-        sim.rotors.off()
-        stream(sim, sched, out)
-        self.gait_state = None if command.final else sched.end_state
-        if command.final:
-            sim.servos.command(self._stand)
-        if not out or out[-1].t_s < d.time:
-            sim.record(out)
+        out, self.gait_state = walk_on(
+            self.sim, command, self.gait_state, self.params, self.gait, self._stand
+        )
         return out

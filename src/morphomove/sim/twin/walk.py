@@ -5,7 +5,8 @@ state the previous command left into the gait's joint schedule (eqs. IK1-IK3 thr
 :func:`morphomove.gait.schedule.build_schedule`); :func:`stream` sends it to the twelve servos
 every :attr:`~.physics.TwinConfig.walk_tick_s` while the physics runs, the body moving only
 through the feet, and samples the pose at every sub-step end and every
-:attr:`~.physics.TwinConfig.sample_period_s`.
+:attr:`~.physics.TwinConfig.sample_period_s`; :func:`walk_on` executes one command, walking on
+from the state the previous one left.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 
 from morphomove.control.commands import BodyPose, WalkCommand
 from morphomove.gait.params import GaitParams
@@ -96,3 +98,40 @@ def stream(sim: TwinSim, sched: JointSchedule, out: list[BodyPose]) -> None:
             next_sample += cfg.sample_period_s
     if duration > 0 and (not out or out[-1].t_s < d.time - 1e-9):
         sim.record(out)
+
+
+def walk_on(
+    sim: TwinSim,
+    command: WalkCommand,
+    start: GaitState | None,
+    params: MorphoGearParams,
+    gait: GaitParams,
+    stand_rad: NDArray[np.float64],
+) -> tuple[list[BodyPose], GaitState | None]:
+    """Execute ``command`` from the gait state ``start`` (``None``: standing); return the
+    sampled true poses and the gait state it leaves (``None``: standing).
+
+    An empty command only leads out (when ``final`` and walking) or samples the pose; a
+    command whose ``first_pair`` is not the pair due next first brings the robot to standing.
+    The rotors are off; a final command leaves the servos at ``stand_rad`` (4, 3) [rad].
+    """
+    steps = np.asarray(command.substeps_m, dtype=float).reshape(-1)
+    out: list[BodyPose] = []
+    if steps.size == 0:
+        if command.final and start is not None:
+            stream(sim, walk_schedule(command, start, params, gait), out)
+            start = None
+        if not out:
+            sim.record(out)
+        return out, start
+    if start is not None and start.next_pair != int(command.first_pair):
+        stream(sim, walk_schedule(WalkCommand(np.zeros(0)), start, params, gait), out)
+        start = None
+    sched = walk_schedule(command, start, params, gait)
+    sim.rotors.off()
+    stream(sim, sched, out)
+    if command.final:
+        sim.servos.command(stand_rad)
+    if not out or out[-1].t_s < sim.data.time:
+        sim.record(out)
+    return out, None if command.final else sched.end_state
