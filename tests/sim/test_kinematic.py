@@ -63,7 +63,7 @@ def test_ideal_flight_ignores_the_flight_controller():
     a, b = _plant(), _plant()
     with_ctrl = fly(a, FlyCommand(path), Refuses())
     assert isinstance(a, PathPlant) and not a.capabilities.flight
-    assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly_exactly(FlyCommand(path))]
+    assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly(FlyCommand(path))]
 
 
 def test_ideal_plant_follows_the_stepping_model():
@@ -143,7 +143,7 @@ def test_fly_takes_off_follows_and_lands_within_limits():
     p = KinematicPlant(DEFAULT_PARAMS, np.random.default_rng(0), flight=lim)
     p.reset(np.array([1.0, 2.0, 0.0]))
     path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 1.5], [4.0, 2.0, 1.5], [4.0, 2.0, 0.0]])
-    poses = p.fly_exactly(FlyCommand(path, land=True))
+    poses = p.fly(FlyCommand(path, land=True))
     xyz = np.array([q.xyz for q in poses])
     t = np.array([q.t_s for q in poses])
     assert np.all(np.diff(t) > 0)
@@ -161,7 +161,7 @@ def test_fly_takes_off_follows_and_lands_within_limits():
 
 def test_cannot_walk_in_the_air():
     p = _plant()
-    p.fly_exactly(FlyCommand(np.array([[0.5, -0.2, 1.0]]), land=False))
+    p.fly(FlyCommand(np.array([[0.5, -0.2, 1.0]]), land=False))
     with pytest.raises(PlantFailure):
         p.walk(WalkCommand(np.array([0.1])))
 
@@ -206,7 +206,7 @@ def test_flying_through_a_thin_wall_between_samples_is_caught():
     p = _walled(WALL)
     # 0.05 s samples at up to 1 m/s straddle a 5 cm wall: the segment test sees it
     with pytest.raises(PlantFailure) as info:
-        p.fly_exactly(FlyCommand(np.array([[0.9, 0.0, 0.5], [2.0, 0.0, 0.5]]), land=True))
+        p.fly(FlyCommand(np.array([[0.9, 0.0, 0.5], [2.0, 0.0, 0.5]]), land=True))
     assert info.value.status is ExitStatus.COLLIDED and "flying" in str(info.value)
     end = p.truth()
     assert end.x_m == pytest.approx(1.0, abs=1e-5) and end.z_m == pytest.approx(0.5)
@@ -216,7 +216,7 @@ def test_flying_through_a_thin_wall_between_samples_is_caught():
 
 def test_flying_over_and_walking_beside_an_obstacle_is_fine():
     p = _walled(WALL)
-    p.fly_exactly(FlyCommand(np.array([[0.9, 0.0, 1.2], [1.5, 0.0, 1.2]]), land=True))
+    p.fly(FlyCommand(np.array([[0.9, 0.0, 1.2], [1.5, 0.0, 1.2]]), land=True))
     assert p.truth().x_m == pytest.approx(1.5)
     q = _walled(((1.0, -1.0, 0.0), (1.05, -0.05, 1.0)))
     q.walk(WalkCommand(np.array([0.1, 0.1, 0.1, 0.1])))  # along y = 0, past its end at -0.05

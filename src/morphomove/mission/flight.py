@@ -247,7 +247,7 @@ def fly(
     A plant that declares ``flight`` is flown by :func:`fly_path` with
     :func:`flight_controller_for` ``(plant, controller)``, reset before the flight; the first
     path point is replaced by where the robot believes it is. Any other plant plays the path
-    exactly (:meth:`~morphomove.sim.plant.PathPlant.fly_exactly`; ``controller`` is not used).
+    exactly (:meth:`~morphomove.sim.plant.PathPlant.fly`; ``controller`` is not used).
 
     Raises
     ------
@@ -255,7 +255,7 @@ def fly(
         The run ended (fell, diverged, collided, no touchdown in time).
     """
     if not plant.capabilities.flight:
-        return cast(PathPlant, plant).fly_exactly(command)
+        return cast(PathPlant, plant).fly(command)
     rotor = cast(RotorPlant, plant)
     ctrl = flight_controller_for(rotor, controller)
     out = rotor.prepare_flight()

@@ -33,7 +33,7 @@ gait that the energy model and the twin also read.
 
 Flying
 ------
-:meth:`KinematicPlant.fly_exactly` (a :class:`~morphomove.sim.plant.PathPlant`: the plant
+:meth:`KinematicPlant.fly` (a :class:`~morphomove.sim.plant.PathPlant`: the plant
 declares no ``flight`` and plays flight paths exactly) moves a point mass along the
 :class:`FlyCommand` polyline (from the current position; collinear points merged), stopping at
 every corner, with a trapezoidal speed profile per straight piece limited by ``v_max_m_s = 1.0``
@@ -362,7 +362,7 @@ class KinematicPlant:
             height_m=0.0,  # the kinematic plant walks with its body centre at z = 0
         )
 
-    def fly_exactly(self, command: FlyCommand) -> list[BodyPose]:
+    def fly(self, command: FlyCommand) -> list[BodyPose]:
         """Fly the polyline from the current position (point mass, speed/acceleration limits).
 
         With ``command.land`` the robot then descends to z = 0 below the last point. The flight

@@ -21,7 +21,7 @@ Flying comes in two kinds, told apart by the declared :attr:`PlantCapabilities.f
   mission layer flies it (:mod:`morphomove.mission.flight`: take-off and path following,
   touchdown, thrust ramp-down, hover), the same way for every such plant;
 * a plant that does not is a :class:`PathPlant`: it has no rotors and plays a flight path
-  exactly (:meth:`PathPlant.fly_exactly`, the kinematic plant's point mass).
+  exactly (:meth:`PathPlant.fly`, the kinematic plant's point mass).
 
 The commands and the pose are the messages of :mod:`morphomove.control.commands`.
 
@@ -147,7 +147,7 @@ class PathPlant(Plant, Protocol):
     """A plant without rotors (it does not declare ``flight``): it plays a flight path exactly,
     as the kinematic plant's point mass follows its speed profile; no controller is involved."""
 
-    def fly_exactly(self, command: FlyCommand) -> list[BodyPose]:
+    def fly(self, command: FlyCommand) -> list[BodyPose]:
         """Move along ``command.path_m`` from the current pose (landing below its end if
         ``command.land``); return the sampled true poses."""
         ...
