@@ -29,6 +29,7 @@ first tick of a flight or hover, and once at its end.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import weakref
 from collections.abc import Callable, Sequence
@@ -78,7 +79,7 @@ def flight_controller_for(
     that name built for the plant's :attr:`~morphomove.sim.plant.RotorPlant.vehicle` and
     :attr:`~morphomove.sim.plant.RotorPlant.rotors`; or (``None``) the plant's default, the one
     its capabilities name (:data:`~morphomove.sim.registry.DEFAULT_FLIGHT_CONTROLLER` when they
-    name none), built once per plant.
+    name none), built once per plant (every time for a plant that cannot be weakly referenced).
 
     Raises
     ------
@@ -89,10 +90,15 @@ def flight_controller_for(
         return controller
     if isinstance(controller, str):
         return make_flight_controller(controller, plant.vehicle, plant.rotors)
-    built = _DEFAULTS.get(plant)
+    try:
+        built = _DEFAULTS.get(plant)
+    except TypeError:  # a plant that cannot be weakly referenced or hashed: built every time
+        built = None
     if built is None:
         name = plant.capabilities.flight_controller or DEFAULT_FLIGHT_CONTROLLER
-        built = _DEFAULTS[plant] = make_flight_controller(name, plant.vehicle, plant.rotors)
+        built = make_flight_controller(name, plant.vehicle, plant.rotors)
+        with contextlib.suppress(TypeError):
+            _DEFAULTS[plant] = built
     return built
 
 

@@ -6,7 +6,7 @@ chain (as RotorPy's ``safety_exit``): a non-finite state or a body faster than t
 beyond the limit (``fell``). Each check returns the :class:`~morphomove.sim.plant.PlantFailure`
 it found, or ``None``; the order matters, since a non-finite state makes the later ones
 meaningless. Time budgets (``timed_out``) belong to the loops that set them
-(:mod:`morphomove.sim.twin.flight`, :mod:`morphomove.sim.twin.walk`).
+(:mod:`morphomove.mission.flight`, :mod:`morphomove.sim.twin.walk`).
 """
 
 from __future__ import annotations
