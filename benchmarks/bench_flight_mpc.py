@@ -23,6 +23,7 @@ import numpy as np
 from common import Row, parse_args, report
 from morphomove.control.commands import FlyCommand
 from morphomove.control.flight import FlightMPC, FlightMPCConfig
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.twin.plant import TwinPlant
 
@@ -45,7 +46,7 @@ def fly_and_record(seed: int) -> tuple[FlightMPC, list[tuple[np.ndarray, np.ndar
         return z
 
     mpc._initial_guess = recorded  # type: ignore[method-assign]
-    plant.fly(FlyCommand(PATH_M, land=True), controller=mpc)
+    fly(plant, FlyCommand(PATH_M, land=True), mpc)
     return mpc, problems
 
 

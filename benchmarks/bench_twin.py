@@ -68,7 +68,7 @@ def main() -> None:
 
     def fly() -> None:
         plant.reset(FLY_PATH[0])
-        plant.fly(FlyCommand(FLY_PATH))
+        fly(plant, FlyCommand(FLY_PATH), None)
 
     rows = []
     for case, fn in (("twin-walk", walk), ("twin-fly", fly)):

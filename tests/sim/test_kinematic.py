@@ -7,6 +7,7 @@ import pytest
 from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.errors import ScenarioError
 from morphomove.gait.stepping import rollout
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim import hardware as hw
 from morphomove.sim.kinematic import (
@@ -16,7 +17,7 @@ from morphomove.sim.kinematic import (
     SlipModel,
     slip_from_hardware,
 )
-from morphomove.sim.plant import Plant, PlantCapabilities, PlantFailure
+from morphomove.sim.plant import PathPlant, Plant, PlantCapabilities, PlantFailure
 from morphomove.sim.registry import make_plant
 from morphomove.status import ExitStatus
 
@@ -49,6 +50,8 @@ def test_declares_its_clearance_only_with_obstacles_and_no_rendering():
 
 
 def test_ideal_flight_ignores_the_flight_controller():
+    """The mission's flight plays the kinematic plant's path exactly: no controller is used."""
+
     class Refuses:
         def reset(self):
             raise AssertionError("the kinematic plant has no rotors to control")
@@ -58,7 +61,8 @@ def test_ideal_flight_ignores_the_flight_controller():
 
     path = np.array([[0.5, -0.2, 1.0], [1.5, -0.2, 1.0]])
     a, b = _plant(), _plant()
-    with_ctrl = a.fly(FlyCommand(path), controller=Refuses())
+    with_ctrl = fly(a, FlyCommand(path), Refuses())
+    assert isinstance(a, PathPlant) and not a.capabilities.flight
     assert [p.as_row() for p in with_ctrl] == [p.as_row() for p in b.fly(FlyCommand(path))]
 
 

@@ -17,6 +17,7 @@ from morphomove.control.flight import (
     VehicleParams,
 )
 from morphomove.errors import ParameterError
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.hardware import MOTOR_TIME_CONSTANT_S
 from morphomove.sim.twin.plant import twin_mass_model
@@ -226,7 +227,7 @@ def test_the_mpc_flies_a_line_in_the_twin_at_least_as_well_as_the_cascaded() -> 
 
         ctrl.step = logged  # type: ignore[method-assign]
         path = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [2.0, 0.0, 1.0]])
-        plant.fly(FlyCommand(path, land=False), controller=ctrl)
+        fly(plant, FlyCommand(path, land=False), ctrl)
         return float(np.sqrt(np.mean(np.square(errors)))), getattr(ctrl, "failures", 0)
 
     cascaded, _ = rmse("cascaded")
