@@ -37,6 +37,7 @@ from types import TracebackType
 from typing import Any, Protocol, TypeVar
 
 from morphomove import roles
+from morphomove.batch.cache import TrialCache
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
 from morphomove.errors import ScenarioError
@@ -303,11 +304,23 @@ def run_trials(
     specs: Sequence[TrialSpec],
     backend: Backend,
     on_result: Callable[[int, TrialResult], None] | None = None,
+    cache: TrialCache | None = None,
 ) -> list[TrialResult]:
     """Every spec run on ``backend`` (:func:`~morphomove.batch.kinds.trial_runner`), in the
-    specs' order; ``on_result(index, result)`` as each comes back (in that order)."""
+    specs' order; ``on_result(index, result)`` as each comes back (in that order).
+
+    The one runner of every batch command (``compare``, ``experiment NAME``, ``sweep``'s
+    trials). ``cache`` (``--resume DIR``, :class:`~morphomove.batch.cache.TrialCache`): the
+    trials already kept there are read, not run, and each finished trial run now is kept.
+    """
+    kept = [cache.get(s) if cache is not None else None for s in specs]
+    todo = [s for s, k in zip(specs, kept, strict=True) if k is None]
+    ran = iter(backend.map(trial_runner(todo), todo)) if todo else iter(())
     results = []
-    for i, result in enumerate(backend.map(trial_runner(specs), specs)):
+    for i, k in enumerate(kept):
+        result = k if k is not None else next(ran)
+        if k is None and cache is not None:
+            cache.put(result)
         results.append(result)
         if on_result is not None:
             on_result(i, result)

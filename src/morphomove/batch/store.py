@@ -61,7 +61,7 @@ def result_row(
         "cell": cell,
         "spec_hash": spec.spec_hash,
         "kind": spec.kind,
-        "controller": spec.controller if spec.kind == "walk" else "",
+        "controller": spec.controller,
         "seed": spec.seed,
     }
     row.update({key: thaw(value) for key, value in params})

@@ -2,10 +2,11 @@
 
 A sweep file (``morphomove sweep SPEC.yaml``)::
 
-    kind: walk                 # walk (an experiment path) or plan (a scenario)
-    experiment: straight-line  # walk: straight-line or complex-xy
-    controllers: [mpc, open-loop]
-    sim: kinematic
+    kind: walk                 # a trial kind: walk (an experiment path), plan (a scenario),
+                               # flight (a flight experiment) or another registered one
+    experiment: straight-line  # walk: straight-line (default) or complex-xy
+    controllers: [mpc, open-loop]   # walk: default [mpc]; flight: flight controllers
+    sim: kinematic             # walk: default kinematic; flight: default a plant that flies
     seeds: 10                  # trial seeds per cell: SeedSequence(seed).spawn(seeds)
     seed: 0                    # the root seed (sweep --seed overrides it)
     fixed:                     # set in every trial
@@ -23,13 +24,16 @@ or, instead of ``grid``, a random sample (drawn from ``SeedSequence([seed, 1])``
         controller.horizon: {integers: [2, 8]}     # both ends included
         simulator.disturbance: {choice: [default, rough]}
 
-The keys are paths into the scenario schema (:mod:`morphomove.world.schema`): ``walk`` trials
-take ``robot.*``, ``controller.*`` and ``simulator.*``; ``plan`` trials (``scenario:`` a
+The keys are paths into the scenario schema (:mod:`morphomove.world.schema`), under the
+sections the trial kind reads (:attr:`~morphomove.batch.kinds.TrialKind.sections`): ``walk``
+trials take ``robot.*``, ``controller.*`` and ``simulator.*``; ``plan`` trials (``scenario:`` a
 built-in name or a file) take ``world.*``, ``start``, ``goal``, ``planner.*``, ``robot.*`` and
-``controller.*``. Every value and every cell is validated before the first trial runs
-(:func:`load_sweep`): a bad key or value is an error naming it (exit 2). A cell is one
-combination of values; every cell runs the same seeds (common random numbers: the cells'
-differences are not the seeds').
+``controller.*``; ``flight`` trials take ``simulator.*``. The kind also says how the seeds
+spawn (a plan is deterministic: one seed) and the headline metric
+(:attr:`~morphomove.batch.kinds.TrialKind.metric`). Every value and every cell is validated
+before the first trial runs (:func:`load_sweep`): a bad key or value is an error naming it
+(exit 2). A cell is one combination of values; every cell runs the same seeds (common random
+numbers: the cells' differences are not the seeds').
 """
 
 from __future__ import annotations
@@ -39,23 +43,20 @@ import math
 from collections.abc import Callable, Collection, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from morphomove.batch.backends import Backend
-from morphomove.batch.bases import PLAN_SECTIONS, WALK_SCENARIO, WALK_SECTIONS, plan_scenario_data
-from morphomove.batch.kinds import trial_runner
+from morphomove.batch.kinds import KindSetup, TrialKind, kind_of, trial_runner
 from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
 from morphomove.batch.trial import Override, TrialResult, TrialSpec, apply_overrides, freeze
-from morphomove.control.base import walk_controller_names
+from morphomove.batch.versioning import versioned
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals
-from morphomove.mission.experiments import PATHS
-from morphomove.sim.registry import plant_kinds
 from morphomove.world.scenario import parse_scenario
 
 MAX_TRIALS = 1_000_000
@@ -105,11 +106,11 @@ class RandomSpec(_Model):
 class SweepSpec(_Model):
     """The sweep file (module docstring)."""
 
-    kind: Literal["walk", "plan"] = "walk"
-    experiment: str = "straight-line"
+    kind: str = "walk"
+    experiment: str | None = None
     scenario: str | None = None
-    controllers: tuple[str, ...] = ("mpc",)
-    sim: str = "kinematic"
+    controllers: tuple[str, ...] | None = None
+    sim: str | None = None
     seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_TRIALS)] = 1
     seed: Annotated[int, Field(strict=True, ge=0)] = 0
     fixed: dict[str, Any] = Field(default_factory=dict)
@@ -129,9 +130,11 @@ class Trial:
 
 @dataclass(frozen=True)
 class Sweep:
-    """A validated sweep: its file, the root seed, the cells and every trial, in order."""
+    """A validated sweep: its file, its kind's settings (defaults filled in), the root seed,
+    the cells and every trial, in order."""
 
     spec: SweepSpec
+    setup: KindSetup
     root_seed: int
     keys: tuple[str, ...]
     cells: tuple[tuple[Override, ...], ...]
@@ -139,8 +142,8 @@ class Sweep:
 
     @property
     def metric(self) -> str:
-        """The headline metric (summary table, plot): ``rmse_m`` or ``energy_j``."""
-        return "rmse_m" if self.spec.kind == "walk" else "energy_j"
+        """The headline metric (summary table, plot): the kind's (``rmse_m``, ``energy_j``)."""
+        return kind_of(self.spec.kind).metric
 
 
 def load_sweep(path: str | Path, seed: int | None = None) -> Sweep:
@@ -178,11 +181,43 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
         loc = ".".join(str(p) for p in err["loc"]) or "SPEC"
         raise ScenarioError(err["msg"], loc) from None
     root = spec.seed if seed is None else seed
-    _check_setup(spec)
-    base = _base_data(spec)
+    kind = kind_of(spec.kind)  # an unknown kind: the registry's message, on ``kind``
+    setup = kind.check(
+        KindSetup(spec.experiment, spec.scenario, spec.controllers, spec.sim, spec.seeds)
+    )
+    fixed, cells = _checked_cells(spec, kind, setup, root)
+    swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
+    controllers = setup.controllers or ("",)
+    n = len(cells) * len(controllers) * spec.seeds
+    if n > MAX_TRIALS:
+        raise ScenarioError(f"{n} trials is more than {MAX_TRIALS}", "seeds")
+    seeds = spawn_seeds(root, spec.seeds) if kind.seeded else [0]
+    trials: list[Trial] = []
+    for c, cell in enumerate(cells):
+        for controller in controllers:
+            for s in seeds:
+                trial = TrialSpec(
+                    spec.kind,
+                    s,
+                    controller,
+                    setup.sim or "",
+                    setup.experiment or "",
+                    setup.scenario,
+                    (*fixed, *cell),
+                )
+                trials.append(Trial(len(trials), c, cell, trial))
+    return Sweep(spec, setup, root, swept, tuple(cells), tuple(trials))
+
+
+def _checked_cells(
+    spec: SweepSpec, kind: TrialKind, setup: KindSetup, root: int
+) -> tuple[tuple[Override, ...], list[tuple[Override, ...]]]:
+    """The fixed overrides and the cells of ``spec``, every key and value validated against
+    the scenario of ``kind`` (each value alone first, so that the error names its key)."""
+    base = kind.base_data(setup)
     keys = [*spec.fixed, *spec.grid, *(spec.random.params if spec.random else {})]
     for key in keys:
-        _check_key(key, spec.kind)
+        _check_key(key, kind)
     doubled = sorted(set(spec.fixed) & set(spec.grid))
     if doubled:
         raise ScenarioError(f"{doubled[0]!r} is both fixed and swept", f"grid.{doubled[0]}")
@@ -194,96 +229,30 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
     for key, values in spec.grid.items():
         if not values:
             raise ScenarioError("give at least one value", f"grid.{key}")
-        for value in values:  # each value alone first: the error names its key
+        for value in values:
             _validate(base, (*fixed, (key, freeze(value))), f"grid.{key}")
     cells = _cells(spec, root)
-    swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
-    n = len(cells) * len(_controllers(spec)) * spec.seeds
-    if n > MAX_TRIALS:
-        raise ScenarioError(f"{n} trials is more than {MAX_TRIALS}", "seeds")
     for cell in cells:
         _validate(base, (*fixed, *cell), _cell_key(cell))
-    seeds = spawn_seeds(root, spec.seeds) if spec.kind == "walk" else [0]
-    trials: list[Trial] = []
-    for c, cell in enumerate(cells):
-        for controller in _controllers(spec):
-            for s in seeds:
-                trial = TrialSpec(
-                    spec.kind,
-                    s,
-                    controller,
-                    spec.sim,
-                    spec.experiment,
-                    spec.scenario,
-                    (*fixed, *cell),
-                )
-                trials.append(Trial(len(trials), c, cell, trial))
-    return Sweep(spec, root, swept, tuple(cells), tuple(trials))
+    return fixed, cells
 
 
-def _controllers(spec: SweepSpec) -> tuple[str, ...]:
-    return spec.controllers if spec.kind == "walk" else ("",)
-
-
-def _check_setup(spec: SweepSpec) -> None:
-    """The trials' fixed settings: experiment, controllers, plant (walk), scenario (plan)."""
-    if spec.kind == "walk":
-        if spec.experiment not in PATHS:
-            raise ScenarioError(
-                f"unknown experiment {spec.experiment!r}; choose one of {', '.join(PATHS)}",
-                "experiment",
-            )
-        known = walk_controller_names()
-        for ctl in spec.controllers:
-            if ctl not in known:
-                raise ScenarioError(
-                    f"unknown walk controller {ctl!r}; choose one of {', '.join(known)}",
-                    "controllers",
-                )
-        if not spec.controllers:
-            raise ScenarioError("give at least one walk controller", "controllers")
-        if spec.sim not in plant_kinds():
-            raise ScenarioError(
-                f"unknown plant {spec.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
-            )
-        if spec.scenario is not None:
-            raise ScenarioError(
-                "a walk sweep follows its experiment path, not a scenario", "scenario"
-            )
-    else:
-        if spec.scenario is None:
-            raise ScenarioError(
-                "a plan sweep needs a scenario (a built-in name or a file)", "scenario"
-            )
-        if spec.seeds != 1:
-            raise ScenarioError(
-                "plans are deterministic; sweep planner.flight_seed for the sampling planners",
-                "seeds",
-            )
-
-
-def _base_data(spec: SweepSpec) -> dict[str, Any]:
-    if spec.kind == "walk":
-        return WALK_SCENARIO
-    assert spec.scenario is not None
-    return plan_scenario_data(spec.scenario)
-
-
-def _check_key(key: str, kind: str) -> None:
+def _check_key(key: str, kind: TrialKind) -> None:
     """A dotted key of the sections ``kind`` trials read (names the key otherwise)."""
-    sections = WALK_SECTIONS if kind == "walk" else PLAN_SECTIONS
+    sections = kind.sections
     parts = key.split(".")
     if not key or any(not p for p in parts):
         raise ScenarioError(f"{key!r} is not a dotted scenario key (controller.horizon)", key)
     if parts[0] not in sections:
-        raise ScenarioError(
-            f"a {kind} trial does not read {parts[0]!r}; sweep keys under {', '.join(sections)}",
-            key,
-        )
+        where = f"sweep keys under {', '.join(sections)}" if sections else "it takes no keys"
+        raise ScenarioError(f"a {kind.name} trial does not read {parts[0]!r}; {where}", key)
 
 
 def _validate(base: dict[str, Any], overrides: tuple[Override, ...], where: str) -> None:
-    """Parse the scenario ``base`` with ``overrides``; an error names ``where`` and the key."""
+    """Parse the scenario ``base`` with ``overrides``; an error names ``where`` and the key.
+    A kind without a base scenario (``{}``) takes no overrides: nothing to parse."""
+    if not base:
+        return
     try:
         parse_scenario(apply_overrides(base, overrides), "<sweep>")
     except ScenarioError as exc:
@@ -350,13 +319,13 @@ class SweepRun:
 def summary_document(sweep: Sweep, rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     """The ``summary.json`` document of ``sweep`` with results-table ``rows``."""
     rows = list(rows)
-    spec = sweep.spec
-    return {
+    spec, setup = sweep.spec, sweep.setup
+    document = {
         "status": "ok",
         "kind": spec.kind,
-        "experiment": spec.experiment if spec.kind == "walk" else None,
-        "scenario": spec.scenario,
-        "sim": spec.sim if spec.kind == "walk" else None,
+        "experiment": setup.experiment,
+        "scenario": setup.scenario,
+        "sim": setup.sim,
         "seed": sweep.root_seed,
         "seeds": spec.seeds,
         "keys": list(sweep.keys),
@@ -366,6 +335,7 @@ def summary_document(sweep: Sweep, rows: Iterable[dict[str, Any]]) -> dict[str, 
         "failed": sum(r["status"] != "ok" for r in rows),
         "cells": summarise(rows, sweep.keys),
     }
+    return versioned(document)
 
 
 def run_sweep(

@@ -7,13 +7,9 @@ number of workers. A failing trial is not raised: the failure is the result (``s
 ``"failed"``, the error's class and message, the exit code the command line would give;
 :func:`guarded`).
 
-Each kind of trial has its own module, so that a worker imports only what its kind needs:
-
-* ``walk`` (:mod:`morphomove.batch.walk`): one of the paper's experiment paths walked once
-  with one walk controller on a plant;
-* ``plan`` (:mod:`morphomove.batch.plan`): a scenario with the overrides applied, planned once.
-
-:func:`morphomove.batch.kinds.run_trial` runs a spec of any kind.
+Each kind of trial (:mod:`morphomove.batch.kinds`, the built-ins in
+:mod:`morphomove.batch.builtin_kinds`) has its own module, so that a worker imports only what
+its kind needs; :func:`morphomove.batch.kinds.run_trial` runs a spec of any kind.
 """
 
 from __future__ import annotations
@@ -25,12 +21,9 @@ import json
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from morphomove.errors import MorphoMoveError, ScenarioError
-
-if TYPE_CHECKING:
-    from morphomove.mission.experiments import ExperimentRun
 
 TIMING_COLUMNS = ("elapsed_s", "planning_time_s")
 """Result fields measured on the clock: the only ones that differ between two runs of the same
@@ -86,17 +79,23 @@ class TrialSpec:
 
     Attributes
     ----------
-    kind : ``walk`` or ``plan`` (:data:`TRIAL_KINDS`)
-    seed : the plant's seed (``walk``: its disturbance draws)
-    controller : the walk controller (``walk``)
-    sim : the plant kind (``walk``)
-    experiment : the experiment path (``walk``: ``straight-line`` or ``complex-xy``)
-    scenario : the scenario planned (``plan``: a built-in name or a file)
+    kind : a registered trial kind (:func:`~morphomove.batch.kinds.trial_kinds`: ``walk``,
+        ``plan``, ``flight``, ``compare``, ...)
+    seed : the plant's seed (``walk``, ``flight``: its disturbance draws)
+    controller : the walk controller (``walk``) or flight controller (``flight``)
+    sim : the plant kind (``walk``, ``flight``)
+    experiment : the experiment (``walk``: ``straight-line`` or ``complex-xy``; ``flight``: a
+        flight experiment)
+    scenario : the scenario planned (``plan``, ``compare``: a built-in name or a file)
     overrides : ``(dotted key, value)`` pairs applied to the scenario
     disturbance, sensor : the plant's level and sensor (``None``: the scenario's
         ``simulator:`` section)
     cause : the one disturbance cause turned on (``None``: every cause of the level)
-    keep_run : keep the whole walk (log, trajectory) in the result, not only its metrics
+    options : ``(name, value)`` settings of the kind that are not scenario keys (``compare``:
+        its objectives); left out of :meth:`to_json` when empty, so that the hashes of the
+        kinds that take none do not change
+    keep_run : keep the whole run (log, trajectory; ``compare``: its row) in the result, not
+        only its metrics
     """
 
     kind: str = "walk"
@@ -109,6 +108,7 @@ class TrialSpec:
     disturbance: str | None = None
     sensor: str | None = None
     cause: str | None = None
+    options: tuple[Override, ...] = ()
     keep_run: bool = field(default=False, compare=False)
 
     def to_json(self) -> dict[str, Any]:
@@ -116,6 +116,10 @@ class TrialSpec:
         d = asdict(self)
         d.pop("keep_run")
         d["overrides"] = {k: thaw(v) for k, v in self.overrides}
+        if self.options:
+            d["options"] = {k: thaw(v) for k, v in self.options}
+        else:
+            d.pop("options")
         return d
 
     @functools.cached_property
@@ -124,13 +128,6 @@ class TrialSpec:
         finished trials by; computed once per spec, which is immutable)."""
         text = json.dumps(self.to_json(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
-
-    def label(self) -> str:
-        """A short human-readable name (progress lines)."""
-        what = self.experiment if self.kind == "walk" else str(self.scenario)
-        knobs = " ".join(f"{k}={thaw(v)}" for k, v in self.overrides)
-        who = f" {self.controller}" if self.kind == "walk" else ""
-        return f"{what}{who} seed {self.seed}" + (f" {knobs}" if knobs else "")
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,24 +138,25 @@ class TrialResult:
     ----------
     spec : the trial
     status : ``ok`` (the trial ran to its end, whatever its outcome) or ``failed`` (an error)
-    outcome : ``walk``: the walk's status (``reached``, ``timed_out``...); ``plan``: ``ok`` or
-        ``no_path``; empty when failed
+    outcome : ``walk``, ``flight``: the run's status (``reached``, ``timed_out``...);
+        ``plan``: ``ok`` or ``no_path``; empty when failed
     metrics : the numbers (``walk``: the tracking metrics, cycles, MPC solves; ``plan``:
-        energy, time, length, expanded nodes, planning time)
+        energy, time, length, expanded nodes, planning time; ``flight``: the flight metrics)
     message : the error (``"ControlError: ..."``) when failed
     exit_code : the command line's exit code for that error (0 when ok)
     elapsed_s : wall time of the trial [s]
-    run : the whole walk, when ``spec.keep_run``
+    run : the whole run (an ``ExperimentRun``, a ``FlightExperimentRun``, a compare row),
+        when ``spec.keep_run``
     """
 
     spec: TrialSpec
     status: str
     outcome: str = ""
-    metrics: dict[str, float | int] = field(default_factory=dict)
+    metrics: dict[str, Any] = field(default_factory=dict)
     message: str = ""
     exit_code: int = 0
     elapsed_s: float = 0.0
-    run: ExperimentRun | None = None
+    run: Any = None
 
     @property
     def ok(self) -> bool:
@@ -176,8 +174,9 @@ class TrialFailedError(MorphoMoveError):
         self.result = result
 
 
-Outcome = tuple[str, dict[str, float | int], "ExperimentRun | None"]
-"""What a kind's body returns: the outcome, the metrics and (walk) the whole run."""
+Outcome = tuple[str, dict[str, Any], Any]
+"""What a kind's body returns: the outcome, the metrics and the whole run (kept when
+``spec.keep_run``)."""
 
 
 def guarded(spec: TrialSpec, body: Callable[[TrialSpec], Outcome]) -> TrialResult:

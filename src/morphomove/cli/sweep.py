@@ -99,6 +99,7 @@ class Eta:
 def run(args: argparse.Namespace) -> int:
     """Load and validate the sweep, run it, print the summary, write the outputs."""
     from morphomove.batch.backends import open_backend
+    from morphomove.batch.kinds import label_of
     from morphomove.batch.summary import format_summary
     from morphomove.batch.sweep import load_sweep, run_sweep
     from morphomove.progress import ProgressReporter
@@ -133,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
             bar.step(
                 f"[{counts['done']}/{counts['todo']}, {counts['failed']} failed, ETA "
                 f"{eta.result(counts['todo'])}] "
-                f"{trial.spec.label()}: {what}"
+                f"{label_of(trial.spec)}: {what}"
             )
 
         outcome = run_sweep(sweep, args.out, backend, on_trial, resumed)
