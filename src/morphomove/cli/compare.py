@@ -1,5 +1,5 @@
 """``morphomove compare [--objectives ...] [--random N] [--seed S] [--flight NAME] [--json OUT]
-[--plot OUT.png] [--jobs N] [--backend local|ray|dask] [--address A]``.
+[--plot OUT.png] [--jobs N] [--backend local|ray|dask] [--address A] [--resume DIR]``.
 
 Plans a suite of scenarios (the built-ins plus ``N`` seeded random worlds of
 :mod:`morphomove.world.random_worlds`) with every objective and compares each plan's energy,
@@ -10,11 +10,15 @@ a terminal, :mod:`morphomove.progress`; a one-line notice when the planning kern
 the summary table to stdout; ``--json`` holds every number per scenario. Exit codes: 0 done;
 2 bad arguments.
 
-The scenarios are planned on ``--jobs`` workers of a backend (:mod:`morphomove.batch.backends`;
-default: every core of this machine), each worker loading the planning kernels once before its
-first plan; the rows come back in the suite's order, so the JSON is the same for any
-``--jobs`` except the planning times, which are measured on a busier machine with more
-workers (use ``--jobs 1`` to compare planning times).
+Each scenario is one ``compare`` trial (:mod:`morphomove.batch.compare`) submitted to the one
+batch runner (:func:`morphomove.batch.backends.run_trials`) on ``--jobs`` workers of a backend
+(:mod:`morphomove.batch.backends`; default: every core of this machine), each worker loading
+the planning kernels once before its first plan; the rows come back in the suite's order, so
+the JSON is the same for any ``--jobs`` and backend except the planning times, which are
+measured on a busier machine with more workers (use ``--jobs 1`` to compare planning times).
+``--resume DIR`` keeps every planned scenario in DIR (:mod:`morphomove.batch.cache`): run again
+with the same DIR, only the scenarios not yet there are planned. The JSON carries
+``"schema_version": 2`` (:mod:`morphomove.batch.versioning`).
 
 ``--flight NAME`` (a sampling-based ``planner.flight``: ``rrt-connect``, ``rrtstar``,
 ``informed-rrtstar``, ``bitstar``) adds a second table: on every scenario where the paper's
@@ -29,12 +33,38 @@ found a plan (:func:`compare_flight`, :func:`summarise_flight`); ``--json`` has 
 from __future__ import annotations
 
 import argparse
-import statistics
-from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
+from morphomove.cli.batch_run import add_resume_option, run_batch
 from morphomove.errors import ScenarioError
+
+if TYPE_CHECKING:
+    from morphomove.batch.trial import TrialResult
+
+REEXPORTED = (
+    "ObjectiveSummary",
+    "FlightSummary",
+    "compare_flight",
+    "compare_scenario",
+    "summarise",
+    "summarise_flight",
+    "format_table",
+    "format_flight_table",
+    "suite_sources",
+    "scenario_of",
+    "build_suite",
+)
+"""Names that moved to :mod:`morphomove.batch.compare`, still importable from here (lazily)."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in REEXPORTED:
+        from morphomove.batch import compare
+
+        return getattr(compare, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 DEFAULT_OBJECTIVES = ("paper", "energy", "time", "distance")
 
@@ -69,44 +99,10 @@ def register(sub: Any) -> None:
         "(rrt-connect, rrtstar, informed-rrtstar, bitstar) against its 3D A* legs",
     )
     add_batch_options(p)
+    add_resume_option(p)
     p.add_argument("--json", metavar="OUT", default=None, help="write every number as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a comparison figure")
     p.set_defaults(func=run)
-
-
-@dataclass(frozen=True)
-class ObjectiveSummary:
-    """Aggregates of one objective over the suite, relative to the paper's plan.
-
-    Attributes
-    ----------
-    objective : str
-    planned : int
-        Scenarios with a plan.
-    energy_ratio_median, time_ratio_median, length_ratio_median : float
-        Medians of ``value / paper value``.
-    energy_better_1pct : int
-        Scenarios where the energy is at least 1 % below the paper's.
-    energy_worse : int
-        Scenarios where the energy is above the paper's (by more than 1e-9 relative).
-    planning_time_median_s, planning_time_max_s : float
-    """
-
-    objective: str
-    planned: int
-    energy_ratio_median: float
-    time_ratio_median: float
-    length_ratio_median: float
-    energy_better_1pct: int
-    energy_worse: int
-    planning_time_median_s: float
-    planning_time_max_s: float
-
-    def to_json(self) -> dict[str, Any]:
-        """Plain dict (NaN, for an objective that never planned, becomes ``None``)."""
-        return {
-            k: (None if isinstance(v, float) and v != v else v) for k, v in self.__dict__.items()
-        }
 
 
 def sampled_flight(text: str) -> str:
@@ -123,118 +119,11 @@ def sampled_flight(text: str) -> str:
     return name
 
 
-@dataclass(frozen=True)
-class FlightSummary:
-    """A sampling-based flight planner over the suite, against Algorithm 1's 3D A* flights.
-
-    Attributes
-    ----------
-    flight : str
-        The ``planner.flight`` compared.
-    worlds : int
-        Scenarios where Algorithm 1 with 3D A* flies.
-    planned : int
-        Those where the sampling-based flights found a plan.
-    length_ratio_median, length_ratio_max : float
-        Flight length over the shortcut A* plan's flight length.
-    planning_time_median_s, astar_planning_time_median_s : float
-        Whole plans.
-    """
-
-    flight: str
-    worlds: int
-    planned: int
-    length_ratio_median: float
-    length_ratio_max: float
-    planning_time_median_s: float
-    astar_planning_time_median_s: float
-
-    def to_json(self) -> dict[str, Any]:
-        """Plain dict (NaN, when nothing planned, becomes ``None``)."""
-        return {
-            k: (None if isinstance(v, float) and v != v else v) for k, v in self.__dict__.items()
-        }
-
-
-def _fly_length_m(plan: Any) -> float:
-    return float(sum(s.length_m for s in plan.segments if s.mode.value == "fly"))
-
-
-def compare_flight(scenario: Any, flight: str) -> dict[str, Any] | None:
-    """Algorithm 1 on ``scenario`` with 3D A* flights and with ``flight``'s; None when the A*
-    plan does not fly. ``{"name", "status", "fly_length_m", "astar_fly_length_m",
-    "length_ratio", "planning_time_s", "astar_planning_time_s"}`` (the A* flight after
-    line-of-sight shortcutting; ``status`` ``"no_path"`` when the sampled flights found none).
-    """
-    from morphomove.errors import NoPathError
-    from morphomove.planning.base import plan
-    from morphomove.planning.shortcut import shortcut_segments
-    from morphomove.planning.validate import validate_plan
-
-    reference = scenario.replace(objective="paper", flight="astar")
-    a = plan(reference)
-    if "fly" not in a.modes:
-        return None
-    a_fly = _fly_length_m(replace(a, segments=shortcut_segments(a.segments, reference.grid)))
-    row: dict[str, Any] = {
-        "name": scenario.name,
-        "astar_fly_length_m": a_fly,
-        "astar_planning_time_s": float(a.planning_time_s),
-    }
-    sampled = reference.replace(flight=flight)
-    try:
-        p = plan(sampled)
-    except NoPathError:
-        return {**row, "status": "no_path"}
-    validate_plan(p, reference.grid, scenario.start, scenario.goal, index=sampled.index)
-    fly = _fly_length_m(p)
-    return {
-        **row,
-        "status": "ok",
-        "fly_length_m": fly,
-        "length_ratio": fly / a_fly if a_fly > 0 else 1.0,
-        "planning_time_s": float(p.planning_time_s),
-    }
-
-
-def summarise_flight(rows: list[dict[str, Any]], flight: str) -> FlightSummary:
-    """The :class:`FlightSummary` of :func:`compare_flight`'s rows."""
-    ok = [r for r in rows if r["status"] == "ok"]
-    nan = float("nan")
-    ratios = [r["length_ratio"] for r in ok]
-    return FlightSummary(
-        flight=flight,
-        worlds=len(rows),
-        planned=len(ok),
-        length_ratio_median=statistics.median(ratios) if ratios else nan,
-        length_ratio_max=max(ratios) if ratios else nan,
-        planning_time_median_s=statistics.median(r["planning_time_s"] for r in ok) if ok else nan,
-        astar_planning_time_median_s=(
-            statistics.median(r["astar_planning_time_s"] for r in rows) if rows else nan
-        ),
-    )
-
-
-def format_flight_table(s: FlightSummary) -> str:
-    """The flight comparison as a fixed-width table."""
-    return "\n".join(
-        [
-            f"{s.worlds} scenarios where Algorithm 1 flies; flight length = {s.flight} / "
-            "shortcut 3D A*",
-            f"{'flight':<16} {'planned':>7} {'len med':>8} {'len max':>8} "
-            f"{'plan med [s]':>13} {'A* med [s]':>11}",
-            f"{s.flight:<16} {s.planned:>7d} {s.length_ratio_median:>8.3f} "
-            f"{s.length_ratio_max:>8.3f} {s.planning_time_median_s:>13.4f} "
-            f"{s.astar_planning_time_median_s:>11.4f}",
-        ]
-    )
-
-
 def parse_objectives(text: str) -> list[str]:
     """``"energy,time"`` -> ``["paper", "energy", "time"]`` (paper first, always)."""
-    from morphomove.planning.base import planner_names
+    from morphomove import roles
 
-    known = planner_names()
+    known = roles.PLANNERS.names()
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
         raise ScenarioError(
@@ -243,140 +132,8 @@ def parse_objectives(text: str) -> list[str]:
         )
     for n in names:
         if n not in known:
-            raise ScenarioError(
-                f"unknown objective {n!r}; available: {', '.join(known)}",
-                "--objectives",
-            )
+            raise ScenarioError(roles.PLANNERS.unknown(n), "--objectives")
     return ["paper"] + [n for n in dict.fromkeys(names) if n != "paper"]
-
-
-def suite_sources(n_random: int, seed: int) -> list[str | dict[str, Any]]:
-    """The suite as picklable sources: the built-in scenarios' names, then the mappings of
-    ``n_random`` random worlds (:func:`~morphomove.world.random_worlds.random_suite`)."""
-    from morphomove.world.random_worlds import random_suite
-    from morphomove.world.scenario import builtin_names
-
-    return [*builtin_names(), *random_suite(n_random, seed)]
-
-
-def scenario_of(source: str | dict[str, Any], shortcut: bool) -> Any:
-    """The :class:`Scenario` of a :func:`suite_sources` entry (``shortcut`` False: without
-    line-of-sight shortcutting)."""
-    from morphomove.world.scenario import load_scenario, parse_scenario
-
-    if isinstance(source, str):
-        scenario = load_scenario(source)
-    else:
-        scenario = parse_scenario(source, str(source["name"]))
-    return scenario if shortcut else scenario.replace(shortcut=False)
-
-
-def build_suite(n_random: int, seed: int, shortcut: bool) -> list[Any]:
-    """The built-in scenarios plus ``n_random`` random worlds, as :class:`Scenario` s."""
-    return [scenario_of(s, shortcut) for s in suite_sources(n_random, seed)]
-
-
-Job = tuple[str | dict[str, Any], list[str], bool]
-"""One scenario of the comparison as sent to a worker: its source, the objectives (or, for
-the flight comparison, ``[flight]``) and whether to shortcut."""
-
-
-def compare_job(job: Job) -> dict[str, Any]:
-    """:func:`compare_scenario` of one scenario, in whichever process runs it (the planning
-    kernels loaded there once first, so that no planning time includes the loading)."""
-    from morphomove.batch.plan import warm_up_planners
-
-    warm_up_planners()
-    source, objectives, shortcut = job
-    return compare_scenario(scenario_of(source, shortcut), objectives)
-
-
-def compare_flight_job(job: Job) -> dict[str, Any] | None:
-    """:func:`compare_flight` of one scenario (as :func:`compare_job`)."""
-    from morphomove.batch.plan import warm_up_planners
-
-    warm_up_planners()
-    source, (flight,), shortcut = job
-    return compare_flight(scenario_of(source, shortcut), flight)
-
-
-def compare_scenario(scenario: Any, objectives: list[str]) -> dict[str, Any]:
-    """Plan one scenario with every objective; ``{"name", "results": {objective: {...}}}``."""
-    from morphomove.errors import NoPathError
-    from morphomove.planning.base import plan
-    from morphomove.planning.validate import validate_plan
-
-    results: dict[str, Any] = {}
-    for obj in objectives:
-        try:
-            p = plan(scenario, obj)
-        except NoPathError:
-            results[obj] = {"status": "no_path"}
-            continue
-        validate_plan(p, scenario.grid, scenario.start, scenario.goal)
-        results[obj] = {
-            "status": "ok",
-            "energy_j": float(p.extras["energy_j"]),
-            "time_s": float(p.extras["time_s"]),
-            "length_m": float(p.length_m),
-            "planning_time_s": float(p.planning_time_s),
-            "expanded_nodes": int(p.expanded_nodes),
-            "modes": p.modes,
-        }
-    return {"name": scenario.name, "results": results}
-
-
-def summarise(rows: list[dict[str, Any]], objectives: list[str]) -> list[ObjectiveSummary]:
-    """Per-objective aggregates relative to ``paper`` (scenarios where both planned)."""
-    out = []
-    for obj in objectives:
-        er, tr, lr, pt = [], [], [], []
-        better = worse = 0
-        for row in rows:
-            ref, r = row["results"].get("paper", {}), row["results"].get(obj, {})
-            if r.get("status") != "ok":
-                continue
-            pt.append(r["planning_time_s"])
-            if ref.get("status") != "ok":
-                continue
-            e = r["energy_j"] / ref["energy_j"]
-            er.append(e)
-            tr.append(r["time_s"] / ref["time_s"])
-            lr.append(r["length_m"] / ref["length_m"] if ref["length_m"] > 0 else 1.0)
-            better += e <= 0.99
-            worse += e > 1.0 + 1e-9
-        nan = float("nan")
-        out.append(
-            ObjectiveSummary(
-                objective=obj,
-                planned=len(pt),
-                energy_ratio_median=statistics.median(er) if er else nan,
-                time_ratio_median=statistics.median(tr) if tr else nan,
-                length_ratio_median=statistics.median(lr) if lr else nan,
-                energy_better_1pct=better,
-                energy_worse=worse,
-                planning_time_median_s=statistics.median(pt) if pt else nan,
-                planning_time_max_s=max(pt) if pt else nan,
-            )
-        )
-    return out
-
-
-def format_table(summary: list[ObjectiveSummary], n: int) -> str:
-    """The summary as a fixed-width table (ratios are objective / paper, medians)."""
-    lines = [
-        f"{n} scenarios; ratios = objective / paper (median); better = energy >= 1 % below paper",
-        f"{'objective':<10} {'planned':>7} {'energy':>8} {'time':>8} {'length':>8} "
-        f"{'better':>7} {'worse':>6} {'plan med [s]':>13} {'plan max [s]':>13}",
-    ]
-    for s in summary:
-        lines.append(
-            f"{s.objective:<10} {s.planned:>7d} {s.energy_ratio_median:>8.3f} "
-            f"{s.time_ratio_median:>8.3f} {s.length_ratio_median:>8.3f} "
-            f"{s.energy_better_1pct:>7d} {s.energy_worse:>6d} "
-            f"{s.planning_time_median_s:>13.4f} {s.planning_time_max_s:>13.4f}"
-        )
-    return "\n".join(lines)
 
 
 def _row_line(row: dict[str, Any], objectives: list[str]) -> str:
@@ -394,11 +151,34 @@ def _row_line(row: dict[str, Any], objectives: list[str]) -> str:
     return ", ".join(parts)
 
 
+def _failed(results: list[TrialResult]) -> None:
+    """Raise the first failed trial's error (a plan that did not validate)."""
+    from morphomove.batch.trial import TrialFailedError
+
+    for result in results:
+        if not result.ok:
+            raise TrialFailedError(result)
+
+
+def _flight_comparison(args: argparse.Namespace, sources: list[str], shortcut: bool) -> Any:
+    """``--flight``: the flight comparison's rows and summary, printed; its JSON section."""
+    from morphomove.batch.compare import compare_specs, format_flight_table, summarise_flight
+
+    specs = compare_specs(sources, [], shortcut, args.flight)
+    results = run_batch(args, specs, "compare --flight", lambda i, r: None)
+    _failed(results)
+    flight_rows = [r.run for r in results if r.run is not None]
+    fs = summarise_flight(flight_rows, args.flight)
+    print(format_flight_table(fs))
+    return {"summary": fs.to_json(), "scenarios": flight_rows}
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the comparison; print the table; write JSON / figure."""
-    from morphomove.batch.backends import open_backend
+    from morphomove.batch.compare import compare_specs, format_table, suite_sources, summarise
+    from morphomove.batch.versioning import versioned
     from morphomove.io import write_json
-    from morphomove.progress import ProgressReporter, notice_first_compile
+    from morphomove.progress import notice_first_compile
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     objectives = parse_objectives(args.objectives)
@@ -410,40 +190,31 @@ def run(args: argparse.Namespace) -> int:
     sources = suite_sources(args.random, args.seed)
     shortcut = not args.no_shortcut
     notice_first_compile()
-    rows = []
-    with (
-        open_backend(args.backend, args.jobs, args.address) as backend,
-        ProgressReporter("compare", total=len(sources)) as bar,
-    ):
-        jobs = [(s, objectives, shortcut) for s in sources]
-        for n, row in enumerate(backend.map(compare_job, jobs), 1):
-            rows.append(row)
-            bar.step(f"[{n}/{len(sources)}] {row['name']}: {_row_line(row, objectives)}")
+    n = len(sources)
+
+    def line(i: int, result: TrialResult) -> str:
+        if not result.ok:
+            return f"[{i + 1}/{n}] {result.spec.scenario}: failed ({result.message})"
+        row = result.run
+        return f"[{i + 1}/{n}] {row['name']}: {_row_line(row, objectives)}"
+
+    results = run_batch(args, compare_specs(sources, objectives, shortcut), "compare", line)
+    _failed(results)
+    rows = [r.run for r in results]
     summary = summarise(rows, objectives)
     print(format_table(summary, len(rows)))
     payload: dict[str, Any] = {
         "status": "ok",
         "objectives": objectives,
-        "shortcut": not args.no_shortcut,
+        "shortcut": shortcut,
         "seed": args.seed,
         "n_scenarios": len(rows),
         "summary": [s.to_json() for s in summary],
         "scenarios": rows,
     }
     if flight is not None:
-        flight_rows = []
-        with (
-            open_backend(args.backend, args.jobs, args.address) as backend,
-            ProgressReporter("compare --flight", total=len(sources)) as bar,
-        ):
-            jobs = [(s, [flight], shortcut) for s in sources]
-            for flown in backend.map(compare_flight_job, jobs):
-                if flown is not None:
-                    flight_rows.append(flown)
-                bar.advance()
-        fs = summarise_flight(flight_rows, flight)
-        print(format_flight_table(fs))
-        payload["flight"] = {"summary": fs.to_json(), "scenarios": flight_rows}
+        payload["flight"] = _flight_comparison(args, sources, shortcut)
+    payload = versioned(payload)
     if args.plot:
         from morphomove.viz.compare_plot import save_compare_plot
 
