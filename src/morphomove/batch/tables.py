@@ -1,5 +1,6 @@
-"""The paper's tables over seeds as batches: Table III (:func:`paper_table`) and the ablation
-of the disturbance causes (:func:`ablation`).
+"""The tables over seeds as batches: Table III (:func:`paper_table`), the ablation of the
+disturbance causes (:func:`ablation`) and the flight table (:func:`flight_table`: every
+flight experiment with every flight controller, ``flight`` trials).
 
 Both walk the straight line of Table III once per seed, controller and plant setting; both
 build their trials (:class:`~morphomove.batch.trial.TrialSpec`), run them on a backend through
@@ -17,8 +18,15 @@ from collections.abc import Callable, Sequence
 
 from morphomove.batch.backends import Backend, in_process, run_trials
 from morphomove.batch.trial import Override, TrialFailedError, TrialResult, TrialSpec
+from morphomove.control.base import check_flight_controller, flight_controller_names
 from morphomove.mission.ablation import Ablation, ablation_rows, row_disturbance
-from morphomove.mission.experiments import CONTROLLERS, ExperimentRun, PaperTable
+from morphomove.mission.experiments import (
+    CONTROLLERS,
+    FLIGHT_EXPERIMENTS,
+    ExperimentRun,
+    PaperTable,
+)
+from morphomove.mission.flight_experiments import FlightExperimentRun, FlightTable
 
 Progress = Callable[[str], None]
 """A sink for one line of text per finished trial."""
@@ -48,6 +56,36 @@ def straight_line_trial(
     )
 
 
+def walk_line(prefix: str, result: TrialResult, with_outcome: bool = True) -> str:
+    """The progress line of a walk trial: ``prefix``, its errors (cm) and (``with_outcome``)
+    the walk's status, or its failure."""
+    m = result.metrics
+    if not result.ok:
+        return f"{prefix}: failed ({result.message})"
+    return (
+        f"{prefix}: RMSE {float(m['rmse_m']) * 100:.2f} cm, "
+        f"max {float(m['max_error_m']) * 100:.2f} cm"
+        + (f" ({result.outcome})" if with_outcome else "")
+    )
+
+
+def whole_runs(results: Sequence[TrialResult]) -> list[object]:
+    """The runs of ``results`` (kept whole: ``keep_run``), in order.
+
+    Raises
+    ------
+    TrialFailedError
+        On the first failed trial (a table needs every run).
+    """
+    runs = []
+    for result in results:
+        if not result.ok:
+            raise TrialFailedError(result)
+        assert result.run is not None  # keep_run
+        runs.append(result.run)
+    return runs
+
+
 def walk_straight_line(
     specs: Sequence[TrialSpec],
     backend: Backend | None,
@@ -66,25 +104,11 @@ def walk_straight_line(
     """
 
     def report(index: int, result: TrialResult) -> None:
-        if progress is None:
-            return
-        m = result.metrics
-        if not result.ok:
-            progress(f"{prefixes[index]}: failed ({result.message})")
-        else:
-            progress(
-                f"{prefixes[index]}: RMSE {float(m['rmse_m']) * 100:.2f} cm, "
-                f"max {float(m['max_error_m']) * 100:.2f} cm"
-                + (f" ({result.outcome})" if with_outcome else "")
-            )
+        if progress is not None:
+            progress(walk_line(prefixes[index], result, with_outcome))
 
     results = run_trials(specs, backend or in_process(), report)
-    runs = []
-    for result in results:
-        if not result.ok:
-            raise TrialFailedError(result)
-        assert result.run is not None  # keep_run
-        runs.append(result.run)
+    runs: list[ExperimentRun] = [r for r in whole_runs(results) if isinstance(r, ExperimentRun)]
     return runs
 
 
@@ -159,3 +183,77 @@ def ablation(
                 prefixes.append(f"{row} seed {seed} {ctl}")
     runs = walk_straight_line(specs, backend, progress, prefixes, with_outcome=False)
     return Ablation.of(sim, level, sensor, seed_list, controllers, rows, runs)
+
+
+def flight_line(result: TrialResult) -> str:
+    """The progress line of a flight trial: experiment, controller, seed, RMSE and status."""
+    spec = result.spec
+    head = f"{spec.experiment} {spec.controller} seed {spec.seed}"
+    if not result.ok:
+        return f"{head}: failed ({result.message})"
+    return f"{head}: RMSE {float(result.metrics['rmse_m']) * 100:.2f} cm ({result.outcome})"
+
+
+def flight_table_specs(
+    sim: str,
+    seeds: Sequence[int],
+    disturbance: str,
+    controllers: Sequence[str],
+    experiments: Sequence[str] = FLIGHT_EXPERIMENTS,
+    sensor: str | None = None,
+) -> list[TrialSpec]:
+    """The ``flight`` trials of the flight table: each experiment, controller and seed, in
+    that order, runs kept whole."""
+    return [
+        TrialSpec(
+            "flight",
+            seed,
+            ctl,
+            sim,
+            name,
+            disturbance=disturbance,
+            sensor=sensor,
+            keep_run=True,
+        )
+        for name in experiments
+        for ctl in controllers
+        for seed in seeds
+    ]
+
+
+def flight_table(
+    sim: str,
+    seeds: int = 10,
+    first_seed: int = 0,
+    disturbance: str = "default",
+    controllers: Sequence[str] | None = None,
+    experiments: Sequence[str] = FLIGHT_EXPERIMENTS,
+    progress: Progress | None = None,
+    sensor: str | None = None,
+    backend: Backend | None = None,
+) -> FlightTable:
+    """Every experiment of ``experiments`` with every flight controller (``None``: every
+    registered one) for seeds ``first_seed .. first_seed + seeds - 1`` on plant ``sim`` (one
+    that declares flight), sensing with ``sensor``, as a batch on ``backend`` (``None``: this
+    process); ``progress`` gets one line per run, in order.
+
+    Raises
+    ------
+    ScenarioError
+        An unknown flight controller (before any run).
+    TrialFailedError
+        On the first failed trial.
+    """
+    ctls = list(controllers) if controllers is not None else flight_controller_names()
+    for ctl in ctls:
+        check_flight_controller(ctl, "flight_controller")
+    seed_list = list(range(first_seed, first_seed + seeds))
+    specs = flight_table_specs(sim, seed_list, disturbance, ctls, experiments, sensor)
+
+    def report(index: int, result: TrialResult) -> None:
+        if progress is not None:
+            progress(flight_line(result))
+
+    results = run_trials(specs, backend or in_process(), report)
+    runs = [r for r in whole_runs(results) if isinstance(r, FlightExperimentRun)]
+    return FlightTable(seed_list, disturbance, runs)

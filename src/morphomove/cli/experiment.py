@@ -1,30 +1,31 @@
-"""``morphomove experiment NAME [--controller mpc|open-loop] [--sim S] [--seed N]
-[--penalise cycle_end|all] [--json OUT] [--plot OUT.png]``: the paper's path-following
-experiments (Section VI), and the flight experiments
-``morphomove experiment flight-line|flight-gusts|flight-reach --sim twin
-[--flight-controller cascaded|mpc] [--seed N] [--json OUT] [--plot OUT.png]``.
+"""``morphomove experiment NAME [--controller mpc|open-loop] [--flight-controller NAME]
+[--sim S] [--seed N] [--seeds K] [--disturbance L] [--sensor S] [--cause C]
+[--penalise cycle_end|all] [--jobs N] [--backend B] [--address A] [--resume DIR] [--json OUT]
+[--plot OUT.png] [--record OUT]``: the paper's path-following experiments (Section VI) and the
+flight experiments.
 
-NAME is ``straight-line`` (Table III, Fig. 7), ``complex-xy`` (Fig. 8), ``paper-table``
-(Table III over ``--seeds K`` seeds, the paper's figures beside ours), ``ablation``, or one of
-the flight experiments (:mod:`morphomove.mission.flight_experiments`, twin only). The runs of
-``paper-table`` and ``ablation`` are a batch (:mod:`morphomove.batch.tables`) on ``--jobs N``
-workers (default: every core) of ``--backend local|ray|dask`` (``--address``: a running
-cluster); their output is the same for any of these. Without ``--controller`` both walk
-controllers run; without ``--flight-controller`` every registered flight controller flies
-(``flight-table``: every flight experiment over ``--seeds`` seeds). A summary goes to stdout,
-progress to stderr (``paper-table``: a bar with
-ETA on a terminal, :mod:`morphomove.progress`). ``--record OUT`` writes a ROS 2 bag of every
-run into the new directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0
-when the runs
+NAME is a registered experiment (:mod:`morphomove.mission.experiment_role`, the built-ins in
+:mod:`morphomove.batch.experiments`): ``straight-line`` (Table III, Fig. 7), ``complex-xy``
+(Fig. 8), ``paper-table`` (Table III over ``--seeds K`` seeds, the paper's figures beside
+ours), ``ablation``, the flight experiments ``flight-line``, ``flight-gusts``,
+``flight-reach`` and ``flight-table`` (every flight experiment over ``--seeds`` seeds). The
+command dispatches through the registry: the experiment gives its trials, which run as one
+batch (:func:`morphomove.batch.backends.run_trials`) on ``--jobs N`` workers (default: every
+core) of ``--backend local|ray|dask`` (``--address``: a running cluster), kept in ``--resume
+DIR`` (:mod:`morphomove.batch.cache`); their output is the same for any of these. The flight
+experiments need a plant that declares flight (``--sim``, default: the first registered one,
+:func:`morphomove.sim.registry.plant_kinds_with`); the others default to ``kinematic``.
+Without ``--controller`` both walk controllers run; without ``--flight-controller`` every
+registered flight controller flies. A summary goes to stdout, a progress line per run to
+stderr (a bar with ETA on a terminal, :mod:`morphomove.progress`). ``--json`` carries
+``"schema_version": 2``. ``--record OUT`` writes a ROS 2 bag of every run into the new
+directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0 when the runs
 completed (whatever their errors); 2 for bad input.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
-import sys
-from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from morphomove.cli import (
@@ -34,20 +35,23 @@ from morphomove.cli import (
     positive_int,
     walk_controller,
 )
+from morphomove.cli.batch_run import add_resume_option, run_batch
+from morphomove.mission.experiment_role import FLIGHT_EXPERIMENT_NAMES
 
 if TYPE_CHECKING:
     from morphomove.batch.trial import Override
-    from morphomove.control.base import WalkSettings
-    from morphomove.mission.experiments import ExperimentRun
-    from morphomove.mission.flight_experiments import FlightExperimentRun
+    from morphomove.mission.experiment_role import Experiment, ExperimentOptions, ExperimentOutput
 
-FLIGHT_NAMES = ("flight-line", "flight-gusts", "flight-reach")
-"""The flight experiments (:data:`morphomove.mission.flight_experiments.FLIGHT_EXPERIMENTS`,
-kept here so that building the parser imports no experiment module; a test keeps them equal)."""
+FLIGHT_NAMES = FLIGHT_EXPERIMENT_NAMES
+"""The built-in flight experiments (as
+:data:`morphomove.mission.flight_experiments.FLIGHT_EXPERIMENTS`, named without importing an
+experiment module, so that building the parser stays light; a test keeps them equal)."""
 
 FLIGHT_TABLE = "flight-table"
-"""Every flight experiment over ``--seeds`` seeds
-(:func:`~morphomove.mission.flight_experiments.flight_table`)."""
+"""Every flight experiment over ``--seeds`` seeds."""
+
+DEFAULT_WALK_PLANT = "kinematic"
+"""``--sim`` of the walk experiments when not given."""
 
 
 def register(sub: Any) -> None:
@@ -57,14 +61,18 @@ def register(sub: Any) -> None:
         help="run the paper's path-following experiments (with / without MPC)",
         description=(
             "Walk the straight line (Table III) or the complex xy path with the MPC and the "
-            "open-loop baseline, or print Table III over several seeds (NAME = paper-table)."
+            "open-loop baseline, or print Table III over several seeds (NAME = paper-table). "
+            "Every experiment's runs are trials of one batch (--jobs, --backend, --address; "
+            "--resume DIR keeps each finished run in DIR, and a run again with the same DIR "
+            "runs only the missing ones); its JSON is the same for any of these."
         ),
     )
     p.add_argument(
         "name",
         metavar="NAME",
-        help="straight-line, complex-xy, paper-table, ablation, or a flight experiment on the "
-        "twin: " + ", ".join(FLIGHT_NAMES) + " (flight-table: all of them over --seeds seeds)",
+        help="a registered experiment: straight-line, complex-xy, paper-table, ablation, or a "
+        "flight experiment on a plant that flies: " + ", ".join(FLIGHT_NAMES) + " (flight-table: "
+        "all of them over --seeds seeds)",
     )
     p.add_argument(
         "--controller",
@@ -73,7 +81,13 @@ def register(sub: Any) -> None:
         help="run only this walk controller (mpc, open-loop or another registered one; "
         "default: both)",
     )
-    add_plant_options(p, "kinematic")
+    add_plant_options(
+        p,
+        DEFAULT_WALK_PLANT,
+        "plant: a registered plant kind (default: kinematic; the flight experiments: the first "
+        "plant that declares flight, the twin)",
+    )
+    p.set_defaults(sim=None)  # None: the experiment's default plant
     add_flight_controller_option(p, "flight experiments; default: every registered one")
     p.add_argument(
         "--seeds",
@@ -96,7 +110,8 @@ def register(sub: Any) -> None:
         help="the MPC's stage cost: the predicted positions at the gait-cycle ends (cycle_end, "
         "the default) or every predicted sub-step, the paper's literal cost (all)",
     )
-    add_batch_options(p)  # paper-table and ablation
+    add_batch_options(p)
+    add_resume_option(p)
     p.add_argument("--json", metavar="OUT", default=None, help="write the results as JSON")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a figure")
     p.add_argument(
@@ -104,49 +119,9 @@ def register(sub: Any) -> None:
         metavar="OUT",
         default=None,
         help="write a ROS 2 bag of each run into the new directory OUT (OUT/mpc, "
-        "OUT/open-loop; not for paper-table; the 'record' extra)",
+        "OUT/open-loop; straight-line and complex-xy only; the 'record' extra)",
     )
     p.set_defaults(func=run)
-
-
-def _line(run: ExperimentRun) -> str:
-    m = run.metrics
-    return (
-        f"{run.name} {run.controller:<9}: cross-track RMSE {m.rmse_m * 100:.2f} cm, "
-        f"max {m.max_error_m * 100:.2f} cm, final {m.final_error_m * 100:.2f} cm "
-        f"(cycle ends; every sample incl. the gait zig-zag: "
-        f"RMSE {m.substep_rmse_m * 100:.2f} cm), {len(run.log.substeps_m)} cycles, "
-        f"ended {m.along_track_final_m * 100:+.2f} cm along the path's end, "
-        f"goal distance {m.goal_distance_m * 100:.2f} cm, {run.log.status.value}"
-    )
-
-
-def _progress(text: str) -> None:
-    """A progress line, to stderr."""
-    print(text, file=sys.stderr, flush=True)
-
-
-def _write_outputs(
-    args: argparse.Namespace,
-    plotted: Sequence[ExperimentRun],
-    document: Callable[[], dict[str, Any]],
-    plot: Callable[[str], None] | None = None,
-) -> None:
-    """``--plot``: ``plot(path)`` (default: the figure of the ``plotted`` runs); ``--json``:
-    ``document()``; a ``wrote`` line for each."""
-    from morphomove.io import write_json
-
-    if args.plot:
-        if plot is None:
-            from morphomove.viz.experiment_plot import save_experiment_plot
-
-            save_experiment_plot(plotted, args.plot)
-        else:
-            plot(args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        write_json(args.json, document())
-        print(f"wrote {args.json}")
 
 
 def _overrides(args: argparse.Namespace) -> tuple[Override, ...]:
@@ -157,238 +132,85 @@ def _overrides(args: argparse.Namespace) -> tuple[Override, ...]:
     return out
 
 
-def _paper_table(args: argparse.Namespace) -> int:
-    """``NAME = paper-table``: print Table III over ``--seeds`` seeds, plot the runs of
-    ``--seed``."""
-    from morphomove.batch.backends import open_backend
-    from morphomove.batch.tables import paper_table
-    from morphomove.mission.experiments import CONTROLLERS
-    from morphomove.progress import ProgressReporter
+def _options(args: argparse.Namespace, experiment: Experiment) -> ExperimentOptions:
+    """The experiment's options from ``args``; the plant checked against what it needs."""
+    from morphomove.batch.builtin_kinds import check_flight_plant, default_flight_plant
+    from morphomove.mission.experiment_role import ExperimentOptions
 
-    with (
-        open_backend(args.backend, args.jobs, args.address) as backend,
-        ProgressReporter("paper-table", total=args.seeds * len(CONTROLLERS)) as bar,
-    ):
-        table = paper_table(
-            args.sim,
-            args.seeds,
-            args.seed,
-            args.disturbance or "default",
-            _overrides(args),
-            progress=bar.step,
-            sensor=args.sensor,
-            cause=args.cause[0] if args.cause else None,
-            backend=backend,
-        )
-    print(table.format())
-    first = [r for r in table.runs if r.seed == args.seed]
-    _write_outputs(args, first, table.to_json)
-    return 0
-
-
-def _ablation(args: argparse.Namespace) -> int:
-    """``NAME = ablation``: the straight line with each disturbance cause alone, over
-    ``--seeds`` seeds from ``--seed`` (open loop unless ``--controller``)."""
-    from morphomove.batch.backends import open_backend
-    from morphomove.batch.tables import ablation
-    from morphomove.mission.ablation import ablation_rows
-    from morphomove.progress import ProgressReporter
-
-    rows = ablation_rows(args.sim, args.cause)  # an unknown cause: exit 2 before any work
-    controllers = [args.controller] if args.controller else ["open-loop"]
-    total = len(rows) * args.seeds * len(controllers)
-    with (
-        open_backend(args.backend, args.jobs, args.address) as backend,
-        ProgressReporter("ablation", total=total) as bar,
-    ):
-        table = ablation(
-            args.sim,
-            args.seeds,
-            args.seed,
-            args.disturbance or "default",
-            args.sensor,
-            controllers,
-            args.cause,
-            _overrides(args),
-            progress=bar.step,
-            backend=backend,
-        )
-    print(table.format())
-    doc = table.to_json()
-
-    def plot(path: str) -> None:
-        from morphomove.viz.ablation_plot import save_ablation_plot
-
-        save_ablation_plot(doc, path)
-
-    _write_outputs(args, table.runs, lambda: doc, plot)
-    return 0
-
-
-def _experiments(args: argparse.Namespace, settings: WalkSettings) -> list[ExperimentRun]:
-    """Run experiment ``NAME`` with each controller, printing a summary line per run."""
-    from morphomove.control.base import make_walk_controller
-    from morphomove.mission.experiments import CONTROLLERS, experiment_path, run_experiment
-    from morphomove.robot import DEFAULT_PARAMS
-
-    experiment_path(args.name)  # unknown name -> exit 2
-    controllers = [args.controller] if args.controller else list(CONTROLLERS)
-    runs = []
-    for ctl in controllers:
-        _progress(f"{args.name}: walking with {ctl} on the {args.sim} plant (seed {args.seed})")
-        r = run_experiment(
-            args.name,
-            ctl,
-            args.sim,
-            args.seed,
-            args.disturbance or "default",
-            DEFAULT_PARAMS,
-            walker=make_walk_controller(ctl, DEFAULT_PARAMS, settings.mpc),
-            settings=settings,
-            sensor=args.sensor,
-            cause=args.cause[0] if args.cause else None,
-        )
-        runs.append(r)
-        print(_line(r))
-    return runs
-
-
-def _flight_line(run: FlightExperimentRun) -> str:
-    m = run.metrics
-    reach = (
-        "" if m.reach_rmse_m is None else f", during the reach RMSE {m.reach_rmse_m * 100:.2f} cm"
-    )
-    return (
-        f"{run.name} {run.controller:<9}: position RMSE {m.rmse_m * 100:.2f} cm, "
-        f"max {m.max_error_m * 100:.2f} cm (true pose, every sample){reach}, "
-        f"max tilt {math.degrees(m.max_tilt_rad):.2f} deg, "
-        f"{m.rotor_out_of_limits} rotor commands out of limits, "
-        f"{'crashed' if m.crashed else 'no crash'}, {run.status.value}"
+    if experiment.needs_flight:
+        sim = args.sim or default_flight_plant()
+        check_flight_plant(sim, "--sim")  # a plant that does not fly: exit 2, before any work
+    else:
+        sim = args.sim or DEFAULT_WALK_PLANT
+    return ExperimentOptions(
+        name=args.name,
+        sim=sim,
+        seed=args.seed,
+        seeds=args.seeds,
+        disturbance=args.disturbance,
+        sensor=args.sensor,
+        controller=args.controller,
+        flight_controller=args.flight_controller,
+        causes=tuple(args.cause) if args.cause is not None else None,
+        overrides=_overrides(args),
+        plot=args.plot is not None,
     )
 
 
-def _flight(args: argparse.Namespace) -> int:
-    """A flight experiment with each flight controller (``--flight-controller``: that one)."""
-    from morphomove.control.base import flight_controller_names
+def _check_record(args: argparse.Namespace, experiment: Experiment, outputs: dict) -> None:
+    """``--record``: only for an experiment that records its runs; a new directory."""
     from morphomove.errors import ScenarioError
+    from morphomove.record.bag import check_record_path
+
+    if not experiment.records:
+        raise ScenarioError(f"not for {args.name}: record one walk experiment", "--record")
+    check_record_path(args.record, outputs)
+
+
+def _write(args: argparse.Namespace, output: ExperimentOutput) -> None:
+    """``--plot``, ``--json`` (with ``schema_version``), ``--record``; a ``wrote`` line each."""
+    from morphomove.batch.versioning import versioned
     from morphomove.io import write_json
-    from morphomove.mission.flight_experiments import (
-        flight_comparison_json,
-        run_flight_experiment,
-    )
 
-    if args.sim != "twin":
-        raise ScenarioError(
-            f"the flight experiments fly the MuJoCo twin, not the {args.sim} plant: add --sim twin",
-            "--sim",
-        )
-    for option, given in (("--controller", args.controller), ("--cause", args.cause)):
-        if given is not None:
-            raise ScenarioError("not for the flight experiments", option)
-    if args.name == FLIGHT_TABLE:
-        if args.plot:
-            raise ScenarioError("not for flight-table (plot one experiment)", "--plot")
-        return _flight_table(args)
-    controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
-    runs = []
-    for ctl in controllers:
-        _progress(f"{args.name}: flying with {ctl} on the twin (seed {args.seed})")
-        run = run_flight_experiment(
-            args.name, ctl, "twin", args.seed, args.disturbance or "default", sensor=args.sensor
-        )
-        runs.append(run)
-        print(_flight_line(run))
-    if args.plot:
-        from morphomove.viz.flight_plot import save_flight_plot
-
-        save_flight_plot(runs, args.plot)
-        print(f"wrote {args.plot}")
-    if args.json:
-        write_json(args.json, flight_comparison_json(runs))
-        print(f"wrote {args.json}")
-    return 0
-
-
-def _flight_table(args: argparse.Namespace) -> int:
-    """``NAME = flight-table``: every flight experiment with every flight controller (or
-    ``--flight-controller``) over ``--seeds`` seeds from ``--seed``."""
-    from morphomove.control.base import flight_controller_names
-    from morphomove.io import write_json
-    from morphomove.mission.flight_experiments import FLIGHT_EXPERIMENTS, flight_table
-    from morphomove.progress import ProgressReporter
-
-    controllers = [args.flight_controller] if args.flight_controller else flight_controller_names()
-    total = args.seeds * len(controllers) * len(FLIGHT_EXPERIMENTS)
-    with ProgressReporter("flight-table", total=total) as bar:
-        table = flight_table(
-            args.seeds,
-            args.seed,
-            args.disturbance or "default",
-            controllers,
-            progress=bar.step,
-            sensor=args.sensor,
-        )
-    print(table.format())
-    if args.json:
-        write_json(args.json, table.to_json())
-        print(f"wrote {args.json}")
-    return 0
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run the experiment(s), print the summary, write the outputs."""
-    from morphomove.cli import check_output_paths
-    from morphomove.control.base import walk_settings
-    from morphomove.errors import ScenarioError
-    from morphomove.mission.experiments import comparison_json
-    from morphomove.robot import DEFAULT_PARAMS
-    from morphomove.sim.registry import plant_kinds
-    from morphomove.world.schema import ControllerSpec
-
-    outputs = {"--plot": args.plot, "--json": args.json}
-    check_output_paths(outputs)
-    if args.name in (*FLIGHT_NAMES, FLIGHT_TABLE):
-        if args.record is not None:
-            raise ScenarioError("not for the flight experiments", "--record")
-        return _flight(args)
-    if args.flight_controller is not None:
-        raise ScenarioError(
-            f"only for the flight experiments ({', '.join(FLIGHT_NAMES)})", "--flight-controller"
-        )
-    if args.record is not None:
-        from morphomove.record.bag import check_record_path
-
-        if args.name in ("paper-table", "ablation"):
-            raise ScenarioError("record one experiment: straight-line or complex-xy", "--record")
-        check_record_path(args.record, outputs)
-    settings = walk_settings(ControllerSpec(penalise=args.penalise), DEFAULT_PARAMS, args.horizon)
-    if args.sim not in plant_kinds():  # before any work (building a twin plant is not free)
-        raise ScenarioError(
-            f"unknown simulator {args.sim!r}; choose one of {', '.join(plant_kinds())}", "sim"
-        )
-    if args.name == "ablation":
-        return _ablation(args)
-    if args.cause is not None and len(args.cause) > 1:
-        raise ScenarioError(
-            f"one cause at a time outside the ablation, got {', '.join(args.cause)}", "--cause"
-        )
-    if args.name == "paper-table":
-        return _paper_table(args)
-    runs = _experiments(args, settings)
-    if len(runs) == 2:
-        doc = comparison_json(runs)
-        imp = doc["improvement_percent"]
-        print(f"improvement with MPC: RMSE {imp['rmse']:.2f} %, max error {imp['max_error']:.2f} %")
     bag = None
     if args.record is not None:  # a directory, rendered first and renamed after the files
         from morphomove.record.recorder import record_experiments
 
-        bag = record_experiments(runs, args.record)
+        bag = record_experiments(list(output.runs), args.record)
     try:
-        _write_outputs(args, runs, lambda: comparison_json(runs))
+        if args.plot:
+            if output.plot is None:
+                from morphomove.viz.experiment_plot import save_experiment_plot
+
+                save_experiment_plot(list(output.runs), args.plot)
+            else:
+                output.plot(args.plot)
+            print(f"wrote {args.plot}")
+        if args.json:
+            write_json(args.json, versioned(output.document))
+            print(f"wrote {args.json}")
         if bag is not None:
             print(f"wrote {bag.commit()} (a rosbag2 per run)")
     finally:
         if bag is not None:
             bag.discard()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the experiment's trials as one batch, print its summary, write the outputs."""
+    from morphomove.cli import check_output_paths
+    from morphomove.mission.experiment_role import get_experiment
+
+    outputs = {"--plot": args.plot, "--json": args.json}
+    check_output_paths(outputs)
+    experiment = get_experiment(args.name)  # an unknown name: the registry's message, exit 2
+    options = _options(args, experiment)
+    if args.record is not None:
+        _check_record(args, experiment, outputs)
+    experiment.check(options)
+    specs = experiment.trials(options)
+    results = run_batch(args, specs, args.name, experiment.progress)
+    output = experiment.summarise(options, results)
+    print(output.text)
+    _write(args, output)
     return 0

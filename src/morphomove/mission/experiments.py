@@ -31,6 +31,7 @@ from morphomove.control.base import (
     walk_settings,
 )
 from morphomove.errors import ScenarioError
+from morphomove.mission import experiment_role
 from morphomove.mission.follower import WalkLog, follow_path
 from morphomove.mission.metrics import (
     Stat,
@@ -38,6 +39,7 @@ from morphomove.mission.metrics import (
     improvement_percent,
     tracking_metrics,
 )
+from morphomove.registry import unknown_name_message
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.sim.registry import make_plant
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor
@@ -81,17 +83,22 @@ PAPER_TABLE_III = {
 
 
 def experiment_names() -> list[str]:
-    """Names accepted by ``morphomove experiment`` (the flight experiments of
-    :mod:`morphomove.mission.flight_experiments` last)."""
-    return [*PATHS, "paper-table", "ablation", *FLIGHT_EXPERIMENTS, "flight-table"]
+    """Names accepted by ``morphomove experiment``: the registered experiments
+    (:func:`morphomove.mission.experiment_role.experiment_names`; the built-in flight
+    experiments of :mod:`morphomove.mission.flight_experiments` last)."""
+    return experiment_role.experiment_names()
 
 
 def experiment_path(name: str) -> NDArray[np.float64]:
-    """``(K, 3)`` reference of experiment ``name`` [m]."""
+    """``(K, 3)`` reference of walk experiment ``name`` [m].
+
+    Raises
+    ------
+    ScenarioError
+        On ``NAME``, for a name that is not a walk experiment's path.
+    """
     if name not in PATHS:
-        raise ScenarioError(
-            f"unknown experiment {name!r}; choose one of {', '.join(experiment_names())}", "NAME"
-        )
+        raise ScenarioError(unknown_name_message("experiment path", name, list(PATHS)), "NAME")
     return np.array(PATHS[name], dtype=float)
 
 
