@@ -139,3 +139,17 @@ def test_compare_gives_the_same_plans_for_any_jobs(tmp_path: Path, capsys) -> No
     assert [r["name"] for r in docs[1]["scenarios"]][-2:] == ["random-wall-00", "random-gaps-01"]
     err = capsys.readouterr().err
     assert "[1/" in err
+
+
+def test_compare_resumes_from_its_folder(tmp_path: Path, capsys) -> None:
+    kept, first, again = tmp_path / "kept", tmp_path / "a.json", tmp_path / "b.json"
+    argv = ["compare", "--random", "1", "--objectives", "energy", "--jobs", "1"]
+    assert main([*argv, "--resume", str(kept), "--json", str(first)]) == 0
+    doc = json.loads(first.read_text())
+    assert doc["schema_version"] == 2 and next(iter(doc)) == "schema_version"
+    assert len(list(kept.glob("*.pickle"))) == doc["n_scenarios"]  # one file per scenario
+    assert main([*argv, "--resume", str(kept), "--json", str(again)]) == 0
+    assert json.loads(again.read_text()) == doc  # read back whole: the same numbers and times
+    (tmp_path / "f").write_text("")
+    assert main([*argv, "--resume", str(tmp_path / "f")]) == 2
+    assert "--resume" in capsys.readouterr().err

@@ -94,3 +94,74 @@ def test_penalise_rejects_other_costs(capsys):
         main(["experiment", "straight-line", "--penalise", "every"])
     assert exc.value.code == 2
     assert "--penalise" in capsys.readouterr().err
+
+
+def test_paper_table_gives_the_same_json_for_any_jobs(tmp_path):
+    docs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"t{jobs}.json"
+        argv = ["experiment", "paper-table", "--seeds", "2", "--jobs", jobs]
+        assert main([*argv, "--json", str(out)]) == 0
+        docs.append(json.loads(out.read_text()))
+    assert docs[0] == docs[1] and docs[0]["schema_version"] == 2
+
+
+def test_an_experiment_resumes_from_its_folder(tmp_path, capsys):
+    kept, first, again = tmp_path / "kept", tmp_path / "a.json", tmp_path / "b.json"
+    argv = ["experiment", "straight-line", "--controller", "open-loop", "--resume", str(kept)]
+    assert main([*argv, "--json", str(first)]) == 0
+    assert len(list(kept.glob("*.pickle"))) == 1
+    assert main([*argv, "--json", str(again)]) == 0
+    assert json.loads(again.read_text()) == json.loads(first.read_text())
+
+
+class _Echo:
+    """An experiment made outside the package: one kinematic walk, summarised by its RMSE."""
+
+    name = "echo"
+    needs_flight = False
+    records = False
+
+    def check(self, options):
+        if options.causes is not None:
+            from morphomove.errors import ScenarioError
+
+            raise ScenarioError("not for echo", "--cause")
+
+    def trials(self, options):
+        from morphomove.batch.trial import TrialSpec
+
+        return [TrialSpec("walk", options.seed, "open-loop", options.sim, keep_run=True)]
+
+    def progress(self, index, result):
+        return f"echo {index}: {result.outcome}"
+
+    def summarise(self, options, results):
+        from morphomove.mission.experiment_role import ExperimentOutput
+
+        rmse = results[0].metrics["rmse_m"]
+        return ExperimentOutput(f"echo RMSE {rmse:.4f}", {"status": "ok", "rmse_m": rmse})
+
+
+def test_an_experiment_registered_in_one_call_runs_from_the_command_line(tmp_path, capsys):
+    from morphomove.mission.experiment_role import experiment_names, register_experiment
+
+    register_experiment("echo", _Echo(), "one open-loop walk, its RMSE")
+    assert "echo" in experiment_names()
+    out = tmp_path / "echo.json"
+    assert main(["experiment", "echo", "--seed", "1", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["schema_version"] == 2 and doc["rmse_m"] > 0
+    cap = capsys.readouterr()
+    assert "echo RMSE" in cap.out and "echo 0: reached" in cap.err
+    assert main(["experiment", "echo", "--cause", "heading"]) == 2
+    assert "--cause" in capsys.readouterr().err
+
+
+def test_the_flight_experiments_need_a_plant_that_flies(capsys):
+    assert main(["experiment", "flight-line", "--sim", "kinematic"]) == 2
+    err = capsys.readouterr().err
+    assert "--sim" in err and "does not fly" in err and "twin" in err
+    assert main(["experiment", "straigth-line"]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "unknown experiment 'straigth-line'" in err and err.endswith("'straight-line'?")

@@ -95,3 +95,13 @@ def test_the_eta_counts_whole_bursts_of_results():
     assert one_by_one.result(3) == "1 s"  # 1 s per trial, one left
     now[0] += 200.0
     assert one_by_one.result(400) == "6.6 min"  # 2 s for 2 trials, 397 left
+
+
+def test_no_resume_runs_every_trial_again(tmp_path, capsys):
+    spec, out = tmp_path / "s.yaml", tmp_path / "out"
+    spec.write_text("controllers: [open-loop]\nseeds: 2\n")
+    argv = ["sweep", str(spec), "--out", str(out), "--jobs", "1"]
+    assert main(argv) == 0
+    assert main([*argv, "--no-resume"]) == 0
+    assert "2 trials (0 resumed, 2 run)" in capsys.readouterr().out
+    assert json.loads((out / "summary.json").read_text())["schema_version"] == 2

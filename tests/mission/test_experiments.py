@@ -46,3 +46,17 @@ def test_paper_table_two_seeds():
 def test_unknown_experiment():
     with pytest.raises(ScenarioError, match="complex-xy"):
         run_experiment("zigzag", "mpc")
+
+
+def test_the_experiments_are_the_registrys():
+    from morphomove import roles
+    from morphomove.mission.experiment_role import FLIGHT_EXPERIMENT_NAMES, get_experiment
+    from morphomove.mission.experiments import FLIGHT_EXPERIMENTS, experiment_names
+
+    names = experiment_names()
+    assert names[:4] == ["straight-line", "complex-xy", "paper-table", "ablation"]
+    assert names == roles.EXPERIMENTS.names() and "flight-table" in names
+    assert FLIGHT_EXPERIMENT_NAMES == FLIGHT_EXPERIMENTS
+    assert all(roles.EXPERIMENTS.describe(n) for n in names[:8])  # one line each
+    assert get_experiment("flight-reach").needs_flight
+    assert not get_experiment("paper-table").needs_flight

@@ -344,17 +344,20 @@ def run_sweep(
     backend: Backend,
     on_trial: OnTrial | None = None,
     on_resume: Callable[[int], None] | None = None,
+    resume: bool = True,
 ) -> SweepRun:
     """Run the trials of ``sweep`` not yet in ``folder`` on ``backend`` and write the results
     there (:mod:`morphomove.batch.store`: the table, ``summary.json``).
 
-    ``on_resume(n)`` is told how many finished trials were found in ``folder`` (skipped),
+    ``resume`` False: the trials already in ``folder`` are not read but run again (their rows
+    replaced). ``on_resume(n)`` is told how many finished trials were found in ``folder``
+    (skipped),
     ``on_trial(trial, result)`` each result as it comes back. An interrupt (or any error)
     writes every finished trial before it propagates, so the next run resumes from there.
     """
     store = ResultStore(folder, sweep.keys)
     place = {t.spec.spec_hash: (t.index, t.cell) for t in sweep.trials}
-    resumed = store.load(place)
+    resumed = store.load(place) if resume else 0
     if on_resume is not None:
         on_resume(resumed)
     todo = pending(sweep, store.rows.keys())

@@ -1,12 +1,15 @@
 """``morphomove sweep SPEC.yaml --out DIR [--jobs N] [--backend local|ray|dask] [--address A]
-[--seed S] [--plot OUT.png]``: a grid or random sample over scenario keys, times seeds.
+[--resume | --no-resume] [--seed S] [--plot OUT.png]``: a grid or random sample over scenario
+keys, times seeds.
 
 The sweep file is described in :mod:`morphomove.batch.sweep`; it is validated whole before the
 first trial (a bad key or value: exit 2 naming it). The trials run on the backend
 (:mod:`morphomove.batch.backends`); ``DIR`` (created if missing; its parent must exist) gets
 ``results.parquet`` and ``results.csv`` (one row per trial, failed ones included) and
 ``summary.json`` (mean, std, percentiles per cell, :mod:`morphomove.batch.summary`). Run again
-with the same ``DIR``, the sweep resumes: trials already in the table are not run again.
+with the same ``DIR``, the sweep resumes: trials already in the table are not run again
+(``--no-resume``: every trial runs, the table is replaced). ``summary.json`` carries
+``"schema_version": 2``.
 Progress on stderr (done, failed, ETA; a bar on a terminal); the summary table to stdout.
 Exit codes: 0 the sweep completed (whatever failed trials it had); 2 bad input; 130 / 143
 interrupted (every finished trial written).
@@ -48,6 +51,14 @@ def register(sub: Any) -> None:
         help="root seed of the trial seeds and of a random sample (default: the file's seed)",
     )
     add_batch_options(p)
+    p.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="resume from the results table in --out DIR, keyed by each trial's spec hash (the "
+        "default: the trials already there are not run again); --no-resume runs every trial "
+        "and replaces the table",
+    )
     p.add_argument(
         "--plot", metavar="OUT.png", default=None, help="write the metric against a parameter"
     )
@@ -137,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
                 f"{label_of(trial.spec)}: {what}"
             )
 
-        outcome = run_sweep(sweep, args.out, backend, on_trial, resumed)
+        outcome = run_sweep(sweep, args.out, backend, on_trial, resumed, resume=args.resume)
     summary = outcome.summary
     print(format_summary(summary["cells"], sweep.metric, sweep.keys))
     print(
