@@ -41,6 +41,7 @@ import mujoco
 
 from common import Row, median_time, parse_args, report
 from morphomove.control.base import make_walk_controller, walk_settings
+from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.record.recorder import MissionRecorder
 from morphomove.record.sampler import TwinSampler
@@ -62,14 +63,16 @@ def main() -> None:
     def plain() -> float:
         walker = make_walk_controller("mpc", scenario.params, settings.mpc)
         t0 = time.perf_counter()
-        run_mission(scenario, "twin", walker=walker)
+        run_mission(scenario, MissionOptions(plant="twin", walker=walker))
         return time.perf_counter() - t0
 
     def recorded(k: int) -> tuple[float, float]:
         rec = MissionRecorder()
         walker = rec.wrap_walker(make_walk_controller("mpc", scenario.params, settings.mpc))
         t0 = time.perf_counter()
-        result = run_mission(scenario, "twin", walker=walker, on_plant=rec.attach)
+        result = run_mission(
+            scenario, MissionOptions(plant="twin", walker=walker), MissionHooks(on_plant=rec.attach)
+        )
         t1 = time.perf_counter()
         rec.write(result, out_dir / f"run{k}")
         t2 = time.perf_counter()

@@ -7,6 +7,7 @@ repairs its route and flies over it.
 """
 
 from morphomove import parse_scenario, run_mission
+from morphomove.mission.options import MissionOptions
 
 scenario = parse_scenario(
     {
@@ -27,8 +28,8 @@ scenario = parse_scenario(
         "planner": {"objective": "energy", "sensor_range_m": 2.0},
     }
 )
-result = run_mission(scenario, "kinematic")
-print(f"first plan: {' -> '.join(result.plans[0].modes)}")
-for e in result.replans:
+result = run_mission(scenario, MissionOptions(plant="kinematic"))
+print(f"first plan: {' -> '.join(result.plan.first.modes)}")
+for e in result.plan.replans:
     print(f"seen hidden obstacle {e.revealed} {e.distance_m:.2f} m away: {e.method}")
-print(f"{result.status}: executed {' -> '.join(result.modes_executed)}")
+print(f"{result.status}: executed {' -> '.join(result.trace.modes)}")

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 import morphomove
+from morphomove.mission.options import MissionOptions
 
 
 @pytest.mark.parametrize("name", morphomove.__all__)
@@ -31,7 +32,7 @@ def test_import_loads_no_heavy_dependency() -> None:
 
 def test_a_mission_through_the_facade() -> None:
     scenario = morphomove.load_scenario("detour")
-    result = morphomove.run_mission(scenario, "kinematic")
+    result = morphomove.run_mission(scenario, MissionOptions(plant="kinematic"))
     assert result.status is morphomove.ExitStatus.REACHED
     assert result.modes_executed == ["walk"]
 

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from morphomove.cli import main
+from morphomove.mission.options import MissionOptions
 
 CONTRACT = ("status", "rmse_m", "max_error_m", "final_error_m", "reference", "trajectory", "plan")
 
@@ -107,7 +108,7 @@ def test_figure_marks_hidden_obstacles_first_plan_and_sightings():
     from morphomove.world.scenario import load_scenario
 
     sc = load_scenario("hidden-wall")
-    r = run_mission(sc, "kinematic")
+    r = run_mission(sc, MissionOptions(plant="kinematic"))
     fig = mission_figure(r, sc)
     try:
         top = fig.axes[0]

@@ -17,6 +17,7 @@ from morphomove.control.reference import PathReference
 from morphomove.errors import ScenarioError
 from morphomove.mission.experiments import run_experiment
 from morphomove.mission.follower import follow_path
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.plant import Plant
@@ -107,21 +108,23 @@ def _strip(doc: Any) -> Any:
 
 def test_a_mission_records_its_sensor_and_a_seed_repeats_it() -> None:
     sc = parse_scenario({**SCENARIO, "simulator": {"sensor": "onboard"}})
-    first = run_mission(sc, "kinematic", seed=3)
-    again = run_mission(sc, "kinematic", seed=3)
+    first = run_mission(sc, MissionOptions(plant="kinematic", seed=3))
+    again = run_mission(sc, MissionOptions(plant="kinematic", seed=3))
     assert first.to_json()["sensor"] == "onboard"
     assert _strip(first.to_json()) == _strip(again.to_json())
     # the argument overrides the scenario
-    assert run_mission(sc, "kinematic", seed=3, sensor="ideal").sensor == "ideal"
+    assert (
+        run_mission(sc, MissionOptions(plant="kinematic", seed=3, sensor="ideal")).sensor == "ideal"
+    )
 
 
 def test_a_bad_sensor_names_its_key() -> None:
     sc = parse_scenario({**SCENARIO, "simulator": {"sensor": "gps"}})
     with pytest.raises(ScenarioError) as info:
-        run_mission(sc, "kinematic")
+        run_mission(sc, MissionOptions(plant="kinematic"))
     assert info.value.key == "simulator.sensor" and "mocap" in str(info.value)
     with pytest.raises(ScenarioError) as info:
-        run_mission(parse_scenario(SCENARIO), "kinematic", sensor="gps")
+        run_mission(parse_scenario(SCENARIO), MissionOptions(plant="kinematic", sensor="gps"))
     assert info.value.key == "sensor"
 
 
@@ -138,9 +141,14 @@ def test_the_scenarios_disturbance_reaches_the_plant() -> None:
     ideal = {"sensor": "ideal"}
     calm = parse_scenario({**SCENARIO, "simulator": {**ideal, "disturbance": "none"}})
     windy = parse_scenario({**SCENARIO, "simulator": ideal})
-    rows = [r.as_row() for r in run_mission(calm, "kinematic", seed=0).poses]
-    assert rows == [r.as_row() for r in run_mission(windy, "kinematic", disturbance="none").poses]
-    assert rows != [r.as_row() for r in run_mission(windy, "kinematic", seed=0).poses]
+    rows = [r.as_row() for r in run_mission(calm, MissionOptions(plant="kinematic", seed=0)).poses]
+    assert rows == [
+        r.as_row()
+        for r in run_mission(windy, MissionOptions(plant="kinematic", disturbance="none")).poses
+    ]
+    assert rows != [
+        r.as_row() for r in run_mission(windy, MissionOptions(plant="kinematic", seed=0)).poses
+    ]
 
 
 def test_cli_sensor_option(tmp_path, capsys) -> None:

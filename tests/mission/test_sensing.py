@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
 from morphomove.planning.plan import Mode, Segment
 
@@ -97,7 +98,9 @@ def test_a_mission_with_sampled_flights_repairs_over_a_hidden_wall_and_arrives()
     pytest.importorskip("ompl")
     from morphomove import run_mission
 
-    result = run_mission(_hidden_wall_scenario("rrt-connect"), "kinematic", seed=0)
+    result = run_mission(
+        _hidden_wall_scenario("rrt-connect"), MissionOptions(plant="kinematic", seed=0)
+    )
     assert result.status.value == "reached"
     assert [r.method for r in result.replans] == ["scratch"]  # re-planned with the new wall
     assert "fly" in result.modes_executed

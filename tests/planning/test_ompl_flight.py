@@ -11,6 +11,7 @@ import pytest
 
 from morphomove.cli import main
 from morphomove.errors import InvalidPlanError, NoPathError, ScenarioError
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.planning import algorithm1
 from morphomove.planning.algorithm1 import plan_gridless
@@ -366,7 +367,7 @@ def test_a_mission_runs_on_a_site_too_large_for_its_3d_grid(tmp_path, capsys) ->
 
 def test_a_mission_on_such_a_site_repairs_around_a_hidden_wall(tmp_path) -> None:
     sc = load_scenario(_small_site(tmp_path, hidden=True))
-    result = run_mission(sc, "kinematic")
+    result = run_mission(sc, MissionOptions(plant="kinematic"))
     assert result.status is ExitStatus.REACHED
     assert len(result.replans) >= 1 and len(result.plans) >= 2
     # the kinematic plant is built from the true world: it stops at the wall unless the

@@ -15,6 +15,7 @@ def record_run(scenario_name: str, sim: str, out: Path, **kwargs):
     """Run ``scenario_name`` on ``sim`` with a recorder (its walker wrapped), write the bag at
     ``out``; ``(result, recorder)``."""
     from morphomove.control.base import make_walk_controller, walk_settings
+    from morphomove.mission.options import MissionHooks, MissionOptions
     from morphomove.mission.runner import run_mission
     from morphomove.record.recorder import MissionRecorder
     from morphomove.world.scenario import load_scenario
@@ -23,7 +24,8 @@ def record_run(scenario_name: str, sim: str, out: Path, **kwargs):
     settings = walk_settings(scenario.spec.controller, scenario.params, None)
     rec = MissionRecorder()
     walker = rec.wrap_walker(make_walk_controller("mpc", scenario.params, settings.mpc))
-    result = run_mission(scenario, sim, walker=walker, on_plant=rec.attach, **kwargs)
+    options = MissionOptions(plant=sim, walker=walker, **kwargs)
+    result = run_mission(scenario, options, MissionHooks(on_plant=rec.attach))
     rec.write(result, out)
     return result, rec
 

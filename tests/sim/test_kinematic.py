@@ -7,6 +7,7 @@ import pytest
 from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.errors import ScenarioError
 from morphomove.gait.stepping import rollout
+from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim import hardware as hw
 from morphomove.sim.kinematic import (
@@ -241,13 +242,15 @@ def test_kinematic_missions_clear_the_obstacles_thanks_to_the_declared_clearance
     from morphomove.world.scenario import load_scenario
 
     sc = load_scenario("open-field")
-    res = run_mission(sc, "kinematic", seed=0)
+    res = run_mission(sc, MissionOptions(plant="kinematic", seed=0))
     assert res.status is ExitStatus.REACHED
 
     def no_clearance(plant):
         plant.config = dataclasses.replace(plant.config, clearance_m=0.0)
 
-    res = run_mission(sc, "kinematic", seed=0, on_plant=no_clearance)
+    res = run_mission(
+        sc, MissionOptions(plant="kinematic", seed=0), MissionHooks(on_plant=no_clearance)
+    )
     assert res.status is ExitStatus.COLLIDED and "world.obstacles.0" in res.message
 
 

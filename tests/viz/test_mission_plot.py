@@ -1,5 +1,6 @@
 import numpy as np
 
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.planning.base import Planner, PlanningProblem
 from morphomove.planning.plan import Mode, Plan, Segment
@@ -39,7 +40,9 @@ def test_mission_figure(tmp_path):
         def plan(self, problem: PlanningProblem) -> Plan:
             return plan
 
-    res = run_mission(sc, make_plant("kinematic", sc.params, seed=0), Fixed())
+    res = run_mission(
+        sc, MissionOptions(plant=make_plant("kinematic", sc.params, seed=0), planner=Fixed())
+    )
     fig = mission_figure(res, sc)
     assert len(fig.axes) == 3
     assert len(res.plot().axes) == 3  # the result plots itself with the scenario it ran
@@ -61,12 +64,14 @@ def test_a_failed_mission_marks_where_it_ended():
             "goal": [7.0, 3.0, 0.0],
         }
     )
-    res = run_mission(sc, "kinematic", obstacle_sensor=NullObstacleSensor())  # blind: collides
+    res = run_mission(
+        sc, MissionOptions(plant="kinematic", obstacle_sensor=NullObstacleSensor())
+    )  # blind: collides
     assert res.status.value == "collided"
     labels = [ln.get_label() for ln in mission_figure(res, sc).axes[0].get_lines()]
     assert "collided" in labels
     ok_sc = parse_scenario(SC)
-    ok = run_mission(ok_sc, "kinematic")
+    ok = run_mission(ok_sc, MissionOptions(plant="kinematic"))
     assert ok.status.value == "reached"
     assert "collided" not in [
         ln.get_label() for ln in mission_figure(ok, ok_sc).axes[0].get_lines()

@@ -15,6 +15,7 @@ from matplotlib.colors import to_hex
 from morphomove.gait.schedule import build_schedule
 from morphomove.gait.trajectory import foot_loop
 from morphomove.mission.experiments import run_experiment
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.planning.base import plan as make_plan
 from morphomove.robot import DEFAULT_PARAMS
@@ -80,7 +81,7 @@ def _check_text(fig, size_in) -> None:
 @pytest.fixture(scope="module")
 def wall():
     sc = parse_scenario(WALL)
-    return sc, run_mission(sc, "kinematic", seed=0)
+    return sc, run_mission(sc, MissionOptions(plant="kinematic", seed=0))
 
 
 def test_palette_meanings_are_distinct_and_named_by_result_names():
@@ -141,7 +142,7 @@ def test_a_failure_marker_in_its_colour():
             "goal": [7.0, 3.0, 0.0],
         }
     )
-    res = run_mission(sc, "kinematic", obstacle_sensor=NullObstacleSensor())
+    res = run_mission(sc, MissionOptions(plant="kinematic", obstacle_sensor=NullObstacleSensor()))
     lines = {ln.get_label(): ln for ln in mission_figure(res, sc).axes[0].get_lines()}
     assert _hex(lines["collided"].get_color()) == PALETTE.failure
 

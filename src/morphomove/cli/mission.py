@@ -5,18 +5,19 @@ execute a walk/fly mission.
 The default scenario is ``paper-barrier`` (the paper's Unity mission: walk, fly over a wall that
 cannot be walked around, land, walk to the goal). Progress (one line per segment and event) goes
 to stderr, a summary to stdout. The default plant is the MuJoCo digital twin
-(:mod:`morphomove.sim.twin`), as for :func:`~morphomove.mission.runner.run_mission`;
-``--video`` records the twin with MuJoCo's offscreen renderer (twin only; needs an OpenGL
-backend and the ``video`` extra: both are checked before any work, and a missing one exits 1
-with what to install). ``--record OUT`` writes a ROS 2 bag of the run (a new rosbag2
-directory; :mod:`morphomove.record`), rendered beside the target and renamed after the other
-outputs; ``--live`` serves the run over the Foxglove WebSocket protocol on 127.0.0.1 while it
-goes (twin only). ``--objective`` picks the planner
-(default: the scenario's ``planner.objective``). The outputs are written even when the mission
-fails (their ``status`` says how), except when no route exists at all (exit 3): then, as for
-``plan``, nothing is written. They are rendered first and renamed together
-(:class:`morphomove.io.Outputs`): all of them or none; an interrupt (Ctrl-C, SIGTERM) leaves
-none and no temporary file.
+(:mod:`morphomove.sim.twin`), as for :func:`~morphomove.mission.runner.run_mission`; ``--video``
+records a plant that declares it renders (the twin, with MuJoCo's offscreen renderer;
+:mod:`morphomove.cli.mission_video`; needs an OpenGL backend and the ``video`` extra: both are
+checked before any work, and a missing one exits 1 with what to install). ``--record OUT``
+writes a ROS 2 bag of the run (a new rosbag2 directory; :mod:`morphomove.record`), rendered
+beside the target and renamed after the other outputs; ``--live`` serves the run over the
+Foxglove WebSocket protocol on 127.0.0.1 while it goes (a plant that renders). ``--objective``
+picks the planner (default: the scenario's ``planner.objective``). The options become one
+:class:`~morphomove.mission.options.MissionOptions` (:func:`mission_options`). The outputs are
+written even when the mission fails (their ``status`` says how), except when no route exists at
+all (exit 3): then, as for ``plan``, nothing is written. They are rendered first and renamed
+together (:class:`morphomove.io.Outputs`): all of them or none; an interrupt (Ctrl-C, SIGTERM)
+leaves none and no temporary file.
 
 A scenario with ``world.hidden_obstacles`` senses them on the way
 (:func:`morphomove.mission.runner.run_mission`, the scenario's objective): every sighting and
@@ -31,7 +32,6 @@ OpenGL backend or encoder.
 from __future__ import annotations
 
 import argparse
-import logging
 import sys
 from pathlib import Path
 from typing import Any
@@ -46,12 +46,16 @@ from morphomove.cli import (
     raise_if_interrupted,
     walk_controller,
 )
+from morphomove.cli.mission_video import MissionVideo
+from morphomove.mission.options import DEFAULT_PLANT, DEFAULT_WALKER, MissionHooks, MissionOptions
 
 DEFAULT_SCENARIO = "paper-barrier"
-DEFAULT_SIM = "twin"
-"""The command line's plant: the twin is what ``mission`` is for. It equals
-:data:`morphomove.mission.setup.DEFAULT_PLANT`, ``run_mission``'s default (a test keeps them
-equal; importing ``mission.setup`` here would load CasADi before ``--help`` prints)."""
+DEFAULT_SIM = DEFAULT_PLANT
+"""The command line's plant: ``run_mission``'s default, the twin (what ``mission`` is for)."""
+
+_Video = MissionVideo
+"""The ``--video`` output (:class:`~morphomove.cli.mission_video.MissionVideo`), by its
+earlier name."""
 
 
 def register(sub: Any) -> None:
@@ -72,7 +76,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--controller",
         type=walk_controller,
-        default="mpc",
+        default=DEFAULT_WALKER,
         help="walk controller: mpc (default), open-loop (the paper's 'without MPC') or "
         "another registered one",
     )
@@ -118,20 +122,23 @@ def register(sub: Any) -> None:
 def summary(result: Any) -> str:
     """A few lines about a mission result."""
     lines = [f"status: {result.status.value}" + (f" ({result.message})" if result.message else "")]
-    if result.modes_executed:
-        lines.append("modes executed: " + " -> ".join(result.modes_executed))
-    m = result.metrics
-    if m is not None:
+    if result.trace.modes:
+        lines.append("modes executed: " + " -> ".join(result.trace.modes))
+    m = result.metrics.walk
+    if m is None:
+        lines.append(f"walk tracking: none ({result.metrics.reason})")
+    else:
         lines.append(
             f"walk tracking (cross-track, cycle ends): RMSE {m.rmse_m * 100:.2f} cm, "
             f"max {m.max_error_m * 100:.2f} cm, final {m.final_error_m * 100:.2f} cm; "
             f"last walk ended {m.along_track_final_m * 100:+.2f} cm along its end; "
             f"goal distance {m.goal_distance_m * 100:.2f} cm"
         )
-    if result.poses:
+    poses, config = result.trace.poses, result.config
+    if poses:
         lines.append(
-            f"mission time {result.poses[-1].t_s:.1f} s simulated, {len(result.poses)} samples, "
-            f"wall {result.wall_time_s:.2f} s ({result.sim} plant, seed {result.seed})"
+            f"mission time {poses[-1].t_s:.1f} s simulated, {len(poses)} samples, "
+            f"wall {config.wall_time_s:.2f} s ({config.sim} plant, seed {config.seed})"
         )
     return "\n".join(lines)
 
@@ -140,102 +147,15 @@ def replan_summary(result: Any) -> str:
     """One line about the sightings of a mission on a map with hidden obstacles."""
     from morphomove.mission.results import describe_legs
 
-    if not result.replan:
-        return f"replanning off: {len(result.hidden_boxes)} hidden obstacles met blind"
-    ev = result.replans
-    if not ev:
+    plan = result.plan
+    if not plan.replan:
+        return f"replanning off: {len(plan.hidden_boxes)} hidden obstacles met blind"
+    if not plan.replans:
         return "hidden obstacles: none came within sensor range"
-    times = ", ".join(f"{e.method} {e.time_s * 1e3:.2f} ms" for e in ev)
-    return f"sightings: {len(ev)} ({times}); executed: " + describe_legs(result.executed.segments)
-
-
-class _Video:
-    """``--video``: checked before any work, recorded on the plant, written with the other
-    outputs (:class:`morphomove.io.Outputs`) or dropped.
-
-    The check starts a :class:`~morphomove.sim.twin.render.VideoRecorder` on an empty model,
-    exactly as the mission's will start (the OpenGL backend, MuJoCo's offscreen renderer, the
-    ffmpeg encoder of ``imageio-ffmpeg``), and drops it: a missing one raises
-    :class:`~morphomove.errors.SimulatorUnavailableError` (exit 1) saying what to install,
-    before the mission plans anything.
-    """
-
-    def __init__(self, path: str) -> None:
-        # importing the twin package chooses a headless MUJOCO_GL (egl) before mujoco loads
-        from morphomove.io import hold_signals
-        from morphomove.sim.twin.render import VideoRecorder, prepare_gl
-
-        prepare_gl()  # a backend without its libraries is switched off (the recorder says so)
-        import mujoco
-
-        self.path = path
-        self.recorder: Any = None
-        self.frames = 0
-        self.bar: Any = None
-        """A :class:`~morphomove.progress.ProgressReporter` over the frames, when one is set."""
-        probe = mujoco.MjModel.from_xml_string("<mujoco/>")
-        quiet = logging.getLogger("imageio_ffmpeg")  # its warning about a video of no frames
-        level = quiet.level
-        quiet.setLevel(logging.ERROR)
-        try:
-            with hold_signals():  # the recorder's temporary file is dropped, even on Ctrl-C
-                VideoRecorder(probe, path).abort()
-        finally:
-            quiet.setLevel(level)
-
-    def attach(self, plant: Any) -> None:
-        """Record ``plant`` (the twin): every frame goes to the recorder's temporary file."""
-        from morphomove.errors import SimulatorUnavailableError
-        from morphomove.io import hold_signals
-        from morphomove.sim.twin.render import VideoRecorder
-
-        if not plant.capabilities.renders:
-            raise SimulatorUnavailableError("--video needs the MuJoCo twin (--sim twin)")
-        with hold_signals():  # self.recorder holds the temporary file before any interrupt
-            self.recorder = VideoRecorder(plant.model, self.path, on_frame=self._count)
-        plant.set_frame_hook(self._frame)
-
-    def _count(self, frames: int) -> None:
-        if self.bar is not None:
-            self.bar.advance()
-
-    def show_plan(self, plan: Any, params: Any) -> None:
-        """Draw the first plan in the video; size the progress bar by its estimated time."""
-        from morphomove.planning.costs import plan_extras
-        from morphomove.sim.twin.render import video_frames
-
-        if self.recorder is not None:
-            self.recorder.set_path(plan.points)
-            if self.bar is not None:
-                duration = plan_extras(plan, params)["time_s"]
-                self.bar.set_total(video_frames(duration, self.recorder.fps, self.recorder.speed))
-
-    def _frame(self, model: Any, data: Any) -> None:
-        raise_if_interrupted()  # every frame is a safe point (solvers swallow interrupts)
-        if self.recorder is not None:
-            self.recorder(model, data)
-
-    def write(self, outputs: Any) -> bool:
-        """Finish the video into its place in ``outputs``; False when nothing was recorded."""
-        if self.recorder is None:
-            return False
-        outputs.write(self.path, self._finish_into)
-        return True
-
-    def _finish_into(self, tmp: Any) -> None:
-        recorder, self.recorder = self.recorder, None
-        try:
-            recorder.close(tmp)
-        except BaseException:
-            recorder.tmp.unlink(missing_ok=True)
-            raise
-        self.frames = recorder.frames
-
-    def drop(self) -> None:
-        """Remove the partial video, if one is still being recorded (a failure, an interrupt)."""
-        if self.recorder is not None:
-            recorder, self.recorder = self.recorder, None
-            recorder.abort()
+    times = ", ".join(f"{e.method} {e.time_s * 1e3:.2f} ms" for e in plan.replans)
+    return f"sightings: {len(plan.replans)} ({times}); executed: " + describe_legs(
+        plan.executed.segments
+    )
 
 
 def _write_outputs(
@@ -264,13 +184,16 @@ def run(args: argparse.Namespace) -> int:
     from morphomove.errors import ScenarioError
     from morphomove.world.scenario import load_scenario
 
-    if args.video and args.sim != "twin":
-        raise ScenarioError("recording needs the MuJoCo twin (--sim twin)", "--video")
+    renders = _renders(args.sim)
+    if args.video and not renders:
+        raise ScenarioError(f"recording needs a plant that renders, not {args.sim!r}", "--video")
     if args.live:
         from morphomove.record.live import live_available
 
-        if args.sim != "twin":
-            raise ScenarioError("the live view needs the MuJoCo twin (--sim twin)", "--live")
+        if not renders:
+            raise ScenarioError(
+                f"the live view needs a plant that renders, not {args.sim!r}", "--live"
+            )
         if live_available() is not None:
             from morphomove.errors import SimulatorUnavailableError
 
@@ -290,10 +213,34 @@ def run(args: argparse.Namespace) -> int:
             video.drop()
 
 
+def _renders(sim: str) -> bool:
+    """Whether the plant kind ``sim`` declares that it renders (the twin does)."""
+    from morphomove.sim.registry import plant_declares
+
+    return plant_declares(sim).renders
+
+
+def mission_options(args: argparse.Namespace, walker: Any = None) -> MissionOptions:
+    """The :class:`~morphomove.mission.options.MissionOptions` of the command line (``walker``:
+    a walk controller object in the place of ``--controller``, e.g. one a recorder wraps)."""
+    from morphomove.mission.sensing import NullObstacleSensor
+
+    return MissionOptions(
+        plant=args.sim,
+        planner=getattr(args, "objective", None),
+        walker=walker if walker is not None else args.controller,
+        obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
+        seed=args.seed,
+        disturbance=args.disturbance,
+        sensor=args.sensor,
+        horizon=args.horizon,
+        flight_controller=args.flight_controller,
+    )
+
+
 def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> int:
     from morphomove.errors import MissionFailedError, NoPathError
     from morphomove.mission.runner import run_mission
-    from morphomove.mission.sensing import NullObstacleSensor
     from morphomove.progress import ProgressReporter, notice_first_compile
     from morphomove.status import ExitStatus
 
@@ -313,21 +260,13 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
     recorder = _recorder(args)
     live = _live(args, scenario)
     try:
-        result = run_mission(
-            scenario,
-            args.sim,
-            planner=getattr(args, "objective", None),
-            walker=recorder.wrap_walker(_walker(args, scenario)) if recorder else args.controller,
-            obstacle_sensor=NullObstacleSensor() if args.no_replan else None,
-            seed=args.seed,
-            disturbance=args.disturbance,
-            sensor=args.sensor,
-            horizon=args.horizon,
-            flight_controller=args.flight_controller,
+        walker = recorder.wrap_walker(_walker(args, scenario)) if recorder else None
+        hooks = MissionHooks(
             progress=progress,
             on_plant=_on_plant(video, recorder, live),
             on_plan=_on_plan(video, live, scenario),
         )
+        result = run_mission(scenario, mission_options(args, walker), hooks)
     finally:
         if bar is not None:
             bar.close()

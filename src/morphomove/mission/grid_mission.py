@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.errors import NoPathError, ScenarioError
-from morphomove.mission.results import ReplanEvent
+from morphomove.mission.records import ReplanEvent
 from morphomove.planning.costs import PlanCost, edge_costs, energy_model, estimate_plan
 from morphomove.planning.optimal import ModalSearch
 from morphomove.planning.plan import Plan, cells_to_segments

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightController, WalkController, WalkSettings
 from morphomove.control.commands import BodyPose
-from morphomove.mission.results import (
+from morphomove.mission.records import (
     EventKind,
     MissionEvent,
     ReplanEvent,

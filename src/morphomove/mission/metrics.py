@@ -173,6 +173,96 @@ def metrics_from_errors(
     )
 
 
+NO_WALK = "no walk segment was executed"
+"""Why a mission has no tracking metrics: it only flew, or ended before its first walk."""
+
+NO_GAIT_CYCLE = "no walk segment completed a gait cycle"
+"""Why a mission that walked has no tracking metrics: every walk ended before a cycle end."""
+
+NO_ROUTE = "no route was found"
+"""Why a mission that found no route has no metrics at all."""
+
+
+@dataclass(frozen=True)
+class MissionMetrics:
+    """The metrics of a whole mission: the walk segments' tracking errors together, and the
+    distance left to the goal; a figure that does not apply is ``None``, with a reason.
+
+    The tracking figures (cross-track RMSE, max and final error at the gait-cycle ends, the
+    sub-step ones, the last walk's along-track end) apply only when some walk completed a gait
+    cycle; otherwise they are ``None`` and :attr:`reason` says why (:data:`NO_WALK`,
+    :data:`NO_GAIT_CYCLE`, :data:`NO_ROUTE`), never 0.0.
+
+    Attributes
+    ----------
+    walk : the tracking metrics over every walk segment together
+        (:func:`metrics_from_errors`), ``None`` when they do not apply
+    goal_distance_m : horizontal distance from the last true pose to the goal [m]; ``None``
+        without poses (no route)
+    reason : why ``walk`` is ``None``; empty when it is not
+    """
+
+    walk: TrackingMetrics | None = None
+    goal_distance_m: float | None = None
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        if (self.walk is None) == bool(self.reason):
+            return
+        raise ValueError("a reason is given exactly when the walk metrics are absent")
+
+    @property
+    def rmse_m(self) -> float | None:
+        """Cross-track RMSE over the cycle-end samples of every walk [m] (paper Table III), or
+        None."""
+        return None if self.walk is None else self.walk.rmse_m
+
+    @property
+    def max_error_m(self) -> float | None:
+        """Largest cycle-end cross-track error [m], or None."""
+        return None if self.walk is None else self.walk.max_error_m
+
+    @property
+    def final_error_m(self) -> float | None:
+        """Cross-track error at the last walk's last cycle end [m], or None."""
+        return None if self.walk is None else self.walk.final_error_m
+
+    @property
+    def samples(self) -> int:
+        """Number of cycle-end samples the tracking figures are over (0 when absent)."""
+        return 0 if self.walk is None else self.walk.samples
+
+    def to_json(self) -> dict[str, float | int | str | None]:
+        """The metric keys of :meth:`TrackingMetrics.to_json`, ``null`` when absent, with
+        ``goal_distance_m`` and ``metrics_reason`` (``null`` when the metrics apply)."""
+        keys = TrackingMetrics.__dataclass_fields__
+        out: dict[str, float | int | str | None] = (
+            dict(self.walk.to_json()) if self.walk is not None else dict.fromkeys(keys)
+        )
+        out["samples"] = self.samples
+        out["goal_distance_m"] = self.goal_distance_m
+        out["metrics_reason"] = self.reason or None
+        return out
+
+
+def mission_metrics(
+    cycle_errors_m: Sequence[NDArray[np.float64]],
+    sample_errors_m: Sequence[NDArray[np.float64]],
+    goal_distance_m: float,
+    along_track_final_m: float = 0.0,
+) -> MissionMetrics:
+    """A mission's metrics from its walks' cross-track errors [m] (one array per walk, as
+    :func:`metrics_from_errors`), absent with a reason when no walk completed a gait cycle."""
+    if not cycle_errors_m:
+        return MissionMetrics(None, goal_distance_m, NO_WALK)
+    if not any(e.size for e in cycle_errors_m):
+        return MissionMetrics(None, goal_distance_m, NO_GAIT_CYCLE)
+    walk = metrics_from_errors(
+        cycle_errors_m, sample_errors_m, goal_distance_m, along_track_final_m
+    )
+    return MissionMetrics(walk, goal_distance_m)
+
+
 def tracking_metrics(
     cycle_xy_m: ArrayLike, all_xy_m: ArrayLike, polyline_m: ArrayLike
 ) -> TrackingMetrics:

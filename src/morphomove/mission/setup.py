@@ -1,53 +1,70 @@
 """Setting a mission up: the checks, the roles from their names, the planning inflation.
 
 :func:`morphomove.mission.runner.run_mission` takes each role (plant, planner, walk controller,
-obstacle sensor) as an object or by its registry name; :func:`resolve_plant` and
-:func:`resolve_walker` turn names into objects. :func:`planning_inflation` picks the obstacle
-inflation for a plant that declares a clearance (the twin's rotor tips): its full clearance
-when the start and goal allow it, else the largest inflation that keeps them valid.
+obstacle sensor) in its :class:`~morphomove.mission.options.MissionOptions` as an object or by
+its registry name; :func:`prepare_mission` checks the scenario and turns the options into the
+:class:`MissionRoles` a run executes with (:func:`resolve_plant` and :func:`resolve_walker`
+turn names into objects). :func:`planning_inflation` picks the obstacle inflation for a plant
+that declares a clearance (the twin's rotor tips): its full clearance when the start and goal
+allow it, else the largest inflation that keeps them valid.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from morphomove.control.base import WalkController, check_flight_controller, make_walk_controller
+from morphomove.control.base import (
+    FlightController,
+    WalkController,
+    WalkSettings,
+    check_flight_controller,
+    make_walk_controller,
+    walk_settings,
+)
 from morphomove.control.mpc import MPCConfig
 from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
-from morphomove.mission.results import MissionResult
+from morphomove.mission.options import DEFAULT_PLANT, DEFAULT_WALKER, MissionOptions
 from morphomove.mission.sensing import NullObstacleSensor, ObstacleSensor, RangeObstacleSensor
+from morphomove.planning.base import Planner, get_planner
 from morphomove.planning.plan import Plan
 from morphomove.sim.plant import Plant
 from morphomove.sim.registry import make_plant
 from morphomove.sim.sensors import PoseSensor, make_sensor
-from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario
 
 if TYPE_CHECKING:
     from morphomove.progress import Say
 
-
-DEFAULT_PLANT = "twin"
-"""The plant of :func:`~morphomove.mission.runner.run_mission` when none is given: the MuJoCo
-digital twin, as for ``morphomove mission`` (``"kinematic"`` is the fast stand-in)."""
+__all__ = [
+    "DEFAULT_PLANT",
+    "DEFAULT_WALKER",
+    "WALL_BUDGET_BASE_S",
+    "WALL_BUDGET_PER_M_S",
+    "MissionRoles",
+    "check_start_on_the_ground",
+    "default_sensor",
+    "plan_inflated",
+    "planning_inflation",
+    "prepare_mission",
+    "resolve_plant",
+    "resolve_walker",
+    "wall_budget_s",
+]
 
 WALL_BUDGET_BASE_S = 120.0
 """Wall-clock budget of every mission [s], plus :data:`WALL_BUDGET_PER_M_S` per metre."""
 
 WALL_BUDGET_PER_M_S = 30.0
-"""Wall-clock budget per metre of the first planned route [s/m]: 20-100 times what the twin
-needs on this 2-core machine (0.3-0.5 s/m), so only a run that cannot end (a step length near
-zero, a horizon in the thousands) meets it."""
+"""Wall-clock budget per metre of the first planned route [s/m]: far more than any plant needs
+to execute a metre, so only a run that cannot end (a step length near zero, a horizon in the
+thousands) meets it."""
 
 
 def wall_budget_s(route_length_m: float) -> float:
     """The wall-clock budget of a mission whose first route is ``route_length_m`` long [s]."""
     return WALL_BUDGET_BASE_S + WALL_BUDGET_PER_M_S * route_length_m
-
-
-DEFAULT_WALKER = "mpc"
-"""The walk controller when none is given: the paper's MPC path follower."""
 
 
 def check_start_on_the_ground(scenario: Scenario) -> None:
@@ -123,14 +140,6 @@ def plan_inflated(
         return scenario, plan_fn(scenario)
 
 
-def no_path_result(exc: NoPathError, sim: str, seed: int, wall_time_s: float) -> MissionResult:
-    """The result of a mission that found no route: status ``no_path``, no plan, no poses."""
-    return MissionResult(
-        ExitStatus.NO_PATH, None, [], [], [], sim=sim, seed=seed, message=str(exc),
-        wall_time_s=wall_time_s,
-    )  # fmt: skip
-
-
 def resolve_plant(
     plant: Plant | str | None,
     truth: Scenario,
@@ -195,3 +204,68 @@ def default_sensor(scenario: Scenario) -> ObstacleSensor:
     if not hidden:
         return NullObstacleSensor()
     return RangeObstacleSensor(hidden, scenario.spec.planner.sensor_range_m)
+
+
+@dataclass(frozen=True, eq=False)
+class MissionRoles:
+    """The objects a mission runs with, resolved from its options (:func:`prepare_mission`).
+
+    Attributes
+    ----------
+    truth : the true world (hidden obstacles included), the plant's world
+    plant, planner, walker : the roles, built from their names where named
+    flyer : the flight controller for the plant's flights (``None``: the plant's own)
+    obstacle_sensor : what senses hidden obstacles on the way
+    settings : the walk settings (``controller:`` section, horizon overridden)
+    inflation_m : the inflation to plan with (:func:`planning_inflation`)
+    """
+
+    truth: Scenario
+    plant: Plant
+    planner: Planner
+    walker: WalkController
+    flyer: FlightController | None
+    obstacle_sensor: ObstacleSensor
+    settings: WalkSettings
+    inflation_m: float
+
+
+def prepare_mission(
+    scenario: Scenario,
+    options: MissionOptions,
+    on_plant: Callable[[Plant], None] | None,
+    say: Say,
+) -> MissionRoles:
+    """Check ``scenario`` for a mission and build the roles of ``options``; ``on_plant`` is
+    called with a plant built here from its name.
+
+    Raises
+    ------
+    ScenarioError
+        A start above the ground; a sensor range not beyond the planning inflation; an unknown
+        role name.
+    """
+    check_start_on_the_ground(scenario)
+    hidden = scenario.hidden_boxes
+    truth = scenario.true_world() if hidden else scenario
+    o = options
+    plant = resolve_plant(o.plant, truth, o.seed, o.disturbance, o.sensor, o.flight_controller)
+    if on_plant is not None and plant is not o.plant:
+        on_plant(plant)
+    planner = (
+        o.planner
+        if isinstance(o.planner, Planner)
+        else get_planner(o.planner or scenario.spec.planner.objective)
+    )
+    settings = walk_settings(scenario.spec.controller, scenario.params, o.horizon)
+    walker = resolve_walker(o.walker, scenario, settings.mpc)
+    seer = o.obstacle_sensor if o.obstacle_sensor is not None else default_sensor(scenario)
+    infl = planning_inflation(truth, plant.capabilities.clearance_m, say)
+    range_m = scenario.spec.planner.sensor_range_m
+    if hidden and range_m <= infl:
+        raise ScenarioError(
+            f"sensor range {range_m} m must exceed the planning inflation {infl:.3f} m, or a "
+            "hidden obstacle is seen only from inside its inflated cells",
+            "planner.sensor_range_m",
+        )
+    return MissionRoles(truth, plant, planner, walker, o.flyer, seer, settings, infl)

@@ -155,7 +155,7 @@ def experiment_result(
         MissionEvent(first.t_s, EventKind.WALK_START, tuple(first.xyz), 0, run.name),
         MissionEvent(last.t_s, EventKind.WALK_END, tuple(last.xyz), 0, log.status.value),
     ]
-    return MissionResult(
+    return MissionResult.from_flat(
         status=log.status,
         plan=plan,
         poses=poses,

@@ -60,12 +60,12 @@ def _hidden(ax_top: Any, ax_3d: Any, scenario: Any, result: MissionResult) -> No
             ax_3d.plot(e[:, 0], e[:, 1], e[:, 2], "--", color=PALETTE.hidden, lw=THIN_LINE_WIDTH_PT)
     if not hidden:
         return
-    if result.plans:
-        pts = result.plans[0].points
+    if result.plan.rounds:
+        pts = result.plan.rounds[0].points
         style: dict[str, Any] = {"color": PALETTE.reference, "alpha": 0.6, "lw": LINE_WIDTH_PT}
         ax_top.plot(pts[:, 0], pts[:, 1], ":", label="first plan", **style)
         ax_3d.plot(pts[:, 0], pts[:, 1], pts[:, 2], ":", **style)
-    for n, ev in enumerate(result.replans):
+    for n, ev in enumerate(result.plan.replans):
         p = ev.position_m
         ax_top.plot(
             p[0],
@@ -135,7 +135,7 @@ def _draw_executed(ax_top: Any, ax_3d: Any, ax_err: Any, result: MissionResult) 
     traj = result.trajectory
     offset = 0.0  # arc length of the executed reference before the current segment [m]
     peak = 0.0  # largest cycle-end error [m]
-    for s in result.segments:
+    for s in result.trace.segments:
         seg = traj[s.first_pose : s.last_pose + 1]
         c = PALETTE.of(s.mode)
         ax_top.plot(seg[:, 1], seg[:, 2], "-", color=c, lw=1.0)
@@ -176,7 +176,7 @@ def _draw_markers(ax_top: Any, ax_3d: Any, result: MissionResult, scenario: Any)
 
 def _finish_error(ax_err: Any, peak_m: float, result: MissionResult) -> None:
     """Labels, legend, y range (3x the largest cycle-end error) and title of the error panel."""
-    m = result.metrics
+    m = result.metrics.walk
     ax_err.set_xlabel("distance along the executed reference [m] (shaded by mode)")
     ax_err.set_ylabel("cross-track error of the walk [cm]")
     ax_err.plot([], [], ".-", color=PALETTE.walk, label="gait-cycle ends")
@@ -189,6 +189,8 @@ def _finish_error(ax_err: Any, peak_m: float, result: MissionResult) -> None:
     title = "cross-track error of the walk segments"
     if m is not None:
         title += f"\ncycle ends: RMSE {m.rmse_m * 100:.2f} cm, max {m.max_error_m * 100:.2f} cm"
+    else:
+        title += f"\n{result.metrics.reason}"
     ax_err.set_title(title)
 
 
@@ -202,7 +204,7 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
         ax_err = fig.add_subplot(1, 3, 3)
         _draw_obstacles(ax_top, ax_3d, scenario.boxes)
         _hidden(ax_top, ax_3d, scenario, result)
-        if result.plan is not None:
+        if result.plan.first is not None:
             pts = result.reference
             style: dict[str, Any] = {"color": PALETTE.reference, "lw": LINE_WIDTH_PT}
             ax_top.plot(pts[:, 0], pts[:, 1], "--", label="planned path", **style)
@@ -221,8 +223,8 @@ def mission_figure(result: MissionResult, scenario: Any) -> Figure:
             figure_title(
                 "mission",
                 scenario.name,
-                f"{' -> '.join(result.modes_executed)}, {result.status.value} "
-                f"({result.sim} plant, seed {result.seed})",
+                f"{' -> '.join(result.trace.modes)}, {result.status.value} "
+                f"({result.config.sim} plant, seed {result.config.seed})",
             )
         )
     return fig

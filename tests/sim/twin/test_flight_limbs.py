@@ -12,6 +12,7 @@ from morphomove.control.base import flight_controller_names
 from morphomove.control.commands import FlyCommand, ReachCommand
 from morphomove.control.flight import CascadedFlightController
 from morphomove.errors import ScenarioError
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.mission.setup import resolve_plant
 from morphomove.robot import DEFAULT_PARAMS
@@ -141,7 +142,7 @@ def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypat
 def test_a_twin_mission_flies_with_the_scenario_s_flight_controller(monkeypatch):
     steps = _spy(monkeypatch)
     sc = load_scenario("paper-barrier").replace(flight_controller="spy")
-    result = run_mission(sc, "twin", seed=0)
+    result = run_mission(sc, MissionOptions(plant="twin", seed=0))
     assert "fly" in result.modes_executed and result.status.ok
     assert len(steps) > 500  # every flight tick went through it
     assert result.to_json()["flight_controller"] == "spy"

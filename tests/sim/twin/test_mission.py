@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from morphomove.mission.experiments import run_experiment
+from morphomove.mission.options import MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import builtin_names, load_scenario
@@ -14,7 +15,7 @@ from morphomove.world.scenario import builtin_names, load_scenario
 @pytest.mark.slow
 def test_default_mission_walks_flies_and_walks_to_the_goal_on_the_twin():
     sc = load_scenario("paper-barrier")
-    result = run_mission(sc, "twin", seed=0)
+    result = run_mission(sc, MissionOptions(plant="twin", seed=0))
     assert result.status is ExitStatus.REACHED, result.message
     assert result.modes_executed == ["walk", "fly", "walk"]
     m = result.metrics

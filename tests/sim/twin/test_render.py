@@ -65,6 +65,7 @@ import json, sys
 import numpy as np
 from morphomove.sim.twin.render import prepare_gl
 prepare_gl()
+from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.world.scenario import load_scenario
 from morphomove.sim.twin.render import XRAY_ALPHA, VideoRecorder, occluding
@@ -88,7 +89,8 @@ def attach(plant):
     kw = dict(width=320, height=180, speed=16.0)
     recs["r"] = r = Checked(plant.model, sys.argv[1], **kw)
     plant.set_frame_hook(r)
-result = run_mission(load_scenario("paper-barrier"), "twin", seed=0, on_plant=attach)
+result = run_mission(load_scenario("paper-barrier"), MissionOptions(plant="twin", seed=0),
+                     MissionHooks(on_plant=attach))
 r = recs["r"]
 r.close()
 print(json.dumps({"status": result.status.value, "modes": result.modes_executed,
