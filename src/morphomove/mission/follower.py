@@ -27,7 +27,7 @@ samples and :meth:`~morphomove.sim.plant.Plant.truth`, so the errors and
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -97,69 +97,110 @@ def follow_path(
     path = make_path(points_m)
     max_cycles = settings.cycle_budget(path.length_m)
     pose = plant.observe()
-    poses: list[BodyPose] = [plant.truth()]
-    ends = [0]
-    executed: list[NDArray[np.float64]] = []
-    status = ExitStatus.REACHED
-    message = ""
-    s = project(path, pose.xy)
+    walk = _Walk([plant.truth()])
     walker.start(path, pose, replace(settings, max_cycles=max_cycles))
+    pose = _cycles(plant, path, walker, pose, max_cycles, deadline_s, walk)
+    goal_distance = _stand_and_judge(plant, path, walker, pose, settings.goal_tolerance_m, walk)
+    return WalkLog(
+        path=path,
+        poses=walk.poses,
+        cycle_end_index=np.asarray(walk.ends, dtype=np.int64),
+        substeps_m=np.array(walk.executed).reshape(-1, 2),
+        solve_times_s=tuple(walker.solve_times_s),
+        status=walk.status,
+        goal_distance_m=goal_distance,
+        message=walk.message,
+    )
 
-    walking = False  # the plant was left mid-gait by a non-final command
+
+@dataclass
+class _Walk:
+    """What one walk accumulates as it goes (the parts of its :class:`WalkLog`)."""
+
+    poses: list[BodyPose]
+    ends: list[int] = field(default_factory=lambda: [0])
+    executed: list[NDArray[np.float64]] = field(default_factory=list)
+    status: ExitStatus = ExitStatus.REACHED
+    message: str = ""
+    walking: bool = False
+    """The plant was left mid-gait by a non-final command."""
+
+    def end(self, status: ExitStatus, message: str) -> None:
+        self.status, self.message = status, message
+
+
+def _cycles(
+    plant: Plant,
+    path: PathReference,
+    walker: WalkController,
+    pose: BodyPose,
+    max_cycles: int,
+    deadline_s: float | None,
+    walk: _Walk,
+) -> BodyPose:
+    """The gait cycles from the observed ``pose``: command, walk, observe, until the walker
+    stops, the budget or the deadline runs out, or the plant or the controller fails (said in
+    ``walk``); returns the last observed pose."""
+    s = project(path, pose.xy)
     for cycle in range(max_cycles):
         if deadline_s is not None and time.perf_counter() > deadline_s:
-            status, message = ExitStatus.TIMED_OUT, "the mission's wall-clock budget ran out"
-            break
+            walk.end(ExitStatus.TIMED_OUT, "the mission's wall-clock budget ran out")
+            return pose
         try:
             cmd = walker.command(pose, s)
         except ControlError as exc:
-            status, message = ExitStatus.CONTROL_FAILED, str(exc)
-            break
+            walk.end(ExitStatus.CONTROL_FAILED, str(exc))
+            return pose
         if cmd is None:
-            break
+            return pose
         if cycle == max_cycles - 1 and not cmd.final:
             cmd = replace(cmd, final=True)
         try:
             new = plant.walk(cmd)
         except PlantFailure as exc:
-            status, message = exc.status, str(exc)
-            walking = False
+            walk.end(exc.status, str(exc))
+            walk.walking = False
             last = plant.truth()  # keep where the run ended (e.g. at the obstacle) in the log
-            if not poses or last.t_s > poses[-1].t_s:
-                poses.append(last)
-            break
-        walking = not cmd.final
-        executed.append(np.resize(np.asarray(cmd.substeps_m, dtype=float), 2))
-        poses.extend(new)
-        ends.append(len(poses) - 1)
+            if not walk.poses or last.t_s > walk.poses[-1].t_s:
+                walk.poses.append(last)
+            return pose
+        walk.walking = not cmd.final
+        walk.executed.append(np.resize(np.asarray(cmd.substeps_m, dtype=float), 2))
+        walk.poses.extend(new)
+        walk.ends.append(len(walk.poses) - 1)
         pose = plant.observe()
         s = project(path, pose.xy, s_hint_m=s)
-    else:
-        if walker.closed_loop:
-            status = ExitStatus.TIMED_OUT
-            message = f"walk did not reach the end of the path within {max_cycles} gait cycles"
+    if walker.closed_loop:
+        walk.end(
+            ExitStatus.TIMED_OUT,
+            f"walk did not reach the end of the path within {max_cycles} gait cycles",
+        )
+    return pose
 
-    if walking:  # the walk ended mid-gait (prediction off, or the controller failed): stand up
+
+def _stand_and_judge(
+    plant: Plant,
+    path: PathReference,
+    walker: WalkController,
+    pose: BodyPose,
+    tolerance_m: float,
+    walk: _Walk,
+) -> float:
+    """Stand up if the walk ended mid-gait, then judge the end by where the robot believes it
+    is (``pose``, the last observed one, or observed again after standing up; ``walk``'s
+    status); returns the true distance to the path's end [m]."""
+    if walk.walking:  # the walk ended mid-gait (prediction off, or the controller failed)
         try:
-            poses.extend(plant.walk(WalkCommand(np.zeros(0), final=True)))
+            walk.poses.extend(plant.walk(WalkCommand(np.zeros(0), final=True)))
         except PlantFailure as exc:
-            status, message = exc.status, str(exc)
+            walk.end(exc.status, str(exc))
         pose = plant.observe()
     believed = float(np.linalg.norm(path.end_m - pose.xy))  # what the robot decides by
     goal_distance = float(np.linalg.norm(path.end_m - plant.truth().xy))
-    if status is ExitStatus.REACHED and believed > settings.goal_tolerance_m:
-        status = ExitStatus.TIMED_OUT if walker.closed_loop else ExitStatus.MISSED_GOAL
-        message = message or (
-            f"walk ended {believed:.3f} m from the end of the path "
-            f"(tolerance {settings.goal_tolerance_m} m)"
+    if walk.status is ExitStatus.REACHED and believed > tolerance_m:
+        walk.end(
+            ExitStatus.TIMED_OUT if walker.closed_loop else ExitStatus.MISSED_GOAL,
+            walk.message
+            or f"walk ended {believed:.3f} m from the end of the path (tolerance {tolerance_m} m)",
         )
-    return WalkLog(
-        path=path,
-        poses=poses,
-        cycle_end_index=np.asarray(ends, dtype=np.int64),
-        substeps_m=np.array(executed).reshape(-1, 2),
-        solve_times_s=tuple(walker.solve_times_s),
-        status=status,
-        goal_distance_m=goal_distance,
-        message=message,
-    )
+    return goal_distance

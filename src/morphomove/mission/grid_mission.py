@@ -136,6 +136,78 @@ def _move_check(truth: NDArray[np.bool_], path: NDArray[np.int64], idx: int) -> 
     return None
 
 
+def _first_plan(
+    scenario: Scenario, search: ModalSearch, known: NDArray[np.bool_], costs: Any, objective: str
+) -> tuple[NDArray[np.int64], Plan]:
+    """The optimal route of ``objective`` on the initial ``known`` map: its cells and its plan.
+
+    Raises
+    ------
+    NoPathError
+        No route on the initial map.
+    """
+    grid = scenario.grid
+    t0 = time.perf_counter()
+    first = search.search(
+        known, grid.resolution_m, grid.world_to_cell(scenario.start),
+        grid.world_to_cell(scenario.goal), costs,
+    )  # fmt: skip
+    if not first.found:
+        raise NoPathError(
+            f"no route from start to goal on the initial map ({first.expanded} states)"
+        )
+    plan = Plan(
+        cells_to_segments(first.path, grid.resolution_m),
+        first.expanded,
+        time.perf_counter() - t0,
+        objective,
+    )
+    return first.path, plan
+
+
+def _travel(
+    scenario: Scenario,
+    maps: tuple[NDArray[np.bool_], NDArray[np.bool_], list[NDArray[np.bool_]]],
+    path: NDArray[np.int64],
+    replan: bool,
+    search: ModalSearch,
+    costs: Any,
+    max_steps: int,
+) -> tuple[ExitStatus, NDArray[np.int64], list[ReplanEvent]]:
+    """Move along ``path`` cell by cell, sensing before every move and repairing the path when
+    a sighting breaks it (module docstring): the status, the cells visited, the map updates.
+    ``maps``: :func:`_maps` (the known map is updated in place)."""
+    res = scenario.grid.resolution_m
+    hidden = scenario.hidden_boxes
+    known, truth, hidden_occ = maps
+    idx = 0
+    seen = [False] * len(hidden)
+    events: list[ReplanEvent] = []
+    visited = [path[0]]
+    status = ExitStatus.TIMED_OUT  # unless the loop ends before max_steps
+    for step in range(max_steps):
+        new, position = _sense(scenario, hidden, path[idx], seen)
+        if new:
+            for n in new:
+                seen[n] = True
+                known |= hidden_occ[n]
+            event, going_on = _react(
+                (step, position, new), replan, search, known, res, path, idx, costs
+            )
+            events.append(event)
+            if going_on is None:
+                status = ExitStatus.NO_PATH
+                break
+            path, idx = going_on
+        moved = _move_check(truth, path, idx)
+        if moved is not None:
+            status = moved
+            break
+        idx += 1
+        visited.append(path[idx])
+    return status, np.asarray(visited, dtype=np.int64), events
+
+
 def run_grid_mission(
     scenario: Scenario,
     objective: str = "energy",
@@ -167,50 +239,13 @@ def run_grid_mission(
             "planner.objective",
         )
     grid = scenario.grid
-    res = grid.resolution_m
-    hidden = scenario.hidden_boxes
-    known, truth, hidden_occ = _maps(scenario, hidden)
     costs = edge_costs(energy_model(scenario.params), objective)
     search = ModalSearch(grid.shape)
-    start = grid.world_to_cell(scenario.start)
+    maps = _maps(scenario, scenario.hidden_boxes)
+    path, initial_plan = _first_plan(scenario, search, maps[0], costs, objective)
+    status, cells, events = _travel(scenario, maps, path, replan, search, costs, max_steps)
+    travelled = Plan(cells_to_segments(cells, grid.resolution_m), 0, 0.0, objective)
     goal = grid.world_to_cell(scenario.goal)
-    t0 = time.perf_counter()
-    first = search.search(known, res, start, goal, costs)
-    if not first.found:
-        raise NoPathError(
-            f"no route from start to goal on the initial map ({first.expanded} states)"
-        )
-    initial_plan = Plan(
-        cells_to_segments(first.path, res), first.expanded, time.perf_counter() - t0, objective
-    )
-    path = first.path
-    idx = 0
-    seen = [False] * len(hidden)
-    events: list[ReplanEvent] = []
-    visited = [path[0]]
-    status = ExitStatus.TIMED_OUT  # unless the loop ends before max_steps
-    for step in range(max_steps):
-        new, position = _sense(scenario, hidden, path[idx], seen)
-        if new:
-            for n in new:
-                seen[n] = True
-                known |= hidden_occ[n]
-            event, going_on = _react(
-                (step, position, new), replan, search, known, res, path, idx, costs
-            )
-            events.append(event)
-            if going_on is None:
-                status = ExitStatus.NO_PATH
-                break
-            path, idx = going_on
-        moved = _move_check(truth, path, idx)
-        if moved is not None:
-            status = moved
-            break
-        idx += 1
-        visited.append(path[idx])
-    cells = np.asarray(visited, dtype=np.int64)
-    travelled = Plan(cells_to_segments(cells, res), 0, 0.0, objective)
     if status is ExitStatus.REACHED and tuple(int(v) for v in cells[-1]) != goal:
         status = ExitStatus.TIMED_OUT  # pragma: no cover - the loop only ends at the goal
     return GridMissionResult(

@@ -20,6 +20,13 @@ The robot starts standing at the scenario's start; each round's route starts whe
 (not at its cell's centre) and the last piece ends at the scenario's goal (in place of the goal
 cell's centre when that is within a cell, so there is no little step back at the end).
 
+:func:`run_mission` takes the scenario, one :class:`~morphomove.mission.options.MissionOptions`
+(the roles, each an object or a registry name, and the limits) and optionally one
+:class:`~morphomove.mission.options.MissionHooks` (the callbacks). It sets the mission up
+(:func:`~morphomove.mission.setup.prepare_mission`), plans the first route, executes the rounds
+(:class:`~morphomove.mission.loop.MissionLoop`) and groups the result
+(:class:`~morphomove.mission.results.MissionResult`).
+
 On a plant that declares a clearance (the twin's rotor tips), every round plans with obstacles
 inflated by it, revealed ones included; when the start or goal is closer to an obstacle than
 that, the largest inflation that keeps them valid is used, and when no route exists with it,
@@ -30,6 +37,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -52,6 +60,9 @@ from morphomove.planning.costs import plan_extras
 from morphomove.planning.plan import Plan
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import Scenario
+
+if TYPE_CHECKING:
+    from morphomove.progress import Say
 
 __all__ = ["MAX_ROUNDS", "MissionHooks", "MissionOptions", "run_mission"]
 
@@ -95,24 +106,45 @@ def run_mission(
     hooks = hooks if hooks is not None else MissionHooks()
     say = hooks.progress or _quiet
     roles = prepare_mission(scenario, opts, hooks.on_plant, say)
-    roles.planner.warm_up()
     try:
-        planned, first = plan_inflated(
-            scenario,
-            roles.inflation_m,
-            lambda sc: roles.planner.plan(PlanningProblem.from_scenario(sc)),
-            say,
-        )
+        planned, first = _plan(scenario, roles, say)
     except NoPathError as exc:
         say(f"no path: {exc}")
         return no_route_result(_config(roles, opts, t_wall), str(exc))
     if hooks.on_plan is not None:
         hooks.on_plan(first)
+    mission = _execute(scenario, roles, planned, first, opts, say)
+    inflation_m = planned.spec.planner.inflation_m
+    return _result(scenario, roles, mission, inflation_m, _config(roles, opts, t_wall))
+
+
+def _plan(scenario: Scenario, roles: MissionRoles, say: Say) -> tuple[Scenario, Plan]:
+    """The first route, with obstacles inflated as :func:`~morphomove.mission.setup.
+    plan_inflated` does: ``(scenario as planned, plan)``; raises :class:`NoPathError`."""
+    roles.planner.warm_up()
+    return plan_inflated(
+        scenario,
+        roles.inflation_m,
+        lambda sc: roles.planner.plan(PlanningProblem.from_scenario(sc)),
+        say,
+    )
+
+
+def _execute(
+    scenario: Scenario,
+    roles: MissionRoles,
+    planned: Scenario,
+    first: Plan,
+    options: MissionOptions,
+    say: Say,
+) -> MissionLoop:
+    """Run the rounds of the mission from the ``first`` plan on the map as ``planned``, within
+    the wall-clock budget; the loop holds what the run accumulated."""
     say(
         f"planned {scenario.name} ({roles.planner.name}): {describe_legs(first.segments)} "
         f"({first.planning_time_s:.3f} s)"
     )
-    budget_s = wall_budget_s(first.length_m) if opts.max_wall_s is None else opts.max_wall_s
+    budget_s = wall_budget_s(first.length_m) if options.max_wall_s is None else options.max_wall_s
     mission = MissionLoop(
         scenario,
         roles.plant,
@@ -124,9 +156,9 @@ def run_mission(
         say,
         deadline_s=time.perf_counter() + budget_s,
     )
-    infl = planned.spec.planner.inflation_m
-    mission.run(first, KnownMap(planned, infl), opts.max_rounds)
-    return _result(scenario, roles, mission, infl, _config(roles, opts, t_wall))
+    known = KnownMap(planned, planned.spec.planner.inflation_m)
+    mission.run(first, known, options.max_rounds)
+    return mission
 
 
 def _checked(options: object) -> MissionOptions:
