@@ -37,6 +37,26 @@ def test_default_mission_writes_json_and_plot(tmp_path, capsys):
     assert "status: reached" in captured.out
 
 
+def test_a_fly_only_mission_writes_null_metrics_with_the_reason(tmp_path, capsys):
+    out = tmp_path / "m.json"
+    args = ["mission", "--sim", "kinematic", "--objective", "energy", "--json", str(out)]
+    assert main(args) == 0
+    doc = json.loads(out.read_text())
+    assert doc["schema_version"] == 2 and doc["modes_executed"] == ["fly"]
+    assert doc["rmse_m"] is None and doc["max_error_m"] is None and doc["final_error_m"] is None
+    assert doc["metrics_reason"] == "no walk segment was executed"
+    assert "walk tracking: none (no walk segment was executed)" in capsys.readouterr().out
+
+
+def test_video_and_live_need_a_plant_that_renders(tmp_path, capsys):
+    from morphomove.sim.registry import plant_declares
+
+    assert plant_declares("twin").renders and not plant_declares("kinematic").renders
+    for flag in (["--video", str(tmp_path / "m.mp4")], ["--live"]):
+        assert main(["mission", "--sim", "kinematic", *flag]) == 2
+        assert "a plant that renders, not 'kinematic'" in capsys.readouterr().err
+
+
 def test_no_path_exits_3_and_writes_nothing(tmp_path, capsys):
     sc = tmp_path / "closed.yaml"
     sc.write_text(NO_PATH)

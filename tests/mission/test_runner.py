@@ -85,6 +85,7 @@ def test_execute_a_walk_fly_walk_plan():
     assert np.linalg.norm(traj[-1, 1:3] - [3.5, 1.0]) <= 0.05
     assert res.metrics.walk is not None and res.metrics.walk.max_error_m < 0.0185
     doc = res.to_json()
+    assert doc["schema_version"] == 2 and doc["metrics_reason"] is None
     for key in (
         "status",
         "rmse_m",
