@@ -51,7 +51,7 @@ def test_a_flight_experiment_writes_the_contract_and_a_figure(tmp_path, capsys):
     [
         (["experiment", "flight-line", "--sim", "twin", "--flight-controller", "pid"],
          "--flight-controller"),
-        (["experiment", "flight-line"], "--sim"),
+        (["experiment", "flight-line", "--sim", "kinematic"], "--sim"),
         (["experiment", "straight-line", "--flight-controller", "cascaded"],
          "--flight-controller"),
         (["experiment", "flight-line", "--sim", "twin", "--controller", "mpc"], "--controller"),
