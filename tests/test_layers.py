@@ -22,7 +22,18 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "morphomove"
 
 LAYERS = [
-    {"errors", "status", "io", "robot", "progress", "registry", "roles", "rotations", "vehicle"},
+    {
+        "errors",
+        "status",
+        "io",
+        "robot",
+        "progress",
+        "registry",
+        "roles",
+        "rotations",
+        "vehicle",
+        "versioning",
+    },
     {"world"},
     {"planning"},
     {"gait"},

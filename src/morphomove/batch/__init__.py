@@ -10,7 +10,7 @@ them for ``--resume`` (:mod:`~morphomove.batch.cache`). Seeds come from one root
 the experiments :mod:`~morphomove.batch.experiments`, the planner comparison
 :mod:`~morphomove.batch.compare`; parameter sweeps are :mod:`~morphomove.batch.sweep` (results
 in :mod:`~morphomove.batch.store`, statistics in :mod:`~morphomove.batch.summary`). Their JSON
-carries :data:`~morphomove.batch.versioning.SCHEMA_VERSION`.
+carries :data:`~morphomove.versioning.SCHEMA_VERSION`.
 
 Layer: above ``mission`` (a trial runs an experiment or a plan), below ``viz`` and ``cli``.
 """

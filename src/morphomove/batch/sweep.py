@@ -54,9 +54,9 @@ from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
 from morphomove.batch.trial import Override, TrialResult, TrialSpec, apply_overrides, freeze
-from morphomove.batch.versioning import versioned
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals
+from morphomove.versioning import versioned
 from morphomove.world.scenario import parse_scenario
 
 MAX_TRIALS = 1_000_000

@@ -18,7 +18,7 @@ the JSON is the same for any ``--jobs`` and backend except the planning times, w
 measured on a busier machine with more workers (use ``--jobs 1`` to compare planning times).
 ``--resume DIR`` keeps every planned scenario in DIR (:mod:`morphomove.batch.cache`): run again
 with the same DIR, only the scenarios not yet there are planned. The JSON carries
-``"schema_version": 2`` (:mod:`morphomove.batch.versioning`).
+``"schema_version": 2`` (:mod:`morphomove.versioning`).
 
 ``--flight NAME`` (a sampling-based ``planner.flight``: ``rrt-connect``, ``rrtstar``,
 ``informed-rrtstar``, ``bitstar``) adds a second table: on every scenario where the paper's
@@ -176,9 +176,9 @@ def _flight_comparison(args: argparse.Namespace, sources: list[str], shortcut: b
 def run(args: argparse.Namespace) -> int:
     """Run the comparison; print the table; write JSON / figure."""
     from morphomove.batch.compare import compare_specs, format_table, suite_sources, summarise
-    from morphomove.batch.versioning import versioned
     from morphomove.io import write_json
     from morphomove.progress import notice_first_compile
+    from morphomove.versioning import versioned
 
     check_output_paths({"--plot": args.plot, "--json": args.json})
     objectives = parse_objectives(args.objectives)

@@ -169,8 +169,8 @@ def _check_record(args: argparse.Namespace, experiment: Experiment, outputs: dic
 
 def _write(args: argparse.Namespace, output: ExperimentOutput) -> None:
     """``--plot``, ``--json`` (with ``schema_version``), ``--record``; a ``wrote`` line each."""
-    from morphomove.batch.versioning import versioned
     from morphomove.io import write_json
+    from morphomove.versioning import versioned
 
     bag = None
     if args.record is not None:  # a directory, rendered first and renamed after the files

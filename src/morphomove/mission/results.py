@@ -37,6 +37,7 @@ from morphomove.mission.records import (
 )
 from morphomove.planning.plan import Plan
 from morphomove.status import ExitStatus
+from morphomove.versioning import SCHEMA_VERSION
 from morphomove.world.grid import Box
 
 if TYPE_CHECKING:
@@ -57,10 +58,6 @@ __all__ = [
     "describe_legs",
     "no_route_result",
 ]
-
-SCHEMA_VERSION = 2
-"""Version of the ``mission --json`` document (:meth:`MissionResult.to_json`). 2: the metrics
-are ``null`` with a ``metrics_reason`` when no walk completed a gait cycle (1: 0.0)."""
 
 
 @dataclass(frozen=True)

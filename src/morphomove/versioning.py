@@ -1,6 +1,9 @@
-"""The version of the JSON documents the batch commands write (``compare``, ``experiment
-NAME``, a sweep's ``summary.json``): a top-level ``"schema_version"``, so that a script reading
-them can tell which keys to expect. The keys of each version are listed in CHANGELOG.md.
+"""The version of every JSON document MorphoMove writes (``plan``, ``mission``, ``compare``,
+``experiment NAME``, ``gait``, ``list``, a sweep's ``summary.json``): a top-level
+``"schema_version"``, so that a script reading them can tell which keys to expect. The keys of
+each version are listed in CHANGELOG.md.
+
+Base layer: imports nothing from the project.
 """
 
 from __future__ import annotations
