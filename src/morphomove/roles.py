@@ -10,8 +10,9 @@ a role's own module (for example :mod:`morphomove.control.base`) offers its ``re
 one class or function and one ``register_*`` call, from any module, inside the package or not.
 
 The roles, in the data flow's order (architecture guide): planners (objectives) and flight
-planners; walk and flight controllers; plants, sensors and estimators; disturbance profiles and
-servo models; trial kinds, experiments and batch backends; recorders and model exporters.
+planners; walk and flight controllers (and the walk MPC's QP solvers); plants, sensors and
+estimators; disturbance profiles and servo models; trial kinds, experiments and batch
+backends; recorders and model exporters.
 
 Base layer: imports only :mod:`morphomove.registry`.
 """
@@ -91,11 +92,33 @@ FLIGHT_CONTROLLERS: Registry[Any] = Registry(
 )
 """``controller.flight``: ``factory(vehicle, rotors) -> FlightController``."""
 
+QP_SOLVERS: Registry[Any] = Registry(
+    "QP solver",
+    "controller.solver",
+    {
+        "daqp": "morphomove.control.mpc_config:DAQP",
+        "qpoases": "morphomove.control.mpc_config:QPOASES",
+        "osqp": "morphomove.control.mpc_config:OSQP",
+        "qrqp": "morphomove.control.mpc_config:QRQP",
+        "highs": "morphomove.control.mpc_config:HIGHS",
+    },
+    ordered=True,
+    descriptions={
+        "daqp": "DAQP: exact dual active-set, silent (the default)",
+        "qpoases": "qpOASES: online active-set",
+        "osqp": "OSQP: ADMM, run to tight tolerances",
+        "qrqp": "CasADi's own active-set QP solver",
+        "highs": "HiGHS' QP solver",
+    },
+)
+"""``controller.solver``: CasADi ``conic`` plugins for the walk MPC's box QP
+(:class:`~morphomove.control.mpc_config.QPSolverPlugin`)."""
+
 PLANTS: Registry[Any] = Registry(
     "simulator",
     "sim",
     {
-        "kinematic": "morphomove.sim.registry:make_kinematic_plant",
+        "kinematic": "morphomove.sim.kinematic_plant:make_kinematic_plant",
         "twin": "morphomove.sim.twin:make_twin_plant",
     },
     descriptions={
@@ -227,6 +250,7 @@ ROLES: tuple[Registry[Any], ...] = (
     FLIGHT_PLANNERS,
     WALK_CONTROLLERS,
     FLIGHT_CONTROLLERS,
+    QP_SOLVERS,
     PLANTS,
     SENSORS,
     ESTIMATORS,

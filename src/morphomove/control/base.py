@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from morphomove import roles
 from morphomove.control.commands import BodyPose, WalkCommand
-from morphomove.control.mpc import MPCConfig
+from morphomove.control.mpc_config import MPCConfig
 from morphomove.control.reference import PathReference
 from morphomove.errors import ParameterError
 from morphomove.registry import Registry

@@ -60,85 +60,33 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from morphomove.control.mpc_config import (
+    SUPPORTED_SOLVERS,
+    MPCConfig,
+    OnFailure,
+    Penalise,
+    penalised_stages,
+)
 from morphomove.errors import ControlError, ParameterError
 from morphomove.gait.stepping import casadi_rollout_function
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 
-Penalise = Literal["cycle_end", "all"]
-OnFailure = Literal["raise", "hold"]
-
-SUPPORTED_SOLVERS: tuple[str, ...] = ("daqp", "qpoases", "osqp", "qrqp", "highs")
-"""CasADi ``conic`` plugins that build and pass the optimality check on this box QP (measured
-here; ``proxqp`` builds but misses the 1e-7 residual). ``controller.solver`` in the schema
-(:data:`morphomove.world.schema.QPSolver`) lists the same names, so a misspelt plugin is refused
-before CasADi prints its multi-line plugin-loading errors."""
-
-
-@dataclass(frozen=True)
-class MPCConfig:
-    """MPC settings (paper Table II defaults).
-
-    Attributes
-    ----------
-    horizon : N, sub-steps predicted (>= 2: two sub-steps per gait cycle)
-    q_diag : (Q_x, Q_y) state weights
-    r : input weight R
-    bound_m : bound on each sub-step length along its diagonal [m]; ``None``: a_max (eq. amax)
-    penalise : ``"cycle_end"`` (stages 2, 4, ...; default) or ``"all"`` (every stage 1..N)
-    solver : CasADi ``conic`` plugin, one of :data:`SUPPORTED_SOLVERS`
-    on_failure : ``"raise"`` a ControlError, or ``"hold"`` still (zero sub-steps)
-    """
-
-    horizon: int = 3
-    q_diag: tuple[float, float] = (3.0, 3.0)
-    r: float = 0.2
-    bound_m: float | None = None
-    penalise: Penalise = "cycle_end"
-    solver: str = "daqp"
-    on_failure: OnFailure = "raise"
-
-    def __post_init__(self) -> None:
-        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) or self.horizon < 2:
-            raise ParameterError(
-                f"must be an integer >= 2, got {self.horizon!r}: the follower applies two "
-                "sub-steps (one per diagonal pair) per gait cycle, as in the paper, so N = 1 "
-                "would only ever step pair 0",
-                "controller.horizon",
-            )
-        if any(not (q > 0 and math.isfinite(q)) for q in self.q_diag) or len(self.q_diag) != 2:
-            raise ParameterError(
-                f"needs two positive weights, got {self.q_diag!r}", "controller.q_diag"
-            )
-        if not (self.r > 0 and math.isfinite(self.r)):
-            raise ParameterError(f"must be positive, got {self.r!r}", "controller.r")
-        if self.bound_m is not None and not (self.bound_m > 0 and math.isfinite(self.bound_m)):
-            raise ParameterError(f"must be positive, got {self.bound_m!r}", "controller.bound_m")
-        if self.penalise not in ("cycle_end", "all"):
-            raise ParameterError(
-                f"must be cycle_end or all, got {self.penalise!r}", "controller.penalise"
-            )
-        if self.solver not in SUPPORTED_SOLVERS:
-            raise ParameterError(
-                f"unknown QP solver {self.solver!r}; choose one of {', '.join(SUPPORTED_SOLVERS)}",
-                "controller.solver",
-            )
-        if self.on_failure not in ("raise", "hold"):
-            raise ParameterError(
-                f"must be raise or hold, got {self.on_failure!r}", "controller.on_failure"
-            )
-
-
-def penalised_stages(horizon: int, penalise: Penalise = "cycle_end") -> tuple[int, ...]:
-    """The stages ``k`` (1-based, after ``k`` sub-steps) whose positions enter the cost."""
-    if penalise == "all" or horizon == 1:
-        return tuple(range(1, horizon + 1))
-    return tuple(range(2, horizon + 1, 2))
+__all__ = [
+    "KKT_TOL",
+    "MPC",
+    "SUPPORTED_SOLVERS",
+    "MPCConfig",
+    "MPCStep",
+    "OnFailure",
+    "Penalise",
+    "penalised_stages",
+]
 
 
 @dataclass(frozen=True, eq=False)

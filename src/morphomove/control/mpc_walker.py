@@ -20,7 +20,8 @@ import numpy as np
 
 from morphomove.control.base import WalkSettings
 from morphomove.control.commands import BodyPose, WalkCommand
-from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
+from morphomove.control.mpc import MPC
+from morphomove.control.mpc_config import MPCConfig, penalised_stages
 from morphomove.control.reference import PathReference, project, stage_references
 from morphomove.robot import MorphoGearParams
 

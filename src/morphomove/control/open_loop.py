@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from morphomove.control.base import WalkSettings
 from morphomove.control.commands import BodyPose, WalkCommand
-from morphomove.control.mpc import MPCConfig
+from morphomove.control.mpc_config import MPCConfig
 from morphomove.control.reference import PathReference, point_at, progress_schedule, project
 from morphomove.gait.stepping import PAIR_SIGNS
 from morphomove.robot import MorphoGearParams

@@ -2,10 +2,12 @@
 
 ``make_plant("kinematic", params, seed=0, disturbance="default", sensor="mocap")`` builds the
 kinematic plant sensing with motion capture (:mod:`morphomove.sim.sensors`);
-other plants register with :func:`register_plant`; the MuJoCo twin (``"twin"``) is registered
-by ``"module:attribute"`` and imported the first time it is asked for, so that the cores never
-import MuJoCo. Every factory builds its plant from the ``params`` it is given, so a
-plant walks with the robot's nominal sub-step duration ``params.walk_substep_time_s``.
+other plants register with :func:`register_plant`. The built-ins, the kinematic plant
+(:mod:`morphomove.sim.kinematic_plant`) and the MuJoCo twin (``"twin"``), are registered by
+``"module:attribute"`` and imported the first time they are asked for, so that asking a kind's
+declared capabilities (:func:`plant_declares`) loads neither CasADi nor MuJoCo. Every factory
+builds its plant from the ``params`` it is given, so a plant walks with the robot's nominal
+sub-step duration ``params.walk_substep_time_s``.
 """
 
 from __future__ import annotations
@@ -19,10 +21,9 @@ import numpy as np
 from morphomove import roles
 from morphomove.control.base import check_flight_controller
 from morphomove.errors import ScenarioError
-from morphomove.registry import Registry
+from morphomove.registry import Registry, unknown_name_message
 from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
-from morphomove.sim.kinematic import SLIP_CAUSES, KinematicPlant, SlipModel
 from morphomove.sim.plant import Plant, PlantCapabilities
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor, make_sensor
 
@@ -44,9 +45,11 @@ DEFAULT_FLIGHT_CONTROLLER = "cascaded"
 """The flight controller a plant flies with when none is named (``controller.flight``)."""
 
 _REGISTRY: Registry[PlantFactory] = roles.PLANTS
-"""Plant kinds; ``twin`` is imported on first use (importing it registers its causes)."""
+"""Plant kinds, each imported on first use (importing ``kinematic``'s module,
+:mod:`morphomove.sim.kinematic_plant`, or ``twin``'s registers its causes)."""
 _CAUSES: dict[str, tuple[str, ...]] = {}
 _DECLARES: dict[str, PlantCapabilities] = {
+    "kinematic": PlantCapabilities("kinematic"),
     "twin": PlantCapabilities(
         "twin", renders=True, physics=True, flight=True, servos=True, realtime=False
     ),
@@ -157,11 +160,7 @@ def make_plant(
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         # numpy's default_rng would refuse it later with a bare ValueError (CLI exit 1)
         raise ScenarioError(f"must be a non-negative integer, got {seed!r}", "seed")
-    if disturbance not in DISTURBANCES:
-        raise ScenarioError(
-            f"unknown disturbance {disturbance!r}; choose one of {', '.join(DISTURBANCES)}",
-            "disturbance",
-        )
+    roles.DISTURBANCES.check(disturbance, "disturbance")
     make_sensor(sensor)  # an unknown name fails here, on key "sensor", before any building
     check_flight_controller(flight_controller)
     factory = _registered(kind)
@@ -169,9 +168,8 @@ def make_plant(
     if cause is not None:
         causes = _CAUSES.get(kind, ())
         if cause not in causes:
-            offered = ", ".join(causes) if causes else "none"
             raise ScenarioError(
-                f"the {kind} plant has no disturbance cause {cause!r}; its causes: {offered}",
+                unknown_name_message(f"disturbance cause of the {kind} plant", cause, causes),
                 "cause",
             )
         only["cause"] = cause
@@ -184,35 +182,3 @@ def make_plant(
         flight_controller=flight_controller,
         **only,
     )
-
-
-def make_kinematic_plant(
-    params: MorphoGearParams,
-    *,
-    seed: int,
-    disturbance: str = "default",
-    sensor: str | PoseSensor = DEFAULT_SENSOR,
-    scenario: Any = None,
-    cause: str | None = None,
-    flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
-) -> Plant:
-    # flight_controller: the kinematic plant flies its paths exactly, with no controller
-    slip = SlipModel.level(disturbance) if cause is None else SlipModel.only(cause, disturbance)
-    if scenario is None:
-        return KinematicPlant(params, rng=np.random.default_rng(seed), slip=slip, sensor=sensor)
-    return KinematicPlant(  # the body centre must stay out of the scenario's boxes
-        params,
-        rng=np.random.default_rng(seed),
-        slip=slip,
-        obstacles=tuple(scenario.boxes),
-        walk_check_height_m=0.5 * scenario.spec.world.resolution_m,  # a ground cell's centre
-        sensor=sensor,
-    )
-
-
-register_plant(
-    "kinematic",
-    make_kinematic_plant,
-    tuple(SLIP_CAUSES),
-    declares=PlantCapabilities("kinematic"),
-)
