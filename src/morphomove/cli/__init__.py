@@ -38,6 +38,7 @@ from morphomove.sim.hardware import LEVELS
 
 COMMAND_MODULES = (
     "scenarios",
+    "list",
     "plan",
     "gait",
     "mission",
@@ -408,7 +409,10 @@ EXIT_SIGTERM = 128 + signal.SIGTERM
 MESSAGE_LIMIT_CHARS = 900
 """Longest error message the command line prints (a few lines a person reads)."""
 
-_LONG_QUOTED = re.compile(r"'[^'\n]{60,}'|\"[^\"\n]{60,}\"")
+_LONG_QUOTED = re.compile(r"(?<![\w'\"])(?:'[^'\n]{60,}'|\"[^\"\n]{60,}\")")
+"""A quoted value of 60 characters or more; its opening quote follows no letter or quote, so
+the text between two short quoted names (``'rrt': known are ...; did you mean 'rrt-connect'``)
+is not taken for one."""
 
 
 def bounded_message(text: str) -> str:
@@ -462,7 +466,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ends its process without the final garbage collections (:func:`_quick_exit`).
     """
     _printable_stdout()
-    given = list(sys.argv[1:] if argv is None else argv)
+    # no list(): importing the sub-command module morphomove.cli.list binds the name ``list``
+    # in this package's namespace
+    given = [*(sys.argv[1:] if argv is None else argv)]
     parser = build_parser(next((a for a in given if not a.startswith("-")), None))
     args = parser.parse_args(given)
     with _quiet_warnings(argv is None and not args.debug and not sys.warnoptions):
