@@ -30,7 +30,7 @@ def test_a_long_option_value_is_quoted_short(capsys):
         main(["mission", "--sim", "x" * 3000])
     assert info.value.code == 2
     err = capsys.readouterr().err
-    assert "unknown plant 'xxxxx" in err and "x...': known are kinematic" in err
+    assert "unknown simulator 'xxxxx" in err and "x...': known are kinematic" in err
     assert len(err.encode("utf-8")) < 1024  # argparse echoed all 3000 characters
 
 

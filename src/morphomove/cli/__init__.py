@@ -17,7 +17,6 @@ import argparse
 import gc
 import importlib
 import io
-import math
 import os
 import re
 import signal
@@ -25,16 +24,71 @@ import sys
 import threading
 import traceback
 import warnings
-from collections.abc import Callable, Collection, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from types import FrameType
 from typing import NoReturn
 
 from morphomove import __version__
-from morphomove.errors import MorphoMoveError, ScenarioError
-from morphomove.io import FIGURE_SUFFIXES, is_direct_target, output_path_problem
-from morphomove.registry import unknown_name_message
-from morphomove.sim.hardware import LEVELS
+from morphomove.cli.options import (
+    HORIZON_MIN,
+    IN_PLACE_OPTIONS,
+    OUTPUT_SUFFIXES,
+    add_batch_options,
+    add_flight_controller_option,
+    add_objective_option,
+    add_plant_options,
+    add_scenario_argument,
+    backend_name,
+    check_output_paths,
+    disturbance_name,
+    flight_controller,
+    horizon_int,
+    int_at_least,
+    non_negative_float,
+    non_negative_int,
+    planner_name,
+    plant_kind,
+    positive_int,
+    registered_in,
+    sensor_name,
+    walk_controller,
+)
+from morphomove.errors import MorphoMoveError
+
+__all__ = [
+    "COMMAND_MODULES",
+    "EXIT_SIGINT",
+    "EXIT_SIGTERM",
+    "HORIZON_MIN",
+    "IN_PLACE_OPTIONS",
+    "MESSAGE_LIMIT_CHARS",
+    "OUTPUT_SUFFIXES",
+    "Terminated",
+    "add_batch_options",
+    "add_flight_controller_option",
+    "add_objective_option",
+    "add_plant_options",
+    "add_scenario_argument",
+    "backend_name",
+    "bounded_message",
+    "build_parser",
+    "check_output_paths",
+    "disturbance_name",
+    "flight_controller",
+    "horizon_int",
+    "int_at_least",
+    "main",
+    "non_negative_float",
+    "non_negative_int",
+    "planner_name",
+    "plant_kind",
+    "positive_int",
+    "raise_if_interrupted",
+    "registered_in",
+    "sensor_name",
+    "walk_controller",
+]
 
 COMMAND_MODULES = (
     "scenarios",
@@ -49,304 +103,6 @@ COMMAND_MODULES = (
     "export_model",
 )
 """Sub-command modules, in help order. A module that does not exist yet is skipped."""
-
-
-def non_negative_int(text: str) -> int:
-    """argparse ``type``: an integer >= 0 (``--seed``, ``--random``); else exit 2 naming the option.
-
-    Seeds feed :func:`numpy.random.default_rng`, which refuses negative integers; catching them
-    here turns a late ``ValueError`` (exit 1) into a usage error (exit 2).
-    """
-    return int_at_least(0)(text)
-
-
-def positive_int(text: str) -> int:
-    """argparse ``type``: an integer >= 1 (``--seeds``)."""
-    return int_at_least(1)(text)
-
-
-def int_at_least(minimum: int, why: str = "") -> Callable[[str], int]:
-    """An argparse ``type`` accepting integers ``>= minimum``; ``why`` is added to the message.
-
-    argparse reports an :class:`argparse.ArgumentTypeError` as
-    ``argument --NAME: <message>`` with exit code 2, so the option is always named.
-    """
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if value < minimum:
-            reason = f" ({why})" if why else ""
-            raise argparse.ArgumentTypeError(
-                f"must be an integer >= {minimum}{reason}, got {value}"
-            )
-        return value
-
-    parse.__name__ = f"int_at_least_{minimum}"
-    return parse
-
-
-def non_negative_float(text: str) -> float:
-    """argparse ``type``: a finite number >= 0 (``plan --clearance-m``); else exit 2 naming the
-    option."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
-    return value
-
-
-HORIZON_MIN = 2
-"""Smallest usable MPC horizon: the paper applies two sub-steps (one per diagonal pair) per gait
-cycle, and the follower applies the first two of the N predicted ones, so N = 1 would only ever
-step pair 0 and could not walk."""
-
-_horizon_at_least_two = int_at_least(
-    HORIZON_MIN, "the paper applies two sub-steps, one per diagonal pair, per gait cycle"
-)
-
-
-def horizon_int(text: str) -> int:
-    """argparse ``type`` of ``--horizon``: an integer >= :data:`HORIZON_MIN` within the
-    scenario file's ``controller.horizon`` range
-    (:data:`morphomove.world.schema.HORIZON_RANGE`; a horizon of 500 would run for hours)."""
-    from morphomove.world.schema import HORIZON_RANGE  # loads pydantic: only when given
-
-    value = _horizon_at_least_two(text)
-    problem = HORIZON_RANGE.problem(value)
-    if problem is not None:
-        raise argparse.ArgumentTypeError(problem)
-    return value
-
-
-def _registered(text: str, names: list[str], what: str) -> str:
-    """``text`` if it is one of a registry's ``names``, else argparse's usage error (exit 2
-    naming the option) listing them."""
-    if text not in names:
-        raise argparse.ArgumentTypeError(unknown_name_message(what, text, names))
-    return text
-
-
-def plant_kind(text: str) -> str:
-    """argparse ``type`` of ``--sim``: a plant name known to :mod:`morphomove.sim.registry`."""
-    from morphomove.sim.registry import plant_kinds
-
-    return _registered(text, plant_kinds(), "plant")
-
-
-def sensor_name(text: str) -> str:
-    """argparse ``type`` of ``--sensor``: a sensor registered in :mod:`morphomove.sim.sensors`."""
-    from morphomove.sim.sensors import sensor_names
-
-    return _registered(text, sensor_names(), "sensor")
-
-
-def planner_name(text: str) -> str:
-    """argparse ``type`` of ``--objective`` (``plan``, ``mission``): a registered planner name
-    (:func:`morphomove.planning.base.planner_names`). Looked up only when the option is given,
-    so building the parser does not import the planners (numba, scipy)."""
-    from morphomove.planning.base import planner_names
-
-    return _registered(text, planner_names(), "planner")
-
-
-def walk_controller(text: str) -> str:
-    """argparse ``type`` of ``--controller``: a walk controller registered in
-    :mod:`morphomove.control.base` (the registry is loaded only when the option is given)."""
-    from morphomove.control.base import walk_controller_names
-
-    importlib.import_module("morphomove.control")  # registers the built-in controllers
-    return _registered(text, walk_controller_names(), "walk controller")
-
-
-def flight_controller(text: str) -> str:
-    """argparse ``type`` of ``--flight-controller``: a flight controller registered in
-    :mod:`morphomove.control.base` (the registry is loaded only when the option is given)."""
-    from morphomove.control.base import flight_controller_names
-
-    importlib.import_module("morphomove.control")  # registers the built-in controllers
-    return _registered(text, flight_controller_names(), "flight controller")
-
-
-def add_flight_controller_option(parser: argparse.ArgumentParser, help_default: str) -> None:
-    """``--flight-controller NAME`` (``mission``, ``experiment``): the flight controller of the
-    twin's flights (:func:`flight_controller`); ``help_default`` says what ``None`` means."""
-    parser.add_argument(
-        "--flight-controller",
-        type=flight_controller,
-        default=None,
-        metavar="NAME",
-        help=f"flight controller: cascaded, mpc or another registered one ({help_default})",
-    )
-
-
-def add_scenario_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
-    """The ``SCENARIO`` argument: a YAML file or a built-in name; optional when ``default``."""
-    if default is None:
-        parser.add_argument(
-            "scenario", metavar="SCENARIO", help="scenario YAML file or built-in name"
-        )
-    else:
-        parser.add_argument(
-            "scenario",
-            metavar="SCENARIO",
-            nargs="?",
-            default=default,
-            help=f"scenario YAML file or built-in name (default {default})",
-        )
-
-
-def add_objective_option(parser: argparse.ArgumentParser) -> None:
-    """``--objective NAME`` (``plan``, ``mission``): the planner (:func:`planner_name`)."""
-    parser.add_argument(
-        "--objective",
-        type=planner_name,
-        default=None,
-        help="planner: paper, energy, time, distance or another registered one (default: the "
-        "scenario's planner.objective)",
-    )
-
-
-def add_plant_options(
-    parser: argparse.ArgumentParser, default_sim: str, sim_help: str | None = None
-) -> None:
-    """The options ``mission`` and ``experiment`` share: ``--sim``, ``--seed``,
-    ``--disturbance``, ``--sensor`` and ``--horizon``, each checked by its argparse type (exit 2
-    naming the option before any work). ``sim_help`` replaces the help of ``--sim``.
-
-    ``--disturbance`` and ``--sensor`` default to ``None``: the scenario's ``simulator:``
-    section (``mission``), or its defaults (``experiment``: ``default``, ``mocap``)."""
-    parser.add_argument(
-        "--sim",
-        type=plant_kind,
-        default=default_sim,
-        help=sim_help or f"plant: kinematic or twin ({default_sim})",
-    )
-    parser.add_argument(
-        "--seed", type=non_negative_int, default=0, help="seed of the plant's disturbance (0)"
-    )
-    parser.add_argument(
-        "--disturbance",
-        choices=LEVELS,
-        default="default",
-        help="hardware imperfections of the plant (default: default): none, the ideal plant; "
-        "default, the nominal robot (servo gain, zero offsets, backlash, latency, tolerances, "
-        "foot friction, rotor lag); rough, their worst case, with wind",
-    )
-    parser.set_defaults(disturbance=None)  # None: the scenario's simulator.disturbance
-    parser.add_argument(
-        "--sensor",
-        type=sensor_name,
-        default=None,
-        help="what the robot measures of itself: ideal (the simulator's truth), mocap (motion "
-        "capture and IMU) or onboard (IMU and leg odometry) (default: the scenario's "
-        "simulator.sensor, mocap)",
-    )
-    parser.add_argument(
-        "--horizon",
-        type=horizon_int,
-        default=None,
-        help="MPC horizon N, 2 to 50 (default: the scenario's controller.horizon, 3)",
-    )
-
-
-def backend_name(text: str) -> str:
-    """argparse ``type`` of ``--backend``: a backend of :mod:`morphomove.batch.backends`."""
-    from morphomove.batch.backends import backend_names
-
-    return _registered(text, backend_names(), "backend")
-
-
-def add_batch_options(parser: argparse.ArgumentParser) -> None:
-    """The options of the commands that run batches (``experiment paper-table`` and
-    ``ablation``, ``compare``, ``sweep``): ``--jobs``, ``--backend`` and ``--address``
-    (:mod:`morphomove.batch.backends`)."""
-    parser.add_argument(
-        "--jobs",
-        type=positive_int,
-        default=None,
-        metavar="N",
-        help="trials at once (default: all cores; 1: in this process, no pool); the local "
-        "cluster's size with --backend ray or dask and no --address",
-    )
-    parser.add_argument(
-        "--backend",
-        type=backend_name,
-        default="local",
-        help="where the trials run: local (processes on this machine, the default), ray or dask "
-        "(the 'ray' / 'dask' extras; a local cluster unless --address)",
-    )
-    parser.add_argument(
-        "--address",
-        default=None,
-        metavar="ADDR",
-        help="a running cluster: Ray (auto, host:6379, ray://host:10001) or Dask scheduler "
-        "(tcp://host:8786)",
-    )
-
-
-OUTPUT_SUFFIXES: dict[str, Collection[str]] = {
-    "--plot": FIGURE_SUFFIXES,
-    "--schedule-plot": FIGURE_SUFFIXES,
-    "--video": (".mp4",),
-    "--urdf": (".urdf",),
-    "--mjcf": (".xml",),
-}
-"""File endings an output option needs (the writer picks its format from it); an option not
-listed here (``--json``) takes any name."""
-
-IN_PLACE_OPTIONS = ("--video",)
-"""Outputs that must go to a regular file: ffmpeg finishes an mp4 by seeking back into it, and
-the finished file is renamed onto the target, which would replace a device node."""
-
-
-def check_output_paths(options: dict[str, str | None]) -> None:
-    """Check every output path before any work, so no command stops half-way through its outputs.
-
-    Parameters
-    ----------
-    options : dict
-        ``{"--json": path or None, "--plot": ...}``; ``None`` (option not given) is skipped.
-
-    Raises
-    ------
-    ScenarioError
-        (exit 2) naming the option, for every problem of
-        :func:`morphomove.io.output_path_problem` (a missing file ending of
-        :data:`OUTPUT_SUFFIXES`, a name leaving no room for the temporary file, a link loop, a
-        directory, a missing or read-only folder), for a name with no file-system form (a lone
-        surrogate such as ``"\\ud800"``), and when two options name the same file.
-        Existing non-regular targets (``/dev/stdout``, a FIFO) are fine and need no file ending
-        (a figure is then PNG): :func:`morphomove.io.write_atomic` writes into them directly;
-        except for :data:`IN_PLACE_OPTIONS`.
-    """
-    seen: dict[str, str] = {}
-    for option, path in options.items():
-        if path is None:
-            continue
-        try:
-            os.fsencode(path)
-        except UnicodeEncodeError:  # a lone surrogate such as "\ud800": no OS argument has one
-            raise ScenarioError(
-                f"cannot write {path!r}: the name has a character no file name can hold", option
-            ) from None
-        direct = bool(path) and is_direct_target(path)
-        if direct and option in IN_PLACE_OPTIONS:
-            raise ScenarioError(f"cannot write {path!r}: it must be a regular file", option)
-        problem = output_path_problem(path, None if direct else OUTPUT_SUFFIXES.get(option))
-        if problem is not None:
-            raise ScenarioError(f"cannot write {path!r}: {problem}", option)
-        real = os.path.realpath(path)
-        special = os.path.exists(real) and not os.path.isfile(real)  # /dev/null twice is fine
-        if real in seen and not special:
-            raise ScenarioError(
-                f"{path!r} is also the {seen[real]} output; give each output its own file", option
-            )
-        seen[real] = option
 
 
 class Terminated(BaseException):

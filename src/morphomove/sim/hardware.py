@@ -12,15 +12,23 @@ the ``default`` disturbance) and a documented worst case (the ``rough`` disturba
 coarser class, an uncalibrated assembly). The servo itself is the ROBOTIS Dynamixel
 XM540-W270 (ROBOTIS e-manual, XM540-W270 specifications and control table, which is the
 source of every servo number below).
+
+The same numbers as registry entries: :data:`XM540_W270`, a :class:`ServoModel`
+(``roles.SERVOS``), and one :class:`DisturbanceProfile` per level, :data:`PROFILE_NONE`,
+:data:`PROFILE_DEFAULT` and :data:`PROFILE_ROUGH` (``roles.DISTURBANCES``).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
-LEVELS = ("none", "default", "rough")
+from morphomove import roles
+
+LEVELS: tuple[str, ...] = tuple(roles.DISTURBANCES.names())
 """The levels of the hardware model, the plants' ``disturbance`` (``--disturbance``): ``none``
-the ideal robot, ``default`` the nominal tolerances below, ``rough`` their worst cases."""
+the ideal robot, ``default`` the nominal tolerances below, ``rough`` their worst cases (the
+names of ``roles.DISTURBANCES``, each a :class:`DisturbanceProfile`)."""
 
 # ----------------------------------------------------------------------------------------------
 # Servo: Dynamixel XM540-W270 (ROBOTIS e-manual)
@@ -120,25 +128,14 @@ def position_gain_nm_rad(p_gain: float, stall_torque_nm: float = SERVO_STALL_TOR
 
 SERVO_STOCK_KP_NM_RAD = position_gain_nm_rad(POSITION_P_GAIN_DEFAULT)
 """Stiffness of a stock XM540-W270 at 14.8 V (P gain 800) [N m/rad]: 59.4, a 12.4 deg error
-before the motor reaches its stall torque.
-
-Measured on the twin (seed 0, every other imperfection off): standing, the most loaded joint
-sags 1.32 deg (0.18 deg at 400 N m/rad); 0.12 m sub-steps walk within 1.6 deg of level, but a
-full-stride cycle (two a_max = 0.183 m sub-steps) leans 36 deg (45 deg is a fall; 1.5 deg at
-400 N m/rad): the leading stance knee saturates and the robot rolls about its stance
-diagonal. With every ``default`` imperfection on, full strides lean 36.6-41.9 deg on seeds 0-2
-(all but seed 0's (a_max, a_max) cycle, 5.1 deg).
-So the stock gain tips the robot, and the twin's servos run at
-:data:`POSITION_P_GAIN_TUNED`."""
+before the motor reaches its stall torque. At full strides the leading stance knee saturates
+and the twin rolls over its stance diagonal, so its servos run at :data:`POSITION_P_GAIN_TUNED`
+(``docs/results/`` has the runs)."""
 POSITION_P_GAIN_TUNED = 3200
 """Position P Gain of the ``default`` robot's servos (4x the default 800, inside 0-16383):
-:data:`SERVO_TUNED_KP_NM_RAD`.
-
-Chosen as the smallest gain on a grid of 800 steps at which full-stride cycles walk upright
-with every ``default`` imperfection on (measured, seeds 0-2, max tilt over two cycles of
-(a_max, a_max) and (a_max, -a_max)): P 1600 (119 N m/rad) 36-40 deg on two seeds; P 2400
-(178 N m/rad) 1.9-5.9 deg; P 3200 (238 N m/rad) 1.8-2.6 deg. A legged robot on these servos
-must raise the P gain the same way (its own stance load decides by how much)."""
+:data:`SERVO_TUNED_KP_NM_RAD`; the smallest gain, on a grid of 800 steps, at which full-stride
+cycles walk upright with every ``default`` imperfection on. A legged robot on these servos must
+raise the P gain the same way (its own stance load decides by how much)."""
 SERVO_TUNED_KP_NM_RAD = position_gain_nm_rad(POSITION_P_GAIN_TUNED)
 """Stiffness of the ``default`` robot's servos at 14.8 V [N m/rad]: 237.6 (3.1 deg of error
 at stall torque)."""
@@ -243,3 +240,160 @@ experiments ran indoors)."""
 GUST_TIME_S = 2.0
 """Correlation time of the wind (first-order Gauss-Markov) [s]: gusts of a few seconds, the
 low-frequency end of the Dryden model at low altitude."""
+
+
+# ----------------------------------------------------------------------------------------------
+# The registry entries: the servo model and the disturbance profiles
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ServoModel:
+    """A joint servo's datasheet figures (``roles.SERVOS``).
+
+    Attributes
+    ----------
+    name : the servo's product name
+    supply_v : supply voltage the figures are for [V]
+    stall_torque_nm : stall torque at ``supply_v`` [N m]
+    no_load_speed_rad_s : no-load speed at ``supply_v`` [rad/s]
+    gear_ratio : gear ratio
+    backlash_rad : full play of the output [rad]
+    encoder_pulses_per_rev : position resolution [pulse/rev]
+    position_p_gain_default : Position P Gain register default
+    position_p_gain_tuned : Position P Gain the twin's ``default`` robot runs at
+    mass_kg : mass [kg]
+    """
+
+    name: str
+    supply_v: float
+    stall_torque_nm: float
+    no_load_speed_rad_s: float
+    gear_ratio: float
+    backlash_rad: float
+    encoder_pulses_per_rev: int
+    position_p_gain_default: int
+    position_p_gain_tuned: int
+    mass_kg: float
+
+    @property
+    def encoder_pulse_rad(self) -> float:
+        """One encoder pulse [rad]."""
+        return 2.0 * math.pi / self.encoder_pulses_per_rev
+
+    def position_gain_nm_rad(self, p_gain: float) -> float:
+        """Position stiffness at the Position P Gain ``p_gain`` [N m/rad]
+        (:func:`position_gain_nm_rad` at this servo's stall torque)."""
+        return position_gain_nm_rad(p_gain, self.stall_torque_nm)
+
+    def torque_limit_nm(self, speed_rad_s: float) -> float:
+        """Torque available at ``speed_rad_s`` [N m]: the linear speed/torque curve."""
+        return self.stall_torque_nm * max(0.0, 1.0 - abs(speed_rad_s) / self.no_load_speed_rad_s)
+
+
+XM540_W270 = ServoModel(
+    name=SERVO_NAME,
+    supply_v=SERVO_SUPPLY_V,
+    stall_torque_nm=SERVO_STALL_TORQUE_NM,
+    no_load_speed_rad_s=SERVO_NO_LOAD_SPEED_RAD_S,
+    gear_ratio=SERVO_GEAR_RATIO,
+    backlash_rad=SERVO_BACKLASH_RAD,
+    encoder_pulses_per_rev=ENCODER_PULSES_PER_REV,
+    position_p_gain_default=POSITION_P_GAIN_DEFAULT,
+    position_p_gain_tuned=POSITION_P_GAIN_TUNED,
+    mass_kg=SERVO_MASS_KG,
+)
+"""The Dynamixel XM540-W270 at 14.8 V: the constants above, as one value."""
+
+
+@dataclass(frozen=True)
+class DisturbanceProfile:
+    """The tolerance numbers of one ``--disturbance`` level (``roles.DISTURBANCES``).
+
+    Attributes
+    ----------
+    name : the level's name
+    zero_offset_tol_rad : half-width of a servo's zero error [rad]
+    backlash_rad : gear backlash, full play [rad]
+    link_length_tol_m : link length tolerance [m]
+    foot_tip_tol_m : foot tip contact point tolerance along the tibia [m]
+    mounting_angle_tol_rad : shoulder axis tilt tolerance [rad]
+    battery_placement_tol_m : battery placement tolerance per horizontal axis [m]
+    foot_friction_range : (low, high) sliding friction of a foot
+    stance_roll_rad : roll about the stance diagonal during a sub-step [rad]
+    servo_supply_v : the servos' supply voltage [V]
+    motor_time_constant_s : rotor thrust time constant [s] (0: none)
+    thrust_spread : half-width of a rotor's relative thrust factor
+    mass_estimate_error : half-width of the flight controller's relative mass error
+    inertia_estimate_error : half-width of the relative error of each principal inertia
+    command_delay_ticks : servo command latency [250 Hz control ticks]
+    gust_sigma_m_s : horizontal wind std per axis [m/s] (0: no wind)
+    """
+
+    name: str
+    zero_offset_tol_rad: float = 0.0
+    backlash_rad: float = 0.0
+    link_length_tol_m: float = 0.0
+    foot_tip_tol_m: float = 0.0
+    mounting_angle_tol_rad: float = 0.0
+    battery_placement_tol_m: float = 0.0
+    foot_friction_range: tuple[float, float] = (1.0, 1.0)
+    stance_roll_rad: float = 0.0
+    servo_supply_v: float = SERVO_SUPPLY_V
+    motor_time_constant_s: float = 0.0
+    thrust_spread: float = 0.0
+    mass_estimate_error: float = 0.0
+    inertia_estimate_error: float = 0.0
+    command_delay_ticks: int = 0
+    gust_sigma_m_s: float = 0.0
+
+    @property
+    def tibia_tip_tol_m(self) -> float:
+        """Effective tibia length tolerance, link plus foot tip [m]."""
+        return self.link_length_tol_m + self.foot_tip_tol_m
+
+    @property
+    def wind(self) -> bool:
+        """Whether the level blows wind."""
+        return self.gust_sigma_m_s > 0.0
+
+
+PROFILE_NONE = DisturbanceProfile("none")
+"""The ideal robot: no tolerance, no slip, no latency, no wind."""
+
+PROFILE_DEFAULT = DisturbanceProfile(
+    "default",
+    zero_offset_tol_rad=ZERO_OFFSET_TOL_RAD,
+    backlash_rad=SERVO_BACKLASH_RAD,
+    link_length_tol_m=LINK_LENGTH_TOL_M,
+    foot_tip_tol_m=FOOT_TIP_TOL_M,
+    mounting_angle_tol_rad=MOUNTING_ANGLE_TOL_RAD,
+    battery_placement_tol_m=BATTERY_PLACEMENT_TOL_M,
+    foot_friction_range=FOOT_FRICTION_RANGE,
+    stance_roll_rad=STANCE_ROLL_RAD,
+    motor_time_constant_s=MOTOR_TIME_CONSTANT_S,
+    thrust_spread=THRUST_SPREAD,
+    mass_estimate_error=MASS_ESTIMATE_ERROR,
+    inertia_estimate_error=INERTIA_ESTIMATE_ERROR,
+    command_delay_ticks=COMMAND_DELAY_TICKS,
+)
+"""The nominal robot: the tolerance classes above, calibrated zeros, a tuned bus, no wind."""
+
+PROFILE_ROUGH = DisturbanceProfile(
+    "rough",
+    zero_offset_tol_rad=ZERO_OFFSET_TOL_ROUGH_RAD,
+    backlash_rad=2.0 * SERVO_BACKLASH_RAD,
+    link_length_tol_m=LINK_LENGTH_TOL_ROUGH_M,
+    foot_tip_tol_m=FOOT_TIP_TOL_ROUGH_M,
+    mounting_angle_tol_rad=MOUNTING_ANGLE_TOL_ROUGH_RAD,
+    battery_placement_tol_m=BATTERY_PLACEMENT_TOL_ROUGH_M,
+    foot_friction_range=FOOT_FRICTION_RANGE_ROUGH,
+    stance_roll_rad=STANCE_ROLL_ROUGH_RAD,
+    servo_supply_v=12.0,
+    motor_time_constant_s=MOTOR_TIME_CONSTANT_ROUGH_S,
+    thrust_spread=THRUST_SPREAD_ROUGH,
+    mass_estimate_error=MASS_ESTIMATE_ERROR_ROUGH,
+    inertia_estimate_error=INERTIA_ESTIMATE_ERROR_ROUGH,
+    command_delay_ticks=COMMAND_DELAY_TICKS_ROUGH,
+    gust_sigma_m_s=GUST_SIGMA_ROUGH_M_S,
+)
+"""Each tolerance's documented worst case: coarse classes, a worn gear train (backlash
+doubled), the servos on 12 V, an untuned bus, slow rotors, a light breeze."""
