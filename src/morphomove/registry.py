@@ -109,6 +109,12 @@ class Registry(Generic[T]):
         self._descriptions[name] = " ".join(description.split()) or self._descriptions.get(name, "")
         self._sources[name] = entry if isinstance(entry, str) else _source_of(entry)
 
+    def unregister(self, name: str) -> None:
+        """Forget ``name`` (a test's or a plug-in's own entry); an unknown name is no error."""
+        self._entries.pop(name, None)
+        self._descriptions.pop(name, None)
+        self._sources.pop(name, None)
+
     def copy(self) -> Registry[T]:
         """A registry with the same entries (a test registers into it and puts it back)."""
         out: Registry[T] = Registry(self.role, self.key, ordered=self.ordered, index=False)

@@ -316,12 +316,11 @@ def test_yaml_12_floats_without_a_dot_are_numbers(tmp_path):
 
 
 def test_schema_solvers_are_the_mpc_solvers():
-    from typing import get_args
-
+    from morphomove import roles
     from morphomove.control.mpc import SUPPORTED_SOLVERS
-    from morphomove.world.schema import QPSolver
 
-    assert get_args(QPSolver) == SUPPORTED_SOLVERS
+    assert tuple(roles.QP_SOLVERS.names()) == SUPPORTED_SOLVERS
+    assert SUPPORTED_SOLVERS[0] == "daqp"  # the default comes first
 
 
 def test_replace_changes_one_key_and_validates_again(tmp_path):

@@ -204,3 +204,51 @@ def test_line_table_is_the_same_with_libyaml_and_pure_python():
     ]
     assert tables[0] == tables[1]
     assert tables[0]["world.resolution_m"] == 4 and tables[0]["world.obstacles.0.box.max"] == 6
+
+
+NAMED_KEYS = [
+    ("planner", "objective", "energi", "unknown planner 'energi'", "did you mean 'energy'?"),
+    ("planner", "flight", "rrt-conect", "unknown flight planner 'rrt-conect'", "'rrt-connect'?"),
+    ("controller", "solver", "daq", "unknown QP solver 'daq'", "did you mean 'daqp'?"),
+    ("controller", "flight", "cascade", "unknown flight controller 'cascade'", "'cascaded'?"),
+    ("simulator", "sensor", "mocapp", "unknown sensor 'mocapp'", "did you mean 'mocap'?"),
+    ("simulator", "disturbance", "rugh", "unknown disturbance profile 'rugh'", "'rough'?"),
+]
+
+
+@pytest.mark.parametrize(("section", "key", "value", "unknown", "hint"), NAMED_KEYS)
+def test_a_name_is_checked_against_its_registry_with_its_line(
+    tmp_path, section, key, value, unknown, hint
+):
+    from morphomove.world.scenario import load_scenario
+
+    text = (
+        "world:\n  size_m: [4.0, 2.0, 2.0]\n  resolution_m: 0.1\n"
+        "start: [0.5, 1.0, 0.0]\ngoal: [3.5, 1.0, 0.0]\n"
+        f"{section}:\n  {key}: {value}\n"
+    )
+    path = tmp_path / "named.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.key == f"{section}.{key}"
+    message = str(info.value)
+    assert unknown + ": known are " in message
+    assert hint in message
+    assert message.endswith("(line 7)")
+
+
+def test_a_name_registered_before_loading_is_accepted():
+    from morphomove import roles
+    from morphomove.world.scenario import load_scenario
+
+    base = load_scenario("paper-barrier")
+    with pytest.raises(ScenarioError, match="unknown sensor 'laser'"):
+        base.replace(simulator={"sensor": "laser"})
+    roles.SENSORS.register("laser", "tests.nowhere:Laser", "a laser tracker")
+    try:
+        scenario = base.replace(simulator={"sensor": "laser"})
+    finally:
+        roles.SENSORS.unregister("laser")
+    assert scenario.spec.simulator.sensor == "laser"
+    assert "laser" not in roles.SENSORS

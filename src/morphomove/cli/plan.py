@@ -95,18 +95,12 @@ def clearance_float(text: str) -> float:
 
 
 def flight_planner(text: str) -> str:
-    """argparse ``type`` of ``--flight``: a value of ``planner.flight`` (the schema's choices);
-    else exit 2 naming the option."""
-    from typing import get_args
+    """argparse ``type`` of ``--flight``: a flight planner (``roles.FLIGHT_PLANNERS``, what
+    ``planner.flight`` accepts); else exit 2 naming the option."""
+    from morphomove import roles
+    from morphomove.cli.options import registered_in
 
-    from morphomove.world.schema import PlannerSpec
-
-    names = list(get_args(PlannerSpec.model_fields["flight"].annotation))
-    if text not in names:
-        raise argparse.ArgumentTypeError(
-            f"unknown flight planner {text!r}; choose one of {', '.join(names)}"
-        )
-    return text
+    return registered_in(roles.FLIGHT_PLANNERS, text)
 
 
 def summary(name: str, plan: Any) -> str:

@@ -7,6 +7,13 @@ here; the CLI never repeats them.
 Sections: ``name``, ``description``, ``world`` (size, resolution, obstacles), ``start``,
 ``goal``, ``planner``, ``robot`` (overrides of :class:`~morphomove.robot.MorphoGearParams`),
 ``controller`` (MPC settings), ``simulator`` (the plant's sensor and disturbance level).
+
+A key that names an implementation (``planner.objective``, ``planner.flight``,
+``controller.solver``, ``controller.flight``, ``simulator.sensor``, ``simulator.disturbance``)
+is a string checked against its role's registry in :mod:`morphomove.roles` at validation time,
+importing no implementation: an unknown name is refused with the one unknown-name message
+(:func:`morphomove.registry.unknown_name_message`), on its key and its line in the file, and a
+name registered before the file is loaded is accepted.
 """
 
 from __future__ import annotations
@@ -16,6 +23,8 @@ from typing import Annotated, Any, Literal, get_args
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from morphomove import roles
+from morphomove.registry import Registry
 from morphomove.robot import ParamRange
 
 # Every number has a physical range (documented beside it: why that range). A value outside
@@ -152,11 +161,38 @@ Text = Annotated[str, AfterValidator(_encodable)]
 """A string that can be printed and written (the YAML loader refuses other text already; this
 covers scenarios built in code)."""
 
-PlannerName = Annotated[str, Field(strict=True, min_length=1), AfterValidator(_encodable)]
-"""A planner's registered name. Checked against the planner registry when it is looked up
-(:func:`morphomove.planning.base.get_planner`, an error on key ``planner.objective`` naming the
-choices), not here: the registry lives in the planning layer, above the world, and any planner
-registered with :func:`~morphomove.planning.base.register_planner` is accepted."""
+
+def _registered_in(registry: Registry[Any]) -> AfterValidator:
+    """A validator refusing a name ``registry`` does not have, with its unknown-name message
+    (the key and the line are added where the schema's problems are reported,
+    :func:`morphomove.world.problems.schema_problems`); imports no implementation."""
+
+    def check(name: str) -> str:
+        if name not in registry:
+            raise ValueError(registry.unknown(name))
+        return name
+
+    return AfterValidator(check)
+
+
+_NAME = Field(strict=True, min_length=1)
+"""A name is a non-empty string, never a number or a boolean."""
+_PRINTABLE = AfterValidator(_encodable)
+
+PlannerName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.PLANNERS)]
+"""``planner.objective``: a name of ``roles.PLANNERS`` (any planner registered with
+:func:`~morphomove.planning.base.register_planner` before the file is loaded)."""
+FlightPlannerName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.FLIGHT_PLANNERS)]
+"""``planner.flight``: a name of ``roles.FLIGHT_PLANNERS``."""
+QPSolverName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.QP_SOLVERS)]
+"""``controller.solver``: a name of ``roles.QP_SOLVERS`` (CasADi ``conic`` plugins), checked
+here so a misspelt plugin never reaches CasADi's plugin loader."""
+FlightControllerName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.FLIGHT_CONTROLLERS)]
+"""``controller.flight``: a name of ``roles.FLIGHT_CONTROLLERS``."""
+SensorName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.SENSORS)]
+"""``simulator.sensor``: a name of ``roles.SENSORS``."""
+DisturbanceName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.DISTURBANCES)]
+"""``simulator.disturbance``: a name of ``roles.DISTURBANCES``."""
 
 
 FLIGHT_TIME_RANGE_S = ParamRange(0.001, 600.0, "s", "1 ms to a 10 min budget per flight leg")
@@ -179,10 +215,10 @@ class PlannerSpec(_Model):
     sensor_range_m: SensorRange = 1.5
     """Range at which hidden obstacles are revealed during a replanning mission [m],
     :data:`SENSOR_RANGE_M`."""
-    flight: Literal["astar", "rrt-connect", "rrtstar", "informed-rrtstar", "bitstar"] = "astar"
+    flight: FlightPlannerName = "astar"
     """How Algorithm 1 plans its flight legs (``paper`` objective): ``astar``, 3D A* on the
-    voxel grid, or an OMPL planner against the exact boxes
-    (:mod:`morphomove.planning.flight`, needs ``pip install morphomove[aerial]``)."""
+    voxel grid, an OMPL planner against the exact boxes (:mod:`morphomove.planning.flight`,
+    needs ``pip install morphomove[aerial]``), or any registered flight planner."""
     flight_time_s: Annotated[
         float, Field(strict=True, allow_inf_nan=False, gt=0.0), _within(FLIGHT_TIME_RANGE_S)
     ] = 0.5
@@ -190,10 +226,6 @@ class PlannerSpec(_Model):
     flight_seed: Annotated[int, Field(strict=True, gt=0), _within(FLIGHT_SEED_RANGE)] = 1
     """Seed of OMPL's random number generator for the flight legs, :data:`FLIGHT_SEED_RANGE`."""
 
-
-QPSolver = Literal["daqp", "qpoases", "osqp", "qrqp", "highs"]
-"""CasADi ``conic`` plugins accepted for the MPC (:data:`morphomove.control.mpc.SUPPORTED_SOLVERS`,
-kept equal by a test). Checked here so a misspelt name never reaches CasADi's plugin loader."""
 
 MIN_HORIZON = 2
 """The follower applies two sub-steps (one per diagonal pair) per gait cycle, as the paper does;
@@ -227,8 +259,8 @@ class ControllerSpec(_Model):
     :data:`STEP_RANGE_M`."""
     penalise: Literal["cycle_end", "all"] = "cycle_end"
     """Which predicted positions the MPC cost penalises (:mod:`morphomove.control.mpc`)."""
-    solver: QPSolver = "daqp"
-    """CasADi ``conic`` plugin for the MPC's QP."""
+    solver: QPSolverName = "daqp"
+    """CasADi ``conic`` plugin for the MPC's QP (``roles.QP_SOLVERS``)."""
     on_failure: Literal["raise", "hold"] = "raise"
     """A failed MPC solve ends the walk (``raise``) or holds still (``hold``)."""
     step_length_m: StepLength | None = None
@@ -237,11 +269,9 @@ class ControllerSpec(_Model):
     energy model. At least :data:`STEP_RANGE_M`."""
     goal_tolerance_m: Tolerance = 0.05
     """Distance from the goal that counts as reached [m], :data:`TOLERANCE_RANGE_M`."""
-    flight_controller: Annotated[str, Field(strict=True, min_length=1, alias="flight")] = "cascaded"
+    flight_controller: Annotated[FlightControllerName, Field(alias="flight")] = "cascaded"
     """``controller.flight``: the flight controller of the plant's flights, a name of
-    :func:`morphomove.control.base.flight_controller_names` (``cascaded``, ``mpc``). The
-    registry lives above this layer, so the name is checked where the plant is built
-    (:func:`morphomove.sim.registry.make_plant`, key ``controller.flight``, exit 2). The file's
+    ``roles.FLIGHT_CONTROLLERS`` (``cascaded``, ``mpc``, or any registered one). The file's
     key is ``flight``; the attribute is ``flight_controller`` because
     :meth:`~morphomove.world.scenario.Scenario.replace` takes every section's keys by their
     attribute's name, and ``flight`` is ``planner.flight`` there."""
@@ -261,13 +291,6 @@ class ControllerSpec(_Model):
         return value
 
 
-SensorName = Annotated[str, Field(strict=True, min_length=1), AfterValidator(_encodable)]
-"""A sensor's registered name (``ideal``, ``mocap``, ``onboard``). Checked against the sensor
-registry when the plant is built (:func:`morphomove.sim.sensors.make_sensor`, an error on key
-``simulator.sensor`` naming the choices), not here: the registry lives in the sim layer, above
-the world."""
-
-
 class SimulatorSpec(_Model):
     """``simulator:``: how the plant senses and disturbs the robot (the CLI's ``--sensor`` and
     ``--disturbance`` override it)."""
@@ -276,9 +299,9 @@ class SimulatorSpec(_Model):
     """What the robot measures of itself (:mod:`morphomove.sim.sensors`): ``ideal`` (the
     simulator's truth), ``mocap`` (a motion-capture lab: the default) or ``onboard`` (IMU and
     leg odometry), or any registered name."""
-    disturbance: Literal["none", "default", "rough"] = "default"
-    """Level of the plant's disturbances (foot slip, perturbed friction and start pose):
-    ``none`` (ideal stepping), ``default`` or ``rough``."""
+    disturbance: DisturbanceName = "default"
+    """Level of the plant's disturbances (``roles.DISTURBANCES``: foot slip, perturbed friction
+    and start pose): ``none`` (ideal stepping), ``default`` or ``rough``."""
 
 
 class ScenarioSpec(_Model):
