@@ -127,3 +127,85 @@ def test_every_registry_is_in_the_index_but_a_copy_is_not():
 def test_an_empty_name_is_refused():
     with pytest.raises(ValueError, match="non-empty name"):
         Registry("n", None, index=False).register("", 1)
+
+
+def test_the_disturbance_profiles_are_the_hardware_levels():
+    from morphomove import roles
+    from morphomove.sim import hardware as hw
+
+    assert hw.LEVELS == ("none", "default", "rough") == tuple(roles.DISTURBANCES.names())
+    profiles = [roles.DISTURBANCES.get(name) for name in hw.LEVELS]
+    assert [p.name for p in profiles] == list(hw.LEVELS)
+    none, default, rough = profiles
+    assert none.tibia_tip_tol_m == 0.0 and none.command_delay_ticks == 0 and not none.wind
+    assert default.tibia_tip_tol_m == hw.TIBIA_TIP_TOL_M
+    assert default.zero_offset_tol_rad == hw.ZERO_OFFSET_TOL_RAD
+    assert default.command_delay_ticks == hw.COMMAND_DELAY_TICKS and not default.wind
+    assert rough.tibia_tip_tol_m == hw.TIBIA_TIP_TOL_ROUGH_M
+    assert rough.backlash_rad == 2.0 * hw.SERVO_BACKLASH_RAD
+    assert rough.foot_friction_range == hw.FOOT_FRICTION_RANGE_ROUGH
+    assert rough.command_delay_ticks == hw.COMMAND_DELAY_TICKS_ROUGH and rough.wind
+
+
+def test_the_servo_model_is_the_datasheet_constants():
+    from morphomove import roles
+    from morphomove.sim import hardware as hw
+
+    servo = roles.SERVOS.get("xm540-w270")
+    assert servo is hw.XM540_W270
+    assert servo.stall_torque_nm == hw.SERVO_STALL_TORQUE_NM
+    assert servo.encoder_pulse_rad == hw.ENCODER_PULSE_RAD
+    assert servo.position_gain_nm_rad(servo.position_p_gain_tuned) == hw.SERVO_TUNED_KP_NM_RAD
+    for speed in (0.0, 1.0, 5.0):
+        assert servo.torque_limit_nm(speed) == hw.servo_torque_limit_nm(speed)
+
+
+def test_an_unknown_disturbance_is_the_one_message():
+    from morphomove.robot import DEFAULT_PARAMS
+    from morphomove.sim.registry import make_plant
+
+    with pytest.raises(ScenarioError) as info:
+        make_plant("kinematic", DEFAULT_PARAMS, seed=0, disturbance="rugh")
+    assert info.value.key == "disturbance"
+    assert "unknown disturbance profile 'rugh': known are none, default, rough" in str(info.value)
+    assert "did you mean 'rough'?" in str(info.value)
+
+
+def test_an_exporter_registered_from_outside_is_an_export_model_option(tmp_path, capsys):
+    from morphomove import roles
+    from morphomove.cli import main
+
+    def export_names(params, boxes, world_size_m):
+        return f"boxes {len(boxes)} world {list(world_size_m)}\n"
+
+    roles.EXPORTERS.register("names", export_names, "the box count and world size")
+    try:
+        out = tmp_path / "model.txt"
+        assert main(["export-model", "paper-barrier", "--names", str(out)]) == 0
+    finally:
+        roles.EXPORTERS.unregister("names")
+    assert out.read_text().startswith("boxes 1 world [8.0, 4.0, 3.0]")
+    assert capsys.readouterr().out.strip() == f"wrote {out}"
+    assert main(["export-model", "paper-barrier"]) == 2
+    assert "give at least one output: --mjcf, --urdf" in capsys.readouterr().err
+
+
+def test_the_built_in_exporters_and_recorder_resolve():
+    from morphomove import roles
+    from morphomove.record.exporters import export_mjcf, export_urdf
+    from morphomove.record.recorder import MissionRecorder
+
+    assert roles.EXPORTERS.get("urdf") is export_urdf
+    assert roles.EXPORTERS.get("mjcf") is export_mjcf
+    recorder = roles.RECORDERS.get("rosbag2-mcap")
+    assert recorder.name == "rosbag2-mcap" and recorder.storage == "mcap"
+    assert isinstance(recorder.open(), MissionRecorder)
+
+
+def test_every_lazy_built_in_of_the_catalog_layer_resolves():
+    from morphomove import roles
+
+    for registry in (roles.QP_SOLVERS, roles.DISTURBANCES, roles.SERVOS, roles.PLANTS):
+        for name in registry.names():
+            assert registry.get(name) is not None, (registry.role, name)
+    assert roles.QP_SOLVERS.get("daqp").plugin == "daqp"
