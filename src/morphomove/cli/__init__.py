@@ -189,8 +189,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The top-level parser with every available sub-command registered, or only
-    ``command``'s when it names one (the others' modules are then not imported: a command
-    starts 40 ms sooner; help and usage errors of the top level list them all)."""
+    ``command``'s when it names one (the others' modules are then not imported, so a command
+    starts sooner; help and usage errors of the top level list them all)."""
     parser = _Parser(
         prog="morphomove",
         description="Plan, follow and simulate walk/fly missions for the MorphoGear robot.",
@@ -235,10 +235,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _quick_exit() -> None:
-    """Let the command's process end in milliseconds: the objects alive now (the imported
-    libraries, mostly) are frozen out of the garbage collector, so the interpreter's last
-    collections at exit do not traverse them (measured: 0.14 s -> 0.03 s after a sweep's
-    imports). Exit handlers and finalizers still run; every output is already closed."""
+    """Let the command's process end quickly: the objects alive now (the imported libraries,
+    mostly) are frozen out of the garbage collector, so the interpreter's last collections at
+    exit do not traverse them. Exit handlers and finalizers still run; every output is already
+    closed."""
     sys.stdout.flush()
     sys.stderr.flush()
     gc.freeze()

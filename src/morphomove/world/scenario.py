@@ -443,7 +443,7 @@ def load_scenario(source: str | Path) -> Scenario:
     over the nodes (nesting, keys, text, aliases), built into Python values (a plain list of
     obstacle boxes in one go; :func:`~morphomove.world.safe_yaml.read_yaml`) and
     validated (:func:`parse_scenario`), with Python's cyclic garbage collector paused
-    (:func:`collector_paused`): a world of 100,000 boxes loads in a few seconds.
+    (:func:`collector_paused`), so a world of many boxes loads in one pass over its nodes.
 
     Raises
     ------
