@@ -38,3 +38,17 @@ def test_a_mission_through_the_facade() -> None:
 
 def test_all_lists_exactly_the_lazy_names() -> None:
     assert sorted(morphomove.__all__) == sorted(["__version__", *morphomove._EXPORTS])
+
+
+def test_the_registry_helpers_are_public_and_light():
+    import morphomove
+    from morphomove import roles
+
+    assert morphomove.Registry is type(roles.SENSORS)
+    assert morphomove.unknown_name_message("sensor", "x", ["ideal"]) == (
+        "unknown sensor 'x': known are ideal"
+    )
+    declared = morphomove.plant_declares("twin")
+    assert isinstance(declared, morphomove.PlantCapabilities)
+    assert declared.physics and declared.flight
+    assert not morphomove.plant_declares("kinematic").physics

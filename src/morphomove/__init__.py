@@ -13,7 +13,8 @@ flight controller) -> plant -> result. The names below are the public API::
     result.plot().savefig("mission.png")
 
 Names are resolved on first use (:pep:`562`), so ``import morphomove`` stays cheap and loads
-numba, CasADi or MuJoCo only when a name that needs them is used.
+numba, CasADi or MuJoCo only when a name that needs them is used. Every role's registry is in
+:mod:`morphomove.roles`; ``morphomove list`` prints them.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ _EXPORTS: dict[str, str] = {
     "parse_scenario": "morphomove.world.scenario",
     "builtin_names": "morphomove.world.scenario",
     "MorphoGearParams": "morphomove.robot",
+    # registries (every role's: morphomove.roles)
+    "Registry": "morphomove.registry",
+    "unknown_name_message": "morphomove.registry",
     # planning
     "plan": "morphomove.planning.base",
     "Planner": "morphomove.planning.base",
@@ -61,6 +65,8 @@ _EXPORTS: dict[str, str] = {
     "make_plant": "morphomove.sim.registry",
     "register_plant": "morphomove.sim.registry",
     "plant_kinds": "morphomove.sim.registry",
+    "plant_declares": "morphomove.sim.registry",
+    "PlantCapabilities": "morphomove.sim.plant",
     "PoseSensor": "morphomove.sim.sensors",
     "register_sensor": "morphomove.sim.sensors",
     "sensor_names": "morphomove.sim.sensors",
@@ -99,10 +105,12 @@ __all__ = [
     "Planner",
     "PlanningProblem",
     "Plant",
+    "PlantCapabilities",
     "PlantFailure",
     "PoseMeasurement",
     "PoseSensor",
     "RangeObstacleSensor",
+    "Registry",
     "Scenario",
     "ScenarioError",
     "Segment",
@@ -118,6 +126,7 @@ __all__ = [
     "parse_scenario",
     "plan",
     "planner_names",
+    "plant_declares",
     "plant_kinds",
     "register_estimator",
     "register_flight_controller",
@@ -128,6 +137,7 @@ __all__ = [
     "run_experiment",
     "run_mission",
     "sensor_names",
+    "unknown_name_message",
     "validate_plan",
     "walk_controller_names",
 ]
@@ -181,9 +191,10 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, eagerly
     )
     from morphomove.planning.plan import Mode, Plan, Segment
     from morphomove.planning.validate import validate_plan
+    from morphomove.registry import Registry, unknown_name_message
     from morphomove.robot import MorphoGearParams
-    from morphomove.sim.plant import Plant, PlantFailure
-    from morphomove.sim.registry import make_plant, plant_kinds, register_plant
+    from morphomove.sim.plant import Plant, PlantCapabilities, PlantFailure
+    from morphomove.sim.registry import make_plant, plant_declares, plant_kinds, register_plant
     from morphomove.sim.sensors import PoseSensor, register_sensor, sensor_names
     from morphomove.status import ExitStatus
     from morphomove.world.scenario import Scenario, builtin_names, load_scenario, parse_scenario
