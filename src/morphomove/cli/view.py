@@ -1,4 +1,5 @@
-"""``morphomove view [SCENARIO]``: open MuJoCo's interactive viewer on the scenario's twin.
+"""``morphomove view [SCENARIO] [--sim KIND]``: open MuJoCo's interactive viewer on the
+scenario's twin (or another registered plant that declares ``renders``).
 
 The twin model of the scenario (its obstacles as static boxes, its world size as the floor; the
 same model ``mission --sim twin`` runs) with the robot standing at the scenario's start, in
@@ -15,7 +16,7 @@ import os
 import sys
 from typing import Any
 
-from morphomove.cli import add_scenario_argument
+from morphomove.cli import add_scenario_argument, plant_kind
 
 DEFAULT_SCENARIO = "paper-barrier"
 
@@ -31,6 +32,12 @@ def register(sub: Any) -> None:
         description="Show the scenario's MuJoCo twin, the robot at the start, in a live window.",
     )
     add_scenario_argument(p, DEFAULT_SCENARIO)
+    p.add_argument(
+        "--sim",
+        type=plant_kind,
+        default=None,
+        help="a simulator that renders (default: the first registered one, the twin)",
+    )
     p.set_defaults(func=run)
 
 
@@ -39,19 +46,44 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def rendering_kind(kind: str | None) -> str:
+    """``kind``, or the first registered plant kind that declares ``renders``.
+
+    Raises
+    ------
+    ScenarioError
+        On ``--sim`` for a kind that does not render (exit 2).
+    """
+    from morphomove.errors import ScenarioError
+    from morphomove.sim.registry import plant_declares, plant_kinds_with
+
+    renders = plant_kinds_with(renders=True)
+    if kind is None and renders:
+        return renders[0]
+    if kind is None or not plant_declares(kind).renders:
+        offered = ", ".join(renders) or "none is registered"
+        raise ScenarioError(
+            f"the {kind} simulator does not render a scene; ones that do: {offered}", "--sim"
+        )
+    return kind
+
+
 def run(args: argparse.Namespace) -> int:
-    """Load the scenario, build its twin, stand the robot at the start, launch the viewer."""
+    """Load the scenario, build a rendering plant of it (from the plant registry), stand the
+    robot at the start, launch the viewer."""
+    from morphomove.sim.registry import make_plant
     from morphomove.world.scenario import load_scenario
 
+    kind = rendering_kind(args.sim)
     scenario = load_scenario(args.scenario)  # a bad scenario is exit 2, display or not
     if not has_display():
         print(NO_DISPLAY, file=sys.stderr)
         return 1
     import numpy as np
 
-    from morphomove.sim.twin import make_twin_plant
-
-    plant: Any = make_twin_plant(scenario.params, seed=0, disturbance="none", scenario=scenario)
+    plant: Any = make_plant(
+        kind, scenario.params, seed=0, disturbance="none", sensor="ideal", scenario=scenario
+    )
     plant.reset(np.asarray(scenario.start, dtype=float), 0.0)
     import mujoco.viewer
 
