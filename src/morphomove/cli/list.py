@@ -1,11 +1,13 @@
 """``morphomove list [ROLE] [--json [OUT]]``: every registered name of every role, described.
 
-Reads the registries of :mod:`morphomove.roles` alone (:meth:`Registry.entries
-<morphomove.registry.Registry.entries>`): the built-ins are named there by
-``"module:attribute"``, so listing them imports none of their modules (no CasADi, numba,
-MuJoCo, OMPL, matplotlib or rosbags). ``ROLE`` is a role's name with spaces, dashes or
-underscores, singular or plural (``flight-planner``, ``walk_controllers``), or its scenario
-key (``planner.flight``); an unknown one is exit 2 with the one unknown-name message.
+Reads the registries of :mod:`morphomove.roles` (:meth:`Registry.entries
+<morphomove.registry.Registry.entries>`) after importing the light role modules
+(:data:`ROLE_MODULES`), so the names a role module registers itself are there too; the
+built-ins are named by ``"module:attribute"``, so listing them imports none of their modules
+(no CasADi, numba, MuJoCo, OMPL, matplotlib or rosbags). ``ROLE`` is a role's name with
+spaces, dashes or underscores, singular or plural (``flight-planner``, ``walk_controllers``),
+or its scenario key (``planner.flight``); an unknown one is exit 2 with the one unknown-name
+message.
 
 JSON (``--json``: to standard output; ``--json OUT``: to that file)::
 
@@ -17,6 +19,7 @@ JSON (``--json``: to standard output; ``--json OUT``: to that file)::
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 from typing import Any
 
@@ -26,6 +29,28 @@ from morphomove.registry import Registry, unknown_name_message
 
 SCHEMA_VERSION = 1
 """Version of the ``--json`` layout above."""
+
+ROLE_MODULES = (
+    "morphomove.control.base",
+    "morphomove.control.estimation",
+    "morphomove.sim.registry",
+    "morphomove.sim.sensors",
+    "morphomove.batch.kinds",
+    "morphomove.batch.backends",
+    "morphomove.mission.experiment_role",
+)
+"""The role modules imported before listing: light protocol modules, some of which register
+names themselves (a module that does not exist yet is skipped)."""
+
+
+def load_role_modules() -> None:
+    """Import :data:`ROLE_MODULES` (each once; a missing one is skipped)."""
+    for name in ROLE_MODULES:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name != name:
+                raise
 
 
 def _spelling(text: str) -> str:
@@ -54,6 +79,7 @@ def find_role(name: str) -> Registry[Any]:
 def catalog(role: str | None = None) -> dict[str, list[dict[str, str]]]:
     """``{role: [{"name", "description", "source"}, ...]}`` of every role, or of ``role`` alone
     (:func:`find_role`), in :data:`morphomove.roles.ROLES` order; imports no implementation."""
+    load_role_modules()
     chosen = roles.ROLES if role is None else (find_role(role),)
     return {
         r.role: [
