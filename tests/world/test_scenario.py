@@ -283,7 +283,7 @@ def test_unreadable_file(tmp_path):
 def test_directory_and_unknown_name(tmp_path):
     with pytest.raises(ScenarioError, match="not a file"):
         load_scenario(str(tmp_path))
-    with pytest.raises(ScenarioError, match=r"built-ins: .*paper-barrier"):
+    with pytest.raises(ScenarioError, match=r"unknown built-in scenario .*: known are .*barrier"):
         load_scenario("no-such-scenario")
 
 

@@ -108,7 +108,8 @@ def test_unknown_builtin_name_suggests_the_close_one():
     assert "did you mean 'paper-barrier'?" in str(info.value)
     with pytest.raises(ScenarioError) as info:
         load_scenario("zzzz")
-    assert "did you mean" not in str(info.value) and "built-ins:" in str(info.value)
+    assert "did you mean" not in str(info.value)
+    assert "unknown built-in scenario 'zzzz': known are " in str(info.value)
 
 
 def test_shown_values_are_short():

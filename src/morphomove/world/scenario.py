@@ -23,7 +23,6 @@ into one message of bounded length, however large or deeply aliased the input).
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from functools import cached_property
 from importlib import resources
@@ -34,6 +33,7 @@ import yaml
 from pydantic import ValidationError
 
 from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
+from morphomove.registry import unknown_name_message
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
 from morphomove.world.problems import (
@@ -250,11 +250,9 @@ def _read_source(source: str | Path) -> tuple[str, str]:
         return text, name
     if path.exists():
         raise ScenarioError(f"{shown(str(path))} is not a file")
-    close = difflib.get_close_matches(name, builtin_names(), n=1)
-    hint = f"did you mean {close[0]!r}? " if close else ""
     raise ScenarioError(
-        f"{shown(name)} is neither a scenario file nor a built-in scenario; "
-        f"{hint}built-ins: {', '.join(builtin_names())}"
+        f"no scenario file {shown(name)}, and "
+        + unknown_name_message("built-in scenario", name, builtin_names())
     )
 
 
