@@ -314,7 +314,9 @@ def test_nesting_at_the_limit_loads_as_far_as_the_schema(tmp_path, loader):
 
 def test_every_builtin_loads_with_both_loaders(loader):
     for name in builtin_names():
-        load_scenario(name)
+        scenario = load_scenario(name)
+        assert scenario.name == name
+        assert scenario.spec.world.resolution_m > 0
 
 
 def test_text_without_a_utf8_form_is_refused_in_a_scenario_built_in_code():

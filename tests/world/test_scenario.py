@@ -324,13 +324,13 @@ def test_schema_solvers_are_the_mpc_solvers():
 
 
 def test_replace_changes_one_key_and_validates_again(tmp_path):
-    from morphomove.world.scenario import _SECTION_OF
+    from morphomove.world.scenario import SECTION_KEYS
     from morphomove.world.schema import ControllerSpec, PlannerSpec, ScenarioSpec, WorldSpec
 
     # every section key has one section, and none shadows a top-level key
     sizes = [len(m.model_fields) for m in (WorldSpec, PlannerSpec, ControllerSpec)]
-    assert len(_SECTION_OF) == sum(sizes)
-    assert not set(_SECTION_OF) & set(ScenarioSpec.model_fields)
+    assert len(SECTION_KEYS) == sum(sizes)
+    assert not set(SECTION_KEYS) & set(ScenarioSpec.model_fields)
 
     path = tmp_path / "tiny.yaml"
     path.write_text(GOOD)

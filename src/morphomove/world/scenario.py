@@ -184,13 +184,13 @@ class Scenario:
         for key, value in changes.items():
             if key in ScenarioSpec.model_fields:
                 data[key] = value
-            elif key in _SECTION_OF:
-                section, file_key = _SECTION_OF[key]
+            elif key in SECTION_KEYS:
+                section, file_key = SECTION_KEYS[key]
                 data.setdefault(section, {})[file_key] = value
             else:
                 raise TypeError(
                     f"{key!r} is no scenario key; use one of "
-                    f"{', '.join(sorted([*ScenarioSpec.model_fields, *_SECTION_OF]))}"
+                    f"{', '.join(sorted([*ScenarioSpec.model_fields, *SECTION_KEYS]))}"
                 )
         return parse_scenario(data, self.source)
 
@@ -206,7 +206,7 @@ class Scenario:
         )
 
 
-_SECTION_OF: dict[str, tuple[str, str]] = {
+SECTION_KEYS: dict[str, tuple[str, str]] = {
     name: (section, field.alias or name)
     for section, model in (
         ("world", WorldSpec),
