@@ -178,12 +178,9 @@ def test_an_exporter_registered_from_outside_is_an_export_model_option(tmp_path,
     def export_names(params, boxes, world_size_m):
         return f"boxes {len(boxes)} world {list(world_size_m)}\n"
 
-    roles.EXPORTERS.register("names", export_names, "the box count and world size")
-    try:
-        out = tmp_path / "model.txt"
+    out = tmp_path / "model.txt"
+    with roles.EXPORTERS.registered("names", export_names, "the box count and world size"):
         assert main(["export-model", "paper-barrier", "--names", str(out)]) == 0
-    finally:
-        roles.EXPORTERS.unregister("names")
     assert out.read_text().startswith("boxes 1 world [8.0, 4.0, 3.0]")
     assert capsys.readouterr().out.strip() == f"wrote {out}"
     assert main(["export-model", "paper-barrier"]) == 2
@@ -209,3 +206,27 @@ def test_every_lazy_built_in_of_the_catalog_layer_resolves():
         for name in registry.names():
             assert registry.get(name) is not None, (registry.role, name)
     assert roles.QP_SOLVERS.get("daqp").plugin == "daqp"
+
+
+def test_registered_adds_a_name_for_a_block_and_restores_the_registry():
+    reg: Registry[int] = Registry(
+        "gizmo", "gizmo", {"a": 1}, descriptions={"a": "one"}, index=False
+    )
+    with reg.registered("b", 2, "two"):
+        assert reg.names() == ["a", "b"] and reg.get("b") == 2
+        assert reg.describe("b") == "two"
+    assert reg.names() == ["a"]
+    with reg.registered("a", 10, "ten"):  # replaces, then puts the earlier entry back
+        assert reg.get("a") == 10
+    assert reg.get("a") == 1 and reg.describe("a") == "one"
+    with pytest.raises(RuntimeError), reg.registered("c", 3):
+        raise RuntimeError("the block fails")
+    assert "c" not in reg
+
+
+def test_unregister_forgets_a_name():
+    reg: Registry[int] = Registry("gizmo", "gizmo", {"a": 1, "b": 2}, index=False)
+    reg.unregister("b")
+    reg.unregister("never-there")  # no error
+    assert reg.names() == ["a"]
+    assert [e.name for e in reg.entries()] == ["a"]

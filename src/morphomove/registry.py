@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import difflib
 import importlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
@@ -114,6 +115,25 @@ class Registry(Generic[T]):
         self._entries.pop(name, None)
         self._descriptions.pop(name, None)
         self._sources.pop(name, None)
+
+    @contextmanager
+    def registered(self, name: str, entry: T | str, description: str = "") -> Iterator[None]:
+        """In the block, ``name`` is ``entry`` (:meth:`register`); after it, the registry has
+        what it had before (the earlier entry of ``name``, or none). For a test that adds an
+        implementation for itself: the scenario schema and the command line check names
+        against this very registry, so a name registered here is accepted there too."""
+        before = (
+            (self._entries[name], self._descriptions[name], self._sources[name])
+            if name in self._entries
+            else None
+        )
+        self.register(name, entry, description)
+        try:
+            yield
+        finally:
+            self.unregister(name)
+            if before is not None:
+                self._entries[name], self._descriptions[name], self._sources[name] = before
 
     def copy(self) -> Registry[T]:
         """A registry with the same entries (a test registers into it and puts it back)."""

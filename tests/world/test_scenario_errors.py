@@ -246,10 +246,7 @@ def test_a_name_registered_before_loading_is_accepted():
     base = load_scenario("paper-barrier")
     with pytest.raises(ScenarioError, match="unknown sensor 'laser'"):
         base.replace(simulator={"sensor": "laser"})
-    roles.SENSORS.register("laser", "tests.nowhere:Laser", "a laser tracker")
-    try:
+    with roles.SENSORS.registered("laser", "tests.nowhere:Laser", "a laser tracker"):
         scenario = base.replace(simulator={"sensor": "laser"})
-    finally:
-        roles.SENSORS.unregister("laser")
     assert scenario.spec.simulator.sensor == "laser"
     assert "laser" not in roles.SENSORS

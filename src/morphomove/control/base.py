@@ -20,12 +20,14 @@ CLI choices and the experiments, so a new controller is one new module and one
 
     register_walk_controller("creep", lambda params, mpc_config: Creep())
 
-The built-in controllers are registered here by ``"module:attribute"``
+The built-in controllers are registered in :mod:`morphomove.roles` by ``"module:attribute"``
 (:class:`~morphomove.registry.Registry`) and imported when first built: ``mpc``
 (:mod:`morphomove.control.mpc_walker`) and ``open-loop`` (:mod:`morphomove.control.open_loop`)
 walking, ``cascaded`` (:mod:`morphomove.control.flight.cascaded`) and ``mpc``
 (:mod:`morphomove.control.flight.mpc`) flying. Listing the names imports none of them: a walk
-batch never loads the flight controllers.
+batch never loads the flight controllers. The walk MPC's settings
+(:class:`~morphomove.control.mpc_config.MPCConfig`) come from a CasADi-free module, so this
+protocol module imports no implementation.
 """
 
 from __future__ import annotations
