@@ -13,7 +13,7 @@ from morphomove.control.base import (
     walk_settings,
 )
 from morphomove.control.commands import WalkCommand
-from morphomove.errors import ScenarioError
+from morphomove.errors import ParameterError, ScenarioError
 from morphomove.mission.follower import follow_path
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.registry import make_plant
@@ -69,3 +69,16 @@ def test_an_unknown_walk_controller_is_a_scenario_error_naming_the_key():
             "nope", DEFAULT_PARAMS, walk_settings(ControllerSpec(), DEFAULT_PARAMS).mpc
         )
     assert exc.value.key == "controller"
+
+
+def test_the_mpc_settings_live_apart_from_casadi_and_are_re_exported():
+    from morphomove.control import mpc, mpc_config
+
+    assert mpc.MPCConfig is mpc_config.MPCConfig
+    assert mpc.penalised_stages is mpc_config.penalised_stages
+    assert mpc.SUPPORTED_SOLVERS == mpc_config.SUPPORTED_SOLVERS
+    with pytest.raises(ParameterError) as info:
+        mpc_config.MPCConfig(solver="daq")
+    assert info.value.key == "controller.solver"
+    assert "unknown QP solver 'daq': known are daqp, qpoases" in str(info.value)
+    assert "did you mean 'daqp'?" in str(info.value)
