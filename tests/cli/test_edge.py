@@ -144,3 +144,11 @@ def test_plan_clearance_beyond_the_inflation_range_is_refused(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "--clearance-m" in err and len(err) < 400
+
+
+def test_view_refuses_a_simulator_that_does_not_render(monkeypatch, capsys):
+    # view takes its plant from the registry, by what the plant declares, not by its name
+    monkeypatch.setenv("DISPLAY", ":99")
+    assert main(["view", "paper-barrier", "--sim", "kinematic"]) == 2
+    err = capsys.readouterr().err
+    assert "the kinematic simulator does not render a scene; ones that do: twin" in err

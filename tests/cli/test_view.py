@@ -37,12 +37,3 @@ def test_view_with_a_display_launches_the_viewer_on_the_twin(
     assert main(["view", "paper-barrier"]) == 0
     ((model, data),) = launched
     assert model.nbody > 10 and abs(data.qpos[0] - 1.0) < 0.01  # standing at the start
-
-
-def test_view_refuses_a_simulator_that_does_not_render(
-    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
-    monkeypatch.setenv("DISPLAY", ":99")
-    assert main(["view", "paper-barrier", "--sim", "kinematic"]) == 2
-    err = capsys.readouterr().err
-    assert "the kinematic simulator does not render a scene; ones that do: twin" in err
