@@ -184,7 +184,7 @@ def test_an_exporter_registered_from_outside_is_an_export_model_option(tmp_path,
     assert out.read_text().startswith("boxes 1 world [8.0, 4.0, 3.0]")
     assert capsys.readouterr().out.strip() == f"wrote {out}"
     assert main(["export-model", "paper-barrier"]) == 2
-    assert "give at least one output: --mjcf, --urdf" in capsys.readouterr().err
+    assert "give at least one output: --urdf, --mjcf" in capsys.readouterr().err
 
 
 def test_the_built_in_exporters_and_recorder_resolve():

@@ -238,6 +238,7 @@ EXPORTERS: Registry[Any] = Registry(
         "urdf": "morphomove.record.exporters:export_urdf",
         "mjcf": "morphomove.record.exporters:export_mjcf",
     },
+    ordered=True,
     descriptions={
         "urdf": "the robot as URDF (links, joints, limits, inertias)",
         "mjcf": "the twin's MuJoCo model as MJCF XML",
