@@ -30,7 +30,7 @@ def test_a_long_option_value_is_quoted_short(capsys):
         main(["mission", "--sim", "x" * 3000])
     assert info.value.code == 2
     err = capsys.readouterr().err
-    assert "unknown plant 'xxxxx" in err and "x...': known are kinematic" in err
+    assert "unknown simulator 'xxxxx" in err and "x...': known are kinematic" in err
     assert len(err.encode("utf-8")) < 1024  # argparse echoed all 3000 characters
 
 
@@ -144,3 +144,11 @@ def test_plan_clearance_beyond_the_inflation_range_is_refused(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "--clearance-m" in err and len(err) < 400
+
+
+def test_view_refuses_a_simulator_that_does_not_render(monkeypatch, capsys):
+    # view takes its plant from the registry, by what the plant declares, not by its name
+    monkeypatch.setenv("DISPLAY", ":99")
+    assert main(["view", "paper-barrier", "--sim", "kinematic"]) == 2
+    err = capsys.readouterr().err
+    assert "the kinematic simulator does not render a scene; ones that do: twin" in err

@@ -283,7 +283,7 @@ def test_unreadable_file(tmp_path):
 def test_directory_and_unknown_name(tmp_path):
     with pytest.raises(ScenarioError, match="not a file"):
         load_scenario(str(tmp_path))
-    with pytest.raises(ScenarioError, match=r"built-ins: .*paper-barrier"):
+    with pytest.raises(ScenarioError, match=r"unknown built-in scenario .*: known are .*barrier"):
         load_scenario("no-such-scenario")
 
 
@@ -316,22 +316,21 @@ def test_yaml_12_floats_without_a_dot_are_numbers(tmp_path):
 
 
 def test_schema_solvers_are_the_mpc_solvers():
-    from typing import get_args
-
+    from morphomove import roles
     from morphomove.control.mpc import SUPPORTED_SOLVERS
-    from morphomove.world.schema import QPSolver
 
-    assert get_args(QPSolver) == SUPPORTED_SOLVERS
+    assert tuple(roles.QP_SOLVERS.names()) == SUPPORTED_SOLVERS
+    assert SUPPORTED_SOLVERS[0] == "daqp"  # the default comes first
 
 
 def test_replace_changes_one_key_and_validates_again(tmp_path):
-    from morphomove.world.scenario import _SECTION_OF
+    from morphomove.world.scenario import SECTION_KEYS
     from morphomove.world.schema import ControllerSpec, PlannerSpec, ScenarioSpec, WorldSpec
 
     # every section key has one section, and none shadows a top-level key
     sizes = [len(m.model_fields) for m in (WorldSpec, PlannerSpec, ControllerSpec)]
-    assert len(_SECTION_OF) == sum(sizes)
-    assert not set(_SECTION_OF) & set(ScenarioSpec.model_fields)
+    assert len(SECTION_KEYS) == sum(sizes)
+    assert not set(SECTION_KEYS) & set(ScenarioSpec.model_fields)
 
     path = tmp_path / "tiny.yaml"
     path.write_text(GOOD)
