@@ -1,13 +1,16 @@
 import csv
+from typing import NoReturn
 
 import pyarrow.parquet as pq
 import pytest
 
+from morphomove import roles
 from morphomove.batch import sweep as sweep_module
 from morphomove.batch.backends import in_process
 from morphomove.batch.kinds import run_trial
 from morphomove.batch.store import RESULTS_CSV, RESULTS_PARQUET, SUMMARY_JSON, table_of
 from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
+from morphomove.errors import ScenarioError
 
 
 def _counting(calls, stop_after=None):
@@ -42,9 +45,16 @@ def test_a_resumed_sweep_repeats_no_finished_trial(small_sweep, tmp_path, monkey
     assert run_sweep(sweep, out, in_process()).ran == 0 and third == []
 
 
+def _broken_sonar() -> NoReturn:
+    raise ScenarioError("the sonar is not connected", "simulator.sensor")
+
+
 def test_a_failing_trial_does_not_stop_the_sweep(tmp_path):
-    sweep = make_sweep({"seeds": 2, "grid": {"simulator.sensor": ["ideal", "sonar", "mocap"]}})
-    outcome = run_sweep(sweep, tmp_path / "out", in_process())
+    # a registered sensor passes validation and fails when its trials build it
+    with roles.SENSORS.registered("sonar", _broken_sonar):
+        grid = {"simulator.sensor": ["ideal", "sonar", "mocap"]}
+        sweep = make_sweep({"seeds": 2, "grid": grid})
+        outcome = run_sweep(sweep, tmp_path / "out", in_process())
     rows = pq.read_table(tmp_path / "out" / RESULTS_PARQUET).to_pylist()
     assert [r["status"] for r in rows] == ["ok", "ok", "failed", "failed", "ok", "ok"]
     failed = rows[2]

@@ -1,8 +1,12 @@
 import json
+from collections.abc import Iterator
+from typing import NoReturn
 
 import pytest
 
+from morphomove import roles
 from morphomove.cli import main
+from morphomove.errors import ScenarioError
 
 SWEEP = """\
 controllers: [mpc]
@@ -13,7 +17,19 @@ grid:
 """
 
 
-def test_sweep_writes_the_table_summary_and_plot_and_resumes(tmp_path, capsys):
+def _broken_sonar() -> NoReturn:
+    raise ScenarioError("the sonar is not connected", "simulator.sensor")
+
+
+@pytest.fixture
+def sonar() -> Iterator[None]:
+    """A registered sensor that passes validation and fails when a trial builds it (the trials
+    run in this process: --jobs 1)."""
+    with roles.SENSORS.registered("sonar", _broken_sonar):
+        yield
+
+
+def test_sweep_writes_the_table_summary_and_plot_and_resumes(tmp_path, capsys, sonar):
     spec, out, png = tmp_path / "s.yaml", tmp_path / "out", tmp_path / "s.png"
     spec.write_text(SWEEP)
     argv = ["sweep", str(spec), "--out", str(out), "--jobs", "1", "--plot", str(png)]

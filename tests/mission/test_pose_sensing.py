@@ -119,9 +119,8 @@ def test_a_mission_records_its_sensor_and_a_seed_repeats_it() -> None:
 
 
 def test_a_bad_sensor_names_its_key() -> None:
-    sc = parse_scenario({**SCENARIO, "simulator": {"sensor": "gps"}})
-    with pytest.raises(ScenarioError) as info:
-        run_mission(sc, MissionOptions(plant="kinematic"))
+    with pytest.raises(ScenarioError) as info:  # the schema checks the sensor registry
+        parse_scenario({**SCENARIO, "simulator": {"sensor": "gps"}})
     assert info.value.key == "simulator.sensor" and "mocap" in str(info.value)
     with pytest.raises(ScenarioError) as info:
         run_mission(parse_scenario(SCENARIO), MissionOptions(plant="kinematic", sensor="gps"))

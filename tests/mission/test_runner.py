@@ -5,14 +5,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from morphomove.control.base import make_walk_controller, register_walk_controller
+from morphomove.control.base import make_walk_controller
 from morphomove.control.commands import WalkCommand
 from morphomove.errors import ScenarioError
 from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.mission.results import EventKind
 from morphomove.mission.runner import run_mission
 from morphomove.mission.sensing import NullObstacleSensor
-from morphomove.planning.base import Planner, PlanningProblem, planner_names, register_planner
+from morphomove.planning.base import Planner, PlanningProblem, planner_names
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.sim.plant import PlantFailure
 from morphomove.sim.registry import make_plant
@@ -335,16 +335,16 @@ class Creep:
 
 
 @pytest.fixture
-def toy_roles(monkeypatch):
+def toy_roles():
     """The toy planner and walk controller registered for one test (the registries restored
     afterwards, so other tests see only the built-ins)."""
-    from morphomove.control import base as control_base
-    from morphomove.planning import base as planning_base
+    from morphomove import roles
 
-    monkeypatch.setattr(planning_base, "_REGISTRY", planning_base._REGISTRY.copy())
-    monkeypatch.setattr(control_base, "_WALK", control_base._WALK.copy())
-    register_planner("hand", HandPlanner())
-    register_walk_controller("creep", Creep)
+    with (
+        roles.PLANNERS.registered("hand", HandPlanner()),
+        roles.WALK_CONTROLLERS.registered("creep", Creep),
+    ):
+        yield
 
 
 def test_a_registered_planner_and_walk_controller_run_a_mission_by_name(toy_roles):

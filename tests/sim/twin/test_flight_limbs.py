@@ -4,10 +4,12 @@ the twin flies with the controller it is told to build (chosen by mission.flight
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pytest
 
-from morphomove.control import base
+from morphomove import roles
 from morphomove.control.base import flight_controller_names
 from morphomove.control.commands import FlyCommand, ReachCommand
 from morphomove.control.flight import CascadedFlightController
@@ -95,19 +97,18 @@ def test_a_mean_wind_pushes_the_body_downwind_through_the_drag():
     assert TwinPlant(DEFAULT_PARAMS, seed=0, disturbance="none").sim.wind is None
 
 
-def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
+def test_the_twin_builds_the_flight_controller_it_is_told():
     built: list[str] = []
 
     def factory(vehicle, rotors):  # type: ignore[no-untyped-def]
         built.append("spy")
         return CascadedFlightController(vehicle, rotors)
 
-    monkeypatch.setattr(base, "_FLIGHT", base._FLIGHT.copy())
-    base.register_flight_controller("spy", factory)
-    plant = make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="spy")
-    assert built == [] and isinstance(plant, TwinPlant)  # built when it first flies
-    assert isinstance(flight_controller_for(plant), CascadedFlightController)
-    assert flight_controller_for(plant) is flight_controller_for(plant)  # once per plant
+    with roles.FLIGHT_CONTROLLERS.registered("spy", factory):
+        plant = make_plant("twin", DEFAULT_PARAMS, seed=0, flight_controller="spy")
+        assert built == [] and isinstance(plant, TwinPlant)  # built when it first flies
+        assert isinstance(flight_controller_for(plant), CascadedFlightController)
+        assert flight_controller_for(plant) is flight_controller_for(plant)  # once per plant
     assert built == ["spy"]
     assert flight_controller_for(plant, "cascaded") is not flight_controller_for(plant)
     with pytest.raises(ScenarioError) as info:
@@ -115,8 +116,10 @@ def test_the_twin_builds_the_flight_controller_it_is_told(monkeypatch):
     assert info.value.key == "controller.flight" and "cascaded" in str(info.value)
 
 
-def _spy(monkeypatch: pytest.MonkeyPatch) -> list[int]:
-    """Register flight controller ``spy`` (a cascaded controller counting its steps)."""
+@pytest.fixture
+def spy_steps() -> Iterator[list[int]]:
+    """Flight controller ``spy`` (a cascaded controller counting its steps), registered for
+    one test."""
     steps: list[int] = []
 
     class Spy(CascadedFlightController):
@@ -124,13 +127,11 @@ def _spy(monkeypatch: pytest.MonkeyPatch) -> list[int]:
             steps.append(1)
             return super().step(*args, **kw)
 
-    monkeypatch.setattr(base, "_FLIGHT", base._FLIGHT.copy())
-    base.register_flight_controller("spy", lambda vehicle, rotors: Spy(vehicle, rotors))
-    return steps
+    with roles.FLIGHT_CONTROLLERS.registered("spy", lambda vehicle, rotors: Spy(vehicle, rotors)):
+        yield steps
 
 
-def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypatch):
-    _spy(monkeypatch)
+def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(spy_steps):
     sc = load_scenario("paper-barrier")
     chosen = sc.replace(flight_controller="spy")
     plant = resolve_plant("twin", chosen, 0)
@@ -149,8 +150,8 @@ def test_the_scenario_or_the_caller_names_the_twin_s_flight_controller(monkeypat
 
 
 @pytest.mark.slow
-def test_a_twin_mission_flies_with_the_scenario_s_flight_controller(monkeypatch):
-    steps = _spy(monkeypatch)
+def test_a_twin_mission_flies_with_the_scenario_s_flight_controller(spy_steps):
+    steps = spy_steps
     sc = load_scenario("paper-barrier").replace(flight_controller="spy")
     result = run_mission(sc, MissionOptions(plant="twin", seed=0))
     assert "fly" in result.modes_executed and result.status.ok
