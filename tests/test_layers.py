@@ -54,15 +54,17 @@ def _modules() -> list[tuple[str, Path]]:
     return out
 
 
-def _project_imports(path: Path, module: str) -> list[tuple[str, bool, int]]:
-    """``(imported module, at module top, line)`` for every ``morphomove`` import."""
+def _project_imports(path: Path, module: str, typing: bool = False) -> list[tuple[str, bool, int]]:
+    """``(imported module, at module top, line)`` for every ``morphomove`` import; with
+    ``typing``, the imports of ``if TYPE_CHECKING:`` blocks too (as at module top)."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
     top_level = {id(n) for n in tree.body}
     for node in tree.body:  # `if TYPE_CHECKING:` blocks count as typing-only, not imports
         if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
             for sub in ast.walk(node):
                 top_level.add(id(sub))
-            node.body = []
+            if not typing:
+                node.body = []
     is_pkg = path.name == "__init__.py"
     out = []
     for node in ast.walk(tree):
@@ -115,12 +117,14 @@ def test_imports_respect_the_layers(module: str, path: Path) -> None:
             assert there <= here, f"{module}:{line} imports the higher layer {name}"
 
 
-def test_no_import_cycles_between_modules() -> None:
+def _import_graph(typing: bool) -> dict[str, set[str]]:
+    """Module -> the project modules it imports at module top (``typing``: and for type
+    checking)."""
     known = {m for m, _ in MODULES}
     graph: dict[str, set[str]] = {}
     for module, path in MODULES:
         deps = set()
-        for name, at_top, _ in _project_imports(path, module):
+        for name, at_top, _ in _project_imports(path, module, typing):
             if not at_top:
                 continue
             while name not in known and "." in name:  # `from pkg.mod import name`
@@ -128,21 +132,60 @@ def test_no_import_cycles_between_modules() -> None:
             if name != module and not module.startswith(name + "."):
                 deps.add(name)
         graph[module] = deps
+    return graph
+
+
+def _find_cycle(graph: dict[str, set[str]], roots: list[str]) -> list[str] | None:
+    """A cycle reachable from ``roots`` (a module list ending where it began), or None."""
     state: dict[str, int] = {}
 
-    def visit(m: str, trail: list[str]) -> None:
+    def visit(m: str, trail: list[str]) -> list[str] | None:
         state[m] = 1
         for d in sorted(graph.get(m, ())):
             if state.get(d) == 1:
-                cycle = [*trail[trail.index(d) :], d] if d in trail else [m, d]
-                raise AssertionError("import cycle: " + " -> ".join(cycle))
+                return [*trail[trail.index(d) :], d] if d in trail else [m, d]
             if d not in state:
-                visit(d, [*trail, d])
+                found = visit(d, [*trail, d])
+                if found:
+                    return found
         state[m] = 2
+        return None
 
-    for m in sorted(graph):
+    for m in sorted(roots):
         if m not in state:
-            visit(m, [m])
+            found = visit(m, [m])
+            if found:
+                return found
+    return None
+
+
+def test_no_import_cycles_between_modules() -> None:
+    graph = _import_graph(typing=False)
+    cycle = _find_cycle(graph, list(graph))
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def test_no_import_cycles_even_counting_type_checking_imports() -> None:
+    """An ``if TYPE_CHECKING:`` import is still a dependency of the design (the planning
+    package once closed a circle through one): no cycle even with them."""
+    graph = _import_graph(typing=True)
+    cycle = _find_cycle(graph, list(graph))
+    assert cycle is None, "import cycle (type-checking imports counted): " + " -> ".join(
+        cycle or []
+    )
+
+
+def test_a_cycle_through_a_type_checking_import_is_caught(tmp_path: Path) -> None:
+    """The checker itself: a typing-only import is seen with ``typing`` and closes a cycle."""
+    mod = tmp_path / "mod.py"
+    mod.write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from morphomove.x import A\n"
+    )
+    assert _project_imports(mod, "morphomove.y") == []
+    ((name, at_top, _line),) = _project_imports(mod, "morphomove.y", typing=True)
+    assert name == "morphomove.x" and at_top
+    graph = {"morphomove.x": {"morphomove.y"}, "morphomove.y": {"morphomove.x"}}
+    assert _find_cycle(graph, ["morphomove.x"]) == ["morphomove.x", "morphomove.y", "morphomove.x"]
 
 
 def test_a_higher_layer_import_is_caught(tmp_path: Path) -> None:

@@ -115,8 +115,8 @@ def test_unregistered_objective_in_the_file_is_exit_2(tmp_path, capsys):
     )
     assert main(["plan", str(path)]) == 2
     err = capsys.readouterr().err
-    assert "planner.objective: no planner for objective 'teleport'" in err
-    assert "available: distance, energy, paper, time" in err
+    assert "planner.objective: unknown planner 'teleport'" in err
+    assert "known are distance, energy, paper, time" in err
 
 
 def test_plot_option_writes_a_png(tmp_path, capsys):

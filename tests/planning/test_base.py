@@ -17,8 +17,10 @@ from morphomove.planning.base import (
     planner_names,
     register_planner,
     resume_route,
+    warm_up_problem,
 )
-from morphomove.planning.optimal import OptimalPlanner
+from morphomove.planning.costs import edge_costs, energy_model
+from morphomove.planning.optimal import ModalSearch, OptimalPlanner
 from morphomove.planning.plan import Plan
 from morphomove.planning.repair import first_blocked_move, repair_path
 from morphomove.planning.validate import validate_plan
@@ -166,8 +168,8 @@ def test_optimal_repair_is_the_local_repair_of_the_resumed_route() -> None:
     here = (2.5, 3.0, 0.0)
     rep = energy.repair(PlanningProblem(walled, here, sc.goal, sc.params), first)
     route = resume_route(walled, first.cells, here)
-    costs = energy._costs(PlanningProblem(walled, here, sc.goal, sc.params))
-    ref = repair_path(energy._search(walled.shape), np.array(walled.occupied), 0.1, route, 0, costs)
+    costs = edge_costs(energy_model(sc.params), "energy")
+    ref = repair_path(ModalSearch(walled.shape), np.array(walled.occupied), 0.1, route, 0, costs)
     assert rep.method == ref.method == "repair" and rep.expanded == ref.expanded
     assert rep.plan is not None and np.array_equal(rep.plan.cells, ref.path)
     validate_plan(rep.plan, walled, here, sc.goal)
@@ -175,7 +177,12 @@ def test_optimal_repair_is_the_local_repair_of_the_resumed_route() -> None:
     assert kept.method == "intact" and kept.expanded == 0
 
 
-def test_warm_up_runs_once() -> None:
+def test_warm_up_runs_twice_and_leaves_every_planner_planning() -> None:
+    problem, _ = warm_up_problem(wall=True)
     for name in planner_names():
-        get_planner(name).warm_up()
-        get_planner(name).warm_up()
+        planner = get_planner(name)
+        planner.warm_up()
+        planner.warm_up()
+        p = planner.plan(problem)
+        assert p.objective == name
+        validate_plan(p, problem.grid, problem.start_m, problem.goal_m)

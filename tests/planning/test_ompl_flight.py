@@ -4,20 +4,20 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import pytest
 
+from morphomove import roles
 from morphomove.cli import main
 from morphomove.errors import InvalidPlanError, NoPathError, ScenarioError
 from morphomove.mission.runner import run_mission
-from morphomove.planning import algorithm1
 from morphomove.planning.algorithm1 import plan_gridless
 from morphomove.planning.base import PlanningProblem, get_planner, plan
 from morphomove.planning.flight.landing import lower_landing
-from morphomove.planning.flight.leg import FlightLeg, plan_flight_leg
-from morphomove.planning.flight.planners import FLIGHT_PLANNERS, ITERATIONS_PER_S, FlightSettings
+from morphomove.planning.flight.leg import FlightLeg, OmplFlightPlanner
+from morphomove.planning.flight.planners import FLIGHT_PLANNERS, FlightSettings
 from morphomove.planning.flight.refine import tighten_path
 from morphomove.planning.flight.space import require_ompl
 from morphomove.planning.plan import Mode, Plan, Segment
@@ -55,21 +55,75 @@ def _flights(p: Plan) -> list[Segment]:
     return [s for s in p.segments if s.mode is Mode.FLY]
 
 
-def _legs_of(monkeypatch) -> list[FlightLeg]:
-    """The legs Algorithm 1 plans from now on (a spy on its leg planner)."""
-    legs: list[FlightLeg] = []
+@dataclass(frozen=True)
+class _Recorded(OmplFlightPlanner):
+    """An OMPL flight planner that records the legs it plans."""
 
-    def spy(*args, **kwargs):
-        leg = plan_flight_leg(*args, **kwargs)
-        legs.append(leg)
+    legs: list[FlightLeg] = field(default_factory=list, compare=False)
+
+    def plan_leg(self, *args, **kwargs) -> FlightLeg:
+        leg = super().plan_leg(*args, **kwargs)
+        self.legs.append(leg)
         return leg
 
-    monkeypatch.setattr(algorithm1, "plan_flight_leg", spy)
+
+def _legs_of(monkeypatch, rates: dict[str, float] | None = None) -> list[FlightLeg]:
+    """The legs Algorithm 1 plans from now on: every OMPL planner re-registered (in a copy of
+    the registry, for this test only) as a recording one, at ``rates`` iterations per second
+    where given (a factor on the registered rate under the key ``"*"``)."""
+    legs: list[FlightLeg] = []
+    registry = roles.FLIGHT_PLANNERS.copy()
+    monkeypatch.setattr(roles, "FLIGHT_PLANNERS", registry)
+    rates = rates or {}
+    for name in registry.names():
+        planner = registry.get(name)
+        if not isinstance(planner, OmplFlightPlanner):
+            continue
+        rate = rates.get(name, planner.iterations_per_s * rates.get("*", 1.0))
+        fields = {**asdict(planner), "iterations_per_s": rate}
+        registry.register(name, _Recorded(**fields, legs=legs))
     return legs
 
 
-def test_the_flight_names_are_the_schema_choices() -> None:
+def test_the_flight_names_are_the_registered_ones() -> None:
     assert FLIGHT_PLANNERS == ("astar", "rrt-connect", "rrtstar", "informed-rrtstar", "bitstar")
+    assert list(FLIGHT_PLANNERS) == roles.FLIGHT_PLANNERS.names()
+    assert not FlightSettings("astar").sampled and FlightSettings("bitstar").sampled
+
+
+def test_an_unknown_flight_planner_gets_the_registry_message() -> None:
+    with pytest.raises(ScenarioError, match="did you mean 'rrt-connect'") as err:
+        FlightSettings("rrt-conect").flight_planner()
+    assert err.value.key == "planner.flight"
+
+
+class _StraightHop:
+    """A user flight planner: up, straight over to the goal's column, down (no OMPL)."""
+
+    name = "straight-hop"
+    sampled = True
+    needs_ompl = False
+
+    def iterations(self, time_s: float) -> int:
+        return 0
+
+    def plan_leg(self, index, size_m, resolution_m, start_m, goal_m, landable, settings):
+        top = size_m[2] - resolution_m / 2
+        points = np.array([start_m, [*start_m[:2], top], [*goal_m[:2], top], goal_m], float)
+        cell = (int(goal_m[0] // resolution_m), int(goal_m[1] // resolution_m))
+        return FlightLeg(points, cell, 0.0)
+
+
+def test_a_registered_flight_planner_plans_the_paper_planners_flights(monkeypatch) -> None:
+    registry = roles.FLIGHT_PLANNERS.copy()
+    registry.register("straight-hop", _StraightHop(), "up, across, down")
+    monkeypatch.setattr(roles, "FLIGHT_PLANNERS", registry)
+    sc = load_scenario("paper-barrier")
+    problem = replace(PlanningProblem.from_scenario(sc), index=_index(sc))
+    problem = replace(problem, flight=FlightSettings("straight-hop"))
+    p = get_planner("paper").plan(problem)
+    assert p.modes[:2] == ["walk", "fly"] and p.extras["flight_planner"] == "straight-hop"
+    np.testing.assert_allclose(p.segments[-1].points[-1][:2], sc.goal[:2], atol=0.1)
 
 
 @pytest.mark.parametrize("flight", ["rrt-connect", "rrtstar", "informed-rrtstar", "bitstar"])
@@ -117,10 +171,8 @@ def test_same_seed_same_plan_and_another_seed_another_plan() -> None:
 @pytest.mark.parametrize("flight", ["rrt-connect", "rrtstar", "informed-rrtstar", "bitstar"])
 def test_same_seed_same_plan_for_every_sampled_planner(flight, monkeypatch) -> None:
     # a quarter of the measured rates: the counts end far within the budget on a busy machine
-    for name, rate in ITERATIONS_PER_S.items():
-        monkeypatch.setitem(ITERATIONS_PER_S, name, rate / 4)
     sc = load_scenario("two-walls").replace(objective="paper", flight=flight)
-    legs = _legs_of(monkeypatch)
+    legs = _legs_of(monkeypatch, {"*": 0.25})
     a = plan(sc)
     b = plan(sc)
     assert [s.mode for s in a.segments] == [s.mode for s in b.segments]
@@ -136,9 +188,8 @@ def test_same_seed_same_plan_for_every_sampled_planner(flight, monkeypatch) -> N
 )
 def test_the_anytime_planners_stop_on_their_iteration_count(flight, count, monkeypatch) -> None:
     # counts at which each holds a solution over paper-barrier (BIT* iterations are edges)
-    monkeypatch.setitem(ITERATIONS_PER_S, flight, count / 0.5)
     sc = load_scenario("paper-barrier").replace(flight=flight, flight_time_s=0.5)
-    legs = _legs_of(monkeypatch)
+    legs = _legs_of(monkeypatch, {flight: count / 0.5})
     p = plan(sc)
     validate_plan(p, sc.grid, sc.start, sc.goal, index=_index(sc))
     (leg,) = legs
@@ -147,18 +198,16 @@ def test_the_anytime_planners_stop_on_their_iteration_count(flight, count, monke
 
 
 def test_an_anytime_planner_without_a_solution_at_its_count_goes_on(monkeypatch) -> None:
-    monkeypatch.setitem(ITERATIONS_PER_S, "bitstar", 2.0)  # one edge: no solution yet
     sc = load_scenario("paper-barrier").replace(flight="bitstar", flight_time_s=0.5)
-    legs = _legs_of(monkeypatch)
+    legs = _legs_of(monkeypatch, {"bitstar": 2.0})  # one edge: no solution yet
     assert "fly" in plan(sc).modes
     (leg,) = legs
     assert leg.iterations > 2 and not leg.timed_out
 
 
 def test_the_time_budget_bounds_a_count_that_does_not_fit(monkeypatch) -> None:
-    monkeypatch.setitem(ITERATIONS_PER_S, "rrtstar", 1e9)  # far more than fit in 0.05 s
     sc = load_scenario("paper-barrier").replace(flight="rrtstar", flight_time_s=0.05)
-    legs = _legs_of(monkeypatch)
+    legs = _legs_of(monkeypatch, {"rrtstar": 1e9})  # far more than fit in 0.05 s
     plan(sc)
     (leg,) = legs
     assert leg.timed_out and leg.iterations < sc.spec.planner.flight_time_s * 1e9

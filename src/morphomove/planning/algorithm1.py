@@ -76,7 +76,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -91,8 +91,7 @@ from morphomove.planning.base import (
     Repair,
     warm_up_problem,
 )
-from morphomove.planning.flight.leg import plan_flight_leg
-from morphomove.planning.flight.planners import FlightSettings
+from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
 from morphomove.planning.plan import Mode, Plan, Segment, drop_repeated_cells
 from morphomove.planning.repair import rest_of_route, route_is_free, with_revealed
 from morphomove.planning.validate import expected_point
@@ -123,7 +122,83 @@ def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.column_stack([path2, np.zeros(len(path2), np.int64)])
 
 
-# one function: it transcribes the paper's Algorithm 1 step by step, to read against the paper
+@dataclass(frozen=True, eq=False)
+class _GroundRound:
+    """One ground phase of Algorithm 1: the walks (2D cell paths, in order), the take-off cell
+    (the goal's ground cell when it was reached), the expansions, and whether the walk reached
+    the goal's ground cell."""
+
+    walks: list[NDArray[np.int64]]
+    takeoff: tuple[int, int]
+    expanded: int
+    reached: bool
+
+
+def _ground_phase(
+    ground: NDArray[np.bool_],
+    labels: NDArray[np.int32],
+    here: tuple[int, int],
+    goal: Cell,
+    res: float,
+) -> _GroundRound:
+    """Algorithm 1's ground phase from ground cell ``here`` (lines 1-18): a 2D A* to the goal's
+    ground cell; when it fails, the explored cell nearest the goal (of the closed set, or of the
+    region when the goal's cell is not walkable) and the walk there."""
+    g2 = (goal[0], goal[1])
+    expanded = 0
+    if ground[g2]:
+        r2 = astar_2d(ground, here, g2, 8, res)
+        expanded += r2.expanded
+        if r2.found:
+            return _GroundRound([r2.path], g2, expanded, True)
+        takeoff = _nearest_to(r2.closed, goal)  # lines 11-18
+    else:
+        takeoff = _nearest_to(labels == labels[here], goal)
+    walks = []
+    if takeoff != here:
+        r2 = astar_2d(ground, here, takeoff, 8, res)
+        expanded += r2.expanded
+        walks.append(r2.path)
+    return _GroundRound(walks, takeoff, expanded, False)
+
+
+@dataclass(frozen=True, eq=False)
+class _FlightVolume:
+    """The grid's fixed masks of the flight phase: the free cells, the air layers (``k >= 1``)
+    and ``column_free[i, j, k]`` (cells ``(i, j, 0..k)`` all free: a descent is possible)."""
+
+    free: NDArray[np.bool_]
+    air: NDArray[np.bool_]
+    is_air: NDArray[np.bool_]
+    column_free: NDArray[np.bool_]
+
+    @classmethod
+    def of(cls, free: NDArray[np.bool_]) -> _FlightVolume:
+        air = free.copy()
+        air[:, :, 0] = False
+        is_air = np.zeros(free.shape[2], dtype=bool)
+        is_air[1:] = True
+        return cls(free, air, is_air, np.logical_and.accumulate(free, axis=2))
+
+    def search_space(
+        self, ground: NDArray[np.bool_], explored: NDArray[np.bool_], cur: Cell, g: Cell
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """The free mask of the flight search from ``cur`` (the air, and the explored ground)
+        and its stop mask: the air above unexplored ground with a free descent (lines 23-26)."""
+        space = self.air | (explored[:, :, None] & ~self.is_air[None, None, :])
+        space[g] = True
+        space[cur] = True
+        unexplored = ground & ~explored
+        stop = self.column_free & unexplored[:, :, None] & self.is_air[None, None, :]
+        if g[2] > 0:
+            # never land right below an air goal just to climb again: no landing in the goal's
+            # column wherever a straight climb to the goal is free (so completeness holds)
+            col = self.free[g[0], g[1], : g[2] + 1]
+            clear_up = np.logical_and.accumulate(col[::-1])[::-1]
+            stop[g[0], g[1], : g[2] + 1] &= ~clear_up
+        return space, stop
+
+
 def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequence[float]) -> Plan:
     """Algorithm 1 on a voxel grid: walk where possible, fly over what cannot be walked around.
 
@@ -147,70 +222,35 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
         exhausted its open list; complete, see the module docstring).
     Notes
     -----
-    One function on purpose: its rounds follow Algorithm 1's listing (the line numbers in the
-    comments), ground phase then flight phase, sharing the explored-ground state.
+    Its rounds follow Algorithm 1's listing (the line numbers in the comments), ground phase
+    (:func:`_ground_phase`, shared with :func:`plan_bimodal_sampled`) then flight phase.
     """
     t0 = time.perf_counter()
     res = grid.resolution_m
-    free = grid.free
     ground = grid.ground_free
-    nz = grid.shape[2]
     s = grid.world_to_cell(start_m)
     g = grid.world_to_cell(goal_m)
-    g_ground = (g[0], g[1])
-
     labels = _ground_components(ground)
     explored = np.zeros(ground.shape, dtype=bool)
-    # column_free[i, j, k]: cells (i, j, 0..k) all free, i.e. a vertical descent is possible.
-    column_free = np.logical_and.accumulate(free, axis=2)
-    air = free.copy()
-    air[:, :, 0] = False
-    is_air = np.zeros(nz, dtype=bool)
-    is_air[1:] = True
-
+    volume = _FlightVolume.of(grid.free)
     pieces: list[NDArray[np.int64]] = [np.asarray([s], dtype=np.int64)]
     expanded = 0
     cur: Cell = s
     # every round opens a new ground region (or ends), so this bound is never reached
-    max_rounds = int(labels.max()) + 2
-    for _ in range(max_rounds):
+    for _ in range(int(labels.max()) + 2):
         if cur[2] == 0:
-            # ---- ground phase (Algorithm 1, lines 1-10)
+            # ---- ground phase (Algorithm 1, lines 1-18)
             here = (cur[0], cur[1])
-            component = labels == labels[here]
-            explored |= component
-            walked = False
-            if ground[g_ground]:
-                r2 = astar_2d(ground, here, g_ground, 8, res)
-                expanded += r2.expanded
-                if r2.found:
-                    pieces.append(_lift(r2.path))
-                    if g[2] == 0:
-                        break  # walked to the goal
-                    walked = True
-                    takeoff = g_ground  # below an air goal: take off here
-                else:
-                    takeoff = _nearest_to(r2.closed, g)  # lines 11-18
-            else:
-                takeoff = _nearest_to(component, g)
-            if not walked and takeoff != here:
-                r2 = astar_2d(ground, here, takeoff, 8, res)
-                expanded += r2.expanded
-                pieces.append(_lift(r2.path))
-            cur = (takeoff[0], takeoff[1], 0)
+            explored |= labels == labels[here]
+            walk = _ground_phase(ground, labels, here, g, res)
+            expanded += walk.expanded
+            pieces.extend(_lift(p) for p in walk.walks)
+            if walk.reached and g[2] == 0:
+                break  # walked to the goal
+            cur = (walk.takeoff[0], walk.takeoff[1], 0)
 
         # ---- flight phase (lines 19-29)
-        space = air | (explored[:, :, None] & ~is_air[None, None, :])
-        space[g] = True
-        space[cur] = True
-        unexplored = ground & ~explored
-        stop = column_free & unexplored[:, :, None] & is_air[None, None, :]
-        if g[2] > 0:
-            # never land right below an air goal just to climb again: no landing in the goal's
-            # column wherever a straight climb to the goal is free (so completeness holds)
-            col = free[g[0], g[1], : g[2] + 1]
-            clear_up = np.logical_and.accumulate(col[::-1])[::-1]
-            stop[g[0], g[1], : g[2] + 1] &= ~clear_up
+        space, stop = volume.search_space(ground, explored, cur, g)
         r3 = astar_3d(space, cur, g, 26, res, stop)
         expanded += r3.expanded
         if not r3.found:
@@ -225,15 +265,12 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
             break
         # land: vertical descent from the landing node (line 28)
         i, j, k = end
-        descent = np.column_stack([np.full(k, i), np.full(k, j), np.arange(k - 1, -1, -1)]).astype(
-            np.int64
-        )
-        pieces.append(descent)
+        pieces.append(np.column_stack([np.full(k, i), np.full(k, j), np.arange(k - 1, -1, -1)]))
         cur = (i, j, 0)
     else:  # pragma: no cover - excluded by the argument in the module docstring
         raise RuntimeError("bi-modal planner did not terminate")
 
-    route = drop_repeated_cells(np.concatenate(pieces, axis=0))
+    route = drop_repeated_cells(np.concatenate(pieces, axis=0).astype(np.int64))
     return Plan.from_cells(
         route, res, expanded, time.perf_counter() - t0, "paper", touch_and_go=True
     )
@@ -259,7 +296,6 @@ def _segments(pieces: list[tuple[Mode, NDArray[np.float64]]]) -> tuple[Segment, 
     return tuple(Segment(mode, np.concatenate(parts, axis=0)) for mode, parts in merged)
 
 
-# one function, as plan_bimodal_grid: Algorithm 1's rounds with the flight phase sampled
 def plan_bimodal_sampled(
     ground_grid: VoxelGrid,
     index: BoxIndex,
@@ -267,7 +303,9 @@ def plan_bimodal_sampled(
     goal_m: Sequence[float],
     settings: FlightSettings,
 ) -> Plan:
-    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.flight.leg.plan_flight_leg`).
+    """Algorithm 1 with its flight legs planned by ``settings``' flight planner
+    (:meth:`~.flight.protocol.FlightPlanner.plan_leg`; OMPL's:
+    :func:`~.flight.leg.plan_flight_leg`).
 
     The ground phase is :func:`plan_bimodal_grid`'s (2D A* on the ground layer, the take-off
     point nearest the goal in the explored region); every flight is a sampling-based leg in
@@ -304,52 +342,30 @@ def plan_bimodal_sampled(
     t0 = time.perf_counter()
     ground = ground_grid.ground_free
     res = ground_grid.resolution_m
-    size = ground_grid.size_m
     start = expected_point(ground_grid, start_m)
     goal = expected_point(ground_grid, goal_m)
     g2 = ground_grid.world_to_cell(goal)[:2]
     labels = _ground_components(ground)
     explored = np.zeros(ground.shape, dtype=bool)
+    flights = settings.flight_planner()
     pieces: list[tuple[Mode, NDArray[np.float64]]] = []
+    legs: list[FlightLeg] = []
     expanded = 0
-    flight_s = 0.0
-    iterations = 0
-    timed_out = False
     pos = start
     on_ground = start[2] == 0.0
-
-    def walk(cells: NDArray[np.int64]) -> None:
-        pts = np.column_stack([(cells + 0.5) * res, np.zeros(len(cells))])
-        if len(pts) >= 2:
-            pieces.append((Mode.WALK, pts))
-
     for _ in range(int(labels.max()) + 2):
         if on_ground:
             here = ground_grid.world_to_cell(pos)[:2]
             explored |= labels == labels[here]
-            walked = False
-            if ground[g2]:
-                r2 = astar_2d(ground, here, g2, 8, res)
-                expanded += r2.expanded
-                if r2.found:
-                    walk(r2.path)
-                    if goal[2] == 0.0:
-                        break
-                    walked = True
-                    takeoff = g2
-                else:
-                    takeoff = _nearest_to(r2.closed, (*g2, 0))
-            else:
-                takeoff = _nearest_to(labels == labels[here], (*g2, 0))
-            if not walked and takeoff != here:
-                r2 = astar_2d(ground, here, takeoff, 8, res)
-                expanded += r2.expanded
-                walk(r2.path)
-            pos = _ground_point(ground_grid, takeoff)
-        leg = plan_flight_leg(index, size, res, pos, goal, ground & ~explored, settings)
-        flight_s += leg.time_s
-        iterations += leg.iterations
-        timed_out |= leg.timed_out
+            walk = _ground_phase(ground, labels, here, (*g2, 0), res)
+            expanded += walk.expanded
+            pieces.extend((Mode.WALK, _walk_points(p, res)) for p in walk.walks if len(p) >= 2)
+            if walk.reached and goal[2] == 0.0:
+                break
+            pos = _ground_point(ground_grid, walk.takeoff)
+        size = ground_grid.size_m
+        leg = flights.plan_leg(index, size, res, pos, goal, ground & ~explored, settings)
+        legs.append(leg)
         pieces.append((Mode.FLY, leg.points))
         if leg.landing_cell is None:
             break
@@ -368,11 +384,16 @@ def plan_bimodal_sampled(
         objective="paper",
         extras={
             "flight_planner": settings.planner,
-            "flight_time_s": flight_s,
-            "flight_iterations": iterations,
-            "flight_timed_out": timed_out,
+            "flight_time_s": sum((leg.time_s for leg in legs), 0.0),
+            "flight_iterations": sum(leg.iterations for leg in legs),
+            "flight_timed_out": any(leg.timed_out for leg in legs),
         },
     )
+
+
+def _walk_points(cells: NDArray[np.int64], res: float) -> NDArray[np.float64]:
+    """``(K, 2)`` ground cells -> their centres at ``z = 0``: ``(K, 3)`` [m]."""
+    return np.column_stack([(cells + 0.5) * res, np.zeros(len(cells))])
 
 
 def plan_gridless(
@@ -419,6 +440,7 @@ class Algorithm1Planner(Planner):
     """
 
     name = "paper"
+    plans_flight_legs = True
 
     def __init__(self) -> None:
         self._warm = False

@@ -36,23 +36,44 @@ otherwise Algorithm 1 runs again with its flight legs planned by the same OMPL p
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.errors import InvalidPlanError, NoPathError
+from morphomove.errors import InvalidPlanError
 from morphomove.planning.costs import EdgeCosts, path_move_costs
 from morphomove.planning.plan import Plan, Segment
+from morphomove.planning.replan import (
+    RepairResult,
+    first_blocked_move,
+    keep_or_replan,
+    plan_cells,
+    replan_from_cell,
+)
 from morphomove.planning.validate import validate_plan
 from morphomove.world.grid import Box, VoxelGrid, rasterise_boxes
 from morphomove.world.spatial import BoxIndex
 
 if TYPE_CHECKING:
-    from morphomove.planning.optimal import ModalSearch
+    from morphomove.planning.modal import ModalSearch
+
+__all__ = [
+    "REJOIN_WINDOW_M",
+    "RepairResult",
+    "broken_stretch",
+    "first_blocked_move",
+    "keep_or_replan",
+    "plan_cells",
+    "repair_path",
+    "replan_from_cell",
+    "rest_of_route",
+    "route_is_free",
+    "with_revealed",
+]
 
 REJOIN_WINDOW_M = 3.0
 """How far past the broken stretch the repair may rejoin the old path [m] (at least twice the
@@ -112,88 +133,6 @@ def broken_stretch(occ: NDArray[np.bool_], path: NDArray[np.int64], start: int) 
     return first, last
 
 
-@numba.njit(cache=True)
-def first_blocked_move(occ: NDArray[np.bool_], path: NDArray[np.int64], start: int) -> int:
-    """First index ``m >= start`` of ``path`` that is occupied, or whose move from ``path[m-1]``
-    is no neighbour move or spans an occupied cell (the no-corner-cutting rule of
-    :mod:`.astar`, which Algorithm 1 uses in 2D and 3D alike); ``-1`` when the rest is free.
-
-    Parameters
-    ----------
-    occ : (nx, ny, nz) bool array
-    path : (N, 3) int array of cells
-    start : int
-    """
-    n = path.shape[0]
-    if occ[path[start, 0], path[start, 1], path[start, 2]]:
-        return start
-    for m in range(start + 1, n):
-        a = path[m - 1]
-        b = path[m]
-        d = b - a
-        if abs(d[0]) > 1 or abs(d[1]) > 1 or abs(d[2]) > 1:
-            return m
-        for x in range(2):
-            if x == 1 and d[0] == 0:
-                continue
-            for y in range(2):
-                if y == 1 and d[1] == 0:
-                    continue
-                for z in range(2):
-                    if z == 1 and d[2] == 0:
-                        continue
-                    if occ[a[0] + x * d[0], a[1] + y * d[1], a[2] + z * d[2]]:
-                        return m
-    return -1
-
-
-def plan_cells(plan_points_m: NDArray[np.float64], resolution_m: float) -> NDArray[np.int64]:
-    """The cell route of a plan whose points are cell centres (walk points at z = 0).
-
-    Parameters
-    ----------
-    plan_points_m : (M, 3) float array [m]
-        :attr:`~morphomove.planning.plan.Plan.points` of a grid plan (Algorithm 1's).
-
-    Returns
-    -------
-    (K, 3) int array, consecutive repeats (touch-and-go junctions) dropped.
-    """
-    pts = np.asarray(plan_points_m, dtype=float)
-    cells = np.floor(pts / resolution_m + 1e-9).astype(np.int64)
-    keep = np.ones(len(cells), dtype=bool)
-    keep[1:] = np.any(cells[1:] != cells[:-1], axis=1)
-    return np.ascontiguousarray(cells[keep])
-
-
-@dataclass(frozen=True)
-class RepairResult:
-    """What :func:`repair_path` did.
-
-    Attributes
-    ----------
-    path : (M, 3) int array
-        The new path from the robot's cell to the goal (empty when none exists).
-    found : bool
-    method : str
-        ``"intact"`` (nothing broken), ``"repair"`` (local search + splice) or ``"scratch"``
-        (fallback full search).
-    expanded : int
-        States expanded by the searches.
-    time_s : float
-        Wall time [s].
-    plan : Plan or None
-        The new plan of a ``"scratch"`` :func:`keep_or_replan` (None otherwise).
-    """
-
-    path: NDArray[np.int64]
-    found: bool
-    method: str
-    expanded: int
-    time_s: float
-    plan: Plan | None = None
-
-
 def repair_path(
     search: ModalSearch,
     occupied: NDArray[np.bool_],
@@ -245,78 +184,6 @@ def repair_path(
     full = search.search(occ, resolution_m, here, goal, costs)  # type: ignore[arg-type]
     expanded += full.expanded
     return RepairResult(full.path, full.found, "scratch", expanded, time.perf_counter() - t0)
-
-
-def keep_or_replan(
-    grid: VoxelGrid,
-    path: NDArray[np.int64],
-    position_index: int,
-    replan: Callable[[tuple[float, float, float]], Plan],
-) -> RepairResult:
-    """Keep the rest of a route while it is free on the updated map, else plan again from the
-    robot's cell: the repair of a planner without a cost to repair against (module docstring;
-    :meth:`morphomove.planning.base.Planner.repair`).
-
-    Parameters
-    ----------
-    grid : VoxelGrid
-        The map as now known.
-    path : (N, 3) int array
-        The current cell route; the robot stands at ``path[position_index]``.
-    position_index : int
-    replan : callable
-        ``replan(start_m) -> Plan`` plans from ``start_m`` (the robot's cell's point: its
-        centre, at z = 0 on the ground) to the goal on ``grid``; raises ``NoPathError`` when
-        there is no route.
-
-    Returns
-    -------
-    RepairResult
-        ``method`` ``"intact"`` (every cell and the box of every move of
-        ``path[position_index:]`` free, :func:`first_blocked_move`) or ``"scratch"``
-        (``plan``: the new plan; ``expanded``: its expansions, 0 when it found no route;
-        ``path``: its :attr:`~morphomove.planning.plan.Plan.cells`, or the cells under its
-        points).
-    """
-    t0 = time.perf_counter()
-    occ = np.array(grid.occupied, dtype=bool, order="C")  # writable: one kernel type
-    path = np.ascontiguousarray(path, dtype=np.int64)
-    if first_blocked_move(occ, path, position_index) < 0:
-        return RepairResult(
-            path[position_index:].copy(), True, "intact", 0, time.perf_counter() - t0
-        )
-    return replan_from_cell(grid, path[position_index], replan, t0)
-
-
-def replan_from_cell(
-    grid: VoxelGrid,
-    cell: NDArray[np.int64] | tuple[int, int, int],
-    replan: Callable[[tuple[float, float, float]], Plan],
-    t0: float | None = None,
-) -> RepairResult:
-    """The ``"scratch"`` part of :func:`keep_or_replan`: ``replan`` from ``cell``'s point (its
-    centre, at z = 0 on the ground). ``t0``: the ``time.perf_counter()`` the repair began at
-    (default: now)."""
-    t0 = time.perf_counter() if t0 is None else t0
-    here = np.asarray(cell, dtype=np.int64)
-    here_m = grid.cell_to_world(here)
-    if here[2] == 0:
-        here_m[2] = 0.0
-    try:
-        plan = replan((float(here_m[0]), float(here_m[1]), float(here_m[2])))
-    except NoPathError:
-        return RepairResult(
-            np.zeros((0, 3), dtype=np.int64), False, "scratch", 0, time.perf_counter() - t0
-        )
-    cells = plan_cells(plan.points, grid.resolution_m) if plan.cells is None else plan.cells
-    return RepairResult(
-        np.array(cells, dtype=np.int64),
-        True,
-        "scratch",
-        plan.expanded_nodes,
-        time.perf_counter() - t0,
-        plan,
-    )
 
 
 def with_revealed(

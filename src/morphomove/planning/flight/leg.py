@@ -23,8 +23,10 @@ the same leg unless a wall-clock bound decided (:attr:`FlightLeg.timed_out`).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,12 +40,7 @@ from morphomove.planning.flight.landing import (
     landing_region,
     lower_landing,
 )
-from morphomove.planning.flight.planners import (
-    FlightSettings,
-    SolveCounter,
-    make_planner,
-    termination,
-)
+from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
 from morphomove.planning.flight.refine import (
     TIGHTEN_ROUNDS,
     TIGHTEN_SPACING_CELLS,
@@ -51,10 +48,11 @@ from morphomove.planning.flight.refine import (
     perturb,
     tighten_path,
 )
+from morphomove.planning.flight.solve import SolveCounter, termination
 from morphomove.planning.flight.space import require_ompl, space_information, state, xyz
 from morphomove.world.spatial import BoxIndex
 
-__all__ = ["RESTARTS", "FlightLeg", "plan_flight_leg"]
+__all__ = ["RESTARTS", "FlightLeg", "OmplFlightPlanner", "plan_flight_leg"]
 
 RESTARTS = 4
 """RRT-Connect runs per leg (it stops at its first solution; the shortest landing-cut path of
@@ -71,32 +69,153 @@ _LANDING_ROUNDS = 2
 less than 1 % of the first on the compare suite's flights)."""
 
 
-@dataclass(frozen=True, eq=False)
-class FlightLeg:
-    """One planned flight.
+@dataclass(frozen=True)
+class OmplFlightPlanner:
+    """An OMPL planner as a flight planner (:class:`~.protocol.FlightPlanner`).
 
     Attributes
     ----------
-    points : (K, 3) float array [m]
-        From the take-off point on the ground (or the hovering start) through the climb, the
-        simplified path and the descent to the landing point on the ground (or the air goal).
-    landing_cell : (2,) int tuple or None
-        The ground cell landed in (the walk resumes at its centre); None when the leg ends at
-        an air goal.
-    time_s : float
-        Wall time of the leg [s].
-    iterations : int
-        Iterations of OMPL's solves (evaluations of their termination conditions).
-    timed_out : bool
-        True when a wall-clock bound rather than the iteration count stopped a solve or the
-        RRT-Connect restarts: then the leg depends on the machine's speed.
+    name : str
+        The registered name (``planner.flight``).
+    ompl_class : str
+        The class of ``ompl.geometric`` (``"RRTConnect"``, ``"RRTstar"``, ...).
+    iterations_per_s : float
+        Iterations of its main loop (evaluations of its termination condition) per second of
+        ``planner.flight_time_s`` (:mod:`.solve`).
+    anytime : bool
+        True when it refines its path for its whole iteration count (and is given the informed
+        cost-to-go of the landing region); False when it stops at its first solution, and a
+        leg runs it up to :data:`RESTARTS` times.
     """
 
-    points: NDArray[np.float64]
-    landing_cell: tuple[int, int] | None
-    time_s: float
-    iterations: int = 0
-    timed_out: bool = False
+    name: str
+    ompl_class: str
+    iterations_per_s: float
+    anytime: bool
+    sampled: bool = True
+    needs_ompl: bool = True
+
+    def iterations(self, time_s: float) -> int:
+        """``time_s`` times :attr:`iterations_per_s`, at least 1."""
+        return max(1, math.ceil(time_s * self.iterations_per_s))
+
+    def make(self, geometric: Any, si: Any) -> Any:
+        """The OMPL planner on the space information ``si``."""
+        return getattr(geometric, self.ompl_class)(si)
+
+    def plan_leg(
+        self,
+        index: BoxIndex,
+        size_m: tuple[float, float, float],
+        resolution_m: float,
+        start_m: NDArray[np.float64],
+        goal_m: NDArray[np.float64],
+        landable: NDArray[np.bool_],
+        settings: FlightSettings,
+    ) -> FlightLeg:
+        """:func:`plan_flight_leg` with this planner."""
+        return plan_flight_leg(
+            index, size_m, resolution_m, start_m, goal_m, landable, settings, planner=self
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """One leg's OMPL objects and the geometry its runs share."""
+
+    base: Any
+    pdef: Any
+    planner: Any
+    simplifier: Any
+    index: BoxIndex
+    landing: Landing
+    air_goal: bool
+    z_min: float
+    res: float
+
+
+def _takeoff(
+    index: BoxIndex, start: NDArray[np.float64], z_min: float
+) -> tuple[list[NDArray[np.float64]], NDArray[np.float64]]:
+    """The leg's head (the start, then the climb to ``z_min`` from the ground) and the hover
+    point OMPL plans from."""
+    head = [start]
+    hover = start.copy()
+    if hover[2] < z_min:
+        hover[2] = z_min
+        if not index.segment_free(start, hover):
+            raise NoPathError(f"no room to take off at {np.round(start, 3).tolist()}")
+        head.append(hover)
+    return head, hover
+
+
+def _run(setup: _Setup, bound_s: float, count: int | None, counter: SolveCounter) -> Any:
+    """One solve and its post-processing: ``(status, (length, points, landing cell) or None)``."""
+    ptc = termination(setup.base, setup.planner, count, bound_s, counter)
+    status = setup.planner.solve(ptc)
+    if not setup.pdef.hasExactSolution():
+        return status, None
+    path = setup.pdef.getSolutionPath()
+    setup.simplifier.simplifyMax(path)
+    pts = np.array([xyz(path.getState(i)) for i in range(path.getStateCount())])
+    pts = tighten_path(pts, setup.index, TIGHTEN_SPACING_CELLS * setup.res, TIGHTEN_ROUNDS)
+    cell = None
+    if not setup.air_goal:
+        cut = cut_at_landing(pts, setup.landing, setup.res / 4)
+        if cut is None:  # pragma: no cover - the path ends in the goal region
+            return status, None
+        pts, cell = cut
+        pts = lower_landing(pts, setup.index, setup.z_min)
+    return status, (flown_m(pts, setup.air_goal), pts, cell)
+
+
+def _solve(
+    setup: _Setup, settings: FlightSettings, planner: OmplFlightPlanner, counter: SolveCounter
+) -> tuple[Any, tuple[float, NDArray[np.float64], tuple[int, int] | None] | None]:
+    """The leg's runs (one for an anytime planner, up to :data:`RESTARTS` otherwise, module
+    docstring): ``(last status, shortest run or None)``."""
+    restarts = not planner.anytime
+    count = settings.iterations()
+    best = None
+    status = None
+    solving = 0.0  # wall time spent in OMPL's solves so far [s]
+    for n in range(RESTARTS if restarts else 1):
+        if n > 0:
+            if counter.iterations > _RESTART_SHARE * count:
+                break
+            if solving >= settings.time_s:  # the upper bound: no time left to solve
+                counter.timed_out = True
+                break
+            setup.planner.clear()
+            setup.pdef.clearSolutionPaths()
+        t_solve = time.perf_counter()
+        status, run = _run(setup, settings.time_s - solving, None if restarts else count, counter)
+        solving += time.perf_counter() - t_solve
+        if run is not None and (best is None or run[0] < best[0]):
+            best = run
+    return status, best
+
+
+def _refine(
+    setup: _Setup, flown: NDArray[np.float64], cell: tuple[int, int] | None, bounds_m: NDArray
+) -> tuple[NDArray[np.float64], tuple[int, int] | None]:
+    """The kept run refined (module docstring): the flown points and the landing cell."""
+    index, res = setup.index, setup.res
+    spacing = TIGHTEN_SPACING_CELLS * res
+    if setup.air_goal:
+        return tighten_path(perturb(flown, index, None, bounds_m, res), index, spacing, 1), None
+    for _ in range(_LANDING_ROUNDS):
+        # the corners and the landing point moved where the flight is shorter, tightened
+        # again, the landing point lowered: the path may now pass over an earlier
+        # landable point, where it is cut again (Algorithm 1's rule)
+        moved = perturb(flown, index, setup.landing, bounds_m, res)
+        moved = lower_landing(
+            tighten_path(moved, index, spacing, TIGHTEN_ROUNDS), index, setup.z_min
+        )
+        cut = cut_at_landing(moved, setup.landing, res / 4)
+        if cut is not None and flown_m(cut[0], False) < flown_m(flown, False):
+            flown, cell = cut
+    return flown, cell
 
 
 def plan_flight_leg(
@@ -107,6 +226,7 @@ def plan_flight_leg(
     goal_m: NDArray[np.float64],
     landable: NDArray[np.bool_],
     settings: FlightSettings,
+    planner: OmplFlightPlanner | None = None,
 ) -> FlightLeg:
     """Plan one flight leg (module docstring) with OMPL.
 
@@ -126,30 +246,29 @@ def plan_flight_leg(
     landable : (nx, ny) bool array
         Ground cells the leg may land on.
     settings : FlightSettings
+    planner : OmplFlightPlanner, optional
+        Default: the one registered as ``settings.planner``.
 
     Raises
     ------
     NoPathError
         When there is nowhere to land, or OMPL finds no path within ``settings.time_s``.
     """
+    if planner is None:
+        found = settings.flight_planner()
+        if not isinstance(found, OmplFlightPlanner):
+            raise ValueError(f"flight planner {settings.planner!r} is not an OMPL planner")
+        planner = found
     base, geometric, util = require_ompl()
     t0 = time.perf_counter()
     res = resolution_m
     z_min = min(res, size_m[2])
     start = np.asarray(start_m, dtype=float)
     goal = np.asarray(goal_m, dtype=float)
-    air_goal = goal[2] > 0.0
+    air_goal = bool(goal[2] > 0.0)
     landing = Landing(index, landable, res, z_min)
     bounds_m = np.array([[0.0, 0.0, z_min], [size_m[0], size_m[1], size_m[2]]])
-
-    head = [start]
-    hover = start.copy()
-    if hover[2] < z_min:
-        hover[2] = z_min
-        if not index.segment_free(start, hover):
-            raise NoPathError(f"no room to take off at {np.round(start, 3).tolist()}")
-        head.append(hover)
-
+    head, hover = _takeoff(index, start, z_min)
     goals = [goal]
     if not air_goal:
         rng = np.random.default_rng(settings.seed)
@@ -164,51 +283,16 @@ def plan_flight_leg(
     if air_goal:
         pdef.setGoalState(state(space, goal), 1e-9)
     else:
-        informed = settings.planner != "rrt-connect"
-        pdef.setGoal(landing_region(base, si, cost_to_go(landing, informed), goals))
+        pdef.setGoal(landing_region(base, si, cost_to_go(landing, planner.anytime), goals))
     pdef.setOptimizationObjective(base.PathLengthOptimizationObjective(si))
-    planner = make_planner(geometric, settings.planner, si)
-    planner.setProblemDefinition(pdef)
-    planner.setup()
-    simplifier = geometric.PathSimplifier(si)
-    restarts = settings.planner == "rrt-connect"
-    count = settings.iterations()
+    ompl_planner = planner.make(geometric, si)
+    ompl_planner.setProblemDefinition(pdef)
+    ompl_planner.setup()
+    setup = _Setup(
+        base, pdef, ompl_planner, geometric.PathSimplifier(si), index, landing, air_goal, z_min, res
+    )
     counter = SolveCounter()
-    spacing = TIGHTEN_SPACING_CELLS * res
-    # the best run's path (cut at its landing point) and its flown length with the descent
-    best: tuple[float, NDArray[np.float64], tuple[int, int] | None] | None = None
-    status = None
-    solving = 0.0  # wall time spent in OMPL's solves so far [s]
-    for n in range(RESTARTS if restarts else 1):
-        if n > 0:
-            if counter.iterations > _RESTART_SHARE * count:
-                break
-            if solving >= settings.time_s:  # the upper bound: no time left to solve
-                counter.timed_out = True
-                break
-            planner.clear()
-            pdef.clearSolutionPaths()
-        bound = settings.time_s - solving
-        ptc = termination(base, planner, None if restarts else count, bound, counter)
-        t_solve = time.perf_counter()
-        status = planner.solve(ptc)
-        solving += time.perf_counter() - t_solve
-        if not pdef.hasExactSolution():
-            continue
-        path = pdef.getSolutionPath()
-        simplifier.simplifyMax(path)
-        pts = np.array([xyz(path.getState(i)) for i in range(path.getStateCount())])
-        pts = tighten_path(pts, index, spacing, TIGHTEN_ROUNDS)
-        cell = None
-        if not air_goal:
-            cut = cut_at_landing(pts, landing, res / 4)
-            if cut is None:  # pragma: no cover - the path ends in the goal region
-                continue
-            pts, cell = cut
-            pts = lower_landing(pts, index, z_min)
-        length = flown_m(pts, air_goal)
-        if best is None or length < best[0]:
-            best = (length, pts, cell)
+    status, best = _solve(setup, settings, planner, counter)
     if best is None:
         raise NoPathError(
             f"the {settings.planner} flight from {np.round(start, 3).tolist()} found no path "
@@ -216,23 +300,13 @@ def plan_flight_leg(
             f"({status.asString() if status is not None else 'not run'}); sampling is not "
             "complete, so a larger budget or flight: astar may still find one"
         )
-    _, flown, cell = best
+    flown, cell = _refine(setup, best[1], best[2], bounds_m)
     if air_goal:
-        flown = tighten_path(perturb(flown, index, None, bounds_m, res), index, spacing, 1)
-        leg = FlightLeg(np.vstack([*head, flown[1:]]), None, 0.0)
+        points = np.vstack([*head, flown[1:]])
     else:
-        assert cell is not None
-        for _ in range(_LANDING_ROUNDS):
-            # the corners and the landing point moved where the flight is shorter, tightened
-            # again, the landing point lowered: the path may now pass over an earlier
-            # landable point, where it is cut again (Algorithm 1's rule)
-            moved = perturb(flown, index, landing, bounds_m, res)
-            moved = lower_landing(tighten_path(moved, index, spacing, TIGHTEN_ROUNDS), index, z_min)
-            cut = cut_at_landing(moved, landing, res / 4)
-            if cut is not None and flown_m(cut[0], False) < flown_m(flown, False):
-                flown, cell = cut
         touch = np.array([flown[-1, 0], flown[-1, 1], 0.0])
-        leg = FlightLeg(np.vstack([*head, flown[1:], touch]), cell, 0.0)
+        points = np.vstack([*head, flown[1:], touch])
+    leg = FlightLeg(points, cell, 0.0)
     return replace(
         leg,
         time_s=time.perf_counter() - t0,

@@ -1,166 +1,109 @@
-"""The flight planners, their settings, and when they stop.
+"""The built-in flight planners: Algorithm 1's voxel-grid A* and four OMPL planners.
 
-``planner.flight`` names one of :data:`FLIGHT_PLANNERS`: ``astar`` (the voxel-grid 3D A* of
-Algorithm 1) or an OMPL planner: RRT-Connect (stops at its first solution), RRT*, Informed RRT*
-and BIT* (anytime: they refine their best path for as long as they are let run).
-
-When they stop (reproducibility)
---------------------------------
-OMPL's random number generator is seeded from ``planner.flight_seed`` before every leg
-(``ompl.util.RNG.setSeed``), so the samplers and the simplifier draw the same numbers on the same
-input. What is left is when a planner stops. A wall-clock budget would stop an anytime planner
-after however many iterations fit in it on this machine at this moment; here every solve stops on
-a **count** instead, :func:`termination`: OMPL evaluates the termination condition once per
-iteration of its main loop, and the condition counts the calls.
-
-* RRT*, Informed RRT*, BIT* stop once they have run :meth:`FlightSettings.iterations`
-  iterations (the budget ``planner.flight_time_s`` times :data:`ITERATIONS_PER_S`, the
-  planner's measured rate) **and** hold a solution (:meth:`Planner.bestCost` finite: RRT* hands
-  its path to the problem definition only when it returns); without one they go on until they
-  find one.
-* RRT-Connect stops at its first solution; a leg runs it again (up to four times) while its runs
-  have used less than a quarter of that iteration count (:mod:`.leg`).
-
-The wall-clock budget stays an upper bound: a solve stops when ``flight_time_s`` has passed, and
-the leg reports it (:attr:`~.leg.FlightLeg.timed_out`). A leg that did not hit it is the same for
-the same seed on any machine, however busy; one that did depends on the machine's speed.
+``planner.flight`` names one of :data:`morphomove.roles.FLIGHT_PLANNERS`, whose built-in
+entries are the descriptors here (:class:`~.protocol.FlightPlanner`): :data:`ASTAR` (the
+voxel-grid 3D A* of Algorithm 1) and the OMPL planners :data:`RRT_CONNECT` (stops at its first
+solution), :data:`RRT_STAR`, :data:`INFORMED_RRT_STAR` and :data:`BIT_STAR` (anytime: they refine
+their best path for as long as they are let run), each an :class:`~.leg.OmplFlightPlanner`
+(its OMPL class, its iteration rate, whether it is anytime). When a solve stops:
+:mod:`.solve`.
 """
 
 from __future__ import annotations
 
-import math
-import time
 from dataclasses import dataclass
-from typing import Any, get_args
+from typing import Any
 
-from morphomove.world.schema import PlannerSpec
+import numpy as np
+from numpy.typing import NDArray
+
+from morphomove import roles
+from morphomove.planning.flight.leg import OmplFlightPlanner
+from morphomove.planning.flight.protocol import FlightLeg, FlightPlanner, FlightSettings
+from morphomove.planning.flight.solve import SolveCounter, termination
+from morphomove.world.spatial import BoxIndex
 
 __all__ = [
+    "ASTAR",
+    "BIT_STAR",
     "FLIGHT_PLANNERS",
+    "INFORMED_RRT_STAR",
     "ITERATIONS_PER_S",
+    "RRT_CONNECT",
+    "RRT_STAR",
+    "FlightPlanner",
     "FlightSettings",
+    "GridFlightPlanner",
+    "OmplFlightPlanner",
     "SolveCounter",
     "make_planner",
     "termination",
 ]
 
-FLIGHT_PLANNERS: tuple[str, ...] = get_args(PlannerSpec.model_fields["flight"].annotation)
-"""Values of ``planner.flight``: ``astar`` is the voxel-grid 3D A* of Algorithm 1, the others
-the OMPL planners."""
-
-ITERATIONS_PER_S: dict[str, float] = {
-    "rrt-connect": 500.0,
-    "rrtstar": 400.0,
-    "informed-rrtstar": 100.0,
-    "bitstar": 2000.0,
-}
-"""Iterations of each OMPL planner's main loop (evaluations of its termination condition) per
-second of ``planner.flight_time_s``. Measured on the paper-barrier and two-walls flights
-(0.5 s, OMPL 2.0.1, one core of the quiet 2-core development machine, Python validity checks):
-RRT* 1400 to 2000 /s, Informed RRT* 300 to 440 /s (its informed rejection sampling over the
-goal samples), BIT* 14 000 to 24 000 /s, RRT-Connect's runs about 2000 /s. A quarter of that
-is taken (an eighth for BIT*, whose iterations are the least even: some start a batch of
-samples): at half, the compare suite's flights ran into the budget in 12 of 45 plans with RRT*
-and 41 of 45 with BIT* while the machine ran three other jobs (load average 4.8), since an
-iteration costs more on worlds with more boxes near the flight and on a shared core; at a
-quarter BIT* still did in 7 of 45. With these rates none did on such a machine
-(``benchmarks/bench_aerial.py`` counts the plans the budget decided), and the budget, an upper
-bound, rarely decides."""
-
 
 @dataclass(frozen=True)
-class FlightSettings:
-    """How the flight legs are planned (``planner.flight``, ``planner.flight_time_s``,
-    ``planner.flight_seed``).
+class GridFlightPlanner:
+    """``astar``: the 3D A* that Algorithm 1 runs on the voxel grid itself (not leg by leg)."""
 
-    Attributes
-    ----------
-    planner : str
-        One of :data:`FLIGHT_PLANNERS`.
-    time_s : float
-        OMPL's planning budget per leg [s]: the iteration count derives from it
-        (:meth:`iterations`), and it bounds every solve's wall time.
-    seed : int
-        Seed of OMPL's random number generator (> 0).
-    """
+    name: str = "astar"
+    sampled: bool = False
+    needs_ompl: bool = False
 
-    planner: str = "astar"
-    time_s: float = 0.5
-    seed: int = 1
+    def iterations(self, time_s: float) -> int:
+        """0: the grid search is not counted in iterations."""
+        return 0
 
-    @property
-    def sampled(self) -> bool:
-        """True for an OMPL planner (anything but ``astar``)."""
-        return self.planner != "astar"
+    def plan_leg(
+        self,
+        index: BoxIndex,
+        size_m: tuple[float, float, float],
+        resolution_m: float,
+        start_m: NDArray[np.float64],
+        goal_m: NDArray[np.float64],
+        landable: NDArray[np.bool_],
+        settings: FlightSettings,
+    ) -> FlightLeg:
+        """Not a leg planner: Algorithm 1 searches its flights on the voxel grid."""
+        raise ValueError("flight: astar is searched on the voxel grid by Algorithm 1 itself")
 
-    def iterations(self) -> int:
-        """The iteration count of a leg: ``time_s`` times the planner's
-        :data:`ITERATIONS_PER_S` (at least 1); 0 for ``astar``."""
-        if not self.sampled:
-            return 0
-        return max(1, math.ceil(self.time_s * ITERATIONS_PER_S[self.planner]))
+
+ASTAR = GridFlightPlanner()
+"""``astar``: the voxel-grid 3D A* of Algorithm 1."""
+
+# Iteration rates (iterations of the planner's main loop per second of ``planner.flight_time_s``):
+# a fraction of each planner's rate on the paper-barrier and two-walls flights, low enough that
+# the count, not the wall-clock bound, ends the solves on a busy machine
+# (``benchmarks/bench_aerial.py`` counts the plans the bound decided).
+RRT_CONNECT = OmplFlightPlanner("rrt-connect", "RRTConnect", 500.0, anytime=False)
+"""``rrt-connect``: OMPL's RRT-Connect, stops at its first solution (restarted, :mod:`.leg`)."""
+RRT_STAR = OmplFlightPlanner("rrtstar", "RRTstar", 400.0, anytime=True)
+"""``rrtstar``: OMPL's RRT*, anytime."""
+INFORMED_RRT_STAR = OmplFlightPlanner("informed-rrtstar", "InformedRRTstar", 100.0, anytime=True)
+"""``informed-rrtstar``: OMPL's Informed RRT*, anytime, sampling where a shorter path can lie."""
+BIT_STAR = OmplFlightPlanner("bitstar", "BITstar", 2000.0, anytime=True)
+"""``bitstar``: OMPL's BIT* (batch-informed trees), anytime."""
+
+FLIGHT_PLANNERS: tuple[str, ...] = tuple(roles.FLIGHT_PLANNERS.names())
+"""The registered values of ``planner.flight`` when this module was imported (the registry,
+:data:`morphomove.roles.FLIGHT_PLANNERS`, is the reference)."""
+
+ITERATIONS_PER_S: dict[str, float] = {
+    p.name: p.iterations_per_s for p in (RRT_CONNECT, RRT_STAR, INFORMED_RRT_STAR, BIT_STAR)
+}
+"""The built-in OMPL planners' iteration rates by name (read from their descriptors)."""
 
 
 def make_planner(geometric: Any, name: str, si: Any) -> Any:
-    """OMPL's planner of ``planner.flight`` = ``name`` on the space information ``si``."""
-    if name == "rrt-connect":
-        return geometric.RRTConnect(si)
-    if name == "rrtstar":
-        return geometric.RRTstar(si)
-    if name == "informed-rrtstar":
-        return geometric.InformedRRTstar(si)
-    if name == "bitstar":
-        return geometric.BITstar(si)
-    raise ValueError(f"no OMPL flight planner {name!r}; use one of {FLIGHT_PLANNERS[1:]}")
+    """OMPL's planner of ``planner.flight`` = ``name`` on the space information ``si``.
 
-
-class SolveCounter:
-    """The iterations of the solves of one leg and whether the wall-clock bound stopped one.
-
-    Attributes
-    ----------
-    iterations : int
-        Evaluations of the termination conditions so far (one per iteration of a planner's main
-        loop).
-    timed_out : bool
-        True once a solve was stopped by its wall-clock bound rather than by its count or its
-        first solution.
+    Raises
+    ------
+    ScenarioError
+        On key ``planner.flight`` for an unknown name.
+    ValueError
+        When ``name`` is not an OMPL planner.
     """
-
-    def __init__(self) -> None:
-        self.iterations = 0
-        self.timed_out = False
-
-
-def termination(
-    base: Any,
-    planner: Any,
-    count: int | None,
-    time_s: float,
-    counter: SolveCounter,
-) -> Any:
-    """The termination condition of one solve (module docstring).
-
-    Parameters
-    ----------
-    base : ``ompl.base``
-    planner : the OMPL planner (its ``bestCost``)
-    count : stop after this many iterations once the planner holds a solution; ``None``: stop
-        on the time bound alone (RRT-Connect, which returns at its first solution anyway)
-    time_s : the wall-clock bound of this solve [s]
-    counter : counts the iterations, records a stop by the time bound
-    """
-    t0 = time.perf_counter()
-    start = counter.iterations
-
-    def done() -> bool:
-        counter.iterations += 1
-        past = count is not None and counter.iterations - start > count
-        if past and math.isfinite(planner.bestCost().value()):
-            return True
-        if time.perf_counter() - t0 >= time_s:
-            counter.timed_out = True
-            return True
-        return False
-
-    return base.PlannerTerminationCondition(done)
+    planner = roles.FLIGHT_PLANNERS.get(name)
+    if not isinstance(planner, OmplFlightPlanner):
+        raise ValueError(f"flight planner {name!r} is not an OMPL planner")
+    return planner.make(geometric, si)

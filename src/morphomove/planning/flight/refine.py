@@ -134,58 +134,83 @@ def perturb(
     if last < 1:
         return pts
     step = _PERTURB_STEP_CELLS * resolution_m
-    lo, hi = bounds_m
-
-    def cost_at(i: int, q: NDArray[np.float64]) -> float:
-        c = float(np.linalg.norm(q - pts[i - 1]))
-        if i + 1 < len(pts):
-            c += float(np.linalg.norm(pts[i + 1] - q))
-        else:
-            c += float(q[2])  # the descent
-        return c
-
-    def shift_suffix(i: int, d: NDArray[np.float64]) -> bool:
-        """Move ``pts[i:]`` rigidly by ``d`` when that is shorter and stays valid."""
-        moved_pts = pts[i:] + d
-        if np.any(moved_pts < lo) or np.any(moved_pts > hi):
-            return False
-        old_c = float(np.linalg.norm(pts[i] - pts[i - 1])) + float(pts[-1, 2])
-        new_c = float(np.linalg.norm(moved_pts[0] - pts[i - 1])) + float(moved_pts[-1, 2])
-        if new_c >= old_c - 1e-9 or landing is None or landing.cell(moved_pts[-1]) is None:
-            return False
-        if not index.polyline_free(np.vstack([pts[i - 1 : i], moved_pts])):
-            return False
-        pts[i:] = moved_pts
-        return True
-
     passes = 0
     while step >= resolution_m / 4:
         moved = False
         passes += 1
         if landing is not None:  # the flight moved as a whole (a crossing off to one side)
             for d in _DIRECTIONS:
-                moved |= shift_suffix(1, step * d)
+                moved |= _shift_suffix(pts, 1, step * d, bounds_m, index, landing)
         for i in range(1, last + 1):
-            base = cost_at(i, pts[i])
-            for d in _DIRECTIONS:
-                q = pts[i] + step * d
-                if np.any(q < lo) or np.any(q > hi):
-                    continue
-                if cost_at(i, q) >= base - 1e-9:
-                    continue
-                if not index.segment_free(pts[i - 1], q):
-                    continue
-                if i + 1 < len(pts) and not index.segment_free(q, pts[i + 1]):
-                    continue
-                if i == len(pts) - 1 and (landing is None or landing.cell(q) is None):
-                    continue
-                pts[i] = q
-                base = cost_at(i, q)
-                moved = True
+            moved |= _move_point(pts, i, step, bounds_m, index, landing)
         if not moved or passes == _PASSES:
             step /= 2
             passes = 0
     return pts
+
+
+def _cost_at(pts: NDArray[np.float64], i: int, q: NDArray[np.float64]) -> float:
+    """The length of the two segments at point ``i`` moved to ``q`` (the descent for the last)."""
+    c = float(np.linalg.norm(q - pts[i - 1]))
+    if i + 1 < len(pts):
+        c += float(np.linalg.norm(pts[i + 1] - q))
+    else:
+        c += float(q[2])  # the descent
+    return c
+
+
+def _shift_suffix(
+    pts: NDArray[np.float64],
+    i: int,
+    d: NDArray[np.float64],
+    bounds_m: NDArray[np.float64],
+    index: BoxIndex,
+    landing: Landing,
+) -> bool:
+    """Move ``pts[i:]`` rigidly by ``d`` (in place) when that is shorter and stays valid."""
+    lo, hi = bounds_m
+    moved_pts = pts[i:] + d
+    if np.any(moved_pts < lo) or np.any(moved_pts > hi):
+        return False
+    old_c = float(np.linalg.norm(pts[i] - pts[i - 1])) + float(pts[-1, 2])
+    new_c = float(np.linalg.norm(moved_pts[0] - pts[i - 1])) + float(moved_pts[-1, 2])
+    if new_c >= old_c - 1e-9 or landing.cell(moved_pts[-1]) is None:
+        return False
+    if not index.polyline_free(np.vstack([pts[i - 1 : i], moved_pts])):
+        return False
+    pts[i:] = moved_pts
+    return True
+
+
+def _move_point(
+    pts: NDArray[np.float64],
+    i: int,
+    step: float,
+    bounds_m: NDArray[np.float64],
+    index: BoxIndex,
+    landing: Landing | None,
+) -> bool:
+    """Try point ``i`` one ``step`` along each axis both ways, keeping (in place) every move
+    that shortens the flight and stays valid (:func:`perturb`); True when one was kept."""
+    lo, hi = bounds_m
+    moved = False
+    base = _cost_at(pts, i, pts[i])
+    for d in _DIRECTIONS:
+        q = pts[i] + step * d
+        if np.any(q < lo) or np.any(q > hi):
+            continue
+        if _cost_at(pts, i, q) >= base - 1e-9:
+            continue
+        if not index.segment_free(pts[i - 1], q):
+            continue
+        if i + 1 < len(pts) and not index.segment_free(q, pts[i + 1]):
+            continue
+        if i == len(pts) - 1 and (landing is None or landing.cell(q) is None):
+            continue
+        pts[i] = q
+        base = _cost_at(pts, i, q)
+        moved = True
+    return moved
 
 
 def flown_m(points_m: NDArray[np.float64], air_goal: bool) -> float:
