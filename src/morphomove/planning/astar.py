@@ -30,59 +30,53 @@ Both kernels pop the smallest ``f = g + h`` first and, among equal ``f``, prefer
 band of equally good cells; next they prefer the **smaller cross-track deviation** ``c``, the
 L1 norm of the cross product ``(cell - goal) x (start - goal)`` (in 2D ``|ex*ty - ey*tx|``),
 which keeps the search near the straight start-goal line instead of hugging one axis into dead
-ends (on a 1024^2 grid with 10 % random obstacles, 4-connected corner to corner, this cuts the
-expansions from about 47 000 to about 2 100); last the **smaller flat index** (C order).
-An equally good path to an open cell never replaces its parent (only a strictly smaller g).
+ends; last the **smaller flat index** (C order). An equally good path to an open cell never
+replaces its parent (only a strictly smaller g).
 
-* 8-/26-connected (:func:`_search`): exactly the key ``(f, -g, c, flat_index)``. ``c`` and the
-  index are packed into one key ``c * n_cells + index``, stored exactly as a float64 below
-  2**53 (``c`` is dropped, leaving the index alone, on grids so large that it would not fit).
-* 4-/6-connected (:func:`_search_unit`): a face move changes the Manhattan heuristic by exactly
-  one cell, so a child's f is its parent's f or f + 2 cells and the open list is two stacks,
-  the current f level and the next one (O(1) push and pop, no heap). Within a level the order
-  is last in, first out, and the children of one expansion that stay on the level are pushed
-  so that the one with the smallest ``(c, flat_index)`` is popped first. The last entries pushed
-  are the children of the last expanded node, one step deeper than it, so this is the same
-  larger-g preference made depth-first; it expands the same nodes as the exact key on the
-  benchmark grids and is three times faster on a flooding search.
+* 8-/26-connected (:func:`~.astar_kernels.search_heap`): exactly the key
+  ``(f, -g, c, flat_index)``. ``c`` and the index are packed into one key
+  ``c * n_cells + index``, stored exactly as a float64 below 2**53 (``c`` is dropped, leaving
+  the index alone, on grids so large that it would not fit).
+* 4-/6-connected (:func:`~.astar_kernels.search_unit`): a face move changes the Manhattan
+  heuristic by exactly one cell, so a child's f is its parent's f or f + 2 cells and the open
+  list is two stacks, the current f level and the next one (O(1) push and pop, no heap).
+  Within a level the order is last in, first out, and the children of one expansion that stay
+  on the level are pushed so that the one with the smallest ``(c, flat_index)`` is popped
+  first. The last entries pushed are the children of the last expanded node, one step deeper
+  than it, so this is the same larger-g preference made depth-first.
 
 Implementation notes
 --------------------
-No Python runs per node. In :func:`_search` the open list is an indexed 4-ary min-heap of ``(f,
-g, key, cell)`` entries interleaved in one float64 array (a node's four children share two cache
-lines; ``quad_*`` of :mod:`.heap`, where the optimal search's binary heap and the path trace of
-both kernels live too); ``pos`` (int32 per cell) holds each open cell's slot, so a better path
-to an open cell decreases its key in place instead of pushing a second copy. (A lazy-deletion
-heap with a sorted front buffer came first: on the paper-barrier grid 70 % of its pops were
-stale copies, and the indexed heap halves the time of that search.) ``parent`` (int32, flat
-index + 1) and ``closed`` are flat arrays over the grid allocated with ``np.zeros`` (calloc:
-pages the search never touches cost nothing); ``g`` is valid only where ``parent != 0`` so it
-needs no initialisation. Per expansion the free state of the neighbours (out of the grid counts
-as blocked) is gathered into one bit mask, and each direction's corner-cutting box is a
-precomputed mask over those bits, so the free mask needs no padding copy and a diagonal's box
-costs one AND; interior cells skip the bounds checks.
+The kernels are in :mod:`.astar_kernels`, over the grid helpers they share with the optimal
+search (the flat-index cell, the free-neighbour bits, the cross-track distance) and the heaps
+and path trace of :mod:`.heap`. No Python runs per node. The 8-/26-connected open list is an
+indexed 4-ary min-heap of ``(f, g, key, cell)`` entries interleaved in one float64 array (a
+node's four children share two cache lines); ``pos`` (int32 per cell) holds each open cell's
+slot, so a better path to an open cell decreases its key in place instead of pushing a second
+copy. ``parent`` (int32, flat index + 1) and ``closed`` are flat arrays over the grid allocated
+with ``np.zeros`` (calloc: pages the search never touches cost nothing); ``g`` is valid only
+where ``parent != 0`` so it needs no initialisation. Per expansion the free state of the
+neighbours (out of the grid counts as blocked) is gathered into one bit mask, and each
+direction's corner-cutting box is a precomputed mask over those bits, so the free mask needs no
+padding copy and a diagonal's box costs one AND; interior cells skip the bounds checks.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from morphomove.errors import ScenarioError
-from morphomove.planning.heap import quad_grow, quad_pop, quad_put, quad_sift_up, trace
+from morphomove.planning.astar_kernels import H_MANHATTAN, Moves, moves, search_heap, search_unit
+from morphomove.planning.heap import trace
 
 __all__ = ["SearchResult", "astar_2d", "astar_3d"]
 
 _SQRT2 = math.sqrt(2.0)
 _SQRT3 = math.sqrt(3.0)
-_H_MANHATTAN = 0
-_H_DIAGONAL = 1
 _MAX_CELLS = 2**31 - 2  # parent indices are stored as int32 (+1)
 
 
@@ -109,326 +103,6 @@ class SearchResult:
     cost: float
     expanded: int
     closed: NDArray[np.bool_]
-
-
-# --------------------------------------------------------------------------- the kernel
-
-
-@njit(cache=True, inline="always")
-def _heuristic(x: int, y: int, z: int, gx: int, gy: int, gz: int, kind: int, res: float) -> float:
-    ax = abs(x - gx)
-    ay = abs(y - gy)
-    az = abs(z - gz)
-    if kind == 0:
-        return (ax + ay + az) * res
-    # sort the three differences: lo <= mid <= hi
-    if ax > ay:
-        ax, ay = ay, ax
-    if ay > az:
-        ay, az = az, ay
-    if ax > ay:
-        ax, ay = ay, ax
-    return (1.7320508075688772 * ax + 1.4142135623730951 * (ay - ax) + (az - ay)) * res
-
-
-@njit(cache=True)
-def _search(
-    free: NDArray[np.bool_],
-    nx: int,
-    ny: int,
-    nz: int,
-    start: int,
-    goal: int,
-    ddx: NDArray[np.int64],
-    ddy: NDArray[np.int64],
-    ddz: NDArray[np.int64],
-    dflat: NDArray[np.int64],
-    dcost: NDArray[np.float64],
-    boxmask: NDArray[np.int64],
-    kind: int,
-    res: float,
-    stop: NDArray[np.bool_],
-    use_stop: bool,
-    use_tb: bool,
-    parent: NDArray[np.int32],
-    g: NDArray[np.float64],
-    closed: NDArray[np.bool_],
-    pos: NDArray[np.int32],
-) -> tuple[int, int]:
-    """A* over flat cell indices ``(x * ny + y) * nz + z``.
-
-    Fills ``parent`` (flat index + 1 of each reached cell's predecessor, 0 = never reached),
-    ``g`` (valid where ``parent != 0``) and ``closed``; ``pos`` (zeros on entry) holds each open
-    cell's heap slot + 1. Returns ``(reached, expanded)`` with
-    ``reached = -1`` when the open list ran empty.
-
-    Long on purpose: numba compiles it into one loop with no Python per node, and the
-    neighbour gathering and relaxation share the loop's local state.
-    """
-    syz = ny * nz
-    gx = goal // syz
-    gy = (goal - gx * syz) // nz
-    gz = goal - gx * syz - gy * nz
-    ndir = ddx.shape[0]
-    planar = True  # no move changes z (the 2D searches): z needs no bounds check
-    for d in range(ndir):
-        if ddz[d] != 0:
-            planar = False
-
-    # the open list: an indexed 4-ary min-heap of (f, g, key, cell) entries interleaved in one
-    # float64 array (a node's four children share two cache lines) with decrease-key through
-    # ``pos``; key = cross-track * ncell + flat index, exact below 2**53 (checked by the caller)
-    ncell = free.shape[0]
-    h = np.empty(4 * 4096, np.float64)
-
-    sx = start // syz
-    sy = (start - sx * syz) // nz
-    sz = start - sx * syz - sy * nz
-    tx = sx - gx
-    ty = sy - gy
-    tz = sz - gz
-    g[start] = 0.0
-    parent[start] = start + 1
-    f0 = _heuristic(sx, sy, sz, gx, gy, gz, kind, res)
-    quad_put(h, 0, f0, 0.0, float(start), float(start), pos)
-    size = 1
-    expanded = 0
-
-    while size > 0:
-        u = int(h[3])
-        gu = h[1]
-        size = quad_pop(h, size, pos)
-        closed[u] = True
-        expanded += 1
-        if u == goal or (use_stop and stop[u]):
-            return u, expanded
-
-        x = u // syz
-        r = u - x * syz
-        y = r // nz
-        z = r - y * nz
-        # free-neighbour bits (out of the grid = blocked), then the box test per direction
-        fb = np.int64(0)
-        if 0 < x < nx - 1 and 0 < y < ny - 1 and (planar or 0 < z < nz - 1):
-            for d in range(ndir):  # an interior cell: no bounds checks
-                if free[u + dflat[d]]:
-                    fb |= np.int64(1) << d
-        else:
-            for d in range(ndir):
-                xx = x + ddx[d]
-                yy = y + ddy[d]
-                zz = z + ddz[d]
-                if 0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz and free[u + dflat[d]]:
-                    fb |= np.int64(1) << d
-        for d in range(ndir):
-            bm = boxmask[d]
-            if (fb & bm) != bm:
-                continue  # the target or another cell of the spanned box is blocked
-            v = u + dflat[d]
-            if closed[v]:
-                continue
-            ng = gu + dcost[d]
-            if parent[v] != 0 and ng >= g[v]:
-                continue
-            g[v] = ng
-            parent[v] = u + 1
-            xx = x + ddx[d]
-            yy = y + ddy[d]
-            zz = z + ddz[d]
-            nf = ng + _heuristic(xx, yy, zz, gx, gy, gz, kind, res)
-            key = v
-            if use_tb:
-                # L1 norm of (cell - goal) x (start - goal): distance from the straight line
-                ex = xx - gx
-                ey = yy - gy
-                ez = zz - gz
-                key += ncell * (
-                    abs(ey * tz - ez * ty) + abs(ez * tx - ex * tz) + abs(ex * ty - ey * tx)
-                )
-            nk = float(key)
-            p = pos[v]
-            if p != 0:  # open already: decrease its key in place
-                quad_sift_up(h, p - 1, nf, ng, nk, float(v), pos)
-                continue
-            if 4 * size == len(h):
-                h = quad_grow(h)
-            quad_sift_up(h, size, nf, ng, nk, float(v), pos)
-            size += 1
-    return -1, expanded
-
-
-@njit(cache=True)
-def _search_unit(
-    free: NDArray[np.bool_],
-    nx: int,
-    ny: int,
-    nz: int,
-    start: int,
-    goal: int,
-    ddx: NDArray[np.int64],
-    ddy: NDArray[np.int64],
-    ddz: NDArray[np.int64],
-    dflat: NDArray[np.int64],
-    stop: NDArray[np.bool_],
-    use_stop: bool,
-    use_tb: bool,
-    parent: NDArray[np.int32],
-    g: NDArray[np.float64],
-    closed: NDArray[np.bool_],
-) -> tuple[int, int]:
-    """A* with unit face moves (4-/6-connected) and the Manhattan heuristic, bucketed on f.
-
-    A face move changes h by exactly one cell, so a child's f is the parent's f or f + 2
-    [cells]: the open list is two stacks, the current f level and the next one, and every
-    push and pop is O(1). ``g`` is filled in cells (the caller scales it). Same arguments and
-    return value as :func:`_search` otherwise; long for the same reason.
-    """
-    syz = ny * nz
-    gx = goal // syz
-    gy = (goal - gx * syz) // nz
-    gz = goal - gx * syz - gy * nz
-    sx = start // syz
-    sy = (start - sx * syz) // nz
-    sz = start - sx * syz - sy * nz
-    tx = sx - gx
-    ty = sy - gy
-    tz = sz - gz
-    ndir = ddx.shape[0]
-    planar = True
-    for d in range(ndir):
-        if ddz[d] != 0:
-            planar = False
-
-    cur = np.empty(4096, np.int64)
-    ncur = 0
-    nxt = np.empty(4096, np.int64)
-    nnxt = 0
-    # children that stay on the current level, sorted before they are pushed (best last)
-    kids = np.empty(8, np.int64)
-    kkey = np.empty(8, np.int64)
-
-    g[start] = 0.0
-    parent[start] = start + 1
-    cur[0] = start
-    ncur = 1
-    expanded = 0
-    while True:
-        if ncur == 0:
-            if nnxt == 0:
-                break
-            cur, nxt = nxt, cur  # the next f level becomes the current one
-            ncur = nnxt
-            nnxt = 0
-        ncur -= 1
-        u = cur[ncur]
-        if closed[u]:
-            continue  # a stale copy
-        closed[u] = True
-        expanded += 1
-        if u == goal or (use_stop and stop[u]):
-            return u, expanded
-
-        x = u // syz
-        r = u - x * syz
-        y = r // nz
-        z = r - y * nz
-        gu = g[u]
-        ng = gu + 1.0
-        hu = abs(x - gx) + abs(y - gy) + abs(z - gz)
-        interior = 0 < x < nx - 1 and 0 < y < ny - 1 and (planar or 0 < z < nz - 1)
-        nk = 0
-        for d in range(ndir):
-            xx = x + ddx[d]
-            yy = y + ddy[d]
-            zz = z + ddz[d]
-            if not interior and not (0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz):
-                continue
-            v = u + dflat[d]
-            if not free[v] or closed[v]:
-                continue
-            if parent[v] != 0 and ng >= g[v]:
-                continue
-            g[v] = ng
-            parent[v] = u + 1
-            # a move towards the goal keeps f, any other move raises it by 2 cells
-            if abs(xx - gx) + abs(yy - gy) + abs(zz - gz) < hu:
-                ex = xx - gx
-                ey = yy - gy
-                ez = zz - gz
-                c = abs(ey * tz - ez * ty) + abs(ez * tx - ex * tz) + abs(ex * ty - ey * tx)
-                key = c * free.shape[0] + v if use_tb else v
-                # insertion into kids, sorted by key descending (best = smallest key last)
-                j = nk
-                nk += 1
-                while j > 0 and kkey[j - 1] < key:
-                    kids[j] = kids[j - 1]
-                    kkey[j] = kkey[j - 1]
-                    j -= 1
-                kids[j] = v
-                kkey[j] = key
-            else:
-                if nnxt == nxt.shape[0]:
-                    grown = np.empty(2 * nnxt, np.int64)
-                    grown[:nnxt] = nxt
-                    nxt = grown
-                nxt[nnxt] = v
-                nnxt += 1
-        for j in range(nk):
-            if ncur == cur.shape[0]:
-                grown = np.empty(2 * ncur, np.int64)
-                grown[:ncur] = cur
-                cur = grown
-            cur[ncur] = kids[j]
-            ncur += 1
-    return -1, expanded
-
-
-# --------------------------------------------------------------------------- move tables
-
-
-@dataclass(frozen=True, eq=False)
-class _Moves:
-    """Per-direction tables for one connectivity on one grid shape."""
-
-    ddx: NDArray[np.int64]
-    ddy: NDArray[np.int64]
-    ddz: NDArray[np.int64]
-    dflat: NDArray[np.int64]
-    unit_cost: NDArray[np.float64]  # step length in cells
-    boxmask: NDArray[np.int64]  # (M,) bit j set: direction j's cell is in direction i's box
-    kind: int
-
-
-@cache
-def _moves(dim: int, connectivity: int, ny: int, nz: int) -> _Moves:
-    """Directions in a fixed order (lexicographic over (dx, dy, dz)), with their boxes."""
-    full = {2: 8, 3: 26}[dim]
-    deltas = []
-    for d in itertools.product((-1, 0, 1), repeat=dim):
-        n = sum(abs(c) for c in d)
-        if n == 0 or (connectivity != full and n > 1):
-            continue
-        deltas.append(tuple(d) + (0,) * (3 - dim))
-    m = len(deltas)
-    ddx = np.array([d[0] for d in deltas], np.int64)
-    ddy = np.array([d[1] for d in deltas], np.int64)
-    ddz = np.array([d[2] for d in deltas], np.int64)
-    dflat = (ddx * ny + ddy) * nz + ddz
-    unit = np.array([math.sqrt(sum(abs(c) for c in d)) for d in deltas], np.float64)
-    # box of direction d: every cell (a*dx, b*dy, c*dz), a, b, c in {0, 1}, except the origin;
-    # each of them is itself a neighbour direction, so the box is a bit mask over directions
-    index = {d: i for i, d in enumerate(deltas)}
-    boxmask = np.zeros(m, np.int64)
-    for i, d in enumerate(deltas):
-        for a, b, c in itertools.product((0, 1), repeat=3):
-            cell = (a * d[0], b * d[1], c * d[2])
-            if cell != (0, 0, 0):
-                boxmask[i] |= 1 << index[cell]
-    kind = _H_DIAGONAL if connectivity == full else _H_MANHATTAN
-    return _Moves(ddx, ddy, ddz, dflat, unit, boxmask, kind)
-
-
-# --------------------------------------------------------------------------- wrappers
 
 
 def _check_cell(name: str, cell: tuple[int, ...], free: NDArray[np.bool_]) -> tuple[int, ...]:
@@ -480,7 +154,7 @@ def _dispatch(
     shape3: tuple[int, int, int],
     start_i: int,
     goal_i: int,
-    mv: _Moves,
+    mv: Moves,
     res: float,
     stop: tuple[NDArray[np.bool_], bool],
     out: tuple[NDArray[np.int32], NDArray[np.float64], NDArray[np.bool_]],
@@ -496,8 +170,8 @@ def _dispatch(
     n = free.size
     # the cross-track tie-break key must fit an int64 next to the flat index
     use_tb = (6 * max(shape3) ** 2 + 1) * n < 2**53
-    if mv.kind == _H_MANHATTAN:
-        reached, expanded = _search_unit(
+    if mv.kind == H_MANHATTAN:
+        reached, expanded = search_unit(
             free.reshape(-1),
             nx,
             ny,
@@ -516,7 +190,7 @@ def _dispatch(
             closed,
         )
         return reached, expanded, res  # that kernel counts steps
-    reached, expanded = _search(
+    reached, expanded = search_heap(
         free.reshape(-1),
         nx,
         ny,
@@ -575,7 +249,7 @@ def _run(
         (nx, ny, nz),
         start_i,
         goal_i,
-        _moves(dim, connectivity, ny, nz),
+        moves(dim, connectivity, ny, nz),
         float(resolution_m),
         stop_mask,
         (parent, g, closed),

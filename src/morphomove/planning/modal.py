@@ -9,13 +9,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.planning.astar_kernels import moves, neighbour_bits, unflat
 from morphomove.planning.costs import EdgeCosts
 from morphomove.planning.heap import heap_grow, heap_pop, heap_push, trace
+from morphomove.planning.modal_costs import (
+    flight_costs,
+    fly_cost,
+    heuristic,
+    lattice_gauge_vertices,
+)
 
 __all__ = ["ModalResult", "ModalSearch", "lattice_gauge_vertices", "modal_search"]
 
@@ -41,150 +49,21 @@ class ModalResult:
     expanded: int
 
 
-@numba.njit(cache=True, inline="always")
-def _fly_cost(dh: float, dz: float, c: NDArray[np.float64]) -> float:
-    t = max(dh * c[2], abs(dz) * c[3])
-    return c[1] * t + c[4] * max(dz, 0.0) + c[5] * math.sqrt(dh * dh + dz * dz)
+_Table = tuple[
+    NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]
+]
 
 
-def _flight_moves(
-    res: float, cvec: NDArray[np.float64]
-) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """The 26 flight moves (cells) and their costs."""
-    moves = np.array(
-        [
-            (a, b, k)
-            for a in (-1, 0, 1)
-            for b in (-1, 0, 1)
-            for k in (-1, 0, 1)
-            if (a, b, k) != (0, 0, 0)
-        ],
-        dtype=np.int64,
+@cache
+def _tables(ny: int, nz: int) -> tuple[_Table, _Table]:
+    """The walk (8-connected, in the plane) and flight (26-connected) move tables of a grid of
+    ``(., ny, nz)`` cells: ``(ddx, ddy, ddz, dflat, boxmask)`` each."""
+    walk = moves(2, 8, ny, nz)
+    fly = moves(3, 26, ny, nz)
+    return (
+        (walk.ddx, walk.ddy, walk.ddz, walk.dflat, walk.boxmask),
+        (fly.ddx, fly.ddy, fly.ddz, fly.dflat, fly.boxmask),
     )
-    cost = np.array(
-        [
-            _fly_cost.py_func(res * math.hypot(float(a), float(b)), res * float(k), cvec)
-            for a, b, k in moves
-        ]
-    )
-    return moves, cost
-
-
-def lattice_gauge_vertices(res: float, costs: EdgeCosts) -> NDArray[np.float64]:
-    """Vertices ``y`` of the dual polytope ``{y : y . m_q <= c_q}`` of the 26 flight moves.
-
-    The cheapest obstacle-free lattice flight over a displacement ``d`` (cells) is the LP
-    ``min sum n_q c_q  s.t.  sum n_q m_q = d, n >= 0``, whose dual optimum is
-    ``max_y y . d`` over these vertices (LP duality; the polytope is bounded because the moves
-    span every direction). That gauge is exact on each move and subadditive, hence a
-    consistent A* heuristic that also accounts for the lattice's limited climb slopes.
-
-    Returns
-    -------
-    (V, 3) float array [cost per cell].
-    """
-    moves, cost = _flight_moves(res, costs.kernel_vector())
-    mf = moves.astype(float)
-    idx = np.array(
-        [(a, b, c) for a in range(26) for b in range(a + 1, 26) for c in range(b + 1, 26)]
-    )
-    mats = mf[idx]  # (T, 3, 3)
-    det = np.linalg.det(mats)
-    ok = np.abs(det) > 1e-9
-    ys = np.linalg.solve(mats[ok], cost[idx[ok]][..., None])[..., 0]
-    scale = max(float(cost.max()), 1e-300)
-    feasible = np.all(ys @ mf.T <= cost[None, :] + 1e-9 * scale, axis=1)
-    verts = ys[feasible]
-    if len(verts) == 0:  # cannot happen for positive costs; keep a valid (zero) bound
-        return np.zeros((1, 3))
-    _, first = np.unique(np.round(verts / scale, 9), axis=0, return_index=True)
-    return np.ascontiguousarray(verts[np.sort(first)])
-
-
-@numba.njit(cache=True, inline="always")
-def _gauge(verts: NDArray[np.float64], a: float, b: float, k: float) -> float:
-    best = 0.0
-    for v in range(verts.shape[0]):
-        val = verts[v, 0] * a + verts[v, 1] * b + verts[v, 2] * k
-        if val > best:
-            best = val
-    return best
-
-
-@numba.njit(cache=True)
-def _heuristic(
-    i: int,
-    j: int,
-    k: int,
-    gi: int,
-    gj: int,
-    gk: int,
-    res: float,
-    c: NDArray[np.float64],
-    verts: NDArray[np.float64],
-    to_cost: float,
-    la_cost: float,
-) -> float:
-    """Consistent lower bound of the cost from cell (i, j, k) to the goal (module docstring,
-    *Heuristic*). ``to_cost`` / ``la_cost``: full take-off / landing edge costs."""
-    di = float(gi - i)
-    dj = float(gj - j)
-    dh = math.sqrt(di * di + dj * dj)
-    lattice = c[9] > 0.5
-    if lattice:
-        adi = abs(di)
-        adj = abs(dj)
-        walk = c[0] * res * (max(adi, adj) - min(adi, adj) + math.sqrt(2.0) * min(adi, adj))
-    else:
-        walk = c[8] * res * dh
-    if k == 0:
-        if gk == 0:
-            fly = _gauge(verts, di, dj, 0.0) if lattice else c[8] * res * dh
-            return min(walk, to_cost + la_cost + fly)
-        if lattice:
-            return to_cost + _gauge(verts, di, dj, float(gk - 1))
-        return to_cost + c[8] * res * math.sqrt(dh * dh + (gk - 1.0) ** 2)
-    if gk == 0:
-        if lattice:
-            return la_cost + _gauge(verts, di, dj, float(1 - k))
-        return la_cost + c[8] * res * math.sqrt(dh * dh + (1.0 - k) ** 2)
-    if lattice:
-        return _gauge(verts, di, dj, float(gk - k))
-    return c[8] * res * math.sqrt(dh * dh + float(gk - k) ** 2)
-
-
-@numba.njit(cache=True)
-def _flight_tables(
-    res: float, c: NDArray[np.float64]
-) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64]]:
-    """The 26 flight moves for :func:`_search_kernel`: offsets ``(26, 3)``, costs ``(26,)``,
-    the cells of the unit box each one spans ``(26, 7, 3)`` (offsets from the move's origin)
-    and how many of them ``(26,)``."""
-    offs = np.empty((26, 3), dtype=np.int64)
-    ocost = np.empty(26, dtype=np.float64)
-    box = np.zeros((26, 7, 3), dtype=np.int64)
-    nbox = np.zeros(26, dtype=np.int64)
-    m = 0
-    for di in range(-1, 2):
-        for dj in range(-1, 2):
-            for dk in range(-1, 2):
-                if di == 0 and dj == 0 and dk == 0:
-                    continue
-                offs[m, 0] = di
-                offs[m, 1] = dj
-                offs[m, 2] = dk
-                ocost[m] = _fly_cost(res * math.sqrt(di * di + dj * dj), res * dk, c)
-                cnt = 0
-                for sub in range(1, 8):
-                    if (sub & 1 and di == 0) or (sub & 2 and dj == 0) or (sub & 4 and dk == 0):
-                        continue
-                    box[m, cnt, 0] = di if sub & 1 else 0
-                    box[m, cnt, 1] = dj if sub & 2 else 0
-                    box[m, cnt, 2] = dk if sub & 4 else 0
-                    cnt += 1
-                nbox[m] = cnt
-                m += 1
-    return offs, ocost, box, nbox
 
 
 @numba.njit(cache=True)
@@ -203,8 +82,13 @@ def _search_kernel(
     term: NDArray[np.int32],
     term_cost: NDArray[np.float64],
     use_term: bool,
+    walk: _Table,
+    fly: _Table,
 ) -> tuple[bool, float, int, int]:
-    """A* on the (cell, mode) graph over flat indices of ``occ`` (nx, ny, nz).
+    """A* on the (cell, mode) graph over flat indices of ``occ`` (nx, ny, nz), C-contiguous.
+
+    ``walk`` and ``fly`` are the 8- and 26-connected move tables (:func:`_tables`: offsets,
+    flat offsets, corner-cutting box masks over :func:`~.astar_kernels.neighbour_bits`).
 
     ``g``, ``parent``, ``seen``, ``closed`` are (nx*ny*nz,) work arrays reused across calls:
     ``g[v]`` and ``parent[v]`` are valid only where ``seen[v] == gen`` and ``v`` is closed where
@@ -215,20 +99,21 @@ def _search_kernel(
     is optimal; ``term_cost[v] >= h(v)`` keeps A* admissible). Returns
     (found, cost, expanded, node reached: ``goal`` or the terminal spliced at).
 
-    One function of about 150 lines on purpose: numba compiles it into one loop with no
+    One function of about 140 lines on purpose: numba compiles it into one loop with no
     Python per node, and the per-node work (neighbour gathering for the two modes, relaxation
     with the tie-break and the terminals) shares the loop's local state.
     """
     nx, ny, nz = occ.shape
-    syz = ny * nz
-    gi = goal // syz
-    gj = (goal // nz) % ny
-    gk = goal % nz
+    shape = (nx, ny, nz)
+    occ_flat = occ.reshape(-1)
+    wdx, wdy, wdz, wdflat, wbox = walk
+    fdx, fdy, fdz, fdflat, fbox = fly
+    gi, gj, gk = unflat(goal, ny, nz)
     walk_diag = c[0] * res * math.sqrt(2.0)
     walk_straight = c[0] * res
-    offs, ocost, box, nbox = _flight_tables(res, c)
-    to_cost = c[6] + _fly_cost(0.0, 1.5 * res, c)
-    la_cost = c[7] + _fly_cost(0.0, -1.5 * res, c)
+    ocost = flight_costs(res, c)
+    to_cost = c[6] + fly_cost(0.0, 1.5 * res, c)
+    la_cost = c[7] + fly_cost(0.0, -1.5 * res, c)
 
     keys = np.empty(1 << 16, dtype=np.float64)
     vals = np.empty(1 << 16, dtype=np.int64)
@@ -236,15 +121,14 @@ def _search_kernel(
     g[start] = 0.0
     parent[start] = start + 1
     seen[start] = gen
-    h0 = _heuristic(
-        start // syz, (start // nz) % ny, start % nz, gi, gj, gk, res, c, verts, to_cost, la_cost
-    )
+    si, sj, sk = unflat(start, ny, nz)
+    h0 = heuristic(si, sj, sk, gi, gj, gk, res, c, verts, to_cost, la_cost)
     # Tie-break towards the start-goal line: among equal f, expand the node nearest the line
     # (a key offset of at most 1e-9 of a cell's cost per cell of cross-track distance, far below
     # any real cost difference), so equal-cost grid paths hug the line and shortcut well.
-    si0 = float(start // syz)
-    sj0 = float((start // nz) % ny)
-    sk0 = float(start % nz)
+    si0 = float(si)
+    sj0 = float(sj)
+    sk0 = float(sk)
     ux = gi - si0
     uy = gj - sj0
     uz = gk - sk0
@@ -272,50 +156,31 @@ def _search_kernel(
         expanded += 1
         if u == goal:
             return True, g[u], expanded, u
-        i = u // syz
-        j = (u // nz) % ny
-        k = u % nz
+        i, j, k = unflat(u, ny, nz)
         cnt = 0
-        if k == 0:
-            for di in range(-1, 2):
-                for dj in range(-1, 2):
-                    if di == 0 and dj == 0:
-                        continue
-                    a = i + di
-                    b = j + dj
-                    if a < 0 or a >= nx or b < 0 or b >= ny or occ[a, b, 0]:
-                        continue
-                    if di != 0 and dj != 0:
-                        if occ[a, j, 0] or occ[i, b, 0]:
-                            continue
-                        nbc[cnt] = walk_diag
-                    else:
-                        nbc[cnt] = walk_straight
-                    nb[cnt] = a * syz + b * nz
-                    cnt += 1
-            if nz > 1 and not occ[i, j, 1]:
+        if k == 0:  # walk: the 8 ground moves (no corner cutting), then the take-off
+            fb = neighbour_bits(occ_flat, False, u, i, j, 0, shape, wdx, wdy, wdz, wdflat, True)
+            for d in range(wdx.shape[0]):
+                bm = wbox[d]
+                if (fb & bm) != bm:
+                    continue  # the target or an orthogonal neighbour is occupied
+                nb[cnt] = u + wdflat[d]
+                nbc[cnt] = walk_diag if wdx[d] != 0 and wdy[d] != 0 else walk_straight
+                cnt += 1
+            if nz > 1 and not occ_flat[u + 1]:
                 nb[cnt] = u + 1
                 nbc[cnt] = to_cost
                 cnt += 1
-        else:
-            interior = i >= 1 and i < nx - 1 and j >= 1 and j < ny - 1 and k >= 2 and k < nz - 1
-            for q in range(26):
-                a = i + offs[q, 0]
-                b = j + offs[q, 1]
-                e = k + offs[q, 2]
-                if not interior and (a < 0 or a >= nx or b < 0 or b >= ny or e < 1 or e >= nz):
-                    continue
-                ok = True
-                for r in range(nbox[q]):
-                    if occ[i + box[q, r, 0], j + box[q, r, 1], k + box[q, r, 2]]:
-                        ok = False
-                        break
-                if not ok:
-                    continue
-                nb[cnt] = a * syz + b * nz + e
+        else:  # fly: the 26 air moves (their whole unit box free), then the landing
+            fb = neighbour_bits(occ_flat, False, u, i, j, k, shape, fdx, fdy, fdz, fdflat, False)
+            for q in range(fdx.shape[0]):
+                bm = fbox[q]
+                if (fb & bm) != bm or k + fdz[q] < 1:
+                    continue  # a cell of the box is occupied, or the move leaves the air
+                nb[cnt] = u + fdflat[q]
                 nbc[cnt] = ocost[q]
                 cnt += 1
-            if k == 1 and not occ[i, j, 0]:
+            if k == 1 and not occ_flat[u - 1]:
                 nb[cnt] = u - 1
                 nbc[cnt] = la_cost
                 cnt += 1
@@ -329,14 +194,13 @@ def _search_kernel(
                 seen[v] = gen
                 g[v] = nv
                 parent[v] = u + 1
-                h = _heuristic(
-                    v // syz, (v // nz) % ny, v % nz, gi, gj, gk, res, c, verts, to_cost, la_cost
-                )
+                vi, vj, vk = unflat(v, ny, nz)
+                h = heuristic(vi, vj, vk, gi, gj, gk, res, c, verts, to_cost, la_cost)
                 if size >= len(keys):
                     keys, vals = heap_grow(keys, vals, size)
-                wx = v // syz - si0
-                wy = (v // nz) % ny - sj0
-                wz = v % nz - sk0
+                wx = vi - si0
+                wy = vj - sj0
+                wz = vk - sk0
                 cx = wy * uz - wz * uy
                 cy = wz * ux - wx * uz
                 cz = wx * uy - wy * ux
@@ -423,6 +287,7 @@ class ModalSearch:
             self._term,
             self._term_cost,
             use_term,
+            *_tables(ny, nz),
         )
         if not found:
             return ModalResult(False, np.zeros((0, 3), dtype=np.int64), math.inf, int(expanded))
