@@ -76,14 +76,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from morphomove.errors import NoPathError
-from morphomove.planning.astar import astar_2d, astar_3d
+from morphomove.planning.astar import astar_3d
 from morphomove.planning.base import (
     GROUND_Z_M,
     Planner,
@@ -91,75 +90,24 @@ from morphomove.planning.base import (
     Repair,
     warm_up_problem,
 )
-from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
-from morphomove.planning.plan import Mode, Plan, Segment, drop_repeated_cells
+from morphomove.planning.ground_phase import Cell, ground_components, ground_phase
+from morphomove.planning.plan import Plan, drop_repeated_cells
 from morphomove.planning.repair import rest_of_route, route_is_free, with_revealed
-from morphomove.planning.validate import expected_point
-from morphomove.world.grid import Box, VoxelGrid
-from morphomove.world.spatial import BoxIndex, ground_layer
+from morphomove.planning.sampled import plan_bimodal_sampled, plan_gridless
+from morphomove.world.grid import VoxelGrid
 
-__all__ = ["Algorithm1Planner", "plan_bimodal_grid", "plan_bimodal_sampled", "plan_gridless"]
-
-Cell = tuple[int, int, int]
-
-
-def _ground_components(ground_free: NDArray[np.bool_]) -> NDArray[np.int32]:
-    """``(nx, ny)`` int array: 4-connected component label of each free ground cell, 0 if not."""
-    labels, _ = ndimage.label(ground_free)
-    return np.asarray(labels, dtype=np.int32)
-
-
-def _nearest_to(mask: NDArray[np.bool_], goal: Cell) -> tuple[int, int]:
-    """The cell of the 2D ``mask`` nearest (Euclidean, in cells) to ``goal``; first in C order."""
-    ii, jj = np.nonzero(mask)
-    d2 = (ii - goal[0]) ** 2 + (jj - goal[1]) ** 2 + goal[2] ** 2
-    n = int(np.argmin(d2))
-    return int(ii[n]), int(jj[n])
+__all__ = [
+    "PAPER_PLANNER",
+    "Algorithm1Planner",
+    "plan_bimodal_grid",
+    "plan_bimodal_sampled",
+    "plan_gridless",
+]
 
 
 def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
     """``(K, 2)`` ground cells -> ``(K, 3)`` cells with ``k = 0``."""
     return np.column_stack([path2, np.zeros(len(path2), np.int64)])
-
-
-@dataclass(frozen=True, eq=False)
-class _GroundRound:
-    """One ground phase of Algorithm 1: the walks (2D cell paths, in order), the take-off cell
-    (the goal's ground cell when it was reached), the expansions, and whether the walk reached
-    the goal's ground cell."""
-
-    walks: list[NDArray[np.int64]]
-    takeoff: tuple[int, int]
-    expanded: int
-    reached: bool
-
-
-def _ground_phase(
-    ground: NDArray[np.bool_],
-    labels: NDArray[np.int32],
-    here: tuple[int, int],
-    goal: Cell,
-    res: float,
-) -> _GroundRound:
-    """Algorithm 1's ground phase from ground cell ``here`` (lines 1-18): a 2D A* to the goal's
-    ground cell; when it fails, the explored cell nearest the goal (of the closed set, or of the
-    region when the goal's cell is not walkable) and the walk there."""
-    g2 = (goal[0], goal[1])
-    expanded = 0
-    if ground[g2]:
-        r2 = astar_2d(ground, here, g2, 8, res)
-        expanded += r2.expanded
-        if r2.found:
-            return _GroundRound([r2.path], g2, expanded, True)
-        takeoff = _nearest_to(r2.closed, goal)  # lines 11-18
-    else:
-        takeoff = _nearest_to(labels == labels[here], goal)
-    walks = []
-    if takeoff != here:
-        r2 = astar_2d(ground, here, takeoff, 8, res)
-        expanded += r2.expanded
-        walks.append(r2.path)
-    return _GroundRound(walks, takeoff, expanded, False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -223,14 +171,15 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
     Notes
     -----
     Its rounds follow Algorithm 1's listing (the line numbers in the comments), ground phase
-    (:func:`_ground_phase`, shared with :func:`plan_bimodal_sampled`) then flight phase.
+    (:func:`~.ground_phase.ground_phase`, shared with :func:`plan_bimodal_sampled`) then
+    flight phase.
     """
     t0 = time.perf_counter()
     res = grid.resolution_m
     ground = grid.ground_free
     s = grid.world_to_cell(start_m)
     g = grid.world_to_cell(goal_m)
-    labels = _ground_components(ground)
+    labels = ground_components(ground)
     explored = np.zeros(ground.shape, dtype=bool)
     volume = _FlightVolume.of(grid.free)
     pieces: list[NDArray[np.int64]] = [np.asarray([s], dtype=np.int64)]
@@ -242,7 +191,7 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
             # ---- ground phase (Algorithm 1, lines 1-18)
             here = (cur[0], cur[1])
             explored |= labels == labels[here]
-            walk = _ground_phase(ground, labels, here, g, res)
+            walk = ground_phase(ground, labels, here, g, res)
             expanded += walk.expanded
             pieces.extend(_lift(p) for p in walk.walks)
             if walk.reached and g[2] == 0:
@@ -278,151 +227,6 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
 
 def _fmt(p: Sequence[float]) -> str:
     return "(" + ", ".join(f"{float(v):g}" for v in p) + ")"
-
-
-def _ground_point(grid: VoxelGrid, cell: tuple[int, int]) -> NDArray[np.float64]:
-    """The centre of ground cell ``cell`` at ``z = 0``: ``(3,)`` [m]."""
-    return np.array([(cell[0] + 0.5) * grid.resolution_m, (cell[1] + 0.5) * grid.resolution_m, 0.0])
-
-
-def _segments(pieces: list[tuple[Mode, NDArray[np.float64]]]) -> tuple[Segment, ...]:
-    """Consecutive pieces sharing their junctions -> segments, same-mode neighbours merged."""
-    merged: list[tuple[Mode, list[NDArray[np.float64]]]] = []
-    for mode, pts in pieces:
-        if merged and merged[-1][0] is mode:
-            merged[-1][1].append(pts[1:])
-        else:
-            merged.append((mode, [pts]))
-    return tuple(Segment(mode, np.concatenate(parts, axis=0)) for mode, parts in merged)
-
-
-def plan_bimodal_sampled(
-    ground_grid: VoxelGrid,
-    index: BoxIndex,
-    start_m: Sequence[float],
-    goal_m: Sequence[float],
-    settings: FlightSettings,
-) -> Plan:
-    """Algorithm 1 with its flight legs planned by ``settings``' flight planner
-    (:meth:`~.flight.protocol.FlightPlanner.plan_leg`; OMPL's:
-    :func:`~.flight.leg.plan_flight_leg`).
-
-    The ground phase is :func:`plan_bimodal_grid`'s (2D A* on the ground layer, the take-off
-    point nearest the goal in the explored region); every flight is a sampling-based leg in
-    continuous space against the exact boxes, landing at the first landable point past the
-    obstacle (:mod:`.flight.leg`), and the ground search resumes from the landing cell. Only
-    the ground layer is used, so ``ground_grid`` may be a one-layer grid
-    (:func:`~morphomove.world.spatial.ground_layer`) of a world far too large for a voxel grid.
-
-    Parameters
-    ----------
-    ground_grid : VoxelGrid
-        Its layer ``k = 0`` is the walkable ground (a full grid or a one-layer one).
-    index : BoxIndex
-        The obstacles grown by the planner's inflation, for the flights.
-    start_m, goal_m : (3,) float
-        Start and goal [m]; a start with ``z > 0`` begins with a flight.
-    settings : FlightSettings
-        The OMPL planner, its budget per leg and the seed.
-
-    Returns
-    -------
-    Plan
-        Walk / fly segments, ``objective="paper"``, no :attr:`Plan.cells` (flights are not grid
-        routes); ``extras`` has ``flight_planner``, ``flight_time_s`` (the legs' wall time
-        summed), ``flight_iterations`` (OMPL's iterations summed) and ``flight_timed_out``
-        (a leg was stopped by the time budget rather than its iteration count:
-        :attr:`~.flight.leg.FlightLeg.timed_out`).
-
-    Raises
-    ------
-    NoPathError
-        When a flight finds no path within its budget (or nowhere is left to land).
-    """
-    t0 = time.perf_counter()
-    ground = ground_grid.ground_free
-    res = ground_grid.resolution_m
-    start = expected_point(ground_grid, start_m)
-    goal = expected_point(ground_grid, goal_m)
-    g2 = ground_grid.world_to_cell(goal)[:2]
-    labels = _ground_components(ground)
-    explored = np.zeros(ground.shape, dtype=bool)
-    flights = settings.flight_planner()
-    pieces: list[tuple[Mode, NDArray[np.float64]]] = []
-    legs: list[FlightLeg] = []
-    expanded = 0
-    pos = start
-    on_ground = start[2] == 0.0
-    for _ in range(int(labels.max()) + 2):
-        if on_ground:
-            here = ground_grid.world_to_cell(pos)[:2]
-            explored |= labels == labels[here]
-            walk = _ground_phase(ground, labels, here, (*g2, 0), res)
-            expanded += walk.expanded
-            pieces.extend((Mode.WALK, _walk_points(p, res)) for p in walk.walks if len(p) >= 2)
-            if walk.reached and goal[2] == 0.0:
-                break
-            pos = _ground_point(ground_grid, walk.takeoff)
-        size = ground_grid.size_m
-        leg = flights.plan_leg(index, size, res, pos, goal, ground & ~explored, settings)
-        legs.append(leg)
-        pieces.append((Mode.FLY, leg.points))
-        if leg.landing_cell is None:
-            break
-        centre = _ground_point(ground_grid, leg.landing_cell)
-        pieces.append((Mode.WALK, np.vstack([leg.points[-1], centre])))
-        pos = centre
-        on_ground = True
-    else:  # pragma: no cover - every landing opens a new ground region
-        raise RuntimeError("bi-modal planner did not terminate")
-
-    segments = _segments(pieces) if pieces else (Segment(Mode.WALK, start[None, :].copy()),)
-    return Plan(
-        segments=segments,
-        expanded_nodes=expanded,
-        planning_time_s=time.perf_counter() - t0,
-        objective="paper",
-        extras={
-            "flight_planner": settings.planner,
-            "flight_time_s": sum((leg.time_s for leg in legs), 0.0),
-            "flight_iterations": sum(leg.iterations for leg in legs),
-            "flight_timed_out": any(leg.timed_out for leg in legs),
-        },
-    )
-
-
-def _walk_points(cells: NDArray[np.int64], res: float) -> NDArray[np.float64]:
-    """``(K, 2)`` ground cells -> their centres at ``z = 0``: ``(K, 3)`` [m]."""
-    return np.column_stack([(cells + 0.5) * res, np.zeros(len(cells))])
-
-
-def plan_gridless(
-    size_m: tuple[float, float, float],
-    resolution_m: float,
-    boxes: Sequence[Box],
-    start_m: Sequence[float],
-    goal_m: Sequence[float],
-    settings: FlightSettings,
-    inflation_m: float = 0.0,
-) -> tuple[Plan, VoxelGrid, BoxIndex]:
-    """:func:`plan_bimodal_sampled` on a world given by its boxes, without a voxel grid.
-
-    The boxes grown by ``inflation_m`` go into a :class:`BoxIndex`, the ground into a
-    one-layer grid (:func:`~morphomove.world.spatial.ground_layer`, ``nx * ny`` cells), so a
-    100 x 100 x 20 m site at 0.05 m takes 4 M ground cells instead of 1.6 G voxels.
-
-    Returns
-    -------
-    (Plan, VoxelGrid, BoxIndex)
-        The plan, and the ground grid and index it was planned on (what
-        :func:`~morphomove.planning.validate.validate_plan` checks it against, with
-        ``index=``). ``planning_time_s`` includes building both.
-    """
-    t0 = time.perf_counter()
-    index = BoxIndex.build(boxes, inflation_m)
-    ground = ground_layer(size_m, resolution_m, index)
-    result = plan_bimodal_sampled(ground, index, start_m, goal_m, settings)
-    return replace(result, planning_time_s=time.perf_counter() - t0), ground, index
 
 
 class Algorithm1Planner(Planner):

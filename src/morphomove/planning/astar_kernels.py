@@ -331,17 +331,17 @@ def search_unit(
         gu = g[u]
         ng = gu + 1.0
         hu = abs(x - gx) + abs(y - gy) + abs(z - gz)
-        fb = neighbour_bits(free, True, u, x, y, z, (nx, ny, nz), ddx, ddy, ddz, dflat, planar)
+        interior = 0 < x < nx - 1 and 0 < y < ny - 1 and (planar or 0 < z < nz - 1)
         nk = 0
-        for d in range(ndir):
-            if not (fb >> d) & 1:
-                continue  # out of the grid or blocked
-            v = u + dflat[d]
-            if closed[v]:
-                continue
+        for d in range(ndir):  # one pass: a face move has no corner-cutting box to gather
             xx = x + ddx[d]
             yy = y + ddy[d]
             zz = z + ddz[d]
+            if not interior and not (0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz):
+                continue
+            v = u + dflat[d]
+            if not free[v] or closed[v]:
+                continue
             if parent[v] != 0 and ng >= g[v]:
                 continue
             g[v] = ng

@@ -1,7 +1,7 @@
 """The open lists and the path trace of the numba A* kernels (:mod:`.astar`, :mod:`.optimal`).
 
-Two open lists, because the two searches order their nodes differently and measured faster
-each with its own (see :mod:`.astar`, *Implementation notes*):
+Two open lists, because the two searches order their nodes differently (see :mod:`.astar`,
+*Implementation notes*):
 
 * **Binary heap with lazy deletion** (``heap_*``, used by :mod:`.optimal`): ``(key, value)``
   pairs in two parallel arrays; a better path to an open node pushes a second entry and the

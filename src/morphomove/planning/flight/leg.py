@@ -134,6 +134,45 @@ class _Setup:
     res: float
 
 
+def _set_up(
+    index: BoxIndex,
+    size_m: tuple[float, float, float],
+    res: float,
+    points: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    landable: NDArray[np.bool_],
+    settings: FlightSettings,
+    planner: OmplFlightPlanner,
+) -> _Setup:
+    """OMPL's problem of one leg from ``hover`` to the air goal or the landing region (the
+    goal samples drawn from ``settings.seed``), its planner and simplifier
+    (``points = (start, hover, goal)``)."""
+    base, geometric, util = require_ompl()
+    start, hover, goal = points
+    z_min = min(res, size_m[2])
+    air_goal = bool(goal[2] > 0.0)
+    landing = Landing(index, landable, res, z_min)
+    goals = [goal]
+    if not air_goal:
+        rng = np.random.default_rng(settings.seed)
+        goals = goal_samples(rng, landable, res, start, goal, z_min)
+        if not goals:
+            raise NoPathError("no landable ground left beyond the explored regions")
+    util.RNG.setSeed(int(settings.seed))
+    space, si = space_information(base, index, size_m, z_min)
+    pdef = base.ProblemDefinition(si)
+    pdef.addStartState(state(space, hover))
+    if air_goal:
+        pdef.setGoalState(state(space, goal), 1e-9)
+    else:
+        pdef.setGoal(landing_region(base, si, cost_to_go(landing, planner.anytime), goals))
+    pdef.setOptimizationObjective(base.PathLengthOptimizationObjective(si))
+    ompl_planner = planner.make(geometric, si)
+    ompl_planner.setProblemDefinition(pdef)
+    ompl_planner.setup()
+    simplifier = geometric.PathSimplifier(si)
+    return _Setup(base, pdef, ompl_planner, simplifier, index, landing, air_goal, z_min, res)
+
+
 def _takeoff(
     index: BoxIndex, start: NDArray[np.float64], z_min: float
 ) -> tuple[list[NDArray[np.float64]], NDArray[np.float64]]:
@@ -259,38 +298,15 @@ def plan_flight_leg(
         if not isinstance(found, OmplFlightPlanner):
             raise ValueError(f"flight planner {settings.planner!r} is not an OMPL planner")
         planner = found
-    base, geometric, util = require_ompl()
     t0 = time.perf_counter()
     res = resolution_m
     z_min = min(res, size_m[2])
     start = np.asarray(start_m, dtype=float)
     goal = np.asarray(goal_m, dtype=float)
     air_goal = bool(goal[2] > 0.0)
-    landing = Landing(index, landable, res, z_min)
     bounds_m = np.array([[0.0, 0.0, z_min], [size_m[0], size_m[1], size_m[2]]])
     head, hover = _takeoff(index, start, z_min)
-    goals = [goal]
-    if not air_goal:
-        rng = np.random.default_rng(settings.seed)
-        goals = goal_samples(rng, landable, res, start, goal, z_min)
-        if not goals:
-            raise NoPathError("no landable ground left beyond the explored regions")
-
-    util.RNG.setSeed(int(settings.seed))
-    space, si = space_information(base, index, size_m, z_min)
-    pdef = base.ProblemDefinition(si)
-    pdef.addStartState(state(space, hover))
-    if air_goal:
-        pdef.setGoalState(state(space, goal), 1e-9)
-    else:
-        pdef.setGoal(landing_region(base, si, cost_to_go(landing, planner.anytime), goals))
-    pdef.setOptimizationObjective(base.PathLengthOptimizationObjective(si))
-    ompl_planner = planner.make(geometric, si)
-    ompl_planner.setProblemDefinition(pdef)
-    ompl_planner.setup()
-    setup = _Setup(
-        base, pdef, ompl_planner, geometric.PathSimplifier(si), index, landing, air_goal, z_min, res
-    )
+    setup = _set_up(index, size_m, res, (start, hover, goal), landable, settings, planner)
     counter = SolveCounter()
     status, best = _solve(setup, settings, planner, counter)
     if best is None:
