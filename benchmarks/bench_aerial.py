@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from common import Row, machine
+from morphomove import roles
 from morphomove.cli.compare import build_suite
 from morphomove.errors import NoPathError
 from morphomove.io import write_json
@@ -50,7 +51,8 @@ from morphomove.world.scenario import parse_scenario
 from morphomove.world.sites import random_site
 from morphomove.world.spatial import BoxIndex
 
-PLANNERS = ("rrt-connect", "rrtstar", "informed-rrtstar", "bitstar")
+PLANNERS = tuple(n for n in roles.FLIGHT_PLANNERS.names() if FlightSettings(n).sampled)
+"""The sampling-based flight planners registered (every one but the grid's ``astar``)."""
 BUDGET_S = 0.5
 
 

@@ -143,7 +143,7 @@ class ProgressReporter:
         self.close()
 
 
-PLANNING_KERNEL_MODULES = ("astar", "optimal", "heap")
+PLANNING_KERNEL_MODULES = ("astar_kernels", "modal", "modal_costs", "heap")
 """Modules of ``morphomove.planning`` whose ``@njit(cache=True)`` kernels numba compiles on the
 first run (their cache files live in the ``__pycache__`` beside them)."""
 

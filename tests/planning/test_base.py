@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -186,3 +189,14 @@ def test_warm_up_runs_twice_and_leaves_every_planner_planning() -> None:
         p = planner.plan(problem)
         assert p.objective == name
         validate_plan(p, problem.grid, problem.start_m, problem.goal_m)
+
+
+def test_the_planner_role_imports_no_heavy_library() -> None:
+    """The protocol module loads no kernel: numba only when a planner first plans."""
+    code = (
+        "import sys, morphomove.planning.base, morphomove.planning.flight.protocol\n"
+        "heavy = ('numba', 'casadi', 'mujoco', 'ompl', 'matplotlib')\n"
+        "print(','.join(m for m in heavy if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

@@ -105,7 +105,7 @@ class Planner(abc.ABC):
         where the robot is now.
 
         Default: the robot resumes ``previous``'s route (:func:`resume_route`); while that is
-        free (every cell and the box of every move, :func:`~.repair.first_blocked_move`) it is
+        free (every cell and the box of every move, :func:`~.replan.first_blocked_move`) it is
         kept (``intact``, :meth:`follow_cells`), otherwise the planner plans again from the
         robot's cell (``scratch``; :meth:`plan` from the cell's point, its expansions counted,
         0 when it finds no route). A plan without :attr:`Plan.cells` is always planned again.

@@ -65,8 +65,7 @@ run of the program to the next however busy the machine is. The solves together 
 budget ``flight_time_s`` at most (an upper bound, :attr:`FlightLeg.timed_out` when it
 decides); the post-processing of each run is not counted against it."""
 _LANDING_ROUNDS = 2
-"""Rounds of landing-point lowering and tightening after the first cut (the second gains
-less than 1 % of the first on the compare suite's flights)."""
+"""Rounds of landing-point lowering and tightening after the first cut."""
 
 
 @dataclass(frozen=True)

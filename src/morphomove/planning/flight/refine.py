@@ -7,9 +7,8 @@
   and the flight (descent included) gets shorter, steps from 8 cells down to a quarter cell.
 
 Sideways detours over a wall come back onto the straight line, and the crossing hugs the
-obstacle's top edges: on the compare suite every planner's flights end up shorter than the
-shortcut 3D A* legs (median 0.95, ``benchmarks/bench_aerial.py``), where RRT-Connect and RRT*
-were 11 % longer with the simplifier alone.
+obstacle's top edges (``benchmarks/bench_aerial.py`` compares the flights with the shortcut 3D
+A* legs).
 """
 
 from __future__ import annotations
@@ -27,8 +26,7 @@ __all__ = ["TIGHTEN_ROUNDS", "TIGHTEN_SPACING_CELLS", "flown_m", "perturb", "tig
 
 TIGHTEN_ROUNDS = 4
 """Rounds of :func:`tighten_path` (densify, then pull the string) after OMPL's simplifier:
-each round moves the corners towards the obstacles' edges by about half the spacing; the
-length gain of a fifth round is below 0.1 % on the compare suite's flights."""
+each round moves the corners towards the obstacles' edges by about half the spacing."""
 
 TIGHTEN_SPACING_CELLS = 2.0
 """Spacing of the points a path is densified to before each pull [cells]."""

@@ -9,11 +9,12 @@ after however many iterations fit in it on this machine at this moment; here eve
 a **count** instead, :func:`termination`: OMPL evaluates the termination condition once per
 iteration of its main loop, and the condition counts the calls.
 
-* RRT*, Informed RRT*, BIT* stop once they have run :meth:`FlightSettings.iterations`
-  iterations (the budget ``planner.flight_time_s`` times :data:`ITERATIONS_PER_S`, the
-  planner's measured rate) **and** hold a solution (:meth:`Planner.bestCost` finite: RRT* hands
-  its path to the problem definition only when it returns); without one they go on until they
-  find one.
+* RRT*, Informed RRT*, BIT* stop once they have run
+  :meth:`~.protocol.FlightSettings.iterations` iterations (the budget
+  ``planner.flight_time_s`` times the planner's
+  :attr:`~.leg.OmplFlightPlanner.iterations_per_s`) **and** hold a solution
+  (``Planner.bestCost`` finite: RRT* hands its path to the problem definition only when it
+  returns); without one they go on until they find one.
 * RRT-Connect stops at its first solution; a leg runs it again (up to four times) while its runs
   have used less than a quarter of that iteration count (:mod:`.leg`).
 
