@@ -9,11 +9,7 @@ from hypothesis import strategies as st
 
 from morphomove.planning.costs import edge_costs, energy_model, path_move_costs
 from morphomove.planning.optimal import ModalSearch
-from morphomove.planning.repair import (
-    _move_ok,
-    broken_stretch,
-    repair_path,
-)
+from morphomove.planning.repair import broken_stretch, repair_path
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.world.grid import build_grid, rasterise_boxes
 
@@ -22,10 +18,8 @@ COSTS = edge_costs(energy_model(DEFAULT_PARAMS), "energy")
 
 
 def _valid(occ: np.ndarray, path: np.ndarray) -> bool:
-    return (
-        all(_move_ok(occ, path[m], path[m + 1]) for m in range(len(path) - 1))
-        and not occ[tuple(path[0])]
-    )
+    """Every cell of ``path`` free and every move a graph move on ``occ`` (nothing broken)."""
+    return broken_stretch(occ, np.ascontiguousarray(path, dtype=np.int64), 0) == (-1, -1)
 
 
 def test_move_costs_sum_to_search_cost() -> None:
