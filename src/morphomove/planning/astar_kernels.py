@@ -1,13 +1,17 @@
 """The numba kernels of :mod:`.astar` and the grid helpers they share with :mod:`.modal`.
 
-One implementation of each grid step: :func:`unflat` (a flat index to its cell),
-:func:`neighbour_bits` (which neighbours of a cell are in the grid and free, one bit per move
-direction, against which a move's corner-cutting box is one mask), :func:`cross_track` (the
-tie-break's distance from the start-goal line), the heaps and :func:`~.heap.trace` of
-:mod:`.heap`. The two A* kernels over them differ only in their open list
-(:mod:`.astar`, *Tie-breaking*): :func:`search_heap` (an indexed 4-ary heap, any move costs)
-and :func:`search_unit` (two f-level stacks, unit face moves). The optimal (cell, mode) search
-of :mod:`.modal` gathers its walk and flight neighbours with the same :func:`neighbour_bits`.
+One implementation of each grid step: :func:`moves` (the move table of a connectivity, with
+each move's corner-cutting box as a mask over the direction bits), :func:`unflat` (a flat
+index to its cell), :func:`neighbour_bits` (which neighbours of a cell are in the grid and set,
+one bit per direction, against which a move's box is one AND), :func:`cross_track` (the
+tie-break's distance from the start-goal line), and the heaps and :func:`~.heap.trace` of
+:mod:`.heap`. The two A* kernels differ only in their open list (:mod:`.astar`,
+*Tie-breaking*): :func:`search_heap` (an indexed 4-ary heap, any move costs) and
+:func:`search_unit` (two f-level stacks, unit face moves). The optimal (cell, mode) search of
+:mod:`.modal` gathers its walk and flight neighbours with :func:`neighbour_bits` over the same
+move tables; in :func:`search_heap`, the hottest loop, the same gathering is written out (the
+inlined helper compiled measurably slower there), and :func:`search_unit`'s face moves need no
+box, so it tests each neighbour in one pass.
 """
 
 from __future__ import annotations
@@ -118,7 +122,6 @@ def cross_track(ex: int, ey: int, ez: int, tx: int, ty: int, tz: int) -> int:
 @njit(cache=True, inline="always")
 def neighbour_bits(
     cells: NDArray[np.bool_],
-    free_value: bool,
     u: int,
     x: int,
     y: int,
@@ -129,24 +132,28 @@ def neighbour_bits(
     ddz: NDArray[np.int64],
     dflat: NDArray[np.int64],
     planar: bool,
-) -> np.int64:
-    """Bit ``d`` set when the neighbour of cell ``u = (x, y, z)`` in direction ``d`` is inside
-    the grid ``shape`` and free (``cells[v] == free_value``: a free mask, or an occupancy grid
-    with ``free_value`` False). An interior cell skips the bounds checks."""
+) -> tuple[np.int64, np.int64]:
+    """``(set, inside)``: bit ``d`` of ``inside`` set when the neighbour of cell
+    ``u = (x, y, z)`` in direction ``d`` is inside the grid ``shape``, of ``set`` when it is
+    inside and ``cells`` is True there (for a free mask: the free neighbours; for an
+    occupancy grid: the occupied ones, ``inside & ~set`` the free ones). An interior cell skips
+    the bounds checks."""
     nx, ny, nz = shape
     fb = np.int64(0)
+    inside = (np.int64(1) << ddx.shape[0]) - 1
     if 0 < x < nx - 1 and 0 < y < ny - 1 and (planar or 0 < z < nz - 1):
         for d in range(ddx.shape[0]):
-            if cells[u + dflat[d]] == free_value:
-                fb |= np.int64(1) << d
-        return fb
-    for d in range(ddx.shape[0]):
-        xx = x + ddx[d]
-        yy = y + ddy[d]
-        zz = z + ddz[d]
-        if 0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz and cells[u + dflat[d]] == free_value:
-            fb |= np.int64(1) << d
-    return fb
+            fb |= np.int64(cells[u + dflat[d]]) << d
+    else:
+        for d in range(ddx.shape[0]):
+            xx = x + ddx[d]
+            yy = y + ddy[d]
+            zz = z + ddz[d]
+            if 0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz:
+                fb |= np.int64(cells[u + dflat[d]]) << d
+            else:
+                inside &= ~(np.int64(1) << d)
+    return fb, inside
 
 
 @njit(cache=True, inline="always")
@@ -200,6 +207,7 @@ def search_heap(
     Long on purpose: numba compiles it into one loop with no Python per node, and the
     neighbour gathering and relaxation share the loop's local state.
     """
+    syz = ny * nz
     gx, gy, gz = unflat(goal, ny, nz)
     ndir = ddx.shape[0]
     planar = is_planar(ddz)  # no move changes z (the 2D searches): z needs no bounds check
@@ -230,9 +238,24 @@ def search_heap(
         if u == goal or (use_stop and stop[u]):
             return u, expanded
 
-        x, y, z = unflat(u, ny, nz)
+        x = u // syz  # unflat written out, as the neighbour bits below
+        r = u - x * syz
+        y = r // nz
+        z = r - y * nz
         # free-neighbour bits (out of the grid = blocked), then the box test per direction
-        fb = neighbour_bits(free, True, u, x, y, z, (nx, ny, nz), ddx, ddy, ddz, dflat, planar)
+        # neighbour_bits written out: the helper's call costs in this loop, the hottest of all
+        fb = np.int64(0)
+        if 0 < x < nx - 1 and 0 < y < ny - 1 and (planar or 0 < z < nz - 1):
+            for d in range(ndir):  # an interior cell: no bounds checks
+                if free[u + dflat[d]]:
+                    fb |= np.int64(1) << d
+        else:
+            for d in range(ndir):
+                xx = x + ddx[d]
+                yy = y + ddy[d]
+                zz = z + ddz[d]
+                if 0 <= xx < nx and 0 <= yy < ny and 0 <= zz < nz and free[u + dflat[d]]:
+                    fb |= np.int64(1) << d
         for d in range(ndir):
             bm = boxmask[d]
             if (fb & bm) != bm:

@@ -159,7 +159,8 @@ def _search_kernel(
         i, j, k = unflat(u, ny, nz)
         cnt = 0
         if k == 0:  # walk: the 8 ground moves (no corner cutting), then the take-off
-            fb = neighbour_bits(occ_flat, False, u, i, j, 0, shape, wdx, wdy, wdz, wdflat, True)
+            ob, inside = neighbour_bits(occ_flat, u, i, j, 0, shape, wdx, wdy, wdz, wdflat, True)
+            fb = inside & ~ob
             for d in range(wdx.shape[0]):
                 bm = wbox[d]
                 if (fb & bm) != bm:
@@ -172,7 +173,8 @@ def _search_kernel(
                 nbc[cnt] = to_cost
                 cnt += 1
         else:  # fly: the 26 air moves (their whole unit box free), then the landing
-            fb = neighbour_bits(occ_flat, False, u, i, j, k, shape, fdx, fdy, fdz, fdflat, False)
+            ob, inside = neighbour_bits(occ_flat, u, i, j, k, shape, fdx, fdy, fdz, fdflat, False)
+            fb = inside & ~ob
             for q in range(fdx.shape[0]):
                 bm = fbox[q]
                 if (fb & bm) != bm or k + fdz[q] < 1:
