@@ -313,6 +313,7 @@ def search_unit(
     push and pop is O(1). ``g`` is filled in cells (the caller scales it). Same arguments and
     return value as :func:`search_heap` otherwise; long for the same reason.
     """
+    syz = ny * nz
     gx, gy, gz = unflat(goal, ny, nz)
     sx, sy, sz = unflat(start, ny, nz)
     tx = sx - gx
@@ -350,7 +351,10 @@ def search_unit(
         if u == goal or (use_stop and stop[u]):
             return u, expanded
 
-        x, y, z = unflat(u, ny, nz)
+        x = u // syz  # unflat written out: a helper call costs in this hot loop
+        r = u - x * syz
+        y = r // nz
+        z = r - y * nz
         gu = g[u]
         ng = gu + 1.0
         hu = abs(x - gx) + abs(y - gy) + abs(z - gz)
