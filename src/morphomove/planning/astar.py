@@ -70,8 +70,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.errors import ScenarioError
-from morphomove.planning.astar_kernels import H_MANHATTAN, Moves, moves, search_heap, search_unit
+from morphomove.planning.astar_kernels import search_heap, search_unit
 from morphomove.planning.heap import trace
+from morphomove.planning.moves import H_MANHATTAN, Moves, moves
 
 __all__ = ["SearchResult", "astar_2d", "astar_3d"]
 

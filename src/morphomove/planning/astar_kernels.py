@@ -1,8 +1,8 @@
 """The numba kernels of :mod:`.astar` and the grid helpers they share with :mod:`.modal`.
 
-One implementation of each grid step: :func:`moves` (the move table of a connectivity, with
-each move's corner-cutting box as a mask over the direction bits), :func:`unflat` (a flat
-index to its cell), :func:`neighbour_bits` (which neighbours of a cell are in the grid and set,
+One implementation of each grid step, over the move tables of :mod:`.moves` (each move's
+corner-cutting box a mask over the direction bits): :func:`unflat` (a flat index to its cell),
+:func:`neighbour_bits` (which neighbours of a cell are in the grid and set,
 one bit per direction, against which a move's box is one AND), :func:`cross_track` (the
 tie-break's distance from the start-goal line), and the heaps and :func:`~.heap.trace` of
 :mod:`.heap`. The two A* kernels differ only in their open list (:mod:`.astar`,
@@ -16,11 +16,6 @@ box, so it tests each neighbour in one pass.
 
 from __future__ import annotations
 
-import itertools
-import math
-from dataclasses import dataclass
-from functools import cache
-
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -28,69 +23,14 @@ from numpy.typing import NDArray
 from morphomove.planning.heap import quad_grow, quad_pop, quad_put, quad_sift_up
 
 __all__ = [
-    "H_DIAGONAL",
-    "H_MANHATTAN",
-    "Moves",
     "cross_track",
     "heuristic",
     "is_planar",
-    "moves",
     "neighbour_bits",
     "search_heap",
     "search_unit",
     "unflat",
 ]
-
-
-H_MANHATTAN = 0
-"""Heuristic kind of the face connectivities (4, 6): the Manhattan distance."""
-H_DIAGONAL = 1
-"""Heuristic kind of the full connectivities (8, 26): the exact diagonal distance."""
-
-
-@dataclass(frozen=True, eq=False)
-class Moves:
-    """Per-direction tables for one connectivity on one grid shape."""
-
-    ddx: NDArray[np.int64]
-    ddy: NDArray[np.int64]
-    ddz: NDArray[np.int64]
-    dflat: NDArray[np.int64]
-    unit_cost: NDArray[np.float64]  # step length in cells
-    boxmask: NDArray[np.int64]  # (M,) bit j set: direction j's cell is in direction i's box
-    kind: int
-
-
-@cache
-def moves(dim: int, connectivity: int, ny: int, nz: int) -> Moves:
-    """The move table of a ``connectivity`` (8 or 4 in ``dim = 2``, 26 or 6 in 3D) on a grid of
-    ``(., ny, nz)`` cells: directions in a fixed order (lexicographic over (dx, dy, dz)), their
-    flat offsets, step lengths [cells], corner-cutting boxes (as masks over the directions'
-    bits, :func:`neighbour_bits`) and heuristic kind."""
-    full = {2: 8, 3: 26}[dim]
-    deltas = []
-    for d in itertools.product((-1, 0, 1), repeat=dim):
-        n = sum(abs(c) for c in d)
-        if n == 0 or (connectivity != full and n > 1):
-            continue
-        deltas.append(tuple(d) + (0,) * (3 - dim))
-    m = len(deltas)
-    ddx = np.array([d[0] for d in deltas], np.int64)
-    ddy = np.array([d[1] for d in deltas], np.int64)
-    ddz = np.array([d[2] for d in deltas], np.int64)
-    dflat = (ddx * ny + ddy) * nz + ddz
-    unit = np.array([math.sqrt(sum(abs(c) for c in d)) for d in deltas], np.float64)
-    # box of direction d: every cell (a*dx, b*dy, c*dz), a, b, c in {0, 1}, except the origin;
-    # each of them is itself a neighbour direction, so the box is a bit mask over directions
-    index = {d: i for i, d in enumerate(deltas)}
-    boxmask = np.zeros(m, np.int64)
-    for i, d in enumerate(deltas):
-        for a, b, c in itertools.product((0, 1), repeat=3):
-            cell = (a * d[0], b * d[1], c * d[2])
-            if cell != (0, 0, 0):
-                boxmask[i] |= 1 << index[cell]
-    kind = H_DIAGONAL if connectivity == full else H_MANHATTAN
-    return Moves(ddx, ddy, ddz, dflat, unit, boxmask, kind)
 
 
 @njit(cache=True, inline="always")

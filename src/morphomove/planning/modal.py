@@ -15,7 +15,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.planning.astar_kernels import moves, neighbour_bits, unflat
+from morphomove.planning.astar_kernels import neighbour_bits, unflat
 from morphomove.planning.costs import EdgeCosts
 from morphomove.planning.heap import heap_grow, heap_pop, heap_push, trace
 from morphomove.planning.modal_costs import (
@@ -24,6 +24,7 @@ from morphomove.planning.modal_costs import (
     heuristic,
     lattice_gauge_vertices,
 )
+from morphomove.planning.moves import moves
 
 __all__ = ["ModalResult", "ModalSearch", "lattice_gauge_vertices", "modal_search"]
 

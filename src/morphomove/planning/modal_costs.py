@@ -133,7 +133,7 @@ def heuristic(
 
 @numba.njit(cache=True)
 def flight_costs(res: float, c: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The costs of the 26 flight moves, in the order of :func:`~.astar_kernels.moves`
+    """The costs of the 26 flight moves, in the order of :func:`~.moves.moves`
     (lexicographic over the offsets)."""
     ocost = np.empty(26, dtype=np.float64)
     m = 0
