@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from collections.abc import Iterator
+
 import numpy as np
 import pytest
 
+from morphomove import roles
 from morphomove.errors import NoPathError, ScenarioError
-from morphomove.planning import base
 from morphomove.planning.algorithm1 import Algorithm1Planner
 from morphomove.planning.astar import astar_2d
 from morphomove.planning.base import (
@@ -15,10 +19,11 @@ from morphomove.planning.base import (
     get_planner,
     plan,
     planner_names,
-    register_planner,
     resume_route,
+    warm_up_problem,
 )
-from morphomove.planning.optimal import OptimalPlanner
+from morphomove.planning.costs import edge_costs, energy_model
+from morphomove.planning.optimal import ModalSearch, OptimalPlanner
 from morphomove.planning.plan import Plan
 from morphomove.planning.repair import first_blocked_move, repair_path
 from morphomove.planning.validate import validate_plan
@@ -54,12 +59,11 @@ class GroundOnly(Planner):
 
 
 @pytest.fixture
-def toy(monkeypatch: pytest.MonkeyPatch) -> GroundOnly:
-    """The toy planner, registered for one test only."""
-    monkeypatch.setattr(base, "_REGISTRY", base._REGISTRY.copy())
+def toy() -> Iterator[GroundOnly]:
+    """The toy planner, registered for one test only (the schema checks roles.PLANNERS)."""
     planner = GroundOnly()
-    register_planner(planner.name, planner)
-    return planner
+    with roles.PLANNERS.registered(planner.name, planner):
+        yield planner
 
 
 def _with_wall(grid: VoxelGrid, box=WALL) -> VoxelGrid:
@@ -81,11 +85,11 @@ def test_unknown_planner_names_the_key_and_the_choices() -> None:
         get_planner("teleport")
     assert info.value.key == "planner.objective"
     assert "'teleport'" in str(info.value) and "distance, energy, paper, time" in str(info.value)
-    # the schema takes any name; the lookup refuses it
-    sc = parse_scenario({**SCENARIO, "planner": {"objective": "teleport"}})
+    # the schema refuses it already, with the registry's message
     with pytest.raises(ScenarioError) as info:
-        plan(sc)
+        parse_scenario({**SCENARIO, "planner": {"objective": "teleport"}})
     assert info.value.key == "planner.objective"
+    assert "unknown planner 'teleport': known are distance, energy, paper, time" in str(info.value)
 
 
 def test_a_registered_planner_is_accepted_by_the_schema_and_plan(toy: GroundOnly) -> None:
@@ -166,8 +170,8 @@ def test_optimal_repair_is_the_local_repair_of_the_resumed_route() -> None:
     here = (2.5, 3.0, 0.0)
     rep = energy.repair(PlanningProblem(walled, here, sc.goal, sc.params), first)
     route = resume_route(walled, first.cells, here)
-    costs = energy._costs(PlanningProblem(walled, here, sc.goal, sc.params))
-    ref = repair_path(energy._search(walled.shape), np.array(walled.occupied), 0.1, route, 0, costs)
+    costs = edge_costs(energy_model(sc.params), "energy")
+    ref = repair_path(ModalSearch(walled.shape), np.array(walled.occupied), 0.1, route, 0, costs)
     assert rep.method == ref.method == "repair" and rep.expanded == ref.expanded
     assert rep.plan is not None and np.array_equal(rep.plan.cells, ref.path)
     validate_plan(rep.plan, walled, here, sc.goal)
@@ -175,7 +179,23 @@ def test_optimal_repair_is_the_local_repair_of_the_resumed_route() -> None:
     assert kept.method == "intact" and kept.expanded == 0
 
 
-def test_warm_up_runs_once() -> None:
+def test_warm_up_runs_twice_and_leaves_every_planner_planning() -> None:
+    problem, _ = warm_up_problem(wall=True)
     for name in planner_names():
-        get_planner(name).warm_up()
-        get_planner(name).warm_up()
+        planner = get_planner(name)
+        planner.warm_up()
+        planner.warm_up()
+        p = planner.plan(problem)
+        assert p.objective == name
+        validate_plan(p, problem.grid, problem.start_m, problem.goal_m)
+
+
+def test_the_planner_role_imports_no_heavy_library() -> None:
+    """The protocol module loads no kernel: numba only when a planner first plans."""
+    code = (
+        "import sys, morphomove.planning.base, morphomove.planning.flight.protocol\n"
+        "heavy = ('numba', 'casadi', 'mujoco', 'ompl', 'matplotlib')\n"
+        "print(','.join(m for m in heavy if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

@@ -76,14 +76,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from morphomove.errors import NoPathError
-from morphomove.planning.astar import astar_2d, astar_3d
+from morphomove.planning.astar import astar_3d
 from morphomove.planning.base import (
     GROUND_Z_M,
     Planner,
@@ -91,31 +90,19 @@ from morphomove.planning.base import (
     Repair,
     warm_up_problem,
 )
-from morphomove.planning.flight.leg import plan_flight_leg
-from morphomove.planning.flight.planners import FlightSettings
-from morphomove.planning.plan import Mode, Plan, Segment, drop_repeated_cells
+from morphomove.planning.ground_phase import Cell, ground_components, ground_phase
+from morphomove.planning.plan import Plan, drop_repeated_cells
 from morphomove.planning.repair import rest_of_route, route_is_free, with_revealed
-from morphomove.planning.validate import expected_point
-from morphomove.world.grid import Box, VoxelGrid
-from morphomove.world.spatial import BoxIndex, ground_layer
+from morphomove.planning.sampled import plan_bimodal_sampled, plan_gridless
+from morphomove.world.grid import VoxelGrid
 
-__all__ = ["Algorithm1Planner", "plan_bimodal_grid", "plan_bimodal_sampled", "plan_gridless"]
-
-Cell = tuple[int, int, int]
-
-
-def _ground_components(ground_free: NDArray[np.bool_]) -> NDArray[np.int32]:
-    """``(nx, ny)`` int array: 4-connected component label of each free ground cell, 0 if not."""
-    labels, _ = ndimage.label(ground_free)
-    return np.asarray(labels, dtype=np.int32)
-
-
-def _nearest_to(mask: NDArray[np.bool_], goal: Cell) -> tuple[int, int]:
-    """The cell of the 2D ``mask`` nearest (Euclidean, in cells) to ``goal``; first in C order."""
-    ii, jj = np.nonzero(mask)
-    d2 = (ii - goal[0]) ** 2 + (jj - goal[1]) ** 2 + goal[2] ** 2
-    n = int(np.argmin(d2))
-    return int(ii[n]), int(jj[n])
+__all__ = [
+    "PAPER_PLANNER",
+    "Algorithm1Planner",
+    "plan_bimodal_grid",
+    "plan_bimodal_sampled",
+    "plan_gridless",
+]
 
 
 def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -123,7 +110,43 @@ def _lift(path2: NDArray[np.int64]) -> NDArray[np.int64]:
     return np.column_stack([path2, np.zeros(len(path2), np.int64)])
 
 
-# one function: it transcribes the paper's Algorithm 1 step by step, to read against the paper
+@dataclass(frozen=True, eq=False)
+class _FlightVolume:
+    """The grid's fixed masks of the flight phase: the free cells, the air layers (``k >= 1``)
+    and ``column_free[i, j, k]`` (cells ``(i, j, 0..k)`` all free: a descent is possible)."""
+
+    free: NDArray[np.bool_]
+    air: NDArray[np.bool_]
+    is_air: NDArray[np.bool_]
+    column_free: NDArray[np.bool_]
+
+    @classmethod
+    def of(cls, free: NDArray[np.bool_]) -> _FlightVolume:
+        air = free.copy()
+        air[:, :, 0] = False
+        is_air = np.zeros(free.shape[2], dtype=bool)
+        is_air[1:] = True
+        return cls(free, air, is_air, np.logical_and.accumulate(free, axis=2))
+
+    def search_space(
+        self, ground: NDArray[np.bool_], explored: NDArray[np.bool_], cur: Cell, g: Cell
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """The free mask of the flight search from ``cur`` (the air, and the explored ground)
+        and its stop mask: the air above unexplored ground with a free descent (lines 23-26)."""
+        space = self.air | (explored[:, :, None] & ~self.is_air[None, None, :])
+        space[g] = True
+        space[cur] = True
+        unexplored = ground & ~explored
+        stop = self.column_free & unexplored[:, :, None] & self.is_air[None, None, :]
+        if g[2] > 0:
+            # never land right below an air goal just to climb again: no landing in the goal's
+            # column wherever a straight climb to the goal is free (so completeness holds)
+            col = self.free[g[0], g[1], : g[2] + 1]
+            clear_up = np.logical_and.accumulate(col[::-1])[::-1]
+            stop[g[0], g[1], : g[2] + 1] &= ~clear_up
+        return space, stop
+
+
 def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequence[float]) -> Plan:
     """Algorithm 1 on a voxel grid: walk where possible, fly over what cannot be walked around.
 
@@ -147,70 +170,36 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
         exhausted its open list; complete, see the module docstring).
     Notes
     -----
-    One function on purpose: its rounds follow Algorithm 1's listing (the line numbers in the
-    comments), ground phase then flight phase, sharing the explored-ground state.
+    Its rounds follow Algorithm 1's listing (the line numbers in the comments), ground phase
+    (:func:`~.ground_phase.ground_phase`, shared with :func:`plan_bimodal_sampled`) then
+    flight phase.
     """
     t0 = time.perf_counter()
     res = grid.resolution_m
-    free = grid.free
     ground = grid.ground_free
-    nz = grid.shape[2]
     s = grid.world_to_cell(start_m)
     g = grid.world_to_cell(goal_m)
-    g_ground = (g[0], g[1])
-
-    labels = _ground_components(ground)
+    labels = ground_components(ground)
     explored = np.zeros(ground.shape, dtype=bool)
-    # column_free[i, j, k]: cells (i, j, 0..k) all free, i.e. a vertical descent is possible.
-    column_free = np.logical_and.accumulate(free, axis=2)
-    air = free.copy()
-    air[:, :, 0] = False
-    is_air = np.zeros(nz, dtype=bool)
-    is_air[1:] = True
-
+    volume = _FlightVolume.of(grid.free)
     pieces: list[NDArray[np.int64]] = [np.asarray([s], dtype=np.int64)]
     expanded = 0
     cur: Cell = s
     # every round opens a new ground region (or ends), so this bound is never reached
-    max_rounds = int(labels.max()) + 2
-    for _ in range(max_rounds):
+    for _ in range(int(labels.max()) + 2):
         if cur[2] == 0:
-            # ---- ground phase (Algorithm 1, lines 1-10)
+            # ---- ground phase (Algorithm 1, lines 1-18)
             here = (cur[0], cur[1])
-            component = labels == labels[here]
-            explored |= component
-            walked = False
-            if ground[g_ground]:
-                r2 = astar_2d(ground, here, g_ground, 8, res)
-                expanded += r2.expanded
-                if r2.found:
-                    pieces.append(_lift(r2.path))
-                    if g[2] == 0:
-                        break  # walked to the goal
-                    walked = True
-                    takeoff = g_ground  # below an air goal: take off here
-                else:
-                    takeoff = _nearest_to(r2.closed, g)  # lines 11-18
-            else:
-                takeoff = _nearest_to(component, g)
-            if not walked and takeoff != here:
-                r2 = astar_2d(ground, here, takeoff, 8, res)
-                expanded += r2.expanded
-                pieces.append(_lift(r2.path))
-            cur = (takeoff[0], takeoff[1], 0)
+            explored |= labels == labels[here]
+            walk = ground_phase(ground, labels, here, g, res)
+            expanded += walk.expanded
+            pieces.extend(_lift(p) for p in walk.walks)
+            if walk.reached and g[2] == 0:
+                break  # walked to the goal
+            cur = (walk.takeoff[0], walk.takeoff[1], 0)
 
         # ---- flight phase (lines 19-29)
-        space = air | (explored[:, :, None] & ~is_air[None, None, :])
-        space[g] = True
-        space[cur] = True
-        unexplored = ground & ~explored
-        stop = column_free & unexplored[:, :, None] & is_air[None, None, :]
-        if g[2] > 0:
-            # never land right below an air goal just to climb again: no landing in the goal's
-            # column wherever a straight climb to the goal is free (so completeness holds)
-            col = free[g[0], g[1], : g[2] + 1]
-            clear_up = np.logical_and.accumulate(col[::-1])[::-1]
-            stop[g[0], g[1], : g[2] + 1] &= ~clear_up
+        space, stop = volume.search_space(ground, explored, cur, g)
         r3 = astar_3d(space, cur, g, 26, res, stop)
         expanded += r3.expanded
         if not r3.found:
@@ -225,15 +214,12 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
             break
         # land: vertical descent from the landing node (line 28)
         i, j, k = end
-        descent = np.column_stack([np.full(k, i), np.full(k, j), np.arange(k - 1, -1, -1)]).astype(
-            np.int64
-        )
-        pieces.append(descent)
+        pieces.append(np.column_stack([np.full(k, i), np.full(k, j), np.arange(k - 1, -1, -1)]))
         cur = (i, j, 0)
     else:  # pragma: no cover - excluded by the argument in the module docstring
         raise RuntimeError("bi-modal planner did not terminate")
 
-    route = drop_repeated_cells(np.concatenate(pieces, axis=0))
+    route = drop_repeated_cells(np.concatenate(pieces, axis=0).astype(np.int64))
     return Plan.from_cells(
         route, res, expanded, time.perf_counter() - t0, "paper", touch_and_go=True
     )
@@ -241,167 +227,6 @@ def plan_bimodal_grid(grid: VoxelGrid, start_m: Sequence[float], goal_m: Sequenc
 
 def _fmt(p: Sequence[float]) -> str:
     return "(" + ", ".join(f"{float(v):g}" for v in p) + ")"
-
-
-def _ground_point(grid: VoxelGrid, cell: tuple[int, int]) -> NDArray[np.float64]:
-    """The centre of ground cell ``cell`` at ``z = 0``: ``(3,)`` [m]."""
-    return np.array([(cell[0] + 0.5) * grid.resolution_m, (cell[1] + 0.5) * grid.resolution_m, 0.0])
-
-
-def _segments(pieces: list[tuple[Mode, NDArray[np.float64]]]) -> tuple[Segment, ...]:
-    """Consecutive pieces sharing their junctions -> segments, same-mode neighbours merged."""
-    merged: list[tuple[Mode, list[NDArray[np.float64]]]] = []
-    for mode, pts in pieces:
-        if merged and merged[-1][0] is mode:
-            merged[-1][1].append(pts[1:])
-        else:
-            merged.append((mode, [pts]))
-    return tuple(Segment(mode, np.concatenate(parts, axis=0)) for mode, parts in merged)
-
-
-# one function, as plan_bimodal_grid: Algorithm 1's rounds with the flight phase sampled
-def plan_bimodal_sampled(
-    ground_grid: VoxelGrid,
-    index: BoxIndex,
-    start_m: Sequence[float],
-    goal_m: Sequence[float],
-    settings: FlightSettings,
-) -> Plan:
-    """Algorithm 1 with its flight phase planned by OMPL (:func:`~.flight.leg.plan_flight_leg`).
-
-    The ground phase is :func:`plan_bimodal_grid`'s (2D A* on the ground layer, the take-off
-    point nearest the goal in the explored region); every flight is a sampling-based leg in
-    continuous space against the exact boxes, landing at the first landable point past the
-    obstacle (:mod:`.flight.leg`), and the ground search resumes from the landing cell. Only
-    the ground layer is used, so ``ground_grid`` may be a one-layer grid
-    (:func:`~morphomove.world.spatial.ground_layer`) of a world far too large for a voxel grid.
-
-    Parameters
-    ----------
-    ground_grid : VoxelGrid
-        Its layer ``k = 0`` is the walkable ground (a full grid or a one-layer one).
-    index : BoxIndex
-        The obstacles grown by the planner's inflation, for the flights.
-    start_m, goal_m : (3,) float
-        Start and goal [m]; a start with ``z > 0`` begins with a flight.
-    settings : FlightSettings
-        The OMPL planner, its budget per leg and the seed.
-
-    Returns
-    -------
-    Plan
-        Walk / fly segments, ``objective="paper"``, no :attr:`Plan.cells` (flights are not grid
-        routes); ``extras`` has ``flight_planner``, ``flight_time_s`` (the legs' wall time
-        summed), ``flight_iterations`` (OMPL's iterations summed) and ``flight_timed_out``
-        (a leg was stopped by the time budget rather than its iteration count:
-        :attr:`~.flight.leg.FlightLeg.timed_out`).
-
-    Raises
-    ------
-    NoPathError
-        When a flight finds no path within its budget (or nowhere is left to land).
-    """
-    t0 = time.perf_counter()
-    ground = ground_grid.ground_free
-    res = ground_grid.resolution_m
-    size = ground_grid.size_m
-    start = expected_point(ground_grid, start_m)
-    goal = expected_point(ground_grid, goal_m)
-    g2 = ground_grid.world_to_cell(goal)[:2]
-    labels = _ground_components(ground)
-    explored = np.zeros(ground.shape, dtype=bool)
-    pieces: list[tuple[Mode, NDArray[np.float64]]] = []
-    expanded = 0
-    flight_s = 0.0
-    iterations = 0
-    timed_out = False
-    pos = start
-    on_ground = start[2] == 0.0
-
-    def walk(cells: NDArray[np.int64]) -> None:
-        pts = np.column_stack([(cells + 0.5) * res, np.zeros(len(cells))])
-        if len(pts) >= 2:
-            pieces.append((Mode.WALK, pts))
-
-    for _ in range(int(labels.max()) + 2):
-        if on_ground:
-            here = ground_grid.world_to_cell(pos)[:2]
-            explored |= labels == labels[here]
-            walked = False
-            if ground[g2]:
-                r2 = astar_2d(ground, here, g2, 8, res)
-                expanded += r2.expanded
-                if r2.found:
-                    walk(r2.path)
-                    if goal[2] == 0.0:
-                        break
-                    walked = True
-                    takeoff = g2
-                else:
-                    takeoff = _nearest_to(r2.closed, (*g2, 0))
-            else:
-                takeoff = _nearest_to(labels == labels[here], (*g2, 0))
-            if not walked and takeoff != here:
-                r2 = astar_2d(ground, here, takeoff, 8, res)
-                expanded += r2.expanded
-                walk(r2.path)
-            pos = _ground_point(ground_grid, takeoff)
-        leg = plan_flight_leg(index, size, res, pos, goal, ground & ~explored, settings)
-        flight_s += leg.time_s
-        iterations += leg.iterations
-        timed_out |= leg.timed_out
-        pieces.append((Mode.FLY, leg.points))
-        if leg.landing_cell is None:
-            break
-        centre = _ground_point(ground_grid, leg.landing_cell)
-        pieces.append((Mode.WALK, np.vstack([leg.points[-1], centre])))
-        pos = centre
-        on_ground = True
-    else:  # pragma: no cover - every landing opens a new ground region
-        raise RuntimeError("bi-modal planner did not terminate")
-
-    segments = _segments(pieces) if pieces else (Segment(Mode.WALK, start[None, :].copy()),)
-    return Plan(
-        segments=segments,
-        expanded_nodes=expanded,
-        planning_time_s=time.perf_counter() - t0,
-        objective="paper",
-        extras={
-            "flight_planner": settings.planner,
-            "flight_time_s": flight_s,
-            "flight_iterations": iterations,
-            "flight_timed_out": timed_out,
-        },
-    )
-
-
-def plan_gridless(
-    size_m: tuple[float, float, float],
-    resolution_m: float,
-    boxes: Sequence[Box],
-    start_m: Sequence[float],
-    goal_m: Sequence[float],
-    settings: FlightSettings,
-    inflation_m: float = 0.0,
-) -> tuple[Plan, VoxelGrid, BoxIndex]:
-    """:func:`plan_bimodal_sampled` on a world given by its boxes, without a voxel grid.
-
-    The boxes grown by ``inflation_m`` go into a :class:`BoxIndex`, the ground into a
-    one-layer grid (:func:`~morphomove.world.spatial.ground_layer`, ``nx * ny`` cells), so a
-    100 x 100 x 20 m site at 0.05 m takes 4 M ground cells instead of 1.6 G voxels.
-
-    Returns
-    -------
-    (Plan, VoxelGrid, BoxIndex)
-        The plan, and the ground grid and index it was planned on (what
-        :func:`~morphomove.planning.validate.validate_plan` checks it against, with
-        ``index=``). ``planning_time_s`` includes building both.
-    """
-    t0 = time.perf_counter()
-    index = BoxIndex.build(boxes, inflation_m)
-    ground = ground_layer(size_m, resolution_m, index)
-    result = plan_bimodal_sampled(ground, index, start_m, goal_m, settings)
-    return replace(result, planning_time_s=time.perf_counter() - t0), ground, index
 
 
 class Algorithm1Planner(Planner):
@@ -419,6 +244,7 @@ class Algorithm1Planner(Planner):
     """
 
     name = "paper"
+    plans_flight_legs = True
 
     def __init__(self) -> None:
         self._warm = False
