@@ -35,6 +35,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING, Any
 
+from morphomove import roles
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
 from morphomove.cli.batch_run import add_resume_option, run_batch
 from morphomove.errors import ScenarioError
@@ -111,7 +112,7 @@ def sampled_flight(text: str) -> str:
     from morphomove.cli.plan import flight_planner
 
     name = flight_planner(text)
-    if name == "astar":
+    if not roles.FLIGHT_PLANNERS.get(name).sampled:
         raise argparse.ArgumentTypeError(
             "astar is the reference of the flight comparison; choose a sampling-based planner "
             "(rrt-connect, rrtstar, informed-rrtstar, bitstar)"

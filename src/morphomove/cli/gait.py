@@ -15,6 +15,8 @@ import argparse
 import math
 from typing import TYPE_CHECKING, Any
 
+from morphomove.versioning import SCHEMA_VERSION
+
 if TYPE_CHECKING:
     from morphomove.gait.kinematics import LegIK
     from morphomove.gait.params import GaitParams
@@ -112,6 +114,7 @@ def _gait_json(
 ) -> dict[str, Any]:
     """The ``gait --json`` contract of the loop of step length ``a`` [m]."""
     return {
+        "schema_version": SCHEMA_VERSION,
         "a_max_m": params.a_max_m,
         "step_length_m": a,
         "foot": loop.foot_m.tolist(),

@@ -11,7 +11,7 @@ message.
 
 JSON (``--json``: to standard output; ``--json OUT``: to that file)::
 
-    {"schema_version": 1,
+    {"schema_version": 2,
      "roles": {"flight planner": [{"name": "astar", "description": "...",
                                    "source": "morphomove.planning.flight.planners:ASTAR"}]}}
 """
@@ -26,8 +26,8 @@ from typing import Any
 from morphomove import roles
 from morphomove.errors import ScenarioError
 from morphomove.registry import Registry, unknown_name_message
+from morphomove.versioning import SCHEMA_VERSION
 
-SCHEMA_VERSION = 1
 """Version of the ``--json`` layout above."""
 
 ROLE_MODULES = (

@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.versioning import SCHEMA_VERSION
+
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
@@ -244,8 +246,10 @@ class Plan:
         return np.concatenate(parts, axis=0)
 
     def to_json(self) -> dict[str, Any]:
-        """The ``plan --json`` contract (with ``objective`` and any extras added)."""
+        """The ``plan --json`` contract (with ``schema_version``, ``objective`` and any extras
+        added)."""
         out: dict[str, Any] = {
+            "schema_version": SCHEMA_VERSION,
             "status": "ok",
             "objective": self.objective,
             "length_m": self.length_m,

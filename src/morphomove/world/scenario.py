@@ -32,6 +32,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from morphomove import roles
 from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
 from morphomove.registry import unknown_name_message
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
@@ -98,13 +99,13 @@ class Scenario:
 
     @property
     def needs_voxel_grid(self) -> bool:
-        """False when the scenario plans without the 3D voxel grid: the ``paper`` objective
-        (Algorithm 1) with a sampling-based ``planner.flight``, whose ground search needs only
-        :attr:`ground` and whose flights only :attr:`index`. Then the loader checks
+        """False when the scenario plans without the 3D voxel grid: a sampling-based
+        ``planner.flight`` (taken only by a planner that plans flight legs, Algorithm 1;
+        :func:`~morphomove.planning.base.plan` refuses it with another), whose ground search
+        needs only :attr:`ground` and whose flights only :attr:`index`. Then the loader checks
         ``world.max_cells`` against the ground layer's ``nx * ny`` cells, and :attr:`grid` is
         built (and its size checked) only when something asks for it."""
-        planner = self.spec.planner
-        return not (planner.objective == "paper" and planner.flight != "astar")
+        return not roles.FLIGHT_PLANNERS.get(self.spec.planner.flight).sampled
 
     @cached_property
     def index(self) -> BoxIndex:

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from morphomove import roles
 from morphomove.world.grid import Box, grid_shape
 
 __all__ = ["Site", "main", "random_site", "write_site"]
@@ -75,7 +76,8 @@ class Site:
         plans without the 3D grid, :attr:`~morphomove.world.scenario.Scenario.needs_voxel_grid`).
         """
         nx, ny, nz = grid_shape(self.size_m, resolution_m)
-        cells = nx * ny * (nz if flight == "astar" else 1)
+        sampled = roles.FLIGHT_PLANNERS.get(flight).sampled  # plans without the 3D grid
+        cells = nx * ny * (1 if sampled else nz)
         return {
             "name": name,
             "world": {
