@@ -4,11 +4,11 @@ MuJoCo digital twin for the MorphoGear multi-limb morphogenetic UAV.
 The data flow: scenario -> planner -> plan -> mission loop (walk: MPC -> gait -> IK; fly:
 flight controller) -> plant -> result. The names below are the public API::
 
-    from morphomove import load_scenario, plan, run_mission
+    from morphomove import MissionOptions, load_scenario, plan, run_mission
 
     scenario = load_scenario("paper-barrier")
     print(plan(scenario).modes)                      # ['walk', 'fly', 'walk']
-    result = run_mission(scenario, "kinematic")      # or "twin": the MuJoCo digital twin
+    result = run_mission(scenario, MissionOptions(plant="kinematic"))  # or "twin"
     print(result.status, result.modes_executed)
     result.plot().savefig("mission.png")
 
@@ -72,6 +72,8 @@ _EXPORTS: dict[str, str] = {
     "sensor_names": "morphomove.sim.sensors",
     # missions and experiments
     "run_mission": "morphomove.mission.runner",
+    "MissionOptions": "morphomove.mission.options",
+    "MissionHooks": "morphomove.mission.options",
     "MissionResult": "morphomove.mission.results",
     "ObstacleSensor": "morphomove.mission.sensing",
     "NullObstacleSensor": "morphomove.mission.sensing",
@@ -93,6 +95,8 @@ __all__ = [
     "FlightController",
     "FlyCommand",
     "ImuMeasurement",
+    "MissionHooks",
+    "MissionOptions",
     "MissionResult",
     "Mode",
     "MorphoGearParams",
@@ -175,6 +179,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, eagerly
     )
     from morphomove.errors import MorphoMoveError, NoPathError, ScenarioError
     from morphomove.mission.experiments import experiment_names, run_experiment
+    from morphomove.mission.options import MissionHooks, MissionOptions
     from morphomove.mission.results import MissionResult
     from morphomove.mission.runner import run_mission
     from morphomove.mission.sensing import (

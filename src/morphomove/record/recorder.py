@@ -5,7 +5,11 @@ A mission::
 
     from morphomove.record.recorder import MissionRecorder
     rec = MissionRecorder()
-    result = run_mission(scenario, "twin", walker=rec.wrap_walker(walker), on_plant=rec.attach)
+    result = run_mission(
+        scenario,
+        MissionOptions(plant="twin", walker=rec.wrap_walker(walker)),
+        MissionHooks(on_plant=rec.attach),
+    )
     rec.write(result, "run1")          # a new rosbag2 directory: run1/run1.mcap, metadata.yaml
 
 or, after the fact (no link poses, joints nor rotors: the pose log only),
@@ -74,7 +78,7 @@ class MissionRecorder:
         self.model: Any = None
 
     def attach(self, plant: Plant) -> None:
-        """``run_mission(on_plant=...)``: sample a rendering plant at every control tick (its
+        """``MissionHooks(on_plant=...)``: sample a rendering plant at every control tick (its
         frame hook is set to :attr:`frame_hook`); other plants are recorded from the pose log."""
         if plant.capabilities.renders and isinstance(plant, RenderingPlant):
             self.model = plant.model
@@ -88,7 +92,7 @@ class MissionRecorder:
 
     def wrap_walker(self, walker: WalkController) -> WalkController:
         """``walker``, logging every command for ``/mpc/substeps`` (pass it to
-        ``run_mission(walker=...)``)."""
+        ``MissionOptions(walker=...)``)."""
         self.substeps = SubstepLog(walker)
         return self.substeps
 
