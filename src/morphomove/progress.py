@@ -23,7 +23,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, TYPE_CHECKING
 
-if TYPE_CHECKING:  # rich is imported only to draw a bar (not for pipes and logs: 50 ms saved)
+if TYPE_CHECKING:  # rich is imported only to draw a bar (not for pipes and logs)
     from rich.console import Console
     from rich.progress import Progress, TaskID
 
@@ -148,8 +148,9 @@ PLANNING_KERNEL_MODULES = ("astar_kernels", "modal", "modal_costs", "heap")
 first run (their cache files live in the ``__pycache__`` beside them)."""
 
 FIRST_COMPILE_S = 10
-"""About how long the first compilation of the planning kernels takes [s] (measured on a 2-core
-machine: ``compare --random 0`` took 12 s with an empty cache, 2.5 s with a warm one)."""
+"""About how long the first compilation of the planning kernels takes [s]: the order of
+magnitude the progress message announces, not a measurement of this machine (an empty cache
+compiles every kernel, a warm one only loads them)."""
 
 
 def planning_kernels_cached(package_dir: Path | None = None) -> bool:

@@ -29,7 +29,7 @@ def percentiles(rows: np.ndarray) -> np.ndarray:
     ``(n - 1) q``, the sorted neighbours ``a`` and ``b`` at its floor and ceiling and
     ``a + (b - a) g`` for a fraction ``g`` below one half, ``b - (b - a)(1 - g)`` from one
     half (NumPy's ``_lerp``). Written out because ``np.percentile`` imports ``numpy.ma``
-    on its first call (about 45 ms, a tenth of a short sweep's start-up)."""
+    on its first call, a noticeable share of a short sweep's start-up."""
     ordered = np.sort(rows, axis=1)
     n = ordered.shape[1]
     virtual = (n - 1) * (np.asarray(PERCENTILES) / 100)

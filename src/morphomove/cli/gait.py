@@ -61,7 +61,7 @@ MIN_STEP_LENGTH_M = 0.001
 a millimetre the loop's numbers underflow into a degenerate figure)."""
 MAX_SAMPLES = 100_000
 """Most samples per half cycle: a loop of 200,000 points is finer than any figure shows and
-keeps ``--json`` under ~20 MB (10^8 samples ran for minutes)."""
+keeps ``--json`` under ~20 MB (the JSON grows with the samples)."""
 
 
 def _check(args: argparse.Namespace, a_max_m: float) -> None:

@@ -20,10 +20,9 @@ Which predicted positions are penalised (``P``)
     stepped. Mid-cycle positions (odd ``k``) carry the gait's inherent zig-zag of
     ``a sin(theta)`` (8.5 cm for 0.12 m sub-steps): penalising them too (``penalise="all"``)
     makes the controller centre the zig-zag on the path, i.e. walk with its cycle-end positions
-    offset from the path by about half the zig-zag. Measured on the ideal plant over the 3.6 m
-    line: cycle-end RMSE 3.6 cm with ``"all"``, 0 with ``"cycle_end"`` (every-sample RMSE, the
-    zig-zag included: 2.4 cm and 4.3 cm). For ``N = 3`` the
-    third input enters only through ``R`` and comes out 0, exactly as in the paper's literal sum.
+    offset from the path by about half the zig-zag (the errors of both choices are in
+    docs/results/twin.md, "The MPC's stage cost"). For ``N = 3`` the third input enters only
+    through ``R`` and comes out 0, exactly as in the paper's literal sum.
 
 How the bound maps onto the diagonal sub-steps
     ``b`` bounds each sub-step's length **along its own diagonal**: ``|u_k| <= a_max`` with
@@ -41,10 +40,9 @@ Solver
     predicted positions (the same rollout at the solution) form **one** CasADi ``Function``,
     built once per pair order. A step calls it with the state, yaw, references and the warm
     start (the previous solution shifted by the applied sub-steps, passed as the solver's initial
-    guess ``x0``; plugins that keep their own working set may not use it: on the 3-variable QP
-    warm and cold steps measured the same, 88 us). ``benchmarks/bench_mpc.py``
-    compares it with IPOPT ``nlpsol`` built anew every step (as the authors' ROS node did) and
-    built once.
+    guess ``x0``; plugins that keep their own working set may not use it).
+    ``benchmarks/bench_mpc.py`` compares it with IPOPT ``nlpsol`` built anew every step (as the
+    authors' ROS node did) and built once; its timings are in docs/results/benchmarks.md, "MPC".
 
 Failure
     Every solution is checked independently of the solver: finite, and optimal for the box QP

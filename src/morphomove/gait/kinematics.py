@@ -77,6 +77,8 @@ REACH_TOL = 1e-12
 def leg_fk(theta1_rad: ArrayLike, theta2_rad: ArrayLike, params: MorphoGearParams) -> FloatArray:
     """Foot position in the leg plane from hip and knee angles (convention: module docstring).
 
+    The forward kinematics that paper eqs. (IK1)-(IK3) invert (:func:`leg_ik`).
+
     Parameters
     ----------
     theta1_rad, theta2_rad : (...) float arrays [rad], broadcast together
@@ -334,6 +336,8 @@ class LimbIK:
 
 def limb_ik_body(limb: int | str, points_m: ArrayLike, params: MorphoGearParams) -> LimbIK:
     """Inverse kinematics of one limb for body-frame foot targets, vectorised.
+
+    In the leg plane through the foot this is paper eqs. (IK1)-(IK3) (:func:`leg_ik`).
 
     ``theta0`` turns the leg plane through the foot; when the foot lies inward of the hip
     (behind the shoulder axis) the leg plane is the same line and ``x`` becomes negative, so

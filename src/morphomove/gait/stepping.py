@@ -66,7 +66,7 @@ def rollout(
     yaw: float = 0.0,
     first_pair: int = 0,
 ) -> NDArray[np.float64]:
-    """NumPy form: positions after each sub-step.
+    """NumPy form: positions after each sub-step (paper eqs. (X)/(Y), one sub-step at a time).
 
     Parameters
     ----------
@@ -92,8 +92,9 @@ def rollout(
 def casadi_rollout_function(n: int, first_pair: int = 0) -> Any:
     """CasADi form: ``f(xy0 (2), a (n), theta, yaw) -> xy (2, n)``, positions after each sub-step.
 
-    Built from :func:`substep_displacement` with ``casadi.cos``/``casadi.sin``; the pair order
-    is fixed at build time (``first_pair``), as the MPC alternates pairs stage by stage.
+    The MPC's model ``x_u(k+1) = f(x_u(k), u(k))`` (paper eqs. (X)/(Y)), built from
+    :func:`substep_displacement` with ``casadi.cos``/``casadi.sin``; the pair order is fixed at
+    build time (``first_pair``), as the MPC alternates pairs stage by stage.
     """
     xy0 = ca.SX.sym("xy0", 2)
     a = ca.SX.sym("a", n)

@@ -280,7 +280,8 @@ def stance_range(params: MorphoGearParams, gait: GaitParams = DEFAULT_GAIT) -> S
 
 
 def gait_max_step_m(params: MorphoGearParams, gait: GaitParams = DEFAULT_GAIT) -> float:
-    """The longest sub-step the gait accepts [m]: a_max, unless the joint limits forbid it.
+    """The longest sub-step the gait accepts [m]: a_max (paper eq. (amax)), unless the joint
+    limits forbid it.
 
     With an explicit ``gait.stance_center_m`` this is a_max (the caller chose the placement;
     the strict IK of a schedule reports any target it makes infeasible).

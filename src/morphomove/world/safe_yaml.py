@@ -90,8 +90,8 @@ with libyaml, ``libyaml``; both build the same nodes with the same line marks.""
 if hasattr(yaml, "CSafeLoader"):
     LOADERS["libyaml"] = _scenario_loader(yaml.CSafeLoader)
 LOADER: Any = LOADERS.get("libyaml", LOADERS["python"])
-"""The loader :func:`load_scenario` uses: libyaml's where there is one (about eight times
-faster on a long list), else the pure-Python one."""
+"""The loader :func:`load_scenario` uses: libyaml's where there is one (the C parser, faster on
+a long list), else the pure-Python one."""
 
 
 def read_yaml(text: str, origin: str) -> tuple[Any, Lines | None]:
@@ -135,7 +135,7 @@ def collector_paused() -> Iterator[None]:
     Composing a long file allocates millions of YAML nodes, lists and dicts, none of them in a
     reference cycle (a recursive alias is refused before its value is built); each allocation
     burst would start a collection that walks all of them again, which made composing alone
-    five times slower. Reference counting still frees everything as usual.
+    several times slower. Reference counting still frees everything as usual.
     """
     enabled = gc.isenabled()
     gc.disable()

@@ -48,8 +48,8 @@ SENSOR_RANGE_M = ParamRange(0.01, 100.0, "m", "1 cm to a 100 m lidar")
 """Range of the obstacle sensor [m]."""
 HORIZON_RANGE = ParamRange(2, 50, "sub-steps", "up to 25 gait cycles; the paper uses 3")
 """MPC horizon N: at least two sub-steps (:data:`MIN_HORIZON`, checked first with its own
-reason) and at most 50, 6 m ahead at 0.12 m per sub-step; the QP grows with N (N = 500 takes
-tens of seconds) and the paper uses N = 3 (Table II)."""
+reason) and at most 50, 6 m ahead at 0.12 m per sub-step; the QP, and its solve time, grow
+with N, and the paper uses N = 3 (Table II)."""
 WEIGHT_RANGE = ParamRange(1e-6, 1e6, "", "twelve decades around the paper's 3 and 0.2")
 """MPC weights Q and R (only their ratio matters; beyond this the QP is badly conditioned)."""
 STEP_RANGE_M = ParamRange(0.001, 10.0, "m", "1 mm up; a_max is checked against the robot")

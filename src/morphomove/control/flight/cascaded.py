@@ -38,10 +38,10 @@ class FlightGains:
     motion capture): a grid over ``kp_xy`` 2-16 (``kd_xy = 2 * 0.9 * sqrt(kp_xy)``), ``ki_xy``
     0.4-4 and ``att_omega_rp`` 14-36 rad/s, three seeds of each flight experiment and of a line
     on ``rough`` hardware. Position RMSE falls with the gains up to ``kp_xy`` 16, ``ki_xy`` 4
-    and 20 rad/s (line 0.77 cm, gusts 1.21 cm, reach 0.77 cm, rough 1.48 cm, from 2.9, 5.3, 3.5
-    and 7 cm with the first tuning ``kp_xy`` 2, ``ki_xy`` 0.4, 14 rad/s); at 28 rad/s the
-    attitude loop rings against the 0.08 s motor lag of ``rough`` hardware (46 deg of tilt), so
-    20 rad/s is the robust choice. The MPC is compared with this tuning, never a weaker one.
+    and 20 rad/s (against the first tuning ``kp_xy`` 2, ``ki_xy`` 0.4, 14 rad/s); at 28 rad/s
+    the attitude loop rings against the 0.08 s motor lag of ``rough`` hardware, so 20 rad/s is
+    the robust choice (the grid's errors are in docs/models/flight-mpc.md, "Measured"). The MPC
+    is compared with this tuning, never a weaker one.
     """
 
     kp_xy: float = 16.0

@@ -26,15 +26,15 @@ Layout (world frame z up; body frame x forward, y left, z up, origin at the hip 
   Why not a ball (``half_width_m = 0``): in the canter gait only one diagonal pair stands at
   a time, and two point contacts on one line give no stiffness about that line; the swing
   pair moves its two feet the same way along its own diagonal, which shifts the centre of
-  mass ~5 mm off the stance line, and a ball-footed twin rolls over it within two sub-steps
-  (measured: 38-40 deg tilt). Two fingertips 6 cm apart give the stance pair a support strip
-  6 cm wide and the twin walks within ~1 deg of level.
+  mass ~5 mm off the stance line, and a ball-footed twin rolls over it within two sub-steps.
+  Two fingertips 6 cm apart give the stance pair a support strip 6 cm wide, which keeps the
+  twin's walk level (the tilts of both feet are in docs/models/twin.md, "Foot and contact model").
   Rolling: the gait's IK places the tips' *centre*; in stance the tibia turns by ~40 deg
   (its absolute angle from about -104 to -64 deg), and a round tip rolls on the floor as it
   turns, so its centre, and the body with it, travels ``radius_m`` per radian farther than
-  the stroke the IK planned (at most 0.02 m x 0.7 rad = 1.4 cm per 12 cm sub-step; measured
-  9.6 mm, an effective 0.48 rad), and the twin's sub-steps come out 8 % longer than commanded
-  (the MPC corrects it; leg odometry models it, :mod:`morphomove.sim.twin.odometry`).
+  the stroke the IK planned (at most 0.02 m x 0.7 rad = 1.4 cm per 12 cm sub-step), and the
+  twin's sub-steps come out longer than commanded (the MPC corrects it; leg odometry models
+  it, :mod:`morphomove.sim.twin.odometry`; the measured excess is in docs/models/twin.md).
 * Joint sign convention = the paper's leg plane (x outward from the hip, z up): the hip and knee
   hinges turn about the leg plane's **-y** axis, so a negative angle pitches the link *down*;
   at theta1 = theta2 = 0 the limb is stretched horizontally outward. Forward kinematics of the

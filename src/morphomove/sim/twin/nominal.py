@@ -28,16 +28,16 @@ the middle of the feasible range, 0.016 m for Table I, i.e. feet nearly under th
 The smallest change that keeps the physical gait upright at every stride up to a_max: with the
 feet 1.6 cm outward of the hips, a full 0.183 m stride puts the leading foot of the stance
 pair 4.4 cm from the body centre and the trailing one 22.7 cm, so the leading knee carries 84 %
-of the weight, saturates its servo, and the robot rolls over (measured: 40 deg tilt within two
-cycles). At 0.055 m (still inside the feasible range, so every loop stays reachable and inside
-Table I's limits) the same strides walk within 0.1 deg of level, with the heading drifting
-< 0.3 deg per cycle."""
+of the weight, saturates its servo, and the robot rolls over within two cycles. At 0.055 m
+(still inside the feasible range, so every loop stays reachable and inside Table I's limits)
+the same strides keep the body level and its heading steady (the tilts are in
+docs/models/twin.md, "What the physics asked for")."""
 
 
 CLEARANCE_MARGIN_M = 0.10
 """Margin added to the robot's own radius for the twin's declared clearance [m]: the canter
 gait zig-zags ``a sin 45 deg`` = 8.5 cm off its path between gait-cycle ends (0.12 m
-sub-steps), and the flight controller overshoots corners by ~2.5 cm."""
+sub-steps), and the flight controller overshoots corners by a few centimetres."""
 
 TWIN_GAIT = replace(DEFAULT_GAIT, stance_center_m=TWIN_STANCE_CENTER_M)
 """The gait the twin walks with the default robot: the default canter gait with the stance at

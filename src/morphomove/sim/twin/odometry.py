@@ -10,13 +10,12 @@ Rolling contact: the feet are round (fingertips of radius ``r``,
 foot rolls on the floor instead of pivoting about its centre. What stands still during a tick
 is the foot's *material contact point*: the point of the foot that touches the floor at the
 tick's start, ``p = c - r n`` (``c`` the foot's centre, ``n`` the floor normal, the body's z
-axis within the ~1 deg the body tilts while walking). Fixed to the foot, it is carried by the
+axis, as the body stays nearly level while walking). Fixed to the foot, it is carried by the
 foot's turn to ``c' + R' R^T (p - c)`` at the tick's end (``R``, ``R'`` the foot's orientation
 at the two readings); the body moved by minus that point's change in the body frame, not by
-minus the centre's. The two differ by ``r`` times the foot's turn: measured on the ideal
-twin, 9.6 mm per 12 cm sub-step for the 2 cm tips (an effective turn of 0.48 rad over a
-stance), the 8 % by which the twin's sub-steps exceed their command and which counting the
-centres' strokes missed (16 sub-steps: 11.3 cm short; with the rolling contact 0.7 cm off).
+minus the centre's. The two differ by ``r`` times the foot's turn: the amount by which the
+twin's sub-steps exceed their command and which counting the centres' strokes misses (the
+figures on the ideal twin, both ways of counting, are in docs/models/twin.md).
 Summed over the ticks this is rolling without slip (the contact point moves ``r dphi`` along
 the floor while the centre moves with it).
 
@@ -28,7 +27,7 @@ over the floor.
 
 What it cannot see: a stance foot that slips, anything between the encoder and the foot (link
 flex; the gear play after the encoder, when a servo model has one), and the body's tilt (the
-displacement is taken in the body's x-y plane, within ~1 deg of level while walking). So the
+displacement is taken in the body's x-y plane, nearly level while walking). So the
 position it gives drifts with the distance walked.
 """
 
