@@ -1,4 +1,5 @@
 import json
+import sys
 
 import pytest
 
@@ -104,15 +105,23 @@ class _FakeRay:
     def cancel(self, ref: int) -> None:
         self.cancelled.append(ref)
 
+    def is_initialized(self) -> bool:
+        return True  # a running instance: the backend starts none and shuts none down
 
-def test_ray_cancels_only_the_tasks_not_yet_returned():
-    backend = object.__new__(backends.RayBackend)
-    backend._ray = _FakeRay()
+    def cluster_resources(self) -> dict[str, float]:
+        return {"CPU": 2.0}
+
+
+def test_ray_cancels_only_the_tasks_not_yet_returned(monkeypatch):
+    fake = _FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    backend = backends.RayBackend(jobs=2)
+    assert backend.workers == 2
     results = backend.map(_square, [1, 2, 3])
     assert [next(results) for _ in range(3)] == [1, 4, 9]
     results.close()  # the consumer stops at the last yield, as zip does: nothing to cancel
-    assert backend._ray.cancelled == []
+    assert fake.cancelled == []
     results = backend.map(_square, [1, 2, 3])
     assert next(results) == 1
     results.close()  # stopped early: the two unreturned tasks are cancelled
-    assert backend._ray.cancelled == [2, 3]
+    assert fake.cancelled == [2, 3]

@@ -177,4 +177,6 @@ def test_touch_and_go_zero_length_walk_is_valid():
         _seg("walk", [[3.5, 1.5, 0], [3.5, 1.5, 0]]),
         _seg("fly", [[3.5, 1.5, 0], [4.5, 1.5, 1.5], [5.5, 1.5, 0]]),
     )
-    validate_plan(plan, GRID, START, GOAL)
+    rep = validate_plan(plan, GRID, START, GOAL)  # raises InvalidPlanError if rejected
+    assert rep.modes == ("walk", "fly", "walk", "fly") and rep.n_segments == 4
+    assert rep.length_m == pytest.approx(1.0 + 5.0 + 0.0 + 2 * np.hypot(1.0, 1.5))

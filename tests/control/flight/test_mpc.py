@@ -93,7 +93,7 @@ def test_hover_is_a_fixed_point(mpc: FlightMPC, reach: bool) -> None:
         joints[0] = [0.3, -0.2, -0.3]  # one limb reaching out: the CoM moves
     hover = mpc.model.hover_thrusts(joints)
     mpc.reset()
-    mpc._thrust_est = hover.copy()
+    mpc.thrust_estimate_n = hover.copy()
     state = _hover_state(1.0, joints)
     u = mpc.step(state, _still([0.0, 0.0, 1.0]), 0.0, 0.004)
     assert np.allclose(u, hover, atol=1e-4)
@@ -108,7 +108,7 @@ def test_thrust_and_tilt_limits_hold_under_saturation(mpc: FlightMPC) -> None:
     """A reference far away and accelerating: rotors at their limits, never beyond, and no
     predicted state tilts beyond the limit."""
     mpc.reset()
-    mpc._thrust_est = mpc.model.hover_thrusts()
+    mpc.thrust_estimate_n = mpc.model.hover_thrusts()
     ref = RefPoint(np.array([3.0, -2.0, 4.0]), np.array([2.0, 0.0, 1.0]), np.array([3.0, 0, 2.0]))
     t_max = mpc.rotors.thrust_max_n
     saturated = False
@@ -148,7 +148,7 @@ def test_a_failed_solve_falls_back_and_is_reported(
     mpc: FlightMPC, caplog: pytest.LogCaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     mpc.reset()
-    mpc._thrust_est = mpc.model.hover_thrusts()
+    mpc.thrust_estimate_n = mpc.model.hover_thrusts()
     # on the state's position (the integrals stay zero), but moving: the cascaded thrusts differ
     # from hover
     ref = RefPoint(np.array([0.0, 0.0, 1.0]), np.array([0.3, 0.0, 0.2]), np.zeros(3))
@@ -170,7 +170,8 @@ def test_a_failed_solve_falls_back_and_is_reported(
     monkeypatch.undo()
     mpc.reset()
     mpc.step(state, ref, 0.0, mpc.config.dt_s)
-    plan = mpc._plan.copy()
+    plan = mpc.planned_thrusts_n
+    assert plan is not None
     monkeypatch.setattr(mpc, "_gauss_newton_step", lambda z, p: (z, False, 0))
     u3 = mpc.step(state, ref, 0.0, mpc.config.dt_s)
     assert np.allclose(u3, plan[1])
@@ -275,7 +276,7 @@ def test_a_heading_through_180_deg_keeps_the_quaternion_hemisphere(mpc: FlightMP
     """Across yaw = 180 deg the measured quaternion's sign flips (``w >= 0``); the MPC keeps the
     plan's sign, so the warm start stays next to the state and the thrusts stay smooth."""
     mpc.reset()
-    mpc._thrust_est = mpc.model.hover_thrusts()
+    mpc.thrust_estimate_n = mpc.model.hover_thrusts()
     before = mpc.failures
     out = []
     for yaw in (math.pi - 0.02, math.pi - 0.01, math.pi + 0.01, math.pi + 0.02):
@@ -289,3 +290,16 @@ def test_a_heading_through_180_deg_keeps_the_quaternion_hemisphere(mpc: FlightMP
         assert pred[0, 6:10] @ pred[1, 6:10] > 0.0
     assert mpc.failures == before
     assert np.max(np.abs(np.diff(out, axis=0))) < 0.5
+
+
+def test_the_thrust_estimate_and_the_plan_are_read_as_copies(mpc: FlightMPC) -> None:
+    mpc.reset()
+    assert np.array_equal(mpc.thrust_estimate_n, np.zeros(mpc.rotors.count))
+    assert mpc.planned_thrusts_n is None
+    hover = mpc.model.hover_thrusts()
+    mpc.thrust_estimate_n = hover
+    mpc.thrust_estimate_n[0] = -1.0  # a copy: the MPC's estimate is unchanged
+    assert np.array_equal(mpc.thrust_estimate_n, hover)
+    mpc.step(_hover_state(), _still([0.0, 0.0, 1.0]), 0.0, mpc.config.dt_s)
+    plan = mpc.planned_thrusts_n
+    assert plan is not None and plan.shape == (mpc.config.horizon, mpc.rotors.count)

@@ -53,7 +53,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.flight.allocation import RotorLayout
@@ -330,6 +330,24 @@ class FlightMPC:
         return self.fallback.step_output(
             state, ref, yaw_rad, 0.0, integrate=False
         ).allocation.thrusts_n
+
+    @property
+    def thrust_estimate_n(self) -> FloatArray:
+        """``(R,)`` thrusts [N] the MPC takes the motors to produce now (a copy): the measured
+        state's parameter, advanced towards every command through the motors' time constant
+        and zero after :meth:`reset`. Set it when the motors are known to run at a thrust, e.g.
+        at hover when a flight starts from one."""
+        return self._thrust_est.copy()
+
+    @thrust_estimate_n.setter
+    def thrust_estimate_n(self, thrust_n: ArrayLike) -> None:
+        self._thrust_est = np.asarray(thrust_n, dtype=float).reshape(self.rotors.count).copy()
+
+    @property
+    def planned_thrusts_n(self) -> FloatArray | None:
+        """``(N, R)`` per-rotor thrusts [N] of the last successful solve, one row per stage (a
+        copy; ``None`` before a solve, after :meth:`reset` or once a fallback used it up)."""
+        return None if self._plan is None else self._plan.copy()
 
     @property
     def solve_times_s(self) -> list[float]:
