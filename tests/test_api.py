@@ -38,6 +38,7 @@ def test_a_mission_through_the_facade() -> None:
 
 
 def test_all_lists_exactly_the_lazy_names() -> None:
+    # private on purpose: the lazy-name table is what __all__ must list, and nothing public has it
     assert sorted(morphomove.__all__) == sorted(["__version__", *morphomove._EXPORTS])
 
 

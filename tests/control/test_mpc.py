@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import lsq_linear
 
-from morphomove.control import mpc as mpc_module
 from morphomove.control.mpc import MPC, MPCConfig, penalised_stages
 from morphomove.errors import ControlError, ParameterError
 from morphomove.gait.stepping import pair_signs, rollout
@@ -42,6 +41,7 @@ def test_penalised_stages():
 
 
 def test_hessian_does_not_depend_on_yaw_with_isotropic_q():
+    # private on purpose: the constant Hessian is an internal choice with no public trace
     assert MPC3._qps[0].h_const
     assert not MPC(DEFAULT_PARAMS, MPCConfig(q_diag=(3.0, 1.0)))._qps[0].h_const
 
@@ -99,9 +99,8 @@ def test_far_reference_is_held_by_the_qp_bound_not_by_the_clip():
     far = [[5.0, 0.0]] * 3
     res = MPC3.solve([0.0, 0.0], 0.0, far)
     np.testing.assert_allclose(res.u_raw_m[:2], [A_MAX, A_MAX], atol=1e-9)
-    wide = mpc_module._QP(MPC3.config, THETA, 0, 10.0)
-    u_wide = np.asarray(wide.fn([0.0, 0.0], 0.0, np.array(far).T, np.zeros(3))[0]).ravel()
-    assert np.max(np.abs(u_wide)) > A_MAX + 0.1  # so the bound check above can fail
+    wide = MPC(DEFAULT_PARAMS, MPCConfig(bound_m=10.0)).solve([0.0, 0.0], 0.0, far)
+    assert np.max(np.abs(wide.u_raw_m)) > A_MAX + 0.1  # so the bound check above can fail
 
 
 def test_authors_bound_a_max_cos_theta():
@@ -126,6 +125,7 @@ class _Broken:
 
 def test_forced_solver_failure_raises_control_error():
     m = MPC(DEFAULT_PARAMS)
+    # private on purpose: the fault is injected into the compiled QP function itself
     m._qps[0].fn = _Broken()
     with pytest.raises(ControlError, match="on_failure"):
         m.solve([0.0, 0.0], 0.0, np.zeros((3, 2)))
@@ -133,6 +133,7 @@ def test_forced_solver_failure_raises_control_error():
 
 def test_forced_solver_failure_can_hold_still():
     m = MPC(DEFAULT_PARAMS, MPCConfig(on_failure="hold"))
+    # private on purpose: the fault is injected into the compiled QP function itself
     m._qps[0].fn = _Broken()
     res = m.solve([1.0, 2.0], 0.0, np.ones((3, 2)))
     assert res.status == "fallback_hold"
@@ -143,6 +144,7 @@ def test_forced_solver_failure_can_hold_still():
 def test_suboptimal_solution_is_caught():
     """A finite but wrong answer (e.g. a solver stopping early) fails the optimality check."""
     m = MPC(DEFAULT_PARAMS)
+    # private on purpose: the fault is injected into the compiled QP function itself
     real = m._qps[0].fn
 
     def early_stop(*args):

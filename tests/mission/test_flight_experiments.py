@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 
+from morphomove import roles
 from morphomove.control.base import flight_controller_names
 from morphomove.control.flight import RefPoint
 from morphomove.errors import ScenarioError
@@ -95,20 +96,23 @@ def test_any_plant_that_declares_physics_and_flight_flies_them(monkeypatch):
         built.append(kw)
         return make_twin_plant(params, **kw)
 
-    monkeypatch.setattr(registry, "_REGISTRY", registry._REGISTRY.copy())
+    # private on purpose: no public call withdraws a plant's declaration, so the test puts the
+    # declarations back itself (the names leave roles.PLANTS with the blocks below)
     monkeypatch.setattr(registry, "_DECLARES", dict(registry._DECLARES))
     flies = PlantCapabilities("", physics=True, flight=True)
-    registry.register_plant("copter", factory, declares=flies)
-    registry.register_plant("drone", factory, declares=PlantCapabilities("", flight=True))
-    run = run_flight_experiment("flight-reach", "cascaded", "copter", seed=3)
+    with roles.PLANTS.registered("copter", factory), roles.PLANTS.registered("drone", factory):
+        registry.register_plant("copter", factory, declares=flies)
+        registry.register_plant("drone", factory, declares=PlantCapabilities("", flight=True))
+        run = run_flight_experiment("flight-reach", "cascaded", "copter", seed=3)
+        with pytest.raises(ScenarioError, match="physics") as info:
+            run_flight_experiment("flight-line", "cascaded", "drone")
     assert len(built) == 1 and built[0]["flight_controller"] == "cascaded"
     assert run.sim == "copter"
     twin = _reach("cascaded", 3)
     assert run.errors_m.tolist() == twin.errors_m.tolist()
     assert run.metrics == twin.metrics
-    with pytest.raises(ScenarioError, match="physics") as info:
-        run_flight_experiment("flight-line", "cascaded", "drone")
     assert info.value.key == "sim" and "copter" in str(info.value)
+    assert "copter" not in roles.PLANTS.names()  # the block took the names back out
 
 
 def test_the_watch_counts_commands_outside_the_rotor_limits():

@@ -116,7 +116,7 @@ class _Plant:
 def test_video_and_record_hooks_are_composed():
     calls = []
 
-    class Video:
+    class Video:  # a stand-in for the command's private _Video: _on_plant calls its _frame
         def attach(self, plant):
             plant.set_frame_hook(self._frame)
 

@@ -140,6 +140,8 @@ def test_export_model_bad_input_exits_2(argv, tmp_path, monkeypatch, capsys):
 def test_the_mujoco_enum_values_kept_as_constants_are_mujocos():
     from morphomove.record import sampler, urdf
 
+    # private on purpose: the modules keep MuJoCo's enum values as their own constants (so as
+    # not to import mujoco), and the point of this test is that they still equal MuJoCo's
     assert tuple(
         int(v)
         for v in (

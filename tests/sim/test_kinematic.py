@@ -126,6 +126,7 @@ def test_pair_biases_are_fixed_per_run_and_differ_between_pairs():
     np.testing.assert_allclose(d[1], d[2], atol=1e-15)
     # equal commands but unequal pairs: the cycle does not end on the x axis
     assert abs(d[0][1]) > 1e-5
+    # private on purpose: the stride and direction biases show publicly only together (above)
     s, b = p._pair_stride, p._pair_direction
     assert s[0] != s[1] and b[0] != b[1]
 

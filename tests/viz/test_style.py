@@ -105,7 +105,8 @@ def test_plan_figure_in_the_style():
     assert _colours(prof) >= {PALETTE.walk, PALETTE.fly}
     assert {_hex(c) for c in top.collections[-1].get_facecolors()} == {PALETTE.goal}
     assert fig.get_suptitle().startswith("plan: paper-barrier\n")
-    assert top.xaxis._major_tick_kw.get("gridOn", False)  # the style's grid, not the user's
+    # the style's grid, not the user's
+    assert any(line.get_visible() for line in top.xaxis.get_gridlines())
 
 
 def test_mission_figure_in_the_style(wall):

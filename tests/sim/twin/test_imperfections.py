@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from morphomove.control.commands import FlyCommand, WalkCommand
+from morphomove.gait.schedule import standing_pose_rad
 from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS, LIMB_NAMES
 from morphomove.sim import hardware as hw
@@ -49,6 +50,13 @@ def _hold_base(plant):
 
 
 # ------------------------------------------------------------------------------ magnitudes
+
+
+def _stand(plant: TwinPlant) -> np.ndarray:
+    """The (4, 3) joint angles the plant stands with, from its public gait and parameters."""
+    return standing_pose_rad(plant.params, plant.gait)
+
+
 def test_levels_and_only():
     none = Imperfections.level("none")
     assert none == Imperfections() and none.active() == ()
@@ -236,7 +244,7 @@ def test_zero_offset_moves_the_foot_by_forward_kinematics():
         plant.sim.advance(TICK, "test")
     off = plant.draw.zero_offset_rad
     q = plant.data.qpos[7:19].reshape(4, 3)
-    np.testing.assert_allclose(q, plant._stand + off, atol=2e-4)
+    np.testing.assert_allclose(q, _stand(plant) + off, atol=2e-4)
     p = DEFAULT_PARAMS
     m, d = plant.model, plant.data
     for i, limb in enumerate(LIMB_NAMES):
@@ -252,7 +260,7 @@ def test_zero_offset_moves_the_foot_by_forward_kinematics():
         expected = np.array([reach * math.cos(az), reach * math.sin(az), height])
         np.testing.assert_allclose(rel_b, expected, atol=2e-4)
         # and the offset is what moved it: the nominal angles put the foot elsewhere
-        s0, s1, s2 = plant._stand[i]
+        s0, s1, s2 = _stand(plant)[i]
         nominal = p.femur_m * math.cos(s1) + p.tibia_m * math.cos(s1 + s2)
         assert abs(reach - nominal) > 1e-5 or abs(t0 - s0) > 1e-4
 
@@ -260,7 +268,7 @@ def test_zero_offset_moves_the_foot_by_forward_kinematics():
 def test_speed_limit_caps_the_joint_speed():
     imp = Imperfections.only("speed_limit")
     plant = _weightless(imp)
-    step = plant._stand.copy()
+    step = _stand(plant).copy()
     step[:, 0] += 0.5  # half a radian of shoulder yaw at once
     plant.sim.servos.command(step)
     fastest = 0.0
@@ -283,7 +291,7 @@ def test_latency_delays_the_joint_response_in_the_physics():
     def first_move(imp):
         plant = _weightless(imp)
         q0 = plant.data.qpos[7].copy()
-        step = plant._stand.copy()
+        step = _stand(plant).copy()
         step[0, 0] += 0.2
         plant.sim.servos.command(step)
         for k in range(10):
@@ -302,7 +310,7 @@ def test_servo_gain_softens_the_stance():
     def sag(imp):
         plant = TwinPlant(DEFAULT_PARAMS, seed=0, imperfections=imp)
         plant.reset(np.array([1.0, 2.0, 0.0]))
-        return float(np.abs(plant.data.qpos[7:19] - plant._stand.reshape(-1)).max())
+        return float(np.abs(plant.data.qpos[7:19] - _stand(plant).reshape(-1)).max())
 
     stiff, tuned = sag(Imperfections()), sag(Imperfections.only("servo_gain"))
     # the load is the same: the sag scales with 1 / kp (400 / 237.6 = 1.68)
