@@ -83,7 +83,7 @@ def test_every_flight_experiment_is_an_experiment_name_and_bad_input_names_its_k
         assert info.value.key == key
 
 
-def test_any_plant_that_declares_physics_and_flight_flies_them(monkeypatch):
+def test_any_plant_that_declares_physics_and_flight_flies_them():
     """A plant kind of another name, declaring physics and flight, is built by the registry and
     flown as the twin; one that flies without physics is refused on key ``sim``."""
     from morphomove.sim import registry
@@ -96,13 +96,11 @@ def test_any_plant_that_declares_physics_and_flight_flies_them(monkeypatch):
         built.append(kw)
         return make_twin_plant(params, **kw)
 
-    # private on purpose: no public call withdraws a plant's declaration, so the test puts the
-    # declarations back itself (the names leave roles.PLANTS with the blocks below)
-    monkeypatch.setattr(registry, "_DECLARES", dict(registry._DECLARES))
     flies = PlantCapabilities("", physics=True, flight=True)
-    with roles.PLANTS.registered("copter", factory), roles.PLANTS.registered("drone", factory):
-        registry.register_plant("copter", factory, declares=flies)
-        registry.register_plant("drone", factory, declares=PlantCapabilities("", flight=True))
+    with (
+        registry.registered_plant("copter", factory, declares=flies),
+        registry.registered_plant("drone", factory, declares=PlantCapabilities("", flight=True)),
+    ):
         run = run_flight_experiment("flight-reach", "cascaded", "copter", seed=3)
         with pytest.raises(ScenarioError, match="physics") as info:
             run_flight_experiment("flight-line", "cascaded", "drone")
@@ -113,6 +111,8 @@ def test_any_plant_that_declares_physics_and_flight_flies_them(monkeypatch):
     assert run.metrics == twin.metrics
     assert info.value.key == "sim" and "copter" in str(info.value)
     assert "copter" not in roles.PLANTS.names()  # the block took the names back out
+    with pytest.raises(ScenarioError):
+        registry.plant_declares("copter")
 
 
 def test_the_watch_counts_commands_outside_the_rotor_limits():

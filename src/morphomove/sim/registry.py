@@ -12,7 +12,8 @@ sub-step duration ``params.walk_substep_time_s``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from typing import Any
 
@@ -80,6 +81,47 @@ def register_plant(
         _DECLARES[kind] = replace(declares, name=kind)
     else:
         _DECLARES.setdefault(kind, PlantCapabilities(kind))
+
+
+def unregister_plant(kind: str) -> None:
+    """Forget plant ``kind`` with its causes and declaration (a test's or a plug-in's own
+    kind); an unknown kind is no error."""
+    _REGISTRY.unregister(kind)
+    _CAUSES.pop(kind, None)
+    _DECLARES.pop(kind, None)
+
+
+@contextmanager
+def registered_plant(
+    kind: str,
+    factory: PlantFactory | str,
+    causes: tuple[str, ...] = (),
+    *,
+    declares: PlantCapabilities | None = None,
+    description: str = "",
+) -> Iterator[None]:
+    """In the block, plant ``kind`` is registered as :func:`register_plant` does; after it,
+    the registry, the causes and the declarations are as they were (the earlier plant of that
+    name, or none)."""
+    had = kind in _REGISTRY
+    before = (
+        (_REGISTRY.find(kind), _REGISTRY.describe(kind), _CAUSES.get(kind), _DECLARES.get(kind))
+        if had
+        else None
+    )
+    register_plant(kind, factory, causes, declares=declares, description=description)
+    try:
+        yield
+    finally:
+        unregister_plant(kind)
+        if before is not None:
+            entry, text, old_causes, old_declares = before
+            assert entry is not None
+            _REGISTRY.register(kind, entry, text)
+            if old_causes is not None:
+                _CAUSES[kind] = old_causes
+            if old_declares is not None:
+                _DECLARES[kind] = old_declares
 
 
 def plant_declares(kind: str) -> PlantCapabilities:
