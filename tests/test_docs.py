@@ -49,7 +49,7 @@ def test_every_nav_page_exists_and_every_page_is_in_the_nav():
 def test_mkdocs_build_strict(tmp_path):
     proc = subprocess.run(
         [
-            *(sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet"),
+            *(sys.executable, "-m", "mkdocs", "build", "--strict"),
             *("-f", str(MKDOCS_YML), "-d", str(tmp_path / "site")),
         ],
         capture_output=True,
@@ -58,6 +58,7 @@ def test_mkdocs_build_strict(tmp_path):
         check=False,
     )
     assert proc.returncode == 0, proc.stderr[-4000:]
+    assert "WARNING" not in proc.stderr, proc.stderr[-4000:]  # strict: a warning is a failure
     for page in ("index.html", "reference/runner/index.html", "results/missions/index.html"):
         assert (tmp_path / "site" / page).is_file()
     # the API reference rendered the docstrings, not an empty page
