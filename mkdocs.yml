@@ -22,6 +22,10 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.superfences
+  - pymdownx.snippets:  # the extending page includes its code from the tests that run it
+      base_path: ["."]
+      check_paths: true
+      dedent_subsections: true
   - pymdownx.arithmatex:
       generic: true
 
@@ -61,6 +65,7 @@ nav:
       - Outputs: guide/outputs.md
       - Python API: guide/python.md
       - Batches and sweeps: guide/batch.md
+      - How to extend: guide/extending.md
       - Recording: guide/recording.md
   - Models:
       - Canter gait and inverse kinematics: models/gait.md
