@@ -49,7 +49,7 @@ from morphomove.status import ExitStatus
 from morphomove.world.scenario import load_scenario, parse_scenario
 from morphomove.world.spatial import BoxIndex
 
-CLEAR = {  # a field whose straight line from start to goal is free
+CLEAR: dict[str, Any] = {  # a field whose straight line from start to goal is free
     "name": "clear",
     "world": {
         "size_m": [6.0, 4.0, 2.0],

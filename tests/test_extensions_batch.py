@@ -25,7 +25,7 @@ import yaml
 from morphomove import roles
 from morphomove.batch.backends import open_backend, register_backend, run_trials
 from morphomove.batch.bases import WALK_SCENARIO
-from morphomove.batch.kinds import KindSetup, register_trial_kind, spec_label
+from morphomove.batch.kinds import KindSetup, TrialRunner, register_trial_kind, spec_label
 from morphomove.batch.sweep import make_sweep, run_sweep
 from morphomove.batch.trial import (
     TIMING_COLUMNS,
@@ -75,12 +75,12 @@ def _hover_power(spec: TrialSpec) -> Outcome:
     return "ok", {"hover_power_w": power}, None
 
 
-@dataclass(frozen=True)
+@dataclass
 class HoverPowerKind:
     """The ``hover-power`` trial kind: sweeps the ``robot:`` section, one trial per cell."""
 
     name: str = "hover-power"
-    runner: Callable[[TrialSpec], TrialResult] = hover_power_trial
+    runner: TrialRunner | str = hover_power_trial
     sections: tuple[str, ...] = ("robot",)
     metric: str = "hover_power_w"
     seeded: bool = False  # deterministic: one trial, seed 0
@@ -133,7 +133,7 @@ def test_a_trial_kind_runs_trials_and_sweeps_from_the_api(hover_power, tmp_path)
 
 
 # --8<-- [start:experiment]
-@dataclass(frozen=True)
+@dataclass
 class StepLengthExperiment:
     """``step-length``: the straight line walked at three nominal sub-step lengths, as trials
     of the built-in ``walk`` kind."""
@@ -150,11 +150,18 @@ class StepLengthExperiment:
     def trials(self, options: ExperimentOptions) -> list[TrialSpec]:
         walker = options.controller or "open-loop"
         return [
-            TrialSpec("walk", options.seed, walker, options.sim, "straight-line",
-                      overrides=(("controller.step_length_m", step),),
-                      disturbance=options.disturbance, sensor=options.sensor)
+            TrialSpec(
+                kind="walk",
+                seed=options.seed,
+                controller=walker,
+                sim=options.sim,
+                experiment="straight-line",
+                overrides=(("controller.step_length_m", step),),
+                disturbance=options.disturbance,
+                sensor=options.sensor,
+            )
             for step in self.steps_m
-        ]  # fmt: skip
+        ]
 
     def progress(self, index: int, result: TrialResult) -> str:
         return f"step {self.steps_m[index]} m: {result.outcome or result.message}"

@@ -108,7 +108,8 @@ class Copter:
             physics=True,
             flight=True,
         )
-        self.clock_s, self.history, self._offset_s, self._flew = 0.0, [], 0.0, False
+        self.clock_s, self._offset_s, self._flew = 0.0, 0.0, False
+        self.history: list[BodyPose] = []
         self._p, self._v, self._rot, self._w = np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3)
 
     def _state(self) -> TrueState:
