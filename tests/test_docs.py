@@ -4,6 +4,7 @@ fail), every page in the nav exists, and the generated results tables match the 
 from __future__ import annotations
 
 import importlib.util
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -58,7 +59,8 @@ def test_mkdocs_build_strict(tmp_path):
         check=False,
     )
     assert proc.returncode == 0, proc.stderr[-4000:]
-    assert "WARNING" not in proc.stderr, proc.stderr[-4000:]  # strict: a warning is a failure
+    warnings = re.findall(r"^WARNING\b.*$", proc.stderr, re.M)  # strict: a warning is a failure
+    assert not warnings, warnings
     for page in ("index.html", "reference/runner/index.html", "results/missions/index.html"):
         assert (tmp_path / "site" / page).is_file()
     # the API reference rendered the docstrings, not an empty page

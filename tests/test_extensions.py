@@ -1,14 +1,18 @@
-"""How to extend MorphoMove, executable: one new implementation of every role, from outside
-the package, each run through the command line and the Python API.
+"""How to extend MorphoMove, executable: one new implementation of every role, registered
+from outside the package, each run through the command line and the Python API.
 
 The docs page ``docs/guide/extending.md`` ("How to extend") includes the code between the
-``--8<--`` markers, so the page shows exactly what the tests run. Each extension is one class
+``--8<--`` markers, so the page shows exactly what these tests run. Each extension is one class
 or function and one ``register_*`` call; nothing inside ``src/`` changes. Each test registers
 its extension for itself (a fixture) and forgets it afterwards, so the registries end as the
-built-ins. The roles are in three modules, each under the project's 400 lines: this one (what
-a mission runs with: a ground planner, a flight planner, a walk controller, a sensor),
-``tests/test_extensions_batch.py`` (a trial kind, an experiment, a batch backend) and
-``tests/test_extensions_plant.py`` (a plant that simulates physics and flies).
+built-ins. The roles, in the data flow's order: a ground planner, a flight planner, a walk
+controller, a sensor (what a mission runs with); a trial kind, an experiment, a batch backend
+(what a batch runs with); a plant that simulates physics and flies.
+
+The trial-kind and experiment tests run their trials in this process (``--jobs 1``, or the
+``serial`` backend below): the workers of the ``local`` backend unpickle a trial function by
+its module's name, and this test module, imported by pytest from its path, may not be
+importable by that name in a fresh worker.
 """
 
 from __future__ import annotations
@@ -16,11 +20,11 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import pytest
@@ -28,23 +32,53 @@ import yaml
 from numpy.typing import NDArray
 
 from morphomove import roles
+from morphomove.batch.backends import open_backend, register_backend, run_trials
+from morphomove.batch.bases import WALK_SCENARIO
+from morphomove.batch.kinds import KindSetup, TrialRunner, register_trial_kind, spec_label
+from morphomove.batch.sweep import make_sweep, run_sweep
+from morphomove.batch.trial import (
+    TIMING_COLUMNS,
+    Outcome,
+    TrialResult,
+    TrialSpec,
+    apply_overrides,
+    guarded,
+)
 from morphomove.cli import main
-from morphomove.control.base import WalkSettings, register_walk_controller
+from morphomove.control.base import FlightState, WalkSettings, register_walk_controller
 from morphomove.control.commands import BodyPose, WalkCommand
+from morphomove.control.flight import ReferenceLimits, RotorLayout, VehicleParams, mixer_matrix
 from morphomove.control.measurements import Measurement, OdometryMeasurement, PoseMeasurement
 from morphomove.control.mpc_config import MPCConfig
 from morphomove.control.open_loop import nominal_cycle
 from morphomove.control.reference import PathReference, point_at
 from morphomove.errors import NoPathError, ScenarioError
+from morphomove.mission.experiment_role import (
+    ExperimentOptions,
+    ExperimentOutput,
+    get_experiment,
+    register_experiment,
+)
 from morphomove.mission.experiments import run_experiment
-from morphomove.mission.options import MissionOptions
+from morphomove.mission.flight_experiments import run_flight_experiment
+from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.planning.base import Planner, PlanningProblem, plan, register_planner
+from morphomove.planning.energy import energy_model
 from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
-from morphomove.sim.registry import make_plant
-from morphomove.sim.sensors import IdealSensor, TrueState, register_sensor
+from morphomove.rotations import euler_zyx, rot_z, so3_exp
+from morphomove.sim.plant import FlightTiming, PlantCapabilities, PlantFailure, RotorPlant
+from morphomove.sim.registry import make_plant, plant_declares, register_plant
+from morphomove.sim.sensors import (
+    DEFAULT_SENSOR,
+    IdealSensor,
+    PoseSensor,
+    Sensing,
+    TrueState,
+    register_sensor,
+)
 from morphomove.status import ExitStatus
 from morphomove.world.scenario import load_scenario, parse_scenario
 from morphomove.world.spatial import BoxIndex
@@ -321,12 +355,498 @@ def test_a_sensor_senses_a_mission_from_the_cli(offset, tmp_path):
     assert document["goal_distance_m"] == pytest.approx(offset_m, abs=0.01)
 
 
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+# --8<-- [start:trial-kind]
+def hover_power_trial(spec: TrialSpec) -> TrialResult:
+    """One ``hover-power`` trial: the robot's hover shaft power by momentum theory,
+    ``P = (m g)^1.5 / sqrt(2 rho A) / FM``, for the robot the overrides make."""
+    return guarded(spec, _hover_power)
+
+
+def _hover_power(spec: TrialSpec) -> Outcome:
+    robot = parse_scenario(apply_overrides(WALK_SCENARIO, spec.overrides)).params
+    area, fm = robot.rotor_disc_area_m2, robot.rotor_figure_of_merit
+    power = robot.weight_n**1.5 / math.sqrt(2 * robot.air_density_kg_m3 * area) / fm
+    return "ok", {"hover_power_w": power}, None
+
+
+@dataclass
+class HoverPowerKind:
+    """The ``hover-power`` trial kind: sweeps the ``robot:`` section, one trial per cell."""
+
+    name: str = "hover-power"
+    runner: TrialRunner | str = hover_power_trial
+    sections: tuple[str, ...] = ("robot",)
+    metric: str = "hover_power_w"
+    seeded: bool = False  # deterministic: one trial, seed 0
+
+    def check(self, setup: KindSetup) -> KindSetup:
+        return replace(setup, controllers=("",), seeds=1)
+
+    def base_data(self, setup: KindSetup) -> dict[str, Any]:
+        return WALK_SCENARIO  # only its robot: section is read
+
+    def label(self, spec: TrialSpec) -> str:
+        return spec_label(spec, self.name)
+
+
+# --8<-- [end:trial-kind]
+
+MASSES = {"kind": "hover-power", "grid": {"robot.mass_kg": [8.0, 10.4, 12.0]}}
+
+
+def with_hover_power() -> Iterator[str]:
+    """Trial kind ``hover-power`` for one test."""
+    # --8<-- [start:register-trial-kind]
+    register_trial_kind("hover-power", HoverPowerKind(), "hover power by momentum theory")
+    # --8<-- [end:register-trial-kind]
+    yield "hover-power"
+    roles.TRIAL_KINDS.unregister("hover-power")
+
+
+hover_power = pytest.fixture(with_hover_power, name="hover_power")
+
+
+def test_a_trial_kind_sweeps_from_the_cli(hover_power, tmp_path):
+    spec = _yaml(tmp_path / "masses.yaml", MASSES)
+    out = tmp_path / "out"
+    assert main(["sweep", spec, "--out", str(out), "--jobs", "1"]) == 0
+    summary = _json(out / "summary.json")
+    assert summary["kind"] == hover_power and summary["trials"] == 3 and summary["failed"] == 0
+    assert summary["metric"] == "hover_power_w"
+
+
+def test_a_trial_kind_runs_trials_and_sweeps_from_the_api(hover_power, tmp_path):
+    specs = [TrialSpec(hover_power, overrides=(("robot.mass_kg", m),)) for m in (8.0, 12.0)]
+    with open_backend("local", jobs=1) as backend:
+        light, heavy = run_trials(specs, backend)
+        run = run_sweep(make_sweep(MASSES), tmp_path / "out", backend)
+    assert light.ok and heavy.ok and run.ran == 3 and run.failed == 0
+    expected = energy_model(DEFAULT_PARAMS).hover_power_w * (12.0 / DEFAULT_PARAMS.mass_kg) ** 1.5
+    assert heavy.metrics["hover_power_w"] == pytest.approx(expected)
+    assert light.metrics["hover_power_w"] < heavy.metrics["hover_power_w"]
+
+
+# --8<-- [start:experiment]
+@dataclass
+class StepLengthExperiment:
+    """``step-length``: the straight line walked at three nominal sub-step lengths, as trials
+    of the built-in ``walk`` kind."""
+
+    name: str = "step-length"
+    needs_flight: bool = False  # any plant will do
+    records: bool = False  # --record does not apply
+    steps_m: tuple[float, ...] = (0.06, 0.09, 0.12)
+
+    def check(self, options: ExperimentOptions) -> None:
+        if options.causes is not None:
+            raise ScenarioError("step-length runs every cause of the level", "--cause")
+
+    def trials(self, options: ExperimentOptions) -> list[TrialSpec]:
+        walker = options.controller or "open-loop"
+        return [
+            TrialSpec(
+                kind="walk",
+                seed=options.seed,
+                controller=walker,
+                sim=options.sim,
+                experiment="straight-line",
+                overrides=(("controller.step_length_m", step),),
+                disturbance=options.disturbance,
+                sensor=options.sensor,
+            )
+            for step in self.steps_m
+        ]
+
+    def progress(self, index: int, result: TrialResult) -> str:
+        return f"step {self.steps_m[index]} m: {result.outcome or result.message}"
+
+    def summarise(
+        self, options: ExperimentOptions, results: Sequence[TrialResult]
+    ) -> ExperimentOutput:
+        rows = [
+            {"step_length_m": step, "status": r.outcome or "failed", **r.metrics}
+            for step, r in zip(self.steps_m, results, strict=True)
+        ]
+        text = "\n".join(f"{row['step_length_m']} m: {row['status']}" for row in rows)
+        ok = all(r.ok for r in results)
+        document = {"status": "ok" if ok else "failed", "experiment": self.name, "rows": rows}
+        return ExperimentOutput(text, document)
+
+
+# --8<-- [end:experiment]
+
+
+def with_step_length() -> Iterator[str]:
+    """Experiment ``step-length`` for one test."""
+    # --8<-- [start:register-experiment]
+    register_experiment("step-length", StepLengthExperiment(), "the line at three step lengths")
+    # --8<-- [end:register-experiment]
+    yield "step-length"
+    roles.EXPERIMENTS.unregister("step-length")
+
+
+step_length = pytest.fixture(with_step_length, name="step_length")
+
+
+def test_an_experiment_runs_from_the_cli(step_length, tmp_path, capsys):
+    out = tmp_path / "steps.json"
+    argv = ["experiment", step_length, "--sim", "kinematic", "--jobs", "1"]
+    assert main([*argv, "--json", str(out)]) == 0
+    document = _json(out)
+    assert document["experiment"] == step_length and document["status"] == "ok"
+    assert [row["step_length_m"] for row in document["rows"]] == [0.06, 0.09, 0.12]
+    assert main([*argv, "--cause", "stride"]) == 2  # refused by its check, before any work
+    assert "step-length runs every cause" in capsys.readouterr().err
+
+
+def test_an_experiment_runs_from_the_api(step_length):
+    experiment = get_experiment(step_length)
+    options = ExperimentOptions(step_length, sim="kinematic", disturbance="none")
+    experiment.check(options)
+    with open_backend("local", jobs=1) as backend:
+        results = run_trials(experiment.trials(options), backend)
+    rows = experiment.summarise(options, results).document["rows"]
+    assert all(row["status"] == "reached" for row in rows)
+    cycles = [row["cycles"] for row in rows]
+    assert cycles == sorted(cycles, reverse=True) and cycles[0] > cycles[-1]  # longer, fewer
+
+
+# --8<-- [start:backend]
+class SerialBackend:
+    """Every trial in this process, one after the other."""
+
+    name = "serial"
+
+    def __init__(self, jobs: int, address: str | None = None) -> None:
+        if address is not None:
+            raise ScenarioError("the serial backend takes no --address", "--address")
+        self.workers = 1  # one at a time, whatever --jobs says
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        for item in items:  # in the items' order, as every backend must
+            yield fn(item)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+# --8<-- [end:backend]
+
+
+def with_serial() -> Iterator[str]:
+    """Backend ``serial`` for one test."""
+    # --8<-- [start:register-backend]
+    register_backend("serial", SerialBackend)
+    # --8<-- [end:register-backend]
+    yield "serial"
+    roles.BACKENDS.unregister("serial")
+
+
+serial = pytest.fixture(with_serial, name="serial")
+
+
+def _without_wall_times(value: Any) -> Any:
+    """``value`` without the fields measured on the clock (they differ from run to run)."""
+    if isinstance(value, dict):
+        return {k: _without_wall_times(v) for k, v in value.items() if k not in WALL_TIMES}
+    if isinstance(value, list):
+        return [_without_wall_times(v) for v in value]
+    return value
+
+
+WALL_TIMES = {*TIMING_COLUMNS, "wall_time_s"}
+
+
+def test_a_backend_gives_the_json_of_every_other_backend(serial, tmp_path):
+    argv = ["experiment", "paper-table", "--sim", "kinematic", "--seeds", "2"]
+    ours, local = tmp_path / "serial.json", tmp_path / "local.json"
+    assert main([*argv, "--backend", serial, "--json", str(ours)]) == 0
+    assert main([*argv, "--backend", "local", "--jobs", "1", "--json", str(local)]) == 0
+    assert _without_wall_times(_json(ours)) == _without_wall_times(_json(local))
+    assert main([*argv, "--backend", serial, "--address", "host:1"]) == 2
+
+
+def test_a_backend_runs_trials_from_the_api(serial):
+    specs = [TrialSpec("walk", seed, "open-loop") for seed in (0, 1, 2)]
+    with open_backend(serial, jobs=4) as backend:
+        assert backend.name == serial and backend.workers == 1
+        ours = run_trials(specs, backend)
+    with open_backend("local", jobs=1) as backend:
+        local = run_trials(specs, backend)
+    assert [r.spec for r in ours] == specs
+    assert [r.metrics for r in ours] == [r.metrics for r in local]
+
+
+# --8<-- [start:plant]
+class Copter:
+    """A RotorPlant: kinematic walking, 6-DOF rigid-body flight at the control tick.
+
+    Flight (semi-implicit Euler): the rotor thrusts ``T`` push along body z at the rotor
+    positions and twist the body by their reaction torques (the mixer ``B``: wrench ``(F_z,
+    tau) = B T``); ``m dv/dt = R (0, 0, F_z) - m g e_z``, ``J dw/dt = tau - w x J w``,
+    ``dR/dt = R [w]x``. The feet stand on ``z = 0``: the body centre never sinks below the
+    standing height, and while it rests there the ground holds it level and still. The limbs
+    are not simulated and a flight checks no obstacle (the kinematic plant checks the walks).
+    Each method is the one of :class:`~morphomove.sim.plant.RotorPlant` of the same name.
+    """
+
+    TIMING = FlightTiming(
+        control_tick_s=0.01,
+        sample_period_s=0.1,
+        margin_s=10.0,
+        touchdown_speed_m_s=0.3,
+        thrust_ramp_s=0.3,
+        settle_s=0.2,
+    )
+
+    def __init__(
+        self,
+        params: MorphoGearParams,
+        seed: int,
+        disturbance: str,
+        sensor: str | PoseSensor,
+        scenario: Any,
+        flight_controller: str,
+    ) -> None:
+        self.params = params
+        self.walker = make_plant(  # walking: the kinematic plant, its truth kept as ours
+            "kinematic",
+            params,
+            seed=seed,
+            disturbance=disturbance,
+            sensor="ideal",
+            scenario=scenario,
+        )
+        n, arm, mass = params.rotor_count, params.rotor_arm_m, params.mass_kg
+        az = 2 * np.pi * np.arange(n) / n
+        self.rotors = RotorLayout(
+            xy_m=arm * np.column_stack([np.cos(az), np.sin(az)]),
+            spin=np.array([(-1.0) ** k for k in range(n)]),
+            torque_per_thrust_m=0.02,
+            thrust_max_n=2.0 * mass * params.gravity_m_s2 / n,  # thrust-to-weight 2
+        )
+        h = params.body_height_m  # inertia of a solid cylinder of radius arm, height h
+        inertia = mass * np.array([(3 * arm**2 + h**2) / 12] * 2 + [arm**2 / 2])
+        self.vehicle = VehicleParams(mass, inertia, params.gravity_m_s2)
+        self.mixer = mixer_matrix(self.rotors)
+        self.sensing = Sensing(sensor, np.random.default_rng(seed), params.gravity_m_s2)
+        self.flight_limits = ReferenceLimits()
+        self.flight_timing = self.TIMING
+        self.stand_height_m = params.body_height_m
+        self.heading_hold_rad = 0.0
+        self.capabilities = PlantCapabilities(
+            "copter",
+            clearance_m=self.walker.capabilities.clearance_m,
+            sensor=self.sensing.name,
+            disturbance=disturbance,
+            flight_controller=flight_controller,
+            physics=True,
+            flight=True,
+        )
+        self.clock_s, self._offset_s, self._flew = 0.0, 0.0, False
+        self.history: list[BodyPose] = []
+        self._p, self._v, self._rot, self._w = np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3)
+
+    def _state(self) -> TrueState:
+        yaw, roll, pitch = euler_zyx(self._rot)
+        return TrueState(
+            self.clock_s,
+            self._p.copy(),
+            self._rot.copy(),
+            self._v.copy(),
+            self._w.copy(),
+            attitude_rad=(yaw, roll, pitch),
+        )
+
+    def _stand(self, pose: BodyPose, velocity: NDArray[np.float64]) -> None:
+        """Stand at the walked ``pose`` (plan coordinates)."""
+        self.clock_s = pose.t_s
+        self._p = np.array([pose.x_m, pose.y_m, self.stand_height_m])
+        self._v, self._rot, self._w = velocity, rot_z(pose.yaw_rad), np.zeros(3)
+
+    def reset(self, position_m: NDArray[np.float64], yaw_rad: float = 0.0) -> BodyPose:
+        start = self.walker.reset(np.array([position_m[0], position_m[1], 0.0]), yaw_rad)
+        self.heading_hold_rad, self._offset_s, self._flew = float(yaw_rad), 0.0, False
+        self._stand(start, np.zeros(3))
+        self.sensing.start(self._state())
+        self.history = [self.truth()]
+        return self.history[0]
+
+    def walk(self, command: WalkCommand) -> list[BodyPose]:
+        if self.feet_in_contact() == 0:
+            raise PlantFailure(ExitStatus.CONTROL_FAILED, "cannot walk while airborne")
+        if self._flew:  # put the walking plant down where the flight landed
+            self.walker.reset(np.array([self._p[0], self._p[1], 0.0]), self.truth().yaw_rad)
+            self._offset_s, self._flew = self.clock_s, False
+        poses = [replace(p, t_s=p.t_s + self._offset_s) for p in self.walker.walk(command)]
+        before = self.truth()
+        for a, b in zip([before, *poses], poses, strict=False):  # (previous, next)
+            self._stand(b, (b.xyz - a.xyz) / max(b.t_s - a.t_s, 1e-9))
+            self.sensing.tick(self._state())
+        self._v = np.zeros(3)
+        self.history.extend(poses)
+        return poses
+
+    def observe(self) -> BodyPose:
+        pose = self.sensing.pose()
+        return replace(pose, z_m=pose.z_m - self.stand_height_m)
+
+    def truth(self) -> BodyPose:
+        yaw, roll, pitch = euler_zyx(self._rot)
+        x, y, z = self._p
+        return BodyPose(self.clock_s, x, y, z - self.stand_height_m, yaw, roll, pitch)
+
+    def flight_state(self) -> FlightState:
+        return self.sensing.flight_state()
+
+    def feet_in_contact(self) -> int:
+        return 4 if self._p[2] <= self.stand_height_m + 1e-9 else 0
+
+    def joint_targets_rad(self) -> NDArray[np.float64]:
+        return np.zeros((4, 3))  # the limbs are not simulated: a reach moves nothing
+
+    def prepare_flight(self) -> list[BodyPose]:
+        return []  # every walk of the kinematic plant ends standing
+
+    def actuate(
+        self,
+        thrusts_n: NDArray[np.float64],
+        dt_s: float,
+        *,
+        joints_rad: NDArray[np.float64] | None = None,
+        what: str = "flying",
+    ) -> None:
+        thrust = np.clip(thrusts_n, 0.0, self.rotors.thrust_max_n)
+        wrench = self.mixer @ thrust
+        m, j, g = self.vehicle.mass_kg, self.vehicle.inertia_kg_m2, self.vehicle.gravity_m_s2
+        self._v = self._v + dt_s * (self._rot[:, 2] * wrench[0] / m - np.array([0, 0, g]))
+        self._w = self._w + dt_s * (wrench[1:] - np.cross(self._w, j * self._w)) / j
+        self._p = self._p + dt_s * self._v
+        self._rot = self._rot @ so3_exp(self._w * dt_s)
+        if self._p[2] <= self.stand_height_m:  # on its feet: the ground holds it
+            self._p[2], self._v, self._w = self.stand_height_m, np.zeros(3), np.zeros(3)
+            self._rot = rot_z(euler_zyx(self._rot)[0])
+        self.clock_s += dt_s
+        self._flew = True
+        tilt = math.degrees(math.acos(min(1.0, float(self._rot[2, 2]))))
+        if not np.all(np.isfinite(self._p)) or np.linalg.norm(self._v) > 20.0:
+            raise PlantFailure(ExitStatus.DIVERGED, f"the body diverged while {what}")
+        if tilt > 60.0:
+            raise PlantFailure(ExitStatus.FELL, f"tilted {tilt:.0f} deg while {what}")
+        self.sensing.tick(self._state())
+
+    def rest(self, duration_s: float, what: str) -> None:
+        for _ in range(round(duration_s / self.TIMING.control_tick_s)):
+            self.actuate(np.zeros(self.rotors.count), self.TIMING.control_tick_s, what=what)
+
+    def sample(self) -> BodyPose:
+        self.history.append(self.truth())
+        return self.history[-1]
+
+
+def make_copter(
+    params: MorphoGearParams,
+    *,
+    seed: int,
+    disturbance: str = "default",
+    sensor: str | PoseSensor = DEFAULT_SENSOR,
+    scenario: Any = None,
+    flight_controller: str = "cascaded",
+    **ignored: Any,
+) -> Copter:
+    """The plant factory ``make_plant`` calls (``wind`` is ignored: it flies in still air)."""
+    return Copter(params, seed, disturbance, sensor, scenario, flight_controller)
+
+
+# --8<-- [end:plant]
+
+
+def with_copter() -> Iterator[str]:
+    """Plant ``copter`` for one test (the registry as before afterwards)."""
+    # --8<-- [start:register-plant]
+    register_plant(
+        "copter",
+        make_copter,
+        declares=PlantCapabilities("copter", physics=True, flight=True),
+        description="a 6-DOF rigid body on six rotors, walking as the kinematic plant",
+    )
+    # --8<-- [end:register-plant]
+    yield "copter"
+    roles.PLANTS.unregister("copter")
+
+
+copter = pytest.fixture(with_copter, name="copter")
+
+
+def test_the_copter_declares_physics_and_flight_before_it_is_built(copter):
+    declared = plant_declares(copter)
+    assert declared.physics and declared.flight and not declared.servos
+    plant = make_plant(copter, DEFAULT_PARAMS, seed=0, disturbance="none", sensor="ideal")
+    assert isinstance(plant, RotorPlant)
+    assert plant.capabilities.flight and plant.capabilities.sensor == "ideal"
+
+
+def test_a_mission_walks_flies_and_walks_on_it_from_the_cli(copter, tmp_path):
+    out = tmp_path / "mission.json"
+    assert main(["mission", "paper-barrier", "--sim", copter, "--json", str(out)]) == 0
+    document = _json(out)
+    assert document["status"] == "reached" and document["sim"] == copter
+    assert document["modes_executed"] == ["walk", "fly", "walk"]
+    assert document["flight_controller"] == "cascaded"
+
+
+def test_a_mission_flies_it_on_rotors_from_the_api(copter):
+    built: list[Any] = []
+    options = MissionOptions(plant=copter, seed=1)
+    result = run_mission(
+        load_scenario("paper-barrier"), options, MissionHooks(on_plant=built.append)
+    )
+    assert result.status is ExitStatus.REACHED
+    assert result.modes_executed == ["walk", "fly", "walk"]
+    (plant,) = built
+    assert max(p.z_m for p in plant.history) > 1.2  # over the 1.2 m wall
+    tilts = [abs(p.pitch_rad) + abs(p.roll_rad) for p in plant.history]
+    assert max(tilts) > 0.01  # a rigid body tilts to accelerate: no path played exactly
+
+
+def test_the_flight_experiments_fly_it_from_the_cli(copter, tmp_path):
+    out, table = tmp_path / "line.json", tmp_path / "table.json"
+    argv = ["experiment", "flight-line", "--sim", copter, "--flight-controller", "cascaded"]
+    assert main([*argv, "--jobs", "1", "--json", str(out)]) == 0
+    document = _json(out)
+    assert document["status"] == "reached" and document["sim"] == copter
+    assert document["rmse_m"] < 0.05
+    argv = ["experiment", "flight-table", "--sim", copter, "--flight-controller", "cascaded"]
+    assert main([*argv, "--seeds", "1", "--jobs", "1", "--json", str(table)]) == 0
+    rows = _json(table)["rows"]
+    assert [row["experiment"] for row in rows] == ["flight-line", "flight-gusts", "flight-reach"]
+    assert sum(row["crashes"] for row in rows) == 0
+
+
+def test_the_flight_experiments_fly_it_from_the_api(copter):
+    run = run_flight_experiment("flight-line", "cascaded", copter, 0)
+    assert run.status is ExitStatus.REACHED and run.sim == copter
+    assert run.metrics.rmse_m < 0.05 and run.metrics.rotor_out_of_limits == 0
+    assert run.thrust_max_n == pytest.approx(2 * DEFAULT_PARAMS.weight_n / 6)
+    with pytest.raises(ScenarioError, match="physics"):  # the kinematic plant does not fly
+        run_flight_experiment("flight-line", "cascaded", "kinematic", 0)
+
+
 EXTENSIONS = [
     (roles.PLANNERS, with_straight),
     (roles.FLIGHT_PLANNERS, with_hop),
     (roles.WALK_CONTROLLERS, with_creep),
     (roles.SENSORS, with_offset),
+    (roles.TRIAL_KINDS, with_hover_power),
+    (roles.EXPERIMENTS, with_step_length),
+    (roles.BACKENDS, with_serial),
+    (roles.PLANTS, with_copter),
 ]
+"""Every role's extension, with the fixture body that registers it for one block."""
 
 
 def test_list_shows_every_extension_while_it_is_registered_and_none_after(capsys):
@@ -337,4 +857,5 @@ def test_list_shows_every_extension_while_it_is_registered_and_none_after(capsys
         listing = json.loads(capsys.readouterr().out)["roles"]
         for role, name in added:
             assert name in [entry["name"] for entry in listing[role]], role
+    assert len(added) == 8  # one per role this page shows
     assert {registry.role: registry.names() for registry in roles.ROLES} == built_ins
