@@ -65,7 +65,7 @@ from morphomove.mission.options import MissionHooks, MissionOptions
 from morphomove.mission.runner import run_mission
 from morphomove.planning.base import Planner, PlanningProblem, plan, register_planner
 from morphomove.planning.energy import energy_model
-from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
+from morphomove.planning.flight.protocol import FlightLeg, FlightSettings, register_flight_planner
 from morphomove.planning.plan import Mode, Plan, Segment
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.rotations import euler_zyx, rot_z, so3_exp
@@ -208,7 +208,7 @@ class HopFlightPlanner:
 def with_hop() -> Iterator[str]:
     """Flight planner ``hop`` for one test."""
     # --8<-- [start:register-flight-planner]
-    roles.FLIGHT_PLANNERS.register("hop", HopFlightPlanner(), "up, across and down")
+    register_flight_planner("hop", HopFlightPlanner(), "up, across and down")
     # --8<-- [end:register-flight-planner]
     yield "hop"
     roles.FLIGHT_PLANNERS.unregister("hop")

@@ -55,13 +55,34 @@ class KindSetup:
 
 
 class TrialKind(Protocol):
-    """One kind of trial (module docstring)."""
+    """One kind of trial (module docstring). The attributes are read-only, so a frozen
+    dataclass (as the built-ins are) satisfies the protocol."""
 
-    name: str
-    runner: TrialRunner | str
-    sections: tuple[str, ...]
-    metric: str
-    seeded: bool
+    @property
+    def name(self) -> str:
+        """The kind's registered name (a sweep file's ``kind``)."""
+        ...
+
+    @property
+    def runner(self) -> TrialRunner | str:
+        """The module-level trial function, or its ``"module:function"`` (picklable by
+        reference, so that every backend's workers can run it)."""
+        ...
+
+    @property
+    def sections(self) -> tuple[str, ...]:
+        """The scenario sections a sweep of this kind may override."""
+        ...
+
+    @property
+    def metric(self) -> str:
+        """The headline metric of the sweep's summary (empty: none)."""
+        ...
+
+    @property
+    def seeded(self) -> bool:
+        """Whether the trials are drawn per seed."""
+        ...
 
     def check(self, setup: KindSetup) -> KindSetup:
         """``setup`` validated, with the kind's defaults filled in.

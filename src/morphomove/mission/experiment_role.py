@@ -82,11 +82,23 @@ class ExperimentOutput:
 
 
 class Experiment(Protocol):
-    """One experiment of ``morphomove experiment`` (module docstring)."""
+    """One experiment of ``morphomove experiment`` (module docstring). The attributes are
+    read-only, so a frozen dataclass (as the built-ins are) satisfies the protocol."""
 
-    name: str
-    needs_flight: bool
-    records: bool
+    @property
+    def name(self) -> str:
+        """The experiment's registered name (``morphomove experiment NAME``)."""
+        ...
+
+    @property
+    def needs_flight(self) -> bool:
+        """Whether it needs a plant that declares ``flight``."""
+        ...
+
+    @property
+    def records(self) -> bool:
+        """Whether ``--record`` can record its runs."""
+        ...
 
     def check(self, options: ExperimentOptions) -> None:
         """Refuse the options the experiment does not take, before any work.

@@ -146,3 +146,14 @@ class FlightSettings:
     def iterations(self) -> int:
         """The iteration count of a leg (:meth:`FlightPlanner.iterations` of ``time_s``)."""
         return self.flight_planner().iterations(self.time_s)
+
+
+def register_flight_planner(name: str, planner: FlightPlanner | str, description: str = "") -> None:
+    """Make ``planner`` (a :class:`FlightPlanner`, or its ``"module:attribute"``) the flight
+    planner ``planner.flight: NAME`` (``--flight NAME``), described by one line."""
+    roles.FLIGHT_PLANNERS.register(name, planner, description)
+
+
+def flight_planner_names() -> list[str]:
+    """The registered flight planners (the built-ins first)."""
+    return roles.FLIGHT_PLANNERS.names()
