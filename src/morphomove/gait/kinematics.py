@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from morphomove.errors import KinematicsError
+from morphomove.registry import unknown_name_message
 from morphomove.robot import LIMB_NAMES, MorphoGearParams
 from morphomove.vehicle import hip_positions_m
 
@@ -213,7 +214,7 @@ def leg_ik_strict(
 def _limb_index(limb: int | str) -> int:
     if isinstance(limb, str):
         if limb not in LIMB_NAMES:
-            raise KinematicsError(f"unknown limb {limb!r}; known: {', '.join(LIMB_NAMES)}")
+            raise KinematicsError(unknown_name_message("limb", limb, LIMB_NAMES))
         return LIMB_NAMES.index(limb)
     if not 0 <= int(limb) < 4:
         raise KinematicsError(f"limb index must be 0..3, got {limb}")

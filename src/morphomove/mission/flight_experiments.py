@@ -38,6 +38,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove import roles
 from morphomove.control.base import check_flight_controller, flight_controller_names
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import polyline_reference
@@ -53,8 +54,8 @@ from morphomove.mission.flight_results import (
     flight_metrics,
 )
 from morphomove.mission.metrics import Stat
+from morphomove.registry import unknown_name_message
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
-from morphomove.sim.hardware import LEVELS
 from morphomove.sim.plant import PlantFailure, RotorPlant
 from morphomove.sim.registry import (
     DEFAULT_FLIGHT_CONTROLLER,
@@ -119,8 +120,7 @@ def flight_experiment_names() -> list[str]:
 def _check(name: str, controller: str, sim: str, disturbance: str) -> None:
     if name not in FLIGHT_PATHS:
         raise ScenarioError(
-            f"unknown flight experiment {name!r}; choose one of {', '.join(FLIGHT_EXPERIMENTS)}",
-            "NAME",
+            unknown_name_message("flight experiment", name, FLIGHT_EXPERIMENTS), "NAME"
         )
     declared = plant_declares(sim)
     if not (declared.physics and declared.flight):
@@ -130,11 +130,7 @@ def _check(name: str, controller: str, sim: str, disturbance: str) -> None:
             f"the {sim} plant does not (plants that do: {able})",
             "sim",
         )
-    if disturbance not in LEVELS:
-        raise ScenarioError(
-            f"unknown disturbance {disturbance!r}; choose one of {', '.join(LEVELS)}",
-            "disturbance",
-        )
+    roles.DISTURBANCES.check(disturbance, "disturbance")
     check_flight_controller(controller, "flight_controller")
 
 
