@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable, Collection, Iterable
+from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -50,14 +50,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from morphomove.batch.backends import Backend
 from morphomove.batch.kinds import KindSetup, TrialKind, kind_of, trial_runner
+from morphomove.batch.overrides import check_key, check_overrides, validate
 from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
-from morphomove.batch.trial import Override, TrialResult, TrialSpec, apply_overrides, freeze
+from morphomove.batch.trial import Override, TrialResult, TrialSpec, freeze, thaw
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals
 from morphomove.versioning import versioned
-from morphomove.world.scenario import parse_scenario
+from morphomove.world.overrides import overlapping
 
 MAX_TRIALS = 1_000_000
 """Most trials one sweep file may ask for (a typo such as ``seeds: 10000000`` fails at once)."""
@@ -131,7 +132,8 @@ class Trial:
 @dataclass(frozen=True)
 class Sweep:
     """A validated sweep: its file, its kind's settings (defaults filled in), the root seed,
-    the cells and every trial, in order."""
+    the swept keys, the cells, every trial, in order, the fixed overrides of every trial (the
+    file's ``fixed:`` with ``sweep --set`` applied) and the ``--set`` ones alone."""
 
     spec: SweepSpec
     setup: KindSetup
@@ -139,6 +141,8 @@ class Sweep:
     keys: tuple[str, ...]
     cells: tuple[tuple[Override, ...], ...]
     trials: tuple[Trial, ...]
+    fixed: tuple[Override, ...] = ()
+    overrides: tuple[Override, ...] = ()
 
     @property
     def metric(self) -> str:
@@ -146,14 +150,18 @@ class Sweep:
         return kind_of(self.spec.kind).metric
 
 
-def load_sweep(path: str | Path, seed: int | None = None) -> Sweep:
-    """Read and validate sweep file ``path``; ``seed`` (``sweep --seed``) replaces its root seed.
+def load_sweep(
+    path: str | Path, seed: int | None = None, overrides: Sequence[Override] = ()
+) -> Sweep:
+    """Read and validate sweep file ``path``; ``seed`` (``sweep --seed``) replaces its root seed,
+    ``overrides`` (``sweep --set``) are fixed in every trial (:func:`make_sweep`).
 
     Raises
     ------
     ScenarioError
         (exit 2) For a missing or unreadable file, invalid YAML, an unknown field, a bad key
-        or value (naming it), or a cell whose scenario does not validate.
+        or value (naming it), a cell whose scenario does not validate, or an override that
+        the file sweeps.
     """
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -167,11 +175,16 @@ def load_sweep(path: str | Path, seed: int | None = None) -> Sweep:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{str(path)!r} is not valid YAML: {exc}", "SPEC") from None
-    return make_sweep(data, seed)
+    return make_sweep(data, seed, overrides)
 
 
-def make_sweep(data: Any, seed: int | None = None) -> Sweep:
-    """The :class:`Sweep` of the sweep file's mapping ``data`` (as :func:`load_sweep`)."""
+def make_sweep(data: Any, seed: int | None = None, overrides: Sequence[Override] = ()) -> Sweep:
+    """The :class:`Sweep` of the sweep file's mapping ``data`` (as :func:`load_sweep`).
+
+    ``overrides`` are set in every trial as the file's ``fixed:`` keys are, replacing a fixed
+    key they overlap (the command line over the file); a key the file sweeps (``grid:``,
+    ``random:``) is an error naming it.
+    """
     if not isinstance(data, dict):
         raise ScenarioError("a sweep file is a mapping (kind, grid or random, seeds...)", "SPEC")
     try:
@@ -185,7 +198,7 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
     setup = kind.check(
         KindSetup(spec.experiment, spec.scenario, spec.controllers, spec.sim, spec.seeds)
     )
-    fixed, cells = _checked_cells(spec, kind, setup, root)
+    fixed, cells = _checked_cells(spec, kind, setup, root, tuple(overrides))
     swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
     controllers = setup.controllers or ("",)
     n = len(cells) * len(controllers) * spec.seeds
@@ -206,57 +219,55 @@ def make_sweep(data: Any, seed: int | None = None) -> Sweep:
                     (*fixed, *cell),
                 )
                 trials.append(Trial(len(trials), c, cell, trial))
-    return Sweep(spec, setup, root, swept, tuple(cells), tuple(trials))
+    return Sweep(spec, setup, root, swept, tuple(cells), tuple(trials), fixed, tuple(overrides))
 
 
 def _checked_cells(
-    spec: SweepSpec, kind: TrialKind, setup: KindSetup, root: int
+    spec: SweepSpec,
+    kind: TrialKind,
+    setup: KindSetup,
+    root: int,
+    overrides: tuple[Override, ...] = (),
 ) -> tuple[tuple[Override, ...], list[tuple[Override, ...]]]:
-    """The fixed overrides and the cells of ``spec``, every key and value validated against
-    the scenario of ``kind`` (each value alone first, so that the error names its key)."""
+    """The fixed overrides (the file's, then ``overrides``) and the cells of ``spec``, every
+    key and value validated against the scenario of ``kind`` (each value alone first, so that
+    the error names its key)."""
     base = kind.base_data(setup)
     keys = [*spec.fixed, *spec.grid, *(spec.random.params if spec.random else {})]
     for key in keys:
-        _check_key(key, kind)
+        check_key(key, kind)
     doubled = sorted(set(spec.fixed) & set(spec.grid))
     if doubled:
         raise ScenarioError(f"{doubled[0]!r} is both fixed and swept", f"grid.{doubled[0]}")
     if spec.grid and spec.random is not None:
         raise ScenarioError("give a grid or a random sample, not both", "random")
-    fixed = tuple((k, freeze(v)) for k, v in spec.fixed.items())
+    fixed = _file_fixed(spec, kind, base, overrides)
     for key, value in fixed:
-        _validate(base, ((key, value),), f"fixed.{key}")
+        validate(base, ((key, value),), f"fixed.{key}")
+    fixed = (*fixed, *overrides)
     for key, values in spec.grid.items():
         if not values:
             raise ScenarioError("give at least one value", f"grid.{key}")
         for value in values:
-            _validate(base, (*fixed, (key, freeze(value))), f"grid.{key}")
+            validate(base, (*fixed, (key, freeze(value))), f"grid.{key}")
     cells = _cells(spec, root)
     for cell in cells:
-        _validate(base, (*fixed, *cell), _cell_key(cell))
+        validate(base, (*fixed, *cell), _cell_key(cell))
     return fixed, cells
 
 
-def _check_key(key: str, kind: TrialKind) -> None:
-    """A dotted key of the sections ``kind`` trials read (names the key otherwise)."""
-    sections = kind.sections
-    parts = key.split(".")
-    if not key or any(not p for p in parts):
-        raise ScenarioError(f"{key!r} is not a dotted scenario key (controller.horizon)", key)
-    if parts[0] not in sections:
-        where = f"sweep keys under {', '.join(sections)}" if sections else "it takes no keys"
-        raise ScenarioError(f"a {kind.name} trial does not read {parts[0]!r}; {where}", key)
-
-
-def _validate(base: dict[str, Any], overrides: tuple[Override, ...], where: str) -> None:
-    """Parse the scenario ``base`` with ``overrides``; an error names ``where`` and the key.
-    A kind without a base scenario (``{}``) takes no overrides: nothing to parse."""
-    if not base:
-        return
-    try:
-        parse_scenario(apply_overrides(base, overrides), "<sweep>")
-    except ScenarioError as exc:
-        raise ScenarioError(str(exc), where) from None
+def _file_fixed(
+    spec: SweepSpec, kind: TrialKind, base: dict[str, Any], overrides: tuple[Override, ...]
+) -> tuple[Override, ...]:
+    """The file's ``fixed:`` overrides without those that ``overrides`` (``--set``) replace,
+    each ``--set`` checked first (:func:`~morphomove.batch.overrides.check_overrides`)."""
+    swept = (*spec.grid, *(spec.random.params if spec.random else {}))
+    check_overrides(overrides, kind, base, swept)
+    return tuple(
+        (k, freeze(v))
+        for k, v in spec.fixed.items()
+        if not any(overlapping(k, key) for key, _ in overrides)
+    )
 
 
 def _cell_key(cell: tuple[Override, ...]) -> str:
@@ -329,7 +340,8 @@ def summary_document(sweep: Sweep, rows: Iterable[dict[str, Any]]) -> dict[str, 
         "seed": sweep.root_seed,
         "seeds": spec.seeds,
         "keys": list(sweep.keys),
-        "fixed": {k: v for k, v in spec.fixed.items()},
+        "fixed": {k: thaw(v) for k, v in sweep.fixed},
+        "overrides": {k: thaw(v) for k, v in sweep.overrides},
         "metric": sweep.metric,
         "trials": len(rows),
         "failed": sum(r["status"] != "ok" for r in rows),

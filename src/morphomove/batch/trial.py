@@ -9,68 +9,40 @@ number of workers. A failing trial is not raised: the failure is the result (``s
 
 Each kind of trial (:mod:`morphomove.batch.kinds`, the built-ins in
 :mod:`morphomove.batch.builtin_kinds`) has its own module, so that a worker imports only what
-its kind needs; :func:`morphomove.batch.kinds.run_trial` runs a spec of any kind.
+its kind needs; :func:`morphomove.batch.kinds.run_trial` runs a spec of any kind. The overrides a
+spec carries (:data:`Override`, :func:`apply_overrides`, :func:`freeze`, :func:`thaw`) are those of
+:mod:`morphomove.world.overrides`, named here too.
 """
 
 from __future__ import annotations
 
-import copy
 import functools
 import hashlib
 import json
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from morphomove.errors import MorphoMoveError, ScenarioError
+from morphomove.errors import MorphoMoveError
+from morphomove.world.overrides import Override, apply_overrides, freeze, thaw
+
+__all__ = [
+    "TIMING_COLUMNS",
+    "Outcome",
+    "Override",
+    "TrialFailedError",
+    "TrialResult",
+    "TrialSpec",
+    "apply_overrides",
+    "freeze",
+    "guarded",
+    "thaw",
+]
 
 TIMING_COLUMNS = ("elapsed_s", "planning_time_s")
 """Result fields measured on the clock: the only ones that differ between two runs of the same
 trial (a busy machine, another worker beside it)."""
-
-Override = tuple[str, Any]
-"""A dotted scenario key and its value (``("controller.horizon", 5)``)."""
-
-
-def freeze(value: Any) -> Any:
-    """``value`` with every list turned into a tuple and every mapping into a tuple of sorted
-    pairs (hashable, for a frozen :class:`TrialSpec`)."""
-    if isinstance(value, dict):
-        return tuple(sorted((str(k), freeze(v)) for k, v in value.items()))
-    if isinstance(value, list | tuple):
-        return tuple(freeze(v) for v in value)
-    return value
-
-
-def thaw(value: Any) -> Any:
-    """The YAML form of a :func:`freeze` d value (tuples back to lists)."""
-    if isinstance(value, tuple):
-        return [thaw(v) for v in value]
-    return value
-
-
-def apply_overrides(data: dict[str, Any], overrides: Iterable[Override]) -> dict[str, Any]:
-    """A deep copy of the scenario mapping ``data`` with each dotted key set to its value
-    (missing sections are created: ``controller.horizon`` on a file with no ``controller:``).
-
-    Raises
-    ------
-    ScenarioError
-        On the key, when a part of its path is a value, not a section (``start.x``).
-    """
-    out = copy.deepcopy(data)
-    for key, value in overrides:
-        parts = key.split(".")
-        node = out
-        for depth, part in enumerate(parts[:-1]):
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                where = ".".join(parts[: depth + 1])
-                raise ScenarioError(f"{where!r} is a value, not a section", key)
-            node = child
-        node[parts[-1]] = thaw(value)
-    return out
 
 
 @dataclass(frozen=True)

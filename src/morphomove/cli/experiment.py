@@ -1,8 +1,8 @@
 """``morphomove experiment NAME [--controller mpc|open-loop] [--flight-controller NAME]
 [--sim S] [--seed N] [--seeds K] [--disturbance L] [--sensor S] [--cause C]
-[--penalise cycle_end|all] [--jobs N] [--backend B] [--address A] [--resume DIR] [--json OUT]
-[--plot OUT.png] [--record OUT]``: the paper's path-following experiments (Section VI) and the
-flight experiments.
+[--penalise cycle_end|all] [--set KEY=VALUE ...] [--jobs N] [--backend B] [--address A]
+[--resume DIR] [--json OUT] [--plot OUT.png] [--record OUT]``: the paper's path-following
+experiments (Section VI) and the flight experiments.
 
 NAME is a registered experiment (:mod:`morphomove.mission.experiment_role`, the built-ins in
 :mod:`morphomove.batch.experiments`): ``straight-line`` (Table III, Fig. 7), ``complex-xy``
@@ -16,7 +16,12 @@ DIR`` (:mod:`morphomove.batch.cache`); their output is the same for any of these
 experiments need a plant that declares flight (``--sim``, default: the first registered one,
 :func:`morphomove.sim.registry.plant_kinds_with`); the others default to ``kinematic``.
 Without ``--controller`` both walk controllers run; without ``--flight-controller`` every
-registered flight controller flies. A summary goes to stdout, a progress line per run to
+registered flight controller flies. ``--set KEY=VALUE`` sets a scenario key in every trial
+(:func:`morphomove.batch.overrides.add_overrides`: appended to each trial's
+:attr:`~morphomove.batch.trial.TrialSpec.overrides`, so it is in the spec hash); the keys a
+trial reads are checked before any work (the walks: ``robot.*``, ``controller.*``,
+``simulator.*``; the flights: ``simulator.*``), and the JSON's ``overrides`` records them. A
+summary goes to stdout, a progress line per run to
 stderr (a bar with ETA on a terminal, :mod:`morphomove.progress`). ``--json`` carries
 ``"schema_version": 2``. ``--record OUT`` writes a ROS 2 bag of every run into the new
 directory OUT (:func:`morphomove.record.recorder.record_experiments`). Exit 0 when the runs
@@ -36,6 +41,7 @@ from morphomove.cli import (
     walk_controller,
 )
 from morphomove.cli.batch_run import add_resume_option, run_batch
+from morphomove.cli.options import OPTION_KEYS, add_set_option, set_overrides
 from morphomove.mission.experiment_role import FLIGHT_EXPERIMENT_NAMES
 
 if TYPE_CHECKING:
@@ -106,9 +112,16 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--penalise",
         choices=("cycle_end", "all"),
-        default="cycle_end",
+        default=None,
         help="the MPC's stage cost: the predicted positions at the gait-cycle ends (cycle_end, "
         "the default) or every predicted sub-step, the paper's literal cost (all)",
+    )
+    add_set_option(
+        p,
+        "set in every trial's scenario (the walks read robot, controller and simulator keys, "
+        "the flights simulator keys) and in its spec hash; not simulator.disturbance (the "
+        "level is --disturbance), nor with the option that sets the same key (--horizon, "
+        "--sensor, --penalise)",
     )
     add_batch_options(p)
     add_resume_option(p)
@@ -126,7 +139,7 @@ def register(sub: Any) -> None:
 
 def _overrides(args: argparse.Namespace) -> tuple[Override, ...]:
     """The trials' ``controller:`` settings from ``--penalise`` and ``--horizon``."""
-    out: tuple[Override, ...] = (("controller.penalise", args.penalise),)
+    out: tuple[Override, ...] = (("controller.penalise", args.penalise or "cycle_end"),)
     if args.horizon is not None:
         out += (("controller.horizon", args.horizon),)
     return out
@@ -167,7 +180,30 @@ def _check_record(args: argparse.Namespace, experiment: Experiment, outputs: dic
     check_record_path(args.record, outputs)
 
 
-def _write(args: argparse.Namespace, output: ExperimentOutput) -> None:
+SHADOWED = ("horizon", "sensor", "penalise")
+"""The options of ``experiment`` that set a scenario key (:data:`OPTION_KEYS`): not with a
+``--set`` of it."""
+
+
+def _sets(args: argparse.Namespace) -> tuple[Override, ...]:
+    """The ``--set`` overrides; not ``simulator.disturbance``, which the experiments' level
+    (``--disturbance``, default ``default``) always sets."""
+    from morphomove.errors import ScenarioError
+    from morphomove.world.overrides import overlapping
+
+    sets = set_overrides(args, {dest: OPTION_KEYS[dest] for dest in SHADOWED})
+    for key, _ in sets:
+        if overlapping(key, "simulator.disturbance"):
+            raise ScenarioError(
+                "the experiments' level is --disturbance (default: default); use it",
+                f"--set {key}",
+            )
+    return sets
+
+
+def _write(
+    args: argparse.Namespace, output: ExperimentOutput, sets: tuple[Override, ...] = ()
+) -> None:
     """``--plot``, ``--json`` (with ``schema_version``), ``--record``; a ``wrote`` line each."""
     from morphomove.io import write_json
     from morphomove.versioning import versioned
@@ -187,7 +223,10 @@ def _write(args: argparse.Namespace, output: ExperimentOutput) -> None:
                 output.plot(args.plot)
             print(f"wrote {args.plot}")
         if args.json:
-            write_json(args.json, versioned(output.document))
+            from morphomove.world.overrides import thaw
+
+            overrides = {key: thaw(value) for key, value in sets}  # --set, as every trial ran
+            write_json(args.json, versioned({**output.document, "overrides": overrides}))
             print(f"wrote {args.json}")
         if bag is not None:
             print(f"wrote {bag.commit()} (a rosbag2 per run)")
@@ -198,19 +237,21 @@ def _write(args: argparse.Namespace, output: ExperimentOutput) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the experiment's trials as one batch, print its summary, write the outputs."""
+    from morphomove.batch.overrides import add_overrides
     from morphomove.cli import check_output_paths
     from morphomove.mission.experiment_role import get_experiment
 
     outputs = {"--plot": args.plot, "--json": args.json}
     check_output_paths(outputs)
+    sets = _sets(args)
     experiment = get_experiment(args.name)  # an unknown name: the registry's message, exit 2
     options = _options(args, experiment)
     if args.record is not None:
         _check_record(args, experiment, outputs)
     experiment.check(options)
-    specs = experiment.trials(options)
+    specs = add_overrides(experiment.trials(options), sets)  # every trial, before any work
     results = run_batch(args, specs, args.name, experiment.progress)
     output = experiment.summarise(options, results)
     print(output.text)
-    _write(args, output)
+    _write(args, output, sets)
     return 0

@@ -1,6 +1,6 @@
 """``morphomove mission [SCENARIO] [--sim kinematic|twin] [--objective NAME] [--json OUT]
-[--plot OUT.png] [--video OUT.mp4] [--seed N] [--disturbance none|default|rough]``: plan and
-execute a walk/fly mission.
+[--plot OUT.png] [--video OUT.mp4] [--seed N] [--disturbance none|default|rough]
+[--set KEY=VALUE ...]``: plan and execute a walk/fly mission.
 
 The default scenario is ``paper-barrier`` (the paper's Unity mission: walk, fly over a wall that
 cannot be walked around, land, walk to the goal). Progress (one line per segment and event) goes
@@ -12,7 +12,9 @@ checked before any work, and a missing one exits 1 with what to install). ``--re
 writes a ROS 2 bag of the run (a new rosbag2 directory; :mod:`morphomove.record`), rendered
 beside the target and renamed after the other outputs; ``--live`` serves the run over the
 Foxglove WebSocket protocol on 127.0.0.1 while it goes (a plant that renders). ``--objective``
-picks the planner (default: the scenario's ``planner.objective``). The options become one
+picks the planner (default: the scenario's ``planner.objective``). ``--set KEY=VALUE`` sets
+any scenario key before planning (:meth:`~morphomove.world.scenario.Scenario.with_overrides`;
+the JSON's ``overrides`` records them). The options become one
 :class:`~morphomove.mission.options.MissionOptions` (:func:`mission_options`). The outputs are
 written even when the mission fails (their ``status`` says how), except when no route exists at
 all (exit 3): then, as for ``plan``, nothing is written. They are rendered first and renamed
@@ -47,6 +49,7 @@ from morphomove.cli import (
     walk_controller,
 )
 from morphomove.cli.mission_video import MissionVideo
+from morphomove.cli.options import OPTION_KEYS, add_set_option, set_overrides
 from morphomove.mission.options import DEFAULT_PLANT, DEFAULT_WALKER, MissionHooks, MissionOptions
 
 DEFAULT_SCENARIO = "paper-barrier"
@@ -81,6 +84,9 @@ def register(sub: Any) -> None:
         "another registered one",
     )
     add_flight_controller_option(p, "default: the scenario's controller.flight, cascaded")
+    add_set_option(p, "applied to the scenario before planning; not with the option that sets "
+                   "the same key (--horizon, --sensor, --disturbance, --objective, "
+                   "--flight-controller)")  # fmt: skip
     p.add_argument(
         "--no-replan",
         action="store_true",
@@ -159,10 +165,11 @@ def replan_summary(result: Any) -> str:
 
 
 def _write_outputs(
-    args: argparse.Namespace, result: Any, scenario: Any, video: _Video | None
+    args: argparse.Namespace, result: Any, scenario: Any, video: _Video | None, sets: Any = ()
 ) -> list[str]:
     """Write ``--video``, ``--plot`` and ``--json``, all or none; a ``wrote`` line for each."""
     from morphomove.io import Outputs, write_json
+    from morphomove.world.overrides import thaw
 
     lines = []
     with Outputs() as outputs:
@@ -174,7 +181,8 @@ def _write_outputs(
             save_mission_plot(result, scenario, args.plot)
             lines.append(f"wrote {args.plot}")
         if args.json:
-            write_json(args.json, result.to_json())
+            overrides = {key: thaw(value) for key, value in sets}  # --set, as it ran
+            write_json(args.json, {**result.to_json(), "overrides": overrides})
             lines.append(f"wrote {args.json}")
     return lines
 
@@ -182,8 +190,10 @@ def _write_outputs(
 def run(args: argparse.Namespace) -> int:
     """Plan, execute, report, write; exit 0 / 3 / 4 by the mission's status."""
     from morphomove.errors import ScenarioError
+    from morphomove.world.overrides import attributed
     from morphomove.world.scenario import load_scenario
 
+    sets = set_overrides(args, OPTION_KEYS)
     renders = _renders(args.sim)
     if args.video and not renders:
         raise ScenarioError(f"recording needs a plant that renders, not {args.sim!r}", "--video")
@@ -205,9 +215,11 @@ def run(args: argparse.Namespace) -> int:
 
         check_record_path(args.record, outputs)
     scenario = load_scenario(args.scenario)
+    if sets:
+        scenario = attributed(scenario.with_overrides, sets)
     video = _Video(args.video) if getattr(args, "video", None) else None
     try:
-        return _execute(args, scenario, video)
+        return _execute(args, scenario, video, sets)
     finally:
         if video is not None:
             video.drop()
@@ -238,7 +250,7 @@ def mission_options(args: argparse.Namespace, walker: Any = None) -> MissionOpti
     )
 
 
-def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> int:
+def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None, sets: Any) -> int:
     from morphomove.errors import MissionFailedError, NoPathError
     from morphomove.mission.runner import run_mission
     from morphomove.progress import ProgressReporter, notice_first_compile
@@ -281,7 +293,7 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None) -> i
     raise_if_interrupted()
     bag = recorder.stage(result, args.record) if recorder else None  # a directory, renamed last
     try:
-        lines = _write_outputs(args, result, scenario, video)
+        lines = _write_outputs(args, result, scenario, video, sets)
         if bag is not None:
             lines.append(f"wrote {bag.commit()} (rosbag2, MCAP)")
     finally:

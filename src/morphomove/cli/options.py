@@ -215,6 +215,84 @@ def add_plant_options(
     )
 
 
+SET_HELP = (
+    "set scenario key KEY to VALUE, as a scenario file or a sweep spec would (the dotted keys "
+    "of a sweep: controller.horizon=5, planner.inflation_m=0.1, simulator.sensor=onboard, "
+    "'world.obstacles=[]'); VALUE is YAML (5, 0.1, true, null, [1, 2], {a: 1}, text; it may "
+    "hold '='); repeatable, each key once; checked by the scenario's schema before any work"
+)
+"""The help of ``--set`` (``mission``, ``experiment``, ``sweep``; each command adds what it
+applies to)."""
+
+
+OPTION_KEYS = {
+    "horizon": "controller.horizon",
+    "sensor": "simulator.sensor",
+    "disturbance": "simulator.disturbance",
+    "objective": "planner.objective",
+    "flight_controller": "controller.flight",
+    "penalise": "controller.penalise",
+}
+"""The options that set a scenario key themselves (``dest``: key): a command refuses ``--set``
+of that key while the option is given too (:func:`set_overrides`)."""
+
+
+def set_assignment(text: str) -> tuple[str, Any]:
+    """argparse ``type`` of ``--set``: ``KEY=VALUE`` as a ``(dotted key, value)`` override,
+    the value read as YAML (:func:`morphomove.world.overrides.parse_assignment`); a text with
+    no ``=``, an empty key part or a value that is not YAML is exit 2 naming ``--set``."""
+    from morphomove.world.overrides import parse_assignment  # loads YAML: only when given
+
+    try:
+        return parse_assignment(text)
+    except ScenarioError as exc:
+        message = str(exc).removeprefix("--set: ")
+        raise argparse.ArgumentTypeError(message) from None
+
+
+def add_set_option(parser: argparse.ArgumentParser, applies_to: str) -> None:
+    """``--set KEY=VALUE`` (repeatable; :data:`SET_HELP`); ``applies_to`` says what to."""
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        type=set_assignment,
+        action="append",
+        default=None,
+        metavar="KEY=VALUE",
+        help=f"{SET_HELP}; {applies_to}",
+    )
+
+
+def set_overrides(
+    args: argparse.Namespace, shadowed: dict[str, str] | None = None
+) -> tuple[tuple[str, Any], ...]:
+    """The ``--set`` overrides of ``args``, each key once
+    (:func:`~morphomove.world.overrides.checked_assignments`).
+
+    ``shadowed`` maps an option's ``dest`` to the scenario key it sets (``{"horizon":
+    "controller.horizon"}``): a ``--set`` of that key (or of a section holding it) while the
+    option is given too is refused, so no run depends on which of the two wins.
+
+    Raises
+    ------
+    ScenarioError
+        (exit 2) On ``--set KEY``, for a key given twice or also given by its option.
+    """
+    if not getattr(args, "sets", None):
+        return ()
+    from morphomove.world.overrides import checked_assignments, overlapping
+
+    sets = checked_assignments(args.sets)
+    for dest, key in (shadowed or {}).items():
+        if getattr(args, dest, None) is None:
+            continue
+        for set_key, _ in sets:
+            if overlapping(set_key, key):
+                flag = "--" + dest.replace("_", "-")
+                raise ScenarioError(f"{key} is also set by {flag}; give one", f"--set {set_key}")
+    return sets
+
+
 def backend_name(text: str) -> str:
     """argparse ``type`` of ``--backend``: a batch backend (``roles.BACKENDS``)."""
     return registered_in(roles.BACKENDS, text)

@@ -1,9 +1,12 @@
 """``morphomove sweep SPEC.yaml --out DIR [--jobs N] [--backend local|ray|dask] [--address A]
-[--resume | --no-resume] [--seed S] [--plot OUT.png]``: a grid or random sample over scenario
-keys, times seeds.
+[--resume | --no-resume] [--seed S] [--set KEY=VALUE ...] [--plot OUT.png]``: a grid or
+random sample over scenario keys, times seeds.
 
 The sweep file is described in :mod:`morphomove.batch.sweep`; it is validated whole before the
-first trial (a bad key or value: exit 2 naming it). The trials run on the backend
+first trial (a bad key or value: exit 2 naming it). ``--set KEY=VALUE`` fixes a scenario key
+in every trial as the file's ``fixed:`` section does (replacing a fixed key it overlaps; a key
+the file sweeps is an error naming it); ``summary.json`` records them as ``overrides`` (and the
+fixed keys every trial ran with as ``fixed``). The trials run on the backend
 (:mod:`morphomove.batch.backends`); ``DIR`` (created if missing; its parent must exist) gets
 ``results.parquet`` and ``results.csv`` (one row per trial, failed ones included) and
 ``summary.json`` (mean, std, percentiles per cell, :mod:`morphomove.batch.summary`). Run again
@@ -24,6 +27,7 @@ from collections.abc import Callable
 from typing import Any
 
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
+from morphomove.cli.options import add_set_option, set_overrides
 from morphomove.errors import ScenarioError
 
 
@@ -49,6 +53,12 @@ def register(sub: Any) -> None:
         type=non_negative_int,
         default=None,
         help="root seed of the trial seeds and of a random sample (default: the file's seed)",
+    )
+    add_set_option(
+        p,
+        "fixed in every trial, as the file's fixed: keys (it replaces a fixed key; a key the "
+        "file sweeps is an error); in each trial's spec hash, so a resumed sweep with another "
+        "--set runs its trials anew",
     )
     add_batch_options(p)
     p.add_argument(
@@ -117,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_output_paths({"--plot": args.plot})
     _check_out(args.out)
-    sweep = load_sweep(args.spec, args.seed)
+    sweep = load_sweep(args.spec, args.seed, set_overrides(args))
     total = len(sweep.trials)
     counts = {"done": 0, "failed": 0, "todo": total}
     eta = Eta()

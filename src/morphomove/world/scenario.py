@@ -37,6 +37,7 @@ from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
 from morphomove.registry import unknown_name_message
 from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
 from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
+from morphomove.world.overrides import Overrides, apply_overrides
 from morphomove.world.problems import (
     Lines,
     robot_problems,
@@ -168,6 +169,8 @@ class Scenario:
         ``obstacles``, ``horizon``, ``flight_controller`` for ``controller.flight``, ...; these
         names are unique across the sections). Values are
         given as in the file (obstacles as ``{"box": {"min": [...], "max": [...]}}``).
+        :meth:`with_overrides` takes the dotted keys of sweeps and ``--set`` instead
+        (``controller.horizon``), for any key of any section.
 
         Examples
         --------
@@ -194,6 +197,31 @@ class Scenario:
                     f"{', '.join(sorted([*ScenarioSpec.model_fields, *SECTION_KEYS]))}"
                 )
         return parse_scenario(data, self.source)
+
+    def with_overrides(self, overrides: Overrides) -> Scenario:
+        """A copy with dotted keys set, validated again as a scenario file is: the keys of a
+        sweep file and of the command line's ``--set KEY=VALUE``
+        (:mod:`morphomove.world.overrides`).
+
+        Each key is a path into the scenario file (``controller.horizon``,
+        ``planner.inflation_m``, ``simulator.sensor``, ``world.obstacles``, ``start``; a
+        section, ``controller``, replaces the whole section), set in order; values are given as
+        in the file. Beside :meth:`replace`, which takes the keys by their own names
+        (``horizon``) and stays as it is.
+
+        Examples
+        --------
+        >>> faster = scenario.with_overrides({"controller.horizon": 5})    # doctest: +SKIP
+        >>> bare = scenario.with_overrides([("world.obstacles", [])])     # doctest: +SKIP
+
+        Raises
+        ------
+        ScenarioError
+            Naming the key, when a key is unknown, a value is invalid or the changed scenario
+            is (the inflated obstacles cover the start).
+        """
+        data = self.spec.model_dump(exclude_none=True, by_alias=True)  # as a file spells it
+        return parse_scenario(apply_overrides(data, overrides), self.source)
 
     def true_world(self) -> Scenario:
         """The world as it really is: the hidden obstacles become ordinary ones (appended after
