@@ -13,7 +13,9 @@ coarser class, an uncalibrated assembly). The servo itself is the ROBOTIS Dynami
 XM540-W270 (ROBOTIS e-manual, XM540-W270 specifications and control table, which is the
 source of every servo number below).
 
-The same numbers as registry entries: :data:`XM540_W270`, a :class:`ServoModel`
+The same numbers as registry entries: :data:`XM540_W270`, a
+:class:`~morphomove.sim.servo.ServoModel` (the class and the MX-106 entries live in
+:mod:`morphomove.sim.servo`; ``ServoModel`` is re-exported here)
 (``roles.SERVOS``), and one :class:`DisturbanceProfile` per level, :data:`PROFILE_NONE`,
 :data:`PROFILE_DEFAULT` and :data:`PROFILE_ROUGH` (``roles.DISTURBANCES``).
 """
@@ -24,6 +26,7 @@ import math
 from dataclasses import dataclass
 
 from morphomove import roles
+from morphomove.sim.servo import ServoModel
 
 LEVELS: tuple[str, ...] = tuple(roles.DISTURBANCES.names())
 """The levels of the hardware model, the plants' ``disturbance`` (``--disturbance``): ``none``
@@ -62,6 +65,16 @@ ENCODER_PULSES_PER_REV = 4096
 ENCODER_PULSE_RAD = 2.0 * math.pi / ENCODER_PULSES_PER_REV
 """One encoder pulse [rad] (0.088 deg, the datasheet's "degree of precision"): the Goal
 Position register is an integer number of pulses, so every target is quantised to it."""
+SERVO_RATINGS: tuple[tuple[float, float, float], ...] = (
+    (11.1, 10.0, 28.0),
+    (12.0, 10.6, 30.0),
+    (14.8, 12.9, 37.0),
+)
+"""Stall torque [N m] and no-load speed [rev/min] per supply [V] (datasheet), for
+:meth:`~morphomove.sim.servo.ServoModel.at_voltage`."""
+SERVO_CURRENT_LIMIT_A = 2047 * 2.69e-3
+"""Current Limit register default 2047 in its unit of 2.69 mA (control table, address 38):
+5.51 A."""
 PWM_LIMIT = 885
 """PWM Limit register default and maximum (885 = 100 % duty) (control table, address 36)."""
 POSITION_P_GAIN_DEFAULT = 800
@@ -245,50 +258,6 @@ low-frequency end of the Dryden model at low altitude."""
 # ----------------------------------------------------------------------------------------------
 # The registry entries: the servo model and the disturbance profiles
 # ----------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ServoModel:
-    """A joint servo's datasheet figures (``roles.SERVOS``).
-
-    Attributes
-    ----------
-    name : the servo's product name
-    supply_v : supply voltage the figures are for [V]
-    stall_torque_nm : stall torque at ``supply_v`` [N m]
-    no_load_speed_rad_s : no-load speed at ``supply_v`` [rad/s]
-    gear_ratio : gear ratio
-    backlash_rad : full play of the output [rad]
-    encoder_pulses_per_rev : position resolution [pulse/rev]
-    position_p_gain_default : Position P Gain register default
-    position_p_gain_tuned : Position P Gain the twin's ``default`` robot runs at
-    mass_kg : mass [kg]
-    """
-
-    name: str
-    supply_v: float
-    stall_torque_nm: float
-    no_load_speed_rad_s: float
-    gear_ratio: float
-    backlash_rad: float
-    encoder_pulses_per_rev: int
-    position_p_gain_default: int
-    position_p_gain_tuned: int
-    mass_kg: float
-
-    @property
-    def encoder_pulse_rad(self) -> float:
-        """One encoder pulse [rad]."""
-        return 2.0 * math.pi / self.encoder_pulses_per_rev
-
-    def position_gain_nm_rad(self, p_gain: float) -> float:
-        """Position stiffness at the Position P Gain ``p_gain`` [N m/rad]
-        (:func:`position_gain_nm_rad` at this servo's stall torque)."""
-        return position_gain_nm_rad(p_gain, self.stall_torque_nm)
-
-    def torque_limit_nm(self, speed_rad_s: float) -> float:
-        """Torque available at ``speed_rad_s`` [N m]: the linear speed/torque curve."""
-        return self.stall_torque_nm * max(0.0, 1.0 - abs(speed_rad_s) / self.no_load_speed_rad_s)
-
-
 XM540_W270 = ServoModel(
     name=SERVO_NAME,
     supply_v=SERVO_SUPPLY_V,
@@ -300,8 +269,12 @@ XM540_W270 = ServoModel(
     position_p_gain_default=POSITION_P_GAIN_DEFAULT,
     position_p_gain_tuned=POSITION_P_GAIN_TUNED,
     mass_kg=SERVO_MASS_KG,
+    current_limit_a=SERVO_CURRENT_LIMIT_A,
+    ratings=SERVO_RATINGS,
 )
-"""The Dynamixel XM540-W270 at 14.8 V: the constants above, as one value."""
+"""The Dynamixel XM540-W270 at 14.8 V: the constants above, as one value (a
+:class:`~morphomove.sim.servo.ServoModel`; no torque constant is given, so its current limit
+bounds nothing and its peak torque is the stall torque)."""
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from morphomove.sim.kinematic import SLIP_CAUSES, KinematicPlant, SlipModel
 from morphomove.sim.plant import Plant, PlantCapabilities
 from morphomove.sim.registry import DEFAULT_FLIGHT_CONTROLLER, register_plant
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor
+from morphomove.sim.servo import ServoModel, resolve_servo
 from morphomove.sim.wind import WindParams
 
 
@@ -31,12 +32,19 @@ def make_kinematic_plant(
     cause: str | None = None,
     flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
     wind: WindParams | None = None,
+    servo: str | ServoModel | None = None,
 ) -> Plant:
     """The kinematic plant of ``params`` with the slip of level ``disturbance`` (or of its
-    ``cause`` alone), seeded with ``seed``; with a ``scenario``, its boxes keep the body centre
-    out. ``flight_controller`` and ``wind`` are ignored: the kinematic plant flies its paths
-    exactly."""
-    slip = SlipModel.level(disturbance) if cause is None else SlipModel.only(cause, disturbance)
+    ``cause`` alone) on the joint servo ``servo`` (its backlash; ``None``: the scenario's
+    ``simulator.servo``, :func:`~morphomove.sim.servo.resolve_servo`), seeded with ``seed``;
+    with a ``scenario``, its boxes keep the body centre out. ``flight_controller`` and ``wind``
+    are ignored: the kinematic plant flies its paths exactly."""
+    model = resolve_servo(servo, scenario)
+    slip = (
+        SlipModel.level(disturbance, model)
+        if cause is None
+        else SlipModel.only(cause, disturbance, model)
+    )
     if scenario is None:
         return KinematicPlant(params, rng=np.random.default_rng(seed), slip=slip, sensor=sensor)
     return KinematicPlant(  # the body centre must stay out of the scenario's boxes

@@ -27,6 +27,7 @@ from morphomove.robot import MorphoGearParams
 from morphomove.sim.hardware import LEVELS
 from morphomove.sim.plant import Plant, PlantCapabilities
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor, make_sensor
+from morphomove.sim.servo import ServoModel
 from morphomove.sim.wind import WindParams
 
 PlantFactory = Callable[..., Plant]
@@ -34,7 +35,9 @@ PlantFactory = Callable[..., Plant]
 cause: str | None = None, flight_controller: str = "cascaded") -> Plant``; ``cause`` is one of
 the kind's :func:`plant_causes` and ``flight_controller`` a registered flight controller
 (:func:`~morphomove.control.base.flight_controller_names`), both checked by :func:`make_plant`
-before the factory is called; a plant whose flights need no controller ignores it."""
+before the factory is called; a plant whose flights need no controller ignores it. ``wind``
+and ``servo`` (a name of ``roles.SERVOS`` or a :class:`~morphomove.sim.servo.ServoModel`)
+are passed only when given."""
 
 DISTURBANCES = LEVELS
 """The ``disturbance`` levels every plant accepts, ``("none", "default", "rough")``: the levels
@@ -186,6 +189,7 @@ def make_plant(
     cause: str | None = None,
     flight_controller: str = DEFAULT_FLIGHT_CONTROLLER,
     wind: WindParams | None = None,
+    servo: str | ServoModel | None = None,
 ) -> Plant:
     """Build a plant of ``kind`` ("kinematic", "twin", ...) sensing with ``sensor`` (a name of
     :func:`~morphomove.sim.sensors.sensor_names` or a sensor object), flying with the
@@ -195,13 +199,16 @@ def make_plant(
     ``cause`` (one of :func:`plant_causes` of ``kind``) turns on that disturbance cause of the
     ``disturbance`` level alone, every other one off (an ablation); ``None``: all of them.
     ``wind``: the wind to fly in, replacing the level's (passed to the factory only when given;
-    a plant without flight physics ignores it).
+    a plant without flight physics ignores it). ``servo``: the joint servos (a name of
+    ``roles.SERVOS`` or a :class:`~morphomove.sim.servo.ServoModel`), passed to the factory
+    only when given; without it a plant takes the scenario's ``simulator.servo``
+    (:func:`~morphomove.sim.servo.resolve_servo`).
 
     Raises
     ------
     ScenarioError
-        Unknown ``kind``, ``disturbance``, ``sensor``, ``cause`` or ``flight_controller`` (key
-        ``controller.flight``), or a negative ``seed`` (CLI exit 2).
+        Unknown ``kind``, ``disturbance``, ``sensor``, ``cause``, ``servo`` or
+        ``flight_controller`` (key ``controller.flight``), or a negative ``seed`` (CLI exit 2).
     """
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         # numpy's default_rng would refuse it later with a bare ValueError (CLI exit 1)
@@ -220,6 +227,10 @@ def make_plant(
             )
         only["cause"] = cause
     extra: dict[str, Any] = {} if wind is None else {"wind": wind}
+    if servo is not None:
+        if isinstance(servo, str):
+            roles.SERVOS.check(servo, "servo")  # before any building, like the sensor
+        extra["servo"] = servo
     return factory(
         params,
         seed=seed,

@@ -6,7 +6,9 @@ Default magnitudes (:class:`SlipModel`), from the robot's hardware, not from the
 :func:`slip_from_hardware` computes them by the formulas below from the servo backlash ``b``,
 the servo zero trim ``z``, the effective tibia tolerance ``t`` and the stance roll ``r`` of
 :mod:`morphomove.sim.hardware`, the same numbers the twin's imperfections draw from
-(:mod:`morphomove.sim.twin.imperfections`), so the two plants assume the same robot. Nominal
+(:mod:`morphomove.sim.twin.imperfections`); ``b`` is the backlash of the joint servo's
+:class:`~morphomove.sim.servo.ServoModel` (``simulator.servo``), the one the twin is built on,
+so the two plants assume the same robot. The figures below are the default servo's. Nominal
 (``disturbance="default"``): ``b = 0.25 deg`` (the XM540-W270's datasheet backlash), ``z = +-1
 deg``, ``t = +-2 mm``, ``r = +-1 deg``; worst case (``"rough"``, :meth:`SlipModel.rough`): the
 twin's rough backlash ``b = 0.5 deg``, ``z = +-2 deg``, ``t = +-4.2 mm``, ``r = +-2 deg``.
@@ -56,6 +58,7 @@ import math
 from dataclasses import dataclass, replace
 
 from morphomove.sim import hardware as hw
+from morphomove.sim.servo import ServoModel
 
 HIP_FOOT_LEVER_M = 0.33
 """Hip axis to stance foot, the lever of hip play (0.31 m below, 0.06-0.18 m out) [m]."""
@@ -102,9 +105,9 @@ def slip_from_hardware(
 class SlipModel:
     """Magnitudes of the walking disturbance (see the module docstring for their derivation).
 
-    ``SlipModel()`` is the nominal robot (:meth:`default`, computed by
-    :func:`slip_from_hardware` from :mod:`morphomove.sim.hardware`), :meth:`rough` its worst
-    case, :meth:`none` the ideal stepping model.
+    ``SlipModel()`` is the ideal stepping model (:meth:`none`); :meth:`default` is the
+    nominal robot on a servo (computed by :func:`slip_from_hardware` from the servo's backlash
+    and the tolerances of :mod:`morphomove.sim.hardware`), :meth:`rough` its worst case.
 
     Attributes
     ----------
@@ -127,28 +130,31 @@ class SlipModel:
         return cls(0.0, 0.0, 0.0, 0.0, 0.0)
 
     @classmethod
-    def default(cls) -> SlipModel:
-        """The nominal robot: the datasheet backlash, +-1 deg zero trims, +-2 mm tibias, +-1 deg
-        stance roll (:mod:`morphomove.sim.hardware`)."""
+    def default(cls, servo: ServoModel = hw.XM540_W270) -> SlipModel:
+        """The nominal robot on ``servo`` (``simulator.servo``, the twin's too): its datasheet
+        backlash, +-1 deg zero trims, +-2 mm tibias, +-1 deg stance roll
+        (:mod:`morphomove.sim.hardware`)."""
         return slip_from_hardware(
-            hw.SERVO_BACKLASH_RAD, hw.ZERO_OFFSET_TOL_RAD, hw.TIBIA_TIP_TOL_M, hw.STANCE_ROLL_RAD
+            servo.backlash_rad, hw.ZERO_OFFSET_TOL_RAD, hw.TIBIA_TIP_TOL_M, hw.STANCE_ROLL_RAD
         )
 
     @classmethod
-    def rough(cls) -> SlipModel:
-        """The worst case: doubled backlash (a worn gear train, as the twin's ``rough`` level),
-        +-2 deg zero trims, +-4.2 mm tibias, +-2 deg stance roll."""
+    def rough(cls, servo: ServoModel = hw.XM540_W270) -> SlipModel:
+        """The worst case on ``servo``: its backlash doubled (a worn gear train, as the twin's
+        ``rough`` level), +-2 deg zero trims, +-4.2 mm tibias, +-2 deg stance roll."""
         return slip_from_hardware(
-            2.0 * hw.SERVO_BACKLASH_RAD,
+            2.0 * servo.backlash_rad,
             hw.ZERO_OFFSET_TOL_ROUGH_RAD,
             hw.TIBIA_TIP_TOL_ROUGH_M,
             hw.STANCE_ROLL_ROUGH_RAD,
         )
 
     @classmethod
-    def only(cls, cause: str, level: str = "default") -> SlipModel:
-        """The model of ``level`` with every cause but ``cause`` (:data:`SLIP_CAUSES`) off, for
-        an ablation (what the drift is with one cause alone).
+    def only(
+        cls, cause: str, level: str = "default", servo: ServoModel = hw.XM540_W270
+    ) -> SlipModel:
+        """The model of ``level`` on ``servo`` with every cause but ``cause``
+        (:data:`SLIP_CAUSES`) off, for an ablation (what the drift is with one cause alone).
 
         Raises
         ------
@@ -160,23 +166,27 @@ class SlipModel:
                 f"unknown slip cause {cause!r}; choose one of {', '.join(SLIP_CAUSES)}"
             )
         field = SLIP_CAUSES[cause]
-        return replace(cls.none(), **{field: getattr(cls.level(level), field)})
+        return replace(cls.none(), **{field: getattr(cls.level(level, servo), field)})
 
     @classmethod
-    def level(cls, name: str) -> SlipModel:
-        """The model of a ``--disturbance`` level: ``none``, ``default`` or ``rough``.
+    def level(cls, name: str, servo: ServoModel = hw.XM540_W270) -> SlipModel:
+        """The model of a ``--disturbance`` level, ``none``, ``default`` or ``rough``, on the
+        joint servo ``servo`` (its backlash; default the XM540-W270).
 
         Raises
         ------
         ValueError
             Unknown ``name``.
         """
-        levels = {"none": cls.none, "default": cls.default, "rough": cls.rough}
-        if name not in levels:
-            raise ValueError(
-                f"unknown disturbance level {name!r}; choose one of {', '.join(hw.LEVELS)}"
-            )
-        return levels[name]()
+        if name == "none":
+            return cls.none()
+        if name == "default":
+            return cls.default(servo)
+        if name == "rough":
+            return cls.rough(servo)
+        raise ValueError(
+            f"unknown disturbance level {name!r}; choose one of {', '.join(hw.LEVELS)}"
+        )
 
 
 SLIP_CAUSES: dict[str, str] = {

@@ -14,6 +14,7 @@ from morphomove.robot import MorphoGearParams
 from morphomove.sim.plant import Plant
 from morphomove.sim.registry import register_plant
 from morphomove.sim.sensors import DEFAULT_SENSOR, PoseSensor
+from morphomove.sim.servo import ServoModel, resolve_servo
 from morphomove.sim.twin.render import guard_gl
 from morphomove.sim.wind import WindParams
 
@@ -33,6 +34,7 @@ def make_twin_plant(
     cause: str | None = None,
     flight_controller: str = "cascaded",
     wind: WindParams | None = None,
+    servo: str | ServoModel | None = None,
 ) -> Plant:
     """Registry factory: a :class:`~morphomove.sim.twin.plant.TwinPlant` for ``scenario``.
 
@@ -42,15 +44,19 @@ def make_twin_plant(
     (:meth:`~morphomove.sim.twin.imperfections.Imperfections.only`). ``flight_controller``:
     the registered flight controller its flights use. ``wind``: the wind it flies in, in
     place of the level's (:meth:`~morphomove.sim.twin.imperfections.Imperfections.with_wind`).
+    ``servo``: the joint servos (a name of ``roles.SERVOS`` or a
+    :class:`~morphomove.sim.servo.ServoModel`); ``None``: the scenario's ``simulator.servo``
+    (:func:`~morphomove.sim.servo.resolve_servo`), the XM540-W270 without a scenario.
     """
+    the_servo = resolve_servo(servo, scenario)
     boxes: tuple[Any, ...] = ()
     size: tuple[float, float, float] = (8.0, 4.0, 3.0)
     if scenario is not None:
         boxes = tuple(scenario.boxes)
         size = tuple(scenario.spec.world.size_m)
-    only = None if cause is None else Imperfections.only(cause, disturbance)
+    only = None if cause is None else Imperfections.only(cause, disturbance, the_servo)
     if wind is not None:
-        only = (only or Imperfections.level(disturbance)).with_wind(wind)
+        only = (only or Imperfections.level(disturbance, the_servo)).with_wind(wind)
     return TwinPlant(
         params,
         boxes,
@@ -60,6 +66,7 @@ def make_twin_plant(
         sensor=sensor,
         imperfections=only,
         flight_controller=flight_controller,
+        servo=the_servo,
     )
 
 

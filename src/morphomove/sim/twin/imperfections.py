@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.sim import hardware as hw
+from morphomove.sim.servo import ServoModel
 from morphomove.sim.wind import WindParams
 
 CAUSE_FIELDS: dict[str, tuple[str, ...]] = {
@@ -111,13 +112,17 @@ class Imperfections:
     yaw_jitter_rad: float = 0.0
 
     @classmethod
-    def level(cls, name: str) -> Imperfections:
-        """The preset of a ``--disturbance`` level (:data:`morphomove.sim.hardware.LEVELS`).
+    def level(cls, name: str, servo: ServoModel = hw.XM540_W270) -> Imperfections:
+        """The preset of a ``--disturbance`` level (:data:`morphomove.sim.hardware.LEVELS`) on
+        the joint servo ``servo`` (``simulator.servo``; default the XM540-W270).
 
-        ``none``: every imperfection off. ``default``: the nominal magnitudes (a calibrated
-        robot built to ISO 2768-m, on a tuned 1 Mbit/s bus, indoors, no wind). ``rough``: the
-        worst cases of :mod:`morphomove.sim.hardware` (coarse tolerances, no calibration, an
-        untuned bus, slow rotors, a light breeze).
+        ``none``: every imperfection off, the servos stiff (:meth:`ideal`). ``default``: the
+        nominal magnitudes (a calibrated robot built to ISO 2768-m, on a tuned 1 Mbit/s bus,
+        indoors, no wind) with the servo's own gain, torque, backlash, resolution and speed
+        (:func:`with_servo`). ``rough``: the worst cases of :mod:`morphomove.sim.hardware`
+        (coarse tolerances, no calibration, an untuned bus, slow rotors, a light breeze), the
+        servo's backlash doubled and the servo on its next lower rated supply
+        (:meth:`~morphomove.sim.servo.ServoModel.sagged`).
 
         Raises
         ------
@@ -125,14 +130,22 @@ class Imperfections:
             Unknown ``name``.
         """
         if name == "none":
-            return cls()
+            return cls.ideal(servo)
         if name == "default":
-            return DEFAULT_IMPERFECTIONS
+            return with_servo(_NOMINAL, servo)
         if name == "rough":
-            return ROUGH_IMPERFECTIONS
+            worn = 2.0 * servo.backlash_rad
+            return with_servo(_WORST, servo.sagged(), servo.position_p_gain_tuned, worn)
         raise ValueError(
             f"unknown imperfection level {name!r}; choose one of {', '.join(hw.LEVELS)}"
         )
+
+    @classmethod
+    def ideal(cls, servo: ServoModel = hw.XM540_W270) -> Imperfections:
+        """The ideal twin on ``servo``: every imperfection off, the stiff
+        :data:`~morphomove.sim.hardware.SERVO_STIFF_KP_NM_RAD` position servos limited at the
+        servo's peak torque (``Imperfections()`` for the XM540-W270)."""
+        return cls(servo_stall_torque_nm=servo.peak_torque_nm)
 
     def wind(self) -> WindParams:
         """The wind of these magnitudes (:mod:`morphomove.sim.wind`): the mean, the horizontal
@@ -154,8 +167,11 @@ class Imperfections:
         )
 
     @classmethod
-    def only(cls, cause: str, level: str = "default") -> Imperfections:
-        """The imperfections of ``level`` with every cause but ``cause`` (:data:`CAUSES`) off.
+    def only(
+        cls, cause: str, level: str = "default", servo: ServoModel = hw.XM540_W270
+    ) -> Imperfections:
+        """The imperfections of ``level`` on ``servo`` with every cause but ``cause``
+        (:data:`CAUSES`) off (the ideal twin on ``servo`` otherwise).
 
         Raises
         ------
@@ -166,8 +182,8 @@ class Imperfections:
             raise ValueError(
                 f"unknown imperfection cause {cause!r}; choose one of {', '.join(CAUSES)}"
             )
-        preset = cls.level(level)
-        return replace(cls(), **{f: getattr(preset, f) for f in CAUSE_FIELDS[cause]})
+        preset = cls.level(level, servo)
+        return replace(cls.ideal(servo), **{f: getattr(preset, f) for f in CAUSE_FIELDS[cause]})
 
     def active(self) -> tuple[str, ...]:
         """The causes whose magnitudes differ from the ideal twin's."""
@@ -179,13 +195,30 @@ class Imperfections:
         )
 
 
-DEFAULT_IMPERFECTIONS = Imperfections(
-    servo_kp_nm_rad=hw.SERVO_TUNED_KP_NM_RAD,
+def with_servo(
+    base: Imperfections,
+    servo: ServoModel,
+    p_gain: int | None = None,
+    backlash_rad: float | None = None,
+) -> Imperfections:
+    """``base`` with the fields ``servo`` sets: the position stiffness at its tuned P gain
+    (``p_gain`` in its place: the gain a robot keeps when its supply sags), the peak torque, the
+    backlash (``backlash_rad`` in its place), the encoder pulse and the no-load speed (the
+    target's rate limit), all at the servo's supply voltage."""
+    gain = servo.position_p_gain_tuned if p_gain is None else p_gain
+    return replace(
+        base,
+        servo_kp_nm_rad=servo.position_gain_nm_rad(gain),
+        servo_stall_torque_nm=servo.peak_torque_nm,
+        backlash_rad=servo.backlash_rad if backlash_rad is None else backlash_rad,
+        encoder_pulse_rad=servo.encoder_pulse_rad,
+        speed_limit_rad_s=servo.no_load_speed_rad_s,
+    )
+
+
+_NOMINAL = Imperfections(
     zero_offset_rad=hw.ZERO_OFFSET_TOL_RAD,
-    backlash_rad=hw.SERVO_BACKLASH_RAD,
-    encoder_pulse_rad=hw.ENCODER_PULSE_RAD,
     command_delay_ticks=hw.COMMAND_DELAY_TICKS,
-    speed_limit_rad_s=hw.SERVO_NO_LOAD_SPEED_RAD_S,
     link_length_tol_m=hw.LINK_LENGTH_TOL_M,
     foot_tip_tol_m=hw.FOOT_TIP_TOL_M,
     mounting_tol_rad=hw.MOUNTING_ANGLE_TOL_RAD,
@@ -199,19 +232,14 @@ DEFAULT_IMPERFECTIONS = Imperfections(
     pose_jitter_m=0.002,
     yaw_jitter_rad=math.radians(0.3),
 )
-"""The ``default`` level: the nominal magnitudes of :mod:`morphomove.sim.hardware`, the servos
-at the tuned Position P Gain 3200 on 14.8 V (:data:`~morphomove.sim.hardware.POSITION_P_GAIN_TUNED`;
-the stock 800 tips the robot at full strides). The initial
-pose is set down by hand within +-2 mm and +-0.3 deg; no wind indoors."""
+"""The ``default`` level's magnitudes that are not the servo's (:func:`with_servo` adds
+those): the nominal tolerances of :mod:`morphomove.sim.hardware`; the initial pose set down by
+hand within +-2 mm and +-0.3 deg; no wind indoors."""
 
-ROUGH_IMPERFECTIONS = replace(
-    DEFAULT_IMPERFECTIONS,
-    servo_kp_nm_rad=hw.SERVO_TUNED_KP_12V_NM_RAD,
-    servo_stall_torque_nm=hw.SERVO_STALL_TORQUE_12V_NM,
+_WORST = replace(
+    _NOMINAL,
     zero_offset_rad=hw.ZERO_OFFSET_TOL_ROUGH_RAD,
-    backlash_rad=2.0 * hw.SERVO_BACKLASH_RAD,
     command_delay_ticks=hw.COMMAND_DELAY_TICKS_ROUGH,
-    speed_limit_rad_s=hw.SERVO_NO_LOAD_SPEED_12V_RAD_S,
     link_length_tol_m=hw.LINK_LENGTH_TOL_ROUGH_M,
     foot_tip_tol_m=hw.FOOT_TIP_TOL_ROUGH_M,
     mounting_tol_rad=hw.MOUNTING_ANGLE_TOL_ROUGH_RAD,
@@ -225,9 +253,18 @@ ROUGH_IMPERFECTIONS = replace(
     pose_jitter_m=0.005,
     yaw_jitter_rad=math.radians(1.0),
 )
-"""The ``rough`` level: the worst cases of :mod:`morphomove.sim.hardware`; backlash doubled (a
-worn gear train), the servos at 12 V (a sagging battery: stall torque, stiffness and speed at
-12 V), a light breeze, the robot set down within +-5 mm and +-1 deg."""
+"""The ``rough`` level's magnitudes that are not the servo's: the worst cases of
+:mod:`morphomove.sim.hardware`, a light breeze, the robot set down within +-5 mm and
++-1 deg."""
+
+DEFAULT_IMPERFECTIONS = Imperfections.level("default")
+"""The ``default`` level on the XM540-W270: the servos at the tuned Position P Gain 3200 on
+14.8 V (:data:`~morphomove.sim.hardware.POSITION_P_GAIN_TUNED`; the stock 800 tips the robot
+at full strides)."""
+
+ROUGH_IMPERFECTIONS = Imperfections.level("rough")
+"""The ``rough`` level on the XM540-W270: backlash doubled (a worn gear train), the servos at
+12 V (a sagging battery: stall torque, stiffness and speed at 12 V)."""
 
 
 @dataclass(frozen=True, eq=False)

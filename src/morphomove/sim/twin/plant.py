@@ -65,9 +65,10 @@ from morphomove.control.flight import ReferenceLimits, RotorLayout, VehicleParam
 from morphomove.gait.params import GaitParams
 from morphomove.gait.schedule import GaitState, standing_pose_rad
 from morphomove.robot import MorphoGearParams
-from morphomove.sim.hardware import LEVELS, MOTOR_TIME_CONSTANT_S
+from morphomove.sim.hardware import LEVELS, MOTOR_TIME_CONSTANT_S, XM540_W270
 from morphomove.sim.plant import FlightTiming, FrameHook, PlantCapabilities
 from morphomove.sim.sensors import PoseSensor, Sensing, TrueState
+from morphomove.sim.servo import ServoModel
 from morphomove.sim.twin.actuators import rotor_layout
 from morphomove.sim.twin.imperfections import Imperfections, draw
 from morphomove.sim.twin.model import DEFAULT_FOOT, FootModel, build_model, layout
@@ -129,6 +130,8 @@ class TwinPlant:
     flight_controller : the registered flight controller its flights use when given none
         (:func:`~morphomove.control.base.flight_controller_names`; declared in its
         capabilities, built by :func:`morphomove.mission.flight.flight_controller_for`)
+    servo : the joint servos' model (``roles.SERVOS``; default the XM540-W270) the level's
+        servo magnitudes come from (ignored for those an explicit ``imperfections`` sets)
 
     Raises
     ------
@@ -159,14 +162,16 @@ class TwinPlant:
         sensor: str | PoseSensor = "mocap",
         foot: FootModel = DEFAULT_FOOT,
         flight_controller: str = "cascaded",
+        servo: ServoModel = XM540_W270,
     ) -> None:
         self.params = params
+        self.servo = servo
         self.foot = foot
         self.gait = replace(gait if gait is not None else twin_gait(params), stand_s=0.0)
         self.config = config = config if config is not None else TwinConfig()
         self.disturbance = disturbance
         self.imperfections = imp = (
-            imperfections if imperfections is not None else Imperfections.level(disturbance)
+            imperfections if imperfections is not None else Imperfections.level(disturbance, servo)
         )
         self.rng = np.random.default_rng(seed)
         self.draw = drawn = draw(imp, self.rng, params.rotor_count)
@@ -202,7 +207,7 @@ class TwinPlant:
         self.sim.sense = self._sense
         mujoco.mj_forward(model, self.sim.data)
         self.sensing.start(self._true_state())  # until the first reset
-        level = next((n for n in LEVELS if Imperfections.level(n) == imp), "custom")
+        level = next((n for n in LEVELS if Imperfections.level(n, servo) == imp), "custom")
         self._capabilities = PlantCapabilities(
             name="twin",
             clearance_m=clearance,

@@ -1,0 +1,217 @@
+"""Joint servo models: a Dynamixel servo's datasheet and control-table figures as one value.
+
+:class:`ServoModel` is what the plants read of a joint servo (``roles.SERVOS``,
+``simulator.servo``): the torque-speed line through the stall torque and the no-load speed at
+the supply voltage, the gear backlash, the encoder's resolution, the firmware's position PID
+gains with the control table's scaling, and the current limit. The twin's servo chain
+(:mod:`morphomove.sim.twin.imperfections`, :mod:`morphomove.sim.twin.actuators`) and the
+kinematic plant's slip (:mod:`morphomove.sim.slip`) take the same model, so both plants assume
+the same robot.
+
+The supply voltage is a field of the model: :meth:`ServoModel.at_voltage` gives the same servo
+at another of its rated voltages (the datasheet gives the stall torque and no-load speed at
+each), and the registry holds one entry per supply a robot is built for: ``mx106`` (12 V, the
+e-manual's recommended supply) and ``mx106-14v8`` (14.8 V, 4S). The XM540-W270 entry lives in
+:mod:`morphomove.sim.hardware` with the constants it is made of.
+
+Every MX-106 figure is from the ROBOTIS e-manual, "MX-106(2.0)" (specifications table and
+control table; the firmware of the Protocol 2.0 MX series): see :data:`MX106`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+from morphomove import roles
+
+DEFAULT_SERVO = "xm540-w270"
+"""The joint servo of a plant when neither the caller nor the scenario names one
+(``simulator.servo``'s default)."""
+
+
+def rpm_to_rad_s(rpm: float) -> float:
+    """Revolutions per minute to [rad/s]."""
+    return rpm * 2.0 * math.pi / 60.0
+
+
+def dynamixel_position_gain_nm_rad(
+    p_gain: float, stall_torque_nm: float, pwm_limit: int = 885, pulses_per_rev: int = 4096
+) -> float:
+    """Position stiffness [N m/rad] of a Dynamixel servo at the Position P Gain ``p_gain``.
+
+    The firmware's position loop outputs a PWM duty of ``KPP * e`` with ``KPP = p_gain / 128``
+    (control table, "Position PID Gain": ``KPP = KPP(TBL) / 128``) per encoder pulse of error
+    ``e``, limited at ``pwm_limit`` (885 = 100 % duty); at zero speed the motor's torque is
+    proportional to the duty, the full duty giving the stall torque. So
+    ``k = (p_gain / 128) * (stall / pwm_limit) / (2 pi / pulses_per_rev)``.
+    """
+    pulse_rad = 2.0 * math.pi / pulses_per_rev
+    return (p_gain / 128.0) * (stall_torque_nm / pwm_limit) / pulse_rad
+
+
+@dataclass(frozen=True)
+class ServoModel:
+    """A joint servo's datasheet and control-table figures (``roles.SERVOS``).
+
+    Attributes
+    ----------
+    name : the servo's product name
+    supply_v : supply voltage the figures are for [V]
+    stall_torque_nm : stall torque at ``supply_v`` [N m]
+    no_load_speed_rad_s : no-load speed at ``supply_v`` [rad/s]
+    gear_ratio : gear ratio
+    backlash_rad : full play of the output [rad]
+    encoder_pulses_per_rev : position resolution [pulse/rev]
+    position_p_gain_default : Position P Gain register default (``KPP = P / 128``)
+    position_p_gain_tuned : Position P Gain the twin's ``default`` robot runs at
+    mass_kg : mass [kg]
+    position_i_gain_default : Position I Gain register default (``KPI = I / 65536``)
+    position_d_gain_default : Position D Gain register default (``KPD = D / 16``)
+    pwm_limit : PWM Limit register default (885 = 100 % duty)
+    current_limit_a : Current Limit register default times its unit [A] (``inf``: not given)
+    torque_constant_nm_a : stall torque per stall current at ``supply_v`` [N m/A] (``0``: not
+        given; the current limit then bounds nothing)
+    ratings : ``(supply [V], stall torque [N m], no-load speed [rev/min])`` of every rated
+        supply, for :meth:`at_voltage`
+    """
+
+    name: str
+    supply_v: float
+    stall_torque_nm: float
+    no_load_speed_rad_s: float
+    gear_ratio: float
+    backlash_rad: float
+    encoder_pulses_per_rev: int
+    position_p_gain_default: int
+    position_p_gain_tuned: int
+    mass_kg: float
+    position_i_gain_default: int = 0
+    position_d_gain_default: int = 0
+    pwm_limit: int = 885
+    current_limit_a: float = math.inf
+    torque_constant_nm_a: float = 0.0
+    ratings: tuple[tuple[float, float, float], ...] = ()
+
+    @property
+    def encoder_pulse_rad(self) -> float:
+        """One encoder pulse [rad]: the quantum of a Goal Position."""
+        return 2.0 * math.pi / self.encoder_pulses_per_rev
+
+    @property
+    def peak_torque_nm(self) -> float:
+        """The most torque the servo gives [N m]: the stall torque, or less where the current
+        limit times the torque constant is below it."""
+        if self.torque_constant_nm_a <= 0.0:
+            return self.stall_torque_nm
+        return min(self.stall_torque_nm, self.torque_constant_nm_a * self.current_limit_a)
+
+    def position_gain_nm_rad(self, p_gain: float) -> float:
+        """Position stiffness at the Position P Gain ``p_gain`` [N m/rad]
+        (:func:`dynamixel_position_gain_nm_rad` at this servo's stall torque and PWM limit)."""
+        return dynamixel_position_gain_nm_rad(
+            p_gain, self.stall_torque_nm, self.pwm_limit, self.encoder_pulses_per_rev
+        )
+
+    def torque_limit_nm(self, speed_rad_s: float) -> float:
+        """Torque available at ``speed_rad_s`` [N m]: the linear speed/torque curve
+        ``stall (1 - |w| / w_0)`` of the DC motor between stall and no-load speed."""
+        return self.stall_torque_nm * max(0.0, 1.0 - abs(speed_rad_s) / self.no_load_speed_rad_s)
+
+    def at_voltage(self, supply_v: float) -> ServoModel:
+        """The same servo on the rated supply ``supply_v`` [V]: the stall torque and no-load
+        speed of that rating (:attr:`ratings`); the gains and the rest stay.
+
+        Raises
+        ------
+        ValueError
+            ``supply_v`` is not one of the servo's rated supplies.
+        """
+        for volts, stall, rpm in self.ratings:
+            if volts == supply_v:
+                return replace(
+                    self,
+                    supply_v=volts,
+                    stall_torque_nm=stall,
+                    no_load_speed_rad_s=rpm_to_rad_s(rpm),
+                )
+        rated = ", ".join(f"{v:g} V" for v, _, _ in self.ratings) or "none"
+        raise ValueError(f"{self.name} has no rating at {supply_v:g} V; rated: {rated}")
+
+    def sagged(self) -> ServoModel:
+        """The servo on its next lower rated supply (a sagging battery: the ``rough`` level),
+        or itself when it runs at its lowest rating already."""
+        lower = [v for v, _, _ in self.ratings if v < self.supply_v]
+        return self.at_voltage(max(lower)) if lower else self
+
+
+MX106_RATINGS: tuple[tuple[float, float, float], ...] = (
+    (11.1, 8.0, 41.0),
+    (12.0, 8.4, 45.0),
+    (14.8, 10.0, 55.0),
+)
+"""MX-106 stall torque [N m] and no-load speed [rev/min] per supply [V] (e-manual
+specifications: 8.0 N m / 41 rpm at 11.1 V, 8.4 N m / 45 rpm at 12 V, 10.0 N m / 55 rpm at
+14.8 V)."""
+
+MX106_CURRENT_LIMIT_A = 2047 * 3.36e-3
+"""Current Limit register default 2047 (control table address 38) in its unit of about
+3.36 mA: 6.88 A, above the stall current at every rated supply (4.8 A at 11.1 V, 5.2 A at
+12 V, 6.3 A at 14.8 V), so at its default it limits nothing."""
+
+MX106 = ServoModel(
+    name="Dynamixel MX-106 (2.0)",
+    supply_v=12.0,
+    stall_torque_nm=8.4,
+    no_load_speed_rad_s=rpm_to_rad_s(45.0),
+    gear_ratio=225.0,
+    backlash_rad=math.radians(20.0 / 60.0),
+    encoder_pulses_per_rev=4096,
+    position_p_gain_default=850,
+    position_p_gain_tuned=850,
+    mass_kg=0.153,
+    position_i_gain_default=0,
+    position_d_gain_default=0,
+    pwm_limit=885,
+    current_limit_a=MX106_CURRENT_LIMIT_A,
+    torque_constant_nm_a=1.615,
+    ratings=MX106_RATINGS,
+)
+"""The Dynamixel MX-106 on 12 V, the limb servo the authors' code addresses.
+
+Sources (ROBOTIS e-manual, MX-106(2.0)): specifications table: 4096 pulse/rev (the AS5045
+12-bit absolute encoder, 0.088 deg a pulse), backlash 20 arcmin (0.33 deg), gear ratio 225:1,
+153 g, stall torque 8.4 N m at 12 V and 5.2 A (1.615 N m/A), no-load speed 45 rev/min at 12 V
+(other supplies: :data:`MX106_RATINGS`). Control table: Position P Gain (84) 850, Position
+I Gain (82) 0, Position D Gain (80) 0, scaled by the firmware as ``KPP = P / 128``,
+``KPI = I / 65536``, ``KPD = D / 16`` (PWM per pulse of error); PWM Limit (36) 885; Current
+Limit (38) :data:`MX106_CURRENT_LIMIT_A`. The stock P gain gives
+:meth:`ServoModel.position_gain_nm_rad` = 41.1 N m/rad. ``position_p_gain_tuned`` is the stock
+850 until a gain is chosen for the robot by a documented procedure: no figure of the docs uses
+this servo yet."""
+
+MX106_14V8 = MX106.at_voltage(14.8)
+"""The MX-106 on a 14.8 V (4S) supply: 10.0 N m stall torque, 55 rev/min no load (e-manual);
+the same gains, which give a stiffness in proportion to the stall torque."""
+
+
+def resolve_servo(servo: str | ServoModel | None, scenario: Any = None) -> ServoModel:
+    """The servo model a plant is built with: ``servo`` itself, the ``roles.SERVOS`` entry of
+    that name, or (``None``) the entry ``scenario.spec.simulator.servo`` names
+    (:data:`DEFAULT_SERVO` without a scenario).
+
+    Raises
+    ------
+    ScenarioError
+        An unknown name, on key ``servo`` (given here) or ``simulator.servo`` (the scenario's).
+    """
+    if isinstance(servo, ServoModel):
+        return servo
+    if servo is not None:
+        found: ServoModel = roles.SERVOS.get(servo, "servo")
+        return found
+    simulator = getattr(getattr(scenario, "spec", None), "simulator", None)
+    name = getattr(simulator, "servo", DEFAULT_SERVO)
+    from_scenario: ServoModel = roles.SERVOS.get(name, "simulator.servo")
+    return from_scenario
