@@ -11,8 +11,8 @@ one class or function and one ``register_*`` call, from any module, inside the p
 
 The roles, in the data flow's order (architecture guide): planners (objectives) and flight
 planners; walk and flight controllers (and the walk MPC's QP solvers); plants, sensors and
-estimators; disturbance profiles and servo models; trial kinds, experiments and batch
-backends; recorders and model exporters.
+estimators; disturbance profiles, servo models and robot profiles; trial kinds, experiments
+and batch backends; recorders and model exporters.
 
 Base layer: imports only :mod:`morphomove.registry`.
 """
@@ -179,10 +179,36 @@ DISTURBANCES: Registry[Any] = Registry(
 SERVOS: Registry[Any] = Registry(
     "servo model",
     "simulator.servo",
-    {"xm540-w270": "morphomove.sim.hardware:XM540_W270"},
-    descriptions={"xm540-w270": "ROBOTIS Dynamixel XM540-W270 (e-manual figures)"},
+    {
+        "xm540-w270": "morphomove.sim.hardware:XM540_W270",
+        "mx106": "morphomove.sim.servo:MX106",
+        "mx106-14v8": "morphomove.sim.servo:MX106_14V8",
+    },
+    descriptions={
+        "xm540-w270": "ROBOTIS Dynamixel XM540-W270 on 14.8 V (e-manual figures; the default)",
+        "mx106": "ROBOTIS Dynamixel MX-106 (2.0) on 12 V, the authors' limb servo (e-manual)",
+        "mx106-14v8": "the MX-106 on a 14.8 V supply (e-manual torque and speed at 14.8 V)",
+    },
 )
-"""Servo models of the twin's joints."""
+"""``simulator.servo``: joint servo models (:class:`~morphomove.sim.servo.ServoModel`), the
+twin's servo chain and the kinematic plant's slip alike."""
+
+ROBOTS: Registry[Any] = Registry(
+    "robot profile",
+    "simulator.robot",
+    {
+        "paper": "morphomove.world.robots:PAPER_ROBOT",
+        "lab": "morphomove.world.robots:LAB_ROBOT",
+    },
+    ordered=True,
+    descriptions={
+        "paper": "the paper's Table I geometry: l_F 0.154 m, l_T 0.206 m, H 0.31 m (the default)",
+        "lab": "the authors' hardware as their code has it: l_F 0.155 m, l_T 0.275 m, H from "
+        "the gait executor's standing pose",
+    },
+)
+"""``simulator.robot``: robot profiles (:class:`~morphomove.world.robots.RobotProfile`), the
+base of a scenario's robot parameters."""
 
 TRIAL_KINDS: Registry[Any] = Registry(
     "trial kind",
@@ -257,6 +283,7 @@ ROLES: tuple[Registry[Any], ...] = (
     ESTIMATORS,
     DISTURBANCES,
     SERVOS,
+    ROBOTS,
     TRIAL_KINDS,
     EXPERIMENTS,
     BACKENDS,

@@ -35,7 +35,7 @@ from pydantic import ValidationError
 from morphomove import roles
 from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
 from morphomove.registry import unknown_name_message
-from morphomove.robot import DEFAULT_PARAMS, MorphoGearParams
+from morphomove.robot import MorphoGearParams
 from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
 from morphomove.world.problems import (
     Lines,
@@ -45,6 +45,7 @@ from morphomove.world.problems import (
     shown,
     with_line,
 )
+from morphomove.world.robots import RobotProfile
 from morphomove.world.safe_yaml import collector_paused, read_yaml
 from morphomove.world.scenario_checks import check_controller, check_endpoints
 from morphomove.world.schema import (
@@ -62,7 +63,8 @@ BUILTIN_PACKAGE = "morphomove.world.scenarios"
 class Scenario:
     """A validated scenario: the parsed spec, the robot parameters and (lazily) the grid.
 
-    ``params`` is the default robot with the ``robot:`` overrides and an explicit
+    ``params`` is the ``simulator.robot`` profile's robot (:func:`robot_profile`; ``paper``,
+    Table I, by default) with the ``robot:`` overrides and an explicit
     ``controller.step_length_m`` folded into ``walk_step_length_m``: the one source of the
     nominal gait for the plants, the walk follower and the energy model.
     """
@@ -303,10 +305,18 @@ def parse_scenario(data: Any, source: str = "<memory>", *, lines: Lines | None =
     return scenario
 
 
+def robot_profile(spec: ScenarioSpec) -> RobotProfile:
+    """The robot profile the scenario names (``simulator.robot``, ``roles.ROBOTS``)."""
+    profile: RobotProfile = roles.ROBOTS.get(spec.simulator.robot, "simulator.robot")
+    return profile
+
+
 def _robot_params(spec: ScenarioSpec) -> MorphoGearParams:
-    """The default robot with the ``robot:`` overrides."""
+    """The ``simulator.robot`` profile's parameters (:meth:`RobotProfile.params
+    <morphomove.world.robots.RobotProfile.params>`) with the ``robot:`` overrides on top."""
+    base = robot_profile(spec).params()
     try:
-        return DEFAULT_PARAMS.with_overrides(spec.robot) if spec.robot else DEFAULT_PARAMS
+        return base.with_overrides(spec.robot) if spec.robot else base
     except ParameterError:
         raise
     except (TypeError, ValueError) as exc:

@@ -193,6 +193,10 @@ SensorName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.SENSORS)]
 """``simulator.sensor``: a name of ``roles.SENSORS``."""
 DisturbanceName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.DISTURBANCES)]
 """``simulator.disturbance``: a name of ``roles.DISTURBANCES``."""
+ServoName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.SERVOS)]
+"""``simulator.servo``: a name of ``roles.SERVOS``."""
+RobotName = Annotated[str, _NAME, _PRINTABLE, _registered_in(roles.ROBOTS)]
+"""``simulator.robot``: a name of ``roles.ROBOTS``."""
 
 
 FLIGHT_TIME_RANGE_S = ParamRange(0.001, 600.0, "s", "1 ms to a 10 min budget per flight leg")
@@ -293,7 +297,7 @@ class ControllerSpec(_Model):
 
 class SimulatorSpec(_Model):
     """``simulator:``: how the plant senses and disturbs the robot (the CLI's ``--sensor`` and
-    ``--disturbance`` override it)."""
+    ``--disturbance`` override it), its joint servos and which robot it is."""
 
     sensor: SensorName = "mocap"
     """What the robot measures of itself (:mod:`morphomove.sim.sensors`): ``ideal`` (the
@@ -302,6 +306,14 @@ class SimulatorSpec(_Model):
     disturbance: DisturbanceName = "default"
     """Level of the plant's disturbances (``roles.DISTURBANCES``: foot slip, perturbed friction
     and start pose): ``none`` (ideal stepping), ``default`` or ``rough``."""
+    servo: ServoName = "xm540-w270"
+    """The joint servos (``roles.SERVOS``, :class:`~morphomove.sim.servo.ServoModel`): the
+    twin's servo chain and the kinematic plant's slip both follow it. ``xm540-w270`` (the
+    default), ``mx106`` (12 V), ``mx106-14v8``, or any registered name."""
+    robot: RobotName = "paper"
+    """The robot profile (``roles.ROBOTS``, :class:`~morphomove.world.robots.RobotProfile`)
+    the scenario's robot parameters start from: ``paper`` (Table I, the default) or ``lab``
+    (the authors' hardware); the ``robot:`` section overrides single parameters on top."""
 
 
 class ScenarioSpec(_Model):
