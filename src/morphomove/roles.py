@@ -194,7 +194,7 @@ SERVOS: Registry[Any] = Registry(
 twin's servo chain and the kinematic plant's slip alike."""
 
 ROBOTS: Registry[Any] = Registry(
-    "robot profile",
+    "robot",
     "simulator.robot",
     {
         "paper": "morphomove.world.robots:PAPER_ROBOT",

@@ -185,9 +185,10 @@ class Imperfections:
         preset = cls.level(level, servo)
         return replace(cls.ideal(servo), **{f: getattr(preset, f) for f in CAUSE_FIELDS[cause]})
 
-    def active(self) -> tuple[str, ...]:
-        """The causes whose magnitudes differ from the ideal twin's."""
-        ideal = Imperfections()
+    def active(self, servo: ServoModel = hw.XM540_W270) -> tuple[str, ...]:
+        """The causes whose magnitudes differ from the ideal twin's on ``servo``
+        (:meth:`ideal`)."""
+        ideal = Imperfections.ideal(servo)
         return tuple(
             c
             for c, fs in CAUSE_FIELDS.items()
