@@ -68,6 +68,7 @@ nav:
       - MPC path follower: models/mpc.md
       - Kinematic plant: models/kinematic-plant.md
       - MuJoCo digital twin: models/twin.md
+      - Servo models and robot profiles: models/servo.md
       - Flight: models/flight.md
       - Flight dynamics and NMPC: models/flight-mpc.md
       - Sensing and state estimation: models/sensing.md

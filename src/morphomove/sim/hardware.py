@@ -9,9 +9,11 @@ derivation; none was fitted to a controller's or the paper's results.
 
 Two levels of each tolerance: the nominal one (a calibrated robot built to the stated class,
 the ``default`` disturbance) and a documented worst case (the ``rough`` disturbance: the next
-coarser class, an uncalibrated assembly). The servo itself is the ROBOTIS Dynamixel
+coarser class, an uncalibrated assembly). The servo here is the ROBOTIS Dynamixel
 XM540-W270 (ROBOTIS e-manual, XM540-W270 specifications and control table, which is the
-source of every servo number below).
+source of every servo number below), the default of ``simulator.servo``; the other servo
+models (the MX-106) are in :mod:`morphomove.sim.servo`, and the plants read whichever is
+chosen.
 
 The same numbers as registry entries: :data:`XM540_W270`, a
 :class:`~morphomove.sim.servo.ServoModel` (the class and the MX-106 entries live in

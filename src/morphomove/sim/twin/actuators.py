@@ -9,8 +9,11 @@ rotors to a flight controller (:class:`~morphomove.control.flight.RotorLayout`: 
 spin, yaw reaction, thrust limit), read from the same :class:`~.model.TwinLayout` the model is
 built from.
 
-The servo chain, in the order a target passes it (Dynamixel XM540-W270,
-:mod:`morphomove.sim.hardware`):
+The servo chain, in the order a target passes it. Its figures are those of the run's
+:class:`~morphomove.sim.servo.ServoModel` (``simulator.servo``; default the Dynamixel
+XM540-W270 of :mod:`morphomove.sim.hardware`), carried by the draw's
+:class:`~morphomove.sim.twin.imperfections.Imperfections`
+(:meth:`~morphomove.sim.twin.imperfections.Imperfections.level` of the level and the servo):
 
 1. **quantisation**: the host writes an integer Goal Position, a multiple of one encoder pulse;
 2. **latency**: the bus delivers it ``command_delay_ticks`` control ticks later (a delay line);

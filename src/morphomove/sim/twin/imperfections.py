@@ -1,9 +1,11 @@
 """What a real MorphoGear adds to the ideal twin: the magnitudes per cause and one seeded draw.
 
 :class:`Imperfections` holds the magnitudes, one group of fields per cause (:data:`CAUSES`);
-:meth:`Imperfections.level` gives the presets of the ``--disturbance`` levels (``none``: all
-off, the ideal twin; ``default``: the nominal magnitudes of :mod:`morphomove.sim.hardware`;
-``rough``: its documented worst cases) and :meth:`Imperfections.only` one cause alone (an
+:meth:`Imperfections.level` gives the presets of the ``--disturbance`` levels on a joint servo
+(``none``: all off, the ideal twin; ``default``: the nominal magnitudes of
+:mod:`morphomove.sim.hardware`; ``rough``: its documented worst cases), whose servo figures
+come from the :class:`~morphomove.sim.servo.ServoModel` given (``simulator.servo``; default
+the XM540-W270, :func:`with_servo`); :meth:`Imperfections.only` gives one cause alone (an
 ablation). :func:`draw` realises them for one seeded run as an :class:`ImperfectionDraw`: the
 per-joint zero offsets, per-link length errors, per-limb mounting tilts, the battery's
 displacement, per-foot friction, per-rotor thrust factors and the flight controller's mass and
