@@ -28,6 +28,7 @@ from common import Row, median_time, parse_args, report
 from morphomove.control.commands import FlyCommand, WalkCommand
 from morphomove.control.estimation import KalmanEstimator, so3_exp
 from morphomove.control.measurements import ImuMeasurement, Measurement, PoseMeasurement
+from morphomove.mission.flight import fly
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.sim.twin.plant import TwinPlant
 
@@ -66,12 +67,12 @@ def main() -> None:
         for k in range(4):
             plant.walk(WalkCommand(np.array([0.12, 0.12]), 0, final=k == 3))
 
-    def fly() -> None:
+    def flight() -> None:
         plant.reset(FLY_PATH[0])
         fly(plant, FlyCommand(FLY_PATH), None)
 
     rows = []
-    for case, fn in (("twin-walk", walk), ("twin-fly", fly)):
+    for case, fn in (("twin-walk", walk), ("twin-fly", flight)):
         wall = median_time(fn, repeats=repeats, warmup=1)
         simulated = float(plant.data.time)  # reset zeroes the clock: one run's duration
         rows.append(Row(case, wall, "real-time", simulated))
