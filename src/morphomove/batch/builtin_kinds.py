@@ -23,9 +23,10 @@ from morphomove.batch.bases import PLAN_SECTIONS, WALK_SCENARIO, WALK_SECTIONS, 
 from morphomove.batch.kinds import KindSetup, spec_label
 from morphomove.batch.trial import TrialSpec
 from morphomove.errors import ScenarioError
+from morphomove.mission.experiment_role import check_flight_plant, default_flight_plant
 from morphomove.mission.experiments import FLIGHT_EXPERIMENTS, PATHS
 from morphomove.registry import unknown_name_message
-from morphomove.sim.registry import DEFAULT_FLIGHT_CONTROLLER, plant_declares, plant_kinds_with
+from morphomove.sim.registry import DEFAULT_FLIGHT_CONTROLLER
 
 
 def _check_controllers(controllers: tuple[str, ...], registry: Any) -> None:
@@ -113,32 +114,6 @@ class PlanKind:
     def label(self, spec: TrialSpec) -> str:
         """``paper-barrier seed 0 planner.objective=energy``."""
         return spec_label(spec, str(spec.scenario))
-
-
-def default_flight_plant() -> str:
-    """The first registered plant kind that declares flight (the flight experiments' default
-    ``--sim``).
-
-    Raises
-    ------
-    ScenarioError
-        On ``--sim`` when no registered plant declares flight.
-    """
-    kinds = plant_kinds_with(flight=True)
-    if not kinds:
-        raise ScenarioError("no registered plant declares flight", "--sim")
-    return kinds[0]
-
-
-def check_flight_plant(sim: str, key: str = "sim") -> None:
-    """Check that plant ``sim`` is registered and declares flight (on ``key``)."""
-    roles.PLANTS.check(sim, key)
-    if not plant_declares(sim).flight:
-        flying = ", ".join(plant_kinds_with(flight=True)) or "none"
-        raise ScenarioError(
-            f"the {sim} plant does not fly (it declares no flight); plants that fly: {flying}",
-            key,
-        )
 
 
 @dataclass(frozen=True)

@@ -147,8 +147,11 @@ def _overrides(args: argparse.Namespace) -> tuple[Override, ...]:
 
 def _options(args: argparse.Namespace, experiment: Experiment) -> ExperimentOptions:
     """The experiment's options from ``args``; the plant checked against what it needs."""
-    from morphomove.batch.builtin_kinds import check_flight_plant, default_flight_plant
-    from morphomove.mission.experiment_role import ExperimentOptions
+    from morphomove.mission.experiment_role import (
+        ExperimentOptions,
+        check_flight_plant,
+        default_flight_plant,
+    )
 
     if experiment.needs_flight:
         sim = args.sim or default_flight_plant()

@@ -13,7 +13,7 @@ specs it submits to the one batch runner (:meth:`~Experiment.trials`: ``TrialSpe
 The built-ins (:mod:`morphomove.batch.experiments`) are registered here by
 ``"module:attribute"``, each with one line, so that listing them imports none of them.
 
-Mission layer: imports only the base layer.
+Mission layer: imports only the base layer and the plant registry (light).
 """
 
 from __future__ import annotations
@@ -23,7 +23,9 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from morphomove import roles
+from morphomove.errors import ScenarioError
 from morphomove.registry import Registry
+from morphomove.sim.registry import plant_declares, plant_kinds_with
 
 _EXPERIMENTS: Registry[Any] = roles.EXPERIMENTS
 
@@ -121,6 +123,41 @@ class Experiment(Protocol):
     def summarise(self, options: ExperimentOptions, results: Sequence[Any]) -> ExperimentOutput:
         """The text, the JSON document and the runs of every trial's result, in order."""
         ...
+
+
+def default_flight_plant() -> str:
+    """The first registered plant kind that declares physics and flight (the flight
+    experiments' default ``--sim``).
+
+    Raises
+    ------
+    ScenarioError
+        On ``--sim`` when no registered plant declares them.
+    """
+    kinds = plant_kinds_with(physics=True, flight=True)
+    if not kinds:
+        raise ScenarioError("no registered plant declares physics and flight", "--sim")
+    return kinds[0]
+
+
+def check_flight_plant(sim: str, key: str = "sim") -> None:
+    """Check that plant ``sim`` is registered and can fly the flight experiments: it declares
+    physics and flight (the one rule, for the Python API, the batch kind and the CLI).
+
+    Raises
+    ------
+    ScenarioError
+        On ``key``, naming the plants that can.
+    """
+    roles.PLANTS.check(sim, key)
+    declared = plant_declares(sim)
+    if not (declared.physics and declared.flight):
+        able = ", ".join(plant_kinds_with(physics=True, flight=True)) or "none"
+        raise ScenarioError(
+            f"the {sim} plant does not fly the flight experiments: they need a plant that "
+            f"simulates physics and flies on rotors (plants that do: {able})",
+            key,
+        )
 
 
 def register_experiment(name: str, experiment: Experiment | str, description: str = "") -> None:

@@ -43,6 +43,7 @@ from morphomove.control.base import check_flight_controller, flight_controller_n
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import polyline_reference
 from morphomove.errors import ScenarioError
+from morphomove.mission.experiment_role import check_flight_plant
 from morphomove.mission.experiments import FLIGHT_EXPERIMENTS, FLIGHT_PATHS
 from morphomove.mission.flight import body_path, flight_controller_for, fly, hover
 from morphomove.mission.flight_results import (
@@ -60,8 +61,6 @@ from morphomove.sim.plant import PlantFailure, RotorPlant
 from morphomove.sim.registry import (
     DEFAULT_FLIGHT_CONTROLLER,
     make_plant,
-    plant_declares,
-    plant_kinds_with,
 )
 from morphomove.sim.sensors import DEFAULT_SENSOR
 from morphomove.sim.wind import WindParams
@@ -122,14 +121,7 @@ def _check(name: str, controller: str, sim: str, disturbance: str) -> None:
         raise ScenarioError(
             unknown_name_message("flight experiment", name, FLIGHT_EXPERIMENTS), "NAME"
         )
-    declared = plant_declares(sim)
-    if not (declared.physics and declared.flight):
-        able = ", ".join(plant_kinds_with(physics=True, flight=True)) or "none"
-        raise ScenarioError(
-            f"the flight experiments need a plant that simulates physics and flies on rotors; "
-            f"the {sim} plant does not (plants that do: {able})",
-            "sim",
-        )
+    check_flight_plant(sim)
     roles.DISTURBANCES.check(disturbance, "disturbance")
     check_flight_controller(controller, "flight_controller")
 
