@@ -99,21 +99,14 @@ class WalkExperiment:
         """One walk per controller (``--controller``, else both the paper compares)."""
         controllers = [options.controller] if options.controller else list(CONTROLLERS)
         cause = _one_cause(options)
+        level = options.disturbance or DEFAULT_DISTURBANCE
         return [
-            TrialSpec(
-                "walk",
-                options.seed,
-                ctl,
-                options.sim,
-                self.name,
-                overrides=tuple(options.overrides),
-                disturbance=options.disturbance or DEFAULT_DISTURBANCE,
-                sensor=options.sensor,
-                cause=cause,
-                keep_run=True,
+            straight_line_trial(
+                options.seed, ctl, options.sim, options.overrides, level, options.sensor, cause,
+                experiment=self.name,
             )
             for ctl in controllers
-        ]
+        ]  # fmt: skip
 
     def progress(self, index: int, result: TrialResult) -> str:
         """``straight-line mpc seed 0: RMSE ... (reached)``."""

@@ -40,14 +40,16 @@ def straight_line_trial(
     disturbance: str,
     sensor: str | None,
     cause: str | None,
+    experiment: str = "straight-line",
 ) -> TrialSpec:
-    """One walk of Table III's straight line, its whole run kept for the tables."""
+    """One walk of an experiment path (default Table III's straight line), its whole run kept
+    for the tables and figures."""
     return TrialSpec(
         "walk",
         seed,
         controller,
         sim,
-        "straight-line",
+        experiment,
         overrides=tuple(overrides),
         disturbance=disturbance,
         sensor=sensor,
