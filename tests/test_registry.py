@@ -77,7 +77,6 @@ def test_a_near_miss_is_suggested_and_a_far_one_is_not():
         "flight planner",
         "planner.flight",
         {"astar": 1, "rrt-connect": 2, "bitstar": 3},
-        index=False,
     )
     with pytest.raises(ScenarioError) as near:
         reg.get("rrt")
@@ -99,7 +98,6 @@ def test_descriptions_and_sources_are_listed_without_importing():
         None,
         {"lazy": "no_such_module_here:attr"},
         descriptions={"lazy": "a lazy one,\n  on two lines"},
-        index=False,
     )
     reg.register("eager", len, "the builtin len")
     (eager, lazy) = reg.entries()
@@ -115,18 +113,9 @@ def test_descriptions_and_sources_are_listed_without_importing():
     assert reg.describe("lazy") == "a lazy one, on two lines" and reg.describe("x") == ""
 
 
-def test_every_registry_is_in_the_index_but_a_copy_is_not():
-    from morphomove.registry import registries
-
-    reg: Registry[int] = Registry("indexed thing for a test", None, {"a": 1})
-    assert registries()["indexed thing for a test"] is reg
-    reg.copy()
-    assert registries()["indexed thing for a test"] is reg
-
-
 def test_an_empty_name_is_refused():
     with pytest.raises(ValueError, match="non-empty name"):
-        Registry("n", None, index=False).register("", 1)
+        Registry("n", None).register("", 1)
 
 
 def test_the_disturbance_profiles_are_the_hardware_levels():
@@ -209,9 +198,7 @@ def test_every_lazy_built_in_of_the_catalog_layer_resolves():
 
 
 def test_registered_adds_a_name_for_a_block_and_restores_the_registry():
-    reg: Registry[int] = Registry(
-        "gizmo", "gizmo", {"a": 1}, descriptions={"a": "one"}, index=False
-    )
+    reg: Registry[int] = Registry("gizmo", "gizmo", {"a": 1}, descriptions={"a": "one"})
     with reg.registered("b", 2, "two"):
         assert reg.names() == ["a", "b"] and reg.get("b") == 2
         assert reg.describe("b") == "two"
@@ -225,7 +212,7 @@ def test_registered_adds_a_name_for_a_block_and_restores_the_registry():
 
 
 def test_unregister_forgets_a_name():
-    reg: Registry[int] = Registry("gizmo", "gizmo", {"a": 1, "b": 2}, index=False)
+    reg: Registry[int] = Registry("gizmo", "gizmo", {"a": 1, "b": 2})
     reg.unregister("b")
     reg.unregister("never-there")  # no error
     assert reg.names() == ["a"]

@@ -9,8 +9,8 @@ line's help, ``morphomove list``, an error message) imports none of them: a walk
 never loads the flight controllers, and a module that registers its own implementation may
 import the role's module without a cycle.
 
-Every registry made is kept in one index (:func:`registries`), by role, so that
-``morphomove list`` shows them all; every "unknown name" error is written by one helper
+The toolkit's registries are kept in one base module, :mod:`morphomove.roles`, whose
+``ROLES`` ``morphomove list`` shows; every "unknown name" error is written by one helper
 (:func:`unknown_name_message`), with a "did you mean" for a near miss.
 
 Base layer: imports nothing from the project's other layers but :mod:`morphomove.errors`.
@@ -55,9 +55,6 @@ class Entry:
     source: str
 
 
-_INDEX: dict[str, Registry[object]] = {}
-
-
 class Registry(Generic[T]):
     """Names -> implementations of one role.
 
@@ -68,7 +65,6 @@ class Registry(Generic[T]):
     entries : the built-ins, each an implementation or its ``"module:attribute"``
     ordered : list the names in registration order (the built-ins' first), not sorted
     descriptions : one line per built-in name (what ``morphomove list`` prints)
-    index : keep the registry in the index of :func:`registries` (a copy made by a test is not)
     """
 
     def __init__(
@@ -79,7 +75,6 @@ class Registry(Generic[T]):
         *,
         ordered: bool = False,
         descriptions: Mapping[str, str] | None = None,
-        index: bool = True,
     ) -> None:
         self.role = role
         self.key = key
@@ -89,8 +84,6 @@ class Registry(Generic[T]):
         self._sources: dict[str, str] = {}
         for name, entry in (entries or {}).items():
             self.register(name, entry, (descriptions or {}).get(name, ""))
-        if index:
-            _INDEX[role] = self  # type: ignore[assignment]
 
     def register(self, name: str, entry: T | str, description: str = "") -> None:
         """Make ``entry`` (an implementation, or its ``"module:attribute"``) available as
@@ -137,7 +130,7 @@ class Registry(Generic[T]):
 
     def copy(self) -> Registry[T]:
         """A registry with the same entries (a test registers into it and puts it back)."""
-        out: Registry[T] = Registry(self.role, self.key, ordered=self.ordered, index=False)
+        out: Registry[T] = Registry(self.role, self.key, ordered=self.ordered)
         out._entries = dict(self._entries)
         out._descriptions = dict(self._descriptions)
         out._sources = dict(self._sources)
@@ -203,10 +196,3 @@ def _source_of(entry: object) -> str:
     module = getattr(entry, "__module__", None) or type(entry).__module__
     qual = getattr(entry, "__qualname__", None) or type(entry).__qualname__
     return f"{module}:{qual}"
-
-
-def registries() -> dict[str, Registry[object]]:
-    """Every registry made so far, by role, in the order they were made (a role's module must
-    have been imported for its registry to be here: :mod:`morphomove.catalog` imports them
-    all, lightly)."""
-    return dict(_INDEX)
