@@ -78,7 +78,7 @@ def register_plant(
     ``declares``: what the kind is before it is built (physics, flight, servos, real time,
     renders; :func:`plant_declares`); ``None`` keeps an earlier declaration, else none.
     """
-    _REGISTRY.register(kind, factory, description or _REGISTRY.describe(kind))
+    _REGISTRY.register(kind, factory, description)  # empty keeps the earlier line
     _CAUSES[kind] = tuple(causes)
     if declares is not None:
         _DECLARES[kind] = replace(declares, name=kind)
