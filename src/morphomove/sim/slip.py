@@ -57,6 +57,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from morphomove.registry import unknown_name_message
 from morphomove.sim import hardware as hw
 from morphomove.sim.servo import ServoModel
 
@@ -162,9 +163,7 @@ class SlipModel:
             Unknown ``cause`` or ``level``.
         """
         if cause not in SLIP_CAUSES:
-            raise ValueError(
-                f"unknown slip cause {cause!r}; choose one of {', '.join(SLIP_CAUSES)}"
-            )
+            raise ValueError(unknown_name_message("slip cause", cause, SLIP_CAUSES))
         field = SLIP_CAUSES[cause]
         return replace(cls.none(), **{field: getattr(cls.level(level, servo), field)})
 
@@ -184,9 +183,7 @@ class SlipModel:
             return cls.default(servo)
         if name == "rough":
             return cls.rough(servo)
-        raise ValueError(
-            f"unknown disturbance level {name!r}; choose one of {', '.join(hw.LEVELS)}"
-        )
+        raise ValueError(unknown_name_message("disturbance level", name, hw.LEVELS))
 
 
 SLIP_CAUSES: dict[str, str] = {

@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.registry import unknown_name_message
 from morphomove.sim import hardware as hw
 from morphomove.sim.servo import ServoModel
 from morphomove.sim.wind import WindParams
@@ -138,9 +139,7 @@ class Imperfections:
         if name == "rough":
             worn = 2.0 * servo.backlash_rad
             return with_servo(_WORST, servo.sagged(), servo.position_p_gain_tuned, worn)
-        raise ValueError(
-            f"unknown imperfection level {name!r}; choose one of {', '.join(hw.LEVELS)}"
-        )
+        raise ValueError(unknown_name_message("imperfection level", name, hw.LEVELS))
 
     @classmethod
     def ideal(cls, servo: ServoModel = hw.XM540_W270) -> Imperfections:
@@ -181,9 +180,7 @@ class Imperfections:
             Unknown ``cause`` or ``level``.
         """
         if cause not in CAUSE_FIELDS:
-            raise ValueError(
-                f"unknown imperfection cause {cause!r}; choose one of {', '.join(CAUSES)}"
-            )
+            raise ValueError(unknown_name_message("imperfection cause", cause, CAUSES))
         preset = cls.level(level, servo)
         return replace(cls.ideal(servo), **{f: getattr(preset, f) for f in CAUSE_FIELDS[cause]})
 
