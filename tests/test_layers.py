@@ -42,6 +42,8 @@ LAYERS = [
     {"mission"},
     {"record"},
     {"batch"},
+    {"ros2"},
+    {"gym"},
     {"viz"},
     {"cli", "__main__"},
 ]

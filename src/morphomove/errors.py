@@ -73,6 +73,47 @@ class InvalidPlanError(MorphoMoveError):
     """
 
 
+class MissingExtraError(MorphoMoveError):
+    """An optional dependency (a ``morphomove[EXTRA]`` extra) is not installed. CLI exit code 2.
+
+    The message names what needs it and the pip command that installs it.
+
+    Parameters
+    ----------
+    what:
+        What needs the extra (``"morphomove ros2"``, ``"--record"``).
+    extra:
+        The extra's name (``"ros2"``).
+    """
+
+    exit_code = 2
+
+    def __init__(self, what: str, extra: str) -> None:
+        self.extra = extra
+        super().__init__(
+            f"{what} needs the {extra!r} extra, which is not installed: "
+            f"pip install 'morphomove[{extra}]'"
+        )
+
+
+class RobotUnavailableError(MorphoMoveError):
+    """The robot did not answer: a topic it needs is absent or stale. CLI exit code 5.
+
+    Parameters
+    ----------
+    message:
+        What was waited for and for how long.
+    topics:
+        The topics that were missing or stale, by name.
+    """
+
+    exit_code = 5
+
+    def __init__(self, message: str, topics: tuple[str, ...] = ()) -> None:
+        self.topics = topics
+        super().__init__(message)
+
+
 class OutputError(MorphoMoveError):
     """An output file could not be written (disk full, device error...). Exit code 1.
 

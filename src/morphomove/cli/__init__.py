@@ -6,7 +6,8 @@ package exposing ``register(subparsers)``, which adds its parser and sets ``func
 ``morphomove scenarios`` stay fast.
 
 Exit codes: 0 success; 2 invalid input; 3 no path even by flying; 4 mission did not reach the
-goal; 1 any other failure. They come from :attr:`MorphoMoveError.exit_code`. SIGINT (Ctrl-C)
+goal; 5 the robot did not answer (``morphomove ros2``: a needed topic absent or stale); 1 any
+other failure. They come from :attr:`MorphoMoveError.exit_code`. SIGINT (Ctrl-C)
 and SIGTERM end a command cleanly (no temporary file or half-written output is left) with a
 one-line message and exit code 130 or 143 (128 + the signal's number, as a shell reports them).
 """
@@ -101,6 +102,7 @@ COMMAND_MODULES = (
     "sweep",
     "view",
     "export_model",
+    "ros2",
 )
 """Sub-command modules, in help order. A module that does not exist yet is skipped."""
 
