@@ -25,11 +25,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
-
-import numpy as np
 
 FRACTIONS = (*(round(0.5 + 0.05 * k, 2) for k in range(11)), 0.66, 0.67, 0.68, 0.69)
 """The stride fractions of a_max tried."""
@@ -41,25 +38,15 @@ MAX_TILT_DEG = 10.0
 
 def max_tilt_deg(servo_name: str, fraction: float, seed: int, sideways: bool = True) -> float:
     """The largest body tilt [deg] over two cycles of ``fraction`` a_max sub-steps (``inf``: a
-    fall)."""
+    fall; :func:`morphomove.sim.twin.stride.stride_run`)."""
     from morphomove import roles
-    from morphomove.control.commands import WalkCommand
     from morphomove.robot import DEFAULT_PARAMS
-    from morphomove.sim.plant import PlantFailure
     from morphomove.sim.twin.plant import TwinPlant
+    from morphomove.sim.twin.stride import stride_run
 
     servo = roles.SERVOS.get(servo_name, "servo")
-    a = fraction * DEFAULT_PARAMS.a_max_m
     plant = TwinPlant(DEFAULT_PARAMS, seed=seed, disturbance="default", servo=servo)
-    plant.reset(np.array([1.0, 2.0, 0.0]))
-    tilt = [0.0]
-    plant.set_frame_hook(lambda m, d: tilt.__setitem__(0, max(tilt[0], plant.tilt_rad())))
-    try:
-        for k in range(2):
-            plant.walk(WalkCommand(np.array([a, -a if sideways else a]), 0, final=k == 1))
-    except PlantFailure:
-        return math.inf
-    return math.degrees(tilt[0])
+    return stride_run(plant, fraction * DEFAULT_PARAMS.a_max_m, sideways=sideways).tilt_deg
 
 
 def _one(job: tuple[str, float, int]) -> tuple[float, int, float]:

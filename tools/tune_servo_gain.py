@@ -166,24 +166,14 @@ def save_runs(path: Path, runs: dict[str, Run]) -> None:
 
 def _stride_run(plant: Any, gain: int, seed: int) -> Run:
     """Two gait cycles of (+f, -f) a_max sub-steps from standing on ``plant``
-    (:data:`NOMINAL_STRIDE_FRACTION`), as ``tools/stride_limit.py`` walks them."""
-    from morphomove.control.commands import WalkCommand
+    (:data:`NOMINAL_STRIDE_FRACTION`; :func:`morphomove.sim.twin.stride.stride_run`, as
+    ``tools/stride_limit.py`` walks them)."""
     from morphomove.robot import DEFAULT_PARAMS
-    from morphomove.sim.plant import PlantFailure
+    from morphomove.sim.twin.stride import stride_run
 
-    a = NOMINAL_STRIDE_FRACTION * DEFAULT_PARAMS.a_max_m
-    plant.reset(np.array([1.0, 2.0, 0.0]))
-    tilt = [0.0]
-    plant.set_frame_hook(lambda m, d: tilt.__setitem__(0, max(tilt[0], plant.tilt_rad())))
-    fell = False
-    try:
-        for k in range(2):
-            plant.walk(WalkCommand(np.array([a, -a]), 0, final=k == 1))
-    except PlantFailure:
-        fell = True
-    deg = math.degrees(tilt[0])
-    fell = fell or deg > FALL_TILT_DEG
-    return Run(gain, seed, "stride", deg, fell, math.nan, math.nan)
+    run = stride_run(plant, NOMINAL_STRIDE_FRACTION * DEFAULT_PARAMS.a_max_m)
+    deg = math.degrees(run.tilt_rad)
+    return Run(gain, seed, "stride", deg, run.fell or deg > FALL_TILT_DEG, math.nan, math.nan)
 
 
 def upright(run: Run) -> bool:

@@ -26,6 +26,7 @@ from morphomove.sim.twin.imperfections import (
 from morphomove.sim.twin.model import build_mjcf, build_model
 from morphomove.sim.twin.physics import TwinConfig
 from morphomove.sim.twin.plant import TwinPlant
+from morphomove.sim.twin.stride import stride_run
 
 TICK = 0.004
 
@@ -383,12 +384,9 @@ def test_gusts_push_the_base_only_when_on():
 def _stride_tilt_rad(seed: int, stride_m: float, servo) -> float:
     """The largest body tilt over two gait cycles of ``stride_m`` sub-steps on ``servo``."""
     plant = TwinPlant(DEFAULT_PARAMS, seed=seed, disturbance="default", servo=servo)
-    plant.reset(np.array([1.0, 2.0, 0.0]))
-    tilt = [0.0]
-    plant.set_frame_hook(lambda m, d: tilt.__setitem__(0, max(tilt[0], plant.tilt_rad())))
-    for k in range(2):
-        plant.walk(WalkCommand(np.array([stride_m, -stride_m]), 0, final=k == 1))
-    return tilt[0]
+    run = stride_run(plant, stride_m)
+    assert not run.fell
+    return run.tilt_rad
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
