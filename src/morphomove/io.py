@@ -91,8 +91,12 @@ def output_path_problem(
     if not os.fspath(path):
         return "the path is empty"
     if suffixes is not None and Path(path).suffix.lower() not in suffixes:
-        shown = Path(path).suffix or "no file ending"
-        return f"{shown!s} is not a known format; use one of {', '.join(suffixes)}"
+        known = ", ".join(suffixes)
+        if os.path.isdir(path):
+            return f"it is a folder; name a file in it ending in one of {known}"
+        if not Path(path).suffix:
+            return f"it has no file ending; use one of {known}"
+        return f"{Path(path).suffix} is not a known format; use one of {known}"
     try:
         os.stat(path)
     except OSError as exc:

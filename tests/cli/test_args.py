@@ -138,11 +138,11 @@ LONG_NAME = "a" * 245 + ".json"
 @pytest.mark.parametrize(
     ("argv", "option", "says"),
     [
-        (["plan", "{sc}", "--plot", "plan"], "--plot", "no file ending is not a known format"),
+        (["plan", "{sc}", "--plot", "plan"], "--plot", "it has no file ending"),
         (["plan", "{sc}", "--plot", "x.xyz"], "--plot", ".xyz is not a known format"),
         (["plan", "{sc}", "--plot", "/nonexistent/dir/x.png"], "--plot", "does not exist"),
         (["gait", "--plot", "noext"], "--plot", "use one of .png"),
-        (["mission", "--sim", "kinematic", "--plot", "mplot"], "--plot", "not a known format"),
+        (["mission", "--sim", "kinematic", "--plot", "mplot"], "--plot", "no file ending"),
         (["mission", "--video", "v.mkv"], "--video", "use one of .mp4"),
         (["plan", "{sc}", "--json", LONG_NAME], "--json", "250 bytes long"),
         (["mission", "--sim", "kinematic", "--json", "loop.json"], "--json", "link loop"),

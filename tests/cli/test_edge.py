@@ -55,6 +55,16 @@ def test_bounded_message_cuts_quoted_values_and_the_whole():
     assert short.startswith('got "' + "z" * 50 + '..."') and len(short) == MESSAGE_LIMIT_CHARS
 
 
+def test_bounded_message_leaves_apostrophes_alone():
+    """A quoted value ending in a bracket, then an apostrophe 60 characters on: the text
+    between them was cut as if quoted, mid-sentence."""
+    text = (
+        "got '(0.5, 1)', which the solver refuses for this twin's contacts, as it says here in "
+        "full (MuJoCo's useful range is 1 to about 100)"
+    )
+    assert bounded_message(text) == text
+
+
 def test_the_horizon_option_keeps_the_scenarios_range():
     assert horizon_int("50") == 50
     with pytest.raises(argparse.ArgumentTypeError, match="between 2 and 50 sub-steps"):

@@ -15,6 +15,7 @@ one-line message and exit code 130 or 143 (128 + the signal's number, as a shell
 from __future__ import annotations
 
 import argparse
+import atexit
 import gc
 import importlib
 import io
@@ -167,10 +168,12 @@ EXIT_SIGTERM = 128 + signal.SIGTERM
 MESSAGE_LIMIT_CHARS = 900
 """Longest error message the command line prints (a few lines a person reads)."""
 
-_LONG_QUOTED = re.compile(r"(?<![\w'\"])(?:'[^'\n]{60,}'|\"[^\"\n]{60,}\")")
-"""A quoted value of 60 characters or more; its opening quote follows no letter or quote, so
-the text between two short quoted names (``'rrt': known are ...; did you mean 'rrt-connect'``)
-is not taken for one."""
+_LONG_QUOTED = re.compile(r"(?<![\w'\"])(?:'(?=\S)[^'\n]{60,}'|\"(?=\S)[^\"\n]{60,}\")(?![\w'\"])")
+"""A quoted value of 60 characters or more. Its opening quote follows no letter or quote and
+comes before a non-space; its closing quote comes before no letter or quote: so neither the
+text between two short quoted names (``'rrt': known are ...; did you mean 'rrt-connect'``)
+nor a span that ends at an apostrophe (``got '(0.5, 1)' ... (MuJoCo's range ...)``) is taken
+for one."""
 
 
 def bounded_message(text: str) -> str:
@@ -233,7 +236,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = _run(args)
     if argv is None:
         _quick_exit()
+        if not args.debug:
+            _quiet_binding_leak_report()
     return code
+
+
+def _quiet_binding_leak_report() -> None:
+    """When OMPL was loaded, the console script's standard error is closed once the exit
+    handlers start (every output is written and flushed by then): OMPL's nanobind bindings keep
+    a few instances of their own alive to the end (default values of their functions) and
+    report them, with every type they hold, as ~26 lines of ``nanobind: leaked ...`` during the
+    interpreter's finalization, which read as a crash. ``--debug`` keeps them."""
+    if "ompl._ompl" not in sys.modules:
+        return
+
+    def close_stderr() -> None:
+        sys.stderr.flush()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+
+    atexit.register(close_stderr)
 
 
 def _quick_exit() -> None:

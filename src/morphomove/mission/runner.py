@@ -108,8 +108,7 @@ def run_mission(
     roles = prepare_mission(scenario, opts, hooks.on_plant, say)
     try:
         planned, first = _plan(scenario, roles, say)
-    except NoPathError as exc:
-        say(f"no path: {exc}")
+    except NoPathError as exc:  # the result says it (the CLI prints it once, as its error)
         return no_route_result(_config(scenario, roles, opts, t_wall), str(exc))
     if hooks.on_plan is not None:
         hooks.on_plan(first)
