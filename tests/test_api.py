@@ -54,3 +54,33 @@ def test_the_registry_helpers_are_public_and_light():
     assert isinstance(declared, morphomove.PlantCapabilities)
     assert declared.physics and declared.flight
     assert not morphomove.plant_declares("kinematic").physics
+
+
+def test_the_api_names_a_bad_argument():
+    """``load_scenario(None)`` and ``plan(None)`` raised a bare TypeError / AttributeError."""
+    from morphomove.errors import ArgumentError
+
+    with pytest.raises(ArgumentError, match="source: load_scenario needs a file path"):
+        morphomove.load_scenario(None)  # type: ignore[arg-type]
+    with pytest.raises(ArgumentError, match="scenario: plan needs a Scenario"):
+        morphomove.plan(None)  # type: ignore[arg-type]
+
+
+def test_registering_over_a_built_in_needs_replace():
+    """``register_walk_controller("mpc", ...)`` silently replaced the paper's MPC."""
+    from morphomove import roles
+    from morphomove.control.base import register_walk_controller
+    from morphomove.errors import ArgumentError
+    from morphomove.planning.base import register_planner
+
+    before = roles.WALK_CONTROLLERS.copy()
+    with pytest.raises(ArgumentError, match="'mpc' is a built-in walk controller"):
+        register_walk_controller("mpc", lambda *a, **k: None)
+    with pytest.raises(ArgumentError, match="name: a planner needs a non-empty name"):
+        register_planner("", None)  # type: ignore[arg-type]
+    with pytest.raises(ArgumentError, match="entry is None"):
+        register_planner("mine", None)  # type: ignore[arg-type]
+    assert roles.WALK_CONTROLLERS.names() == before.names()
+    with roles.WALK_CONTROLLERS.registered("mpc", "morphomove.control.open_loop:x"):
+        assert roles.WALK_CONTROLLERS.describe("mpc")  # a test may stand in for a built-in
+    assert roles.WALK_CONTROLLERS.entries() == before.entries()

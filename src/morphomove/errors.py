@@ -32,6 +32,12 @@ class ScenarioError(MorphoMoveError, ValueError):
         super().__init__(f"{key}: {message}" if key else message)
 
 
+class ArgumentError(ScenarioError):
+    """A bad argument to a Python API function (``paper_table(seeds=0)``,
+    ``register_planner("", None)``). CLI exit code 2. ``key`` is the argument's name; it is
+    also a ``ValueError``, as before."""
+
+
 class ParameterError(ScenarioError):
     """Impossible robot or controller parameters (e.g. H >= l_F + l_T). CLI exit code 2."""
 

@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
-from morphomove.errors import ScenarioError
+from morphomove.errors import ArgumentError, ScenarioError
 
 T = TypeVar("T")
 
@@ -84,20 +84,34 @@ class Registry(Generic[T]):
         self._sources: dict[str, str] = {}
         for name, entry in (entries or {}).items():
             self.register(name, entry, (descriptions or {}).get(name, ""))
+        self.builtins: frozenset[str] = frozenset(self._entries)
+        """The names the registry was made with: :meth:`register` replaces one only when asked."""
 
-    def register(self, name: str, entry: T | str, description: str = "") -> None:
+    def register(
+        self, name: str, entry: T | str, description: str = "", *, replace: bool = False
+    ) -> None:
         """Make ``entry`` (an implementation, or its ``"module:attribute"``) available as
-        ``name``, described by one line; a later registration replaces one.
+        ``name``, described by one line. A name registered before is replaced, except a
+        built-in (:attr:`builtins`), which only ``replace=True`` replaces.
 
         Raises
         ------
-        ValueError
-            An empty name, or a lazy entry that is not ``"module:attribute"``.
+        ArgumentError
+            (a ``ValueError``) An empty name, no entry, a lazy entry that is not
+            ``"module:attribute"``, or a built-in's name without ``replace=True``.
         """
         if not isinstance(name, str) or not name.strip():
-            raise ValueError(f"a {self.role} needs a non-empty name, got {name!r}")
+            raise ArgumentError(f"a {self.role} needs a non-empty name, got {name!r}", "name")
+        if entry is None:
+            raise ArgumentError(f"{self.role} {name!r}: the entry is None", "entry")
         if isinstance(entry, str) and ":" not in entry:
-            raise ValueError(f"a lazy {self.role} is 'module:attribute', got {entry!r}")
+            raise ArgumentError(f"a lazy {self.role} is 'module:attribute', got {entry!r}", "entry")
+        if name in getattr(self, "builtins", ()) and not replace:
+            raise ArgumentError(
+                f"{name!r} is a built-in {self.role}; pass replace=True to replace it, or "
+                "register under another name",
+                "name",
+            )
         self._entries[name] = entry
         # an entry registered again without a description keeps the one it had
         self._descriptions[name] = " ".join(description.split()) or self._descriptions.get(name, "")
@@ -120,7 +134,7 @@ class Registry(Generic[T]):
             if name in self._entries
             else None
         )
-        self.register(name, entry, description)
+        self.register(name, entry, description, replace=True)
         try:
             yield
         finally:
@@ -134,6 +148,7 @@ class Registry(Generic[T]):
         out._entries = dict(self._entries)
         out._descriptions = dict(self._descriptions)
         out._sources = dict(self._sources)
+        out.builtins = self.builtins
         return out
 
     def names(self) -> list[str]:

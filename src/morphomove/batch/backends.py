@@ -262,10 +262,10 @@ BackendFactory = Callable[[int, "str | None"], Backend]
 _BACKENDS: Registry[BackendFactory] = roles.BACKENDS
 
 
-def register_backend(name: str, factory: BackendFactory | str) -> None:
+def register_backend(name: str, factory: BackendFactory | str, *, replace: bool = False) -> None:
     """Make ``factory(jobs, address)``, or its ``"module:attribute"`` (imported on first use),
     available as backend ``name`` (``--backend NAME``)."""
-    _BACKENDS.register(name, factory)
+    _BACKENDS.register(name, factory, replace=replace)
 
 
 def backend_names() -> list[str]:

@@ -151,18 +151,18 @@ _DESCRIPTIONS = {
     "compare": "one scenario planned with every objective (or the flight comparison)",
 }
 for _name, _entry in BUILTIN_KINDS.items():
-    _KINDS.register(_name, _entry, _DESCRIPTIONS.get(_name, ""))
+    _KINDS.register(_name, _entry, _DESCRIPTIONS.get(_name, ""), replace=True)
 
 
 def register_trial_kind(
-    kind: str, entry: TrialKind | TrialRunner | str, description: str = ""
+    kind: str, entry: TrialKind | TrialRunner | str, description: str = "", *, replace: bool = False
 ) -> None:
     """Make trial kind ``kind`` available: a :class:`TrialKind`, its ``"module:attribute"``
     (imported when first used), or a bare runner function (a :class:`SimpleKind`)."""
     if callable(entry) and not hasattr(entry, "runner"):
-        _KINDS.register(kind, SimpleKind(kind, entry), description)
+        _KINDS.register(kind, SimpleKind(kind, entry), description, replace=replace)
     else:
-        _KINDS.register(kind, entry, description)
+        _KINDS.register(kind, entry, description, replace=replace)
 
 
 def trial_kinds() -> list[str]:
@@ -181,7 +181,7 @@ def kind_of(kind: str) -> TrialKind:
     found = _KINDS.get(kind)
     if callable(found) and not hasattr(found, "runner"):  # registered as a bare runner
         found = SimpleKind(kind, found)
-        _KINDS.register(kind, found)
+        _KINDS.register(kind, found, replace=True)
     kind_obj: TrialKind = found
     return kind_obj
 

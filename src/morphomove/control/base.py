@@ -240,16 +240,20 @@ _WALK: Registry[WalkControllerFactory] = roles.WALK_CONTROLLERS
 _FLIGHT: Registry[FlightControllerFactory] = roles.FLIGHT_CONTROLLERS
 
 
-def register_walk_controller(name: str, factory: WalkControllerFactory | str) -> None:
+def register_walk_controller(
+    name: str, factory: WalkControllerFactory | str, *, replace: bool = False
+) -> None:
     """Make walk controller ``name`` available: ``factory(params, mpc_config)``, or its
     ``"module:attribute"`` (imported on first use); a later registration replaces one."""
-    _WALK.register(name, factory)
+    _WALK.register(name, factory, replace=replace)
 
 
-def register_flight_controller(name: str, factory: FlightControllerFactory | str) -> None:
+def register_flight_controller(
+    name: str, factory: FlightControllerFactory | str, *, replace: bool = False
+) -> None:
     """Make flight controller ``name`` available: ``factory(vehicle, rotors)``, or its
     ``"module:attribute"`` (imported on first use); a later registration replaces one."""
-    _FLIGHT.register(name, factory)
+    _FLIGHT.register(name, factory, replace=replace)
 
 
 def walk_controller_names() -> list[str]:

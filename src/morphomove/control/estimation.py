@@ -131,10 +131,12 @@ EstimatorFactory = Callable[[float], Estimator]
 _ESTIMATORS: Registry[EstimatorFactory] = roles.ESTIMATORS
 
 
-def register_estimator(name: str, factory: EstimatorFactory | str) -> None:
+def register_estimator(
+    name: str, factory: EstimatorFactory | str, *, replace: bool = False
+) -> None:
     """Make estimator ``name`` available: ``factory(gravity_m_s2)``, or its
     ``"module:attribute"`` (imported on first use); a later registration replaces one."""
-    _ESTIMATORS.register(name, factory)
+    _ESTIMATORS.register(name, factory, replace=replace)
 
 
 def estimator_names() -> list[str]:
@@ -163,9 +165,11 @@ _ESTIMATORS.register(
     "passthrough",
     passthrough_estimator,
     "the latest pose measurement as it is (for the ideal sensor's truth)",
+    replace=True,
 )
 _ESTIMATORS.register(
     "kalman",
     kalman_estimator,
     "Kalman filter on position and velocity, error-state filter on the attitude",
+    replace=True,
 )

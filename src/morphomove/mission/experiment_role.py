@@ -160,10 +160,12 @@ def check_flight_plant(sim: str, key: str = "sim") -> None:
         )
 
 
-def register_experiment(name: str, experiment: Experiment | str, description: str = "") -> None:
+def register_experiment(
+    name: str, experiment: Experiment | str, description: str = "", *, replace: bool = False
+) -> None:
     """Make ``experiment`` (or its ``"module:attribute"``, imported on first use) available as
     ``morphomove experiment NAME``."""
-    _EXPERIMENTS.register(name, experiment, description)
+    _EXPERIMENTS.register(name, experiment, description, replace=replace)
 
 
 def experiment_names() -> list[str]:

@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove import roles
-from morphomove.errors import ScenarioError
+from morphomove.errors import ArgumentError, ScenarioError
 from morphomove.planning.costs import plan_extras
 from morphomove.planning.flight.space import require_ompl
 from morphomove.planning.plan import Plan
@@ -140,9 +140,9 @@ class Planner(abc.ABC):
 _REGISTRY: Registry[Planner] = roles.PLANNERS
 
 
-def register_planner(name: str, planner: Planner) -> None:
+def register_planner(name: str, planner: Planner, *, replace: bool = False) -> None:
     """Register (or replace) the planner for ``planner.objective`` = ``name``."""
-    _REGISTRY.register(name, planner)
+    _REGISTRY.register(name, planner, replace=replace)
 
 
 def planner_names() -> list[str]:
@@ -183,7 +183,14 @@ def plan(scenario: Scenario, objective: str | None = None) -> Plan:
         On key ``planner.objective`` when no planner is registered for the objective.
     NoPathError
         When the planner finds no route.
+    ArgumentError
+        ``scenario`` is not a :class:`~morphomove.world.scenario.Scenario` (a ``ScenarioError``).
     """
+    if not isinstance(scenario, Scenario):
+        raise ArgumentError(
+            f"plan needs a Scenario (morphomove.load_scenario), got {type(scenario).__name__}",
+            "scenario",
+        )
     name = scenario.spec.planner.objective if objective is None else objective
     problem = PlanningProblem.from_scenario(scenario)
     planner = get_planner(name)

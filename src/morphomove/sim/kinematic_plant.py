@@ -67,4 +67,5 @@ register_plant(
     make_kinematic_plant,
     tuple(SLIP_CAUSES),
     declares=PlantCapabilities("kinematic"),
+    replace=True,  # the built-in's lazy entry, now the factory itself
 )

@@ -12,9 +12,9 @@ sub-step duration ``params.walk_substep_time_s``.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -68,8 +68,10 @@ def register_plant(
     *,
     declares: PlantCapabilities | None = None,
     description: str = "",
+    replace: bool = False,
 ) -> None:
-    """Make ``kind`` available to :func:`make_plant` (a later registration replaces one):
+    """Make ``kind`` available to :func:`make_plant` (a later registration replaces one, a
+    built-in only with ``replace=True``):
     ``factory``, or its ``"module:attribute"`` (imported on first use; the module may register
     the plant's causes itself, as ``twin`` does).
 
@@ -78,10 +80,10 @@ def register_plant(
     ``declares``: what the kind is before it is built (physics, flight, servos, real time,
     renders; :func:`plant_declares`); ``None`` keeps an earlier declaration, else none.
     """
-    _REGISTRY.register(kind, factory, description)  # empty keeps the earlier line
+    _REGISTRY.register(kind, factory, description, replace=replace)  # "" keeps the line
     _CAUSES[kind] = tuple(causes)
     if declares is not None:
-        _DECLARES[kind] = replace(declares, name=kind)
+        _DECLARES[kind] = dataclasses.replace(declares, name=kind)
     else:
         _DECLARES.setdefault(kind, PlantCapabilities(kind))
 
@@ -112,7 +114,7 @@ def registered_plant(
         if had
         else None
     )
-    register_plant(kind, factory, causes, declares=declares, description=description)
+    register_plant(kind, factory, causes, declares=declares, description=description, replace=True)
     try:
         yield
     finally:
@@ -120,7 +122,7 @@ def registered_plant(
         if before is not None:
             entry, text, old_causes, old_declares = before
             assert entry is not None
-            _REGISTRY.register(kind, entry, text)
+            _REGISTRY.register(kind, entry, text, replace=True)
             if old_causes is not None:
                 _CAUSES[kind] = old_causes
             if old_declares is not None:

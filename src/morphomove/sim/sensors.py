@@ -267,10 +267,10 @@ DEFAULT_SENSOR = "mocap"
 """The sensor of a plant built by name (``simulator.sensor``'s default)."""
 
 
-def register_sensor(name: str, factory: SensorFactory | str) -> None:
+def register_sensor(name: str, factory: SensorFactory | str, *, replace: bool = False) -> None:
     """Make sensor ``name`` available: ``factory()``, or its ``"module:attribute"`` (imported
     on first use); a later registration replaces one."""
-    _SENSORS.register(name, factory)
+    _SENSORS.register(name, factory, replace=replace)
 
 
 def sensor_names() -> list[str]:
@@ -365,10 +365,18 @@ class Sensing:
         return self.estimator.flight_state()
 
 
-_SENSORS.register("ideal", IdealSensor, "the true state every tick, no noise, no latency")
 _SENSORS.register(
-    "mocap", MocapSensor, "motion-capture poses with latency plus the flight computer's IMU"
+    "ideal", IdealSensor, "the true state every tick, no noise, no latency", replace=True
 )
 _SENSORS.register(
-    "onboard", OnboardSensor, "the IMU plus leg odometry from the joint encoders, no absolute pose"
+    "mocap",
+    MocapSensor,
+    "motion-capture poses with latency plus the flight computer's IMU",
+    replace=True,
+)
+_SENSORS.register(
+    "onboard",
+    OnboardSensor,
+    "the IMU plus leg odometry from the joint encoders, no absolute pose",
+    replace=True,
 )

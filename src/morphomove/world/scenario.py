@@ -23,6 +23,7 @@ into one message of bounded length, however large or deeply aliased the input).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import cached_property
 from importlib import resources
@@ -33,7 +34,7 @@ import yaml
 from pydantic import ValidationError
 
 from morphomove import roles
-from morphomove.errors import GridTooLargeError, ParameterError, ScenarioError
+from morphomove.errors import ArgumentError, GridTooLargeError, ParameterError, ScenarioError
 from morphomove.registry import unknown_name_message
 from morphomove.robot import MorphoGearParams
 from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
@@ -364,7 +365,15 @@ def load_scenario(source: str | Path) -> Scenario:
     ------
     ScenarioError
         Naming the key and its line in the file (:func:`parse_scenario`).
+    ArgumentError
+        ``source`` is neither a path nor a name (a ``ScenarioError`` too).
     """
+    if not isinstance(source, str | os.PathLike):
+        raise ArgumentError(
+            f"load_scenario needs a file path or a built-in scenario's name, got "
+            f"{type(source).__name__}",
+            "source",
+        )
     text, origin = _read_source(source)
     with collector_paused():
         data, lines = read_yaml(text, origin)

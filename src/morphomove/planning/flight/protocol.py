@@ -148,10 +148,12 @@ class FlightSettings:
         return self.flight_planner().iterations(self.time_s)
 
 
-def register_flight_planner(name: str, planner: FlightPlanner | str, description: str = "") -> None:
+def register_flight_planner(
+    name: str, planner: FlightPlanner | str, description: str = "", *, replace: bool = False
+) -> None:
     """Make ``planner`` (a :class:`FlightPlanner`, or its ``"module:attribute"``) the flight
     planner ``planner.flight: NAME`` (``--flight NAME``), described by one line."""
-    roles.FLIGHT_PLANNERS.register(name, planner, description)
+    roles.FLIGHT_PLANNERS.register(name, planner, description, replace=replace)
 
 
 def flight_planner_names() -> list[str]:

@@ -99,4 +99,4 @@ def make_twin_plant(
     return plant
 
 
-register_plant("twin", make_twin_plant, CAUSES)
+register_plant("twin", make_twin_plant, CAUSES, replace=True)  # the built-in, now loaded
