@@ -42,6 +42,23 @@ def test_every_schema_problem_is_listed_with_its_line_and_a_suggestion(tmp_path)
     assert err.exit_code == 2
 
 
+def test_an_unknown_key_does_not_hide_the_checks_of_the_rest(tmp_path):
+    """The unknown-key pass and the checks that need a valid file both run: a goal outside
+    the world and a start in a wall were reported only on the run after the key was fixed."""
+    text = GOOD.replace("inflation_m: 0.0", "inflaton_m: 0.0")
+    text = text.replace("goal: [3.5, 1.0, 0.0]", "goal: [9.5, 1.0, 0.0]")
+    lines = str(_error(tmp_path, text)).splitlines()
+    assert lines[0].startswith("planner.inflaton_m: unknown key")
+    assert any(
+        ln.startswith("  goal: goal (9.5, 1, 0) is outside the world bounds") for ln in lines
+    )
+    # a valid file with the same two ends reports both ends at once
+    both = GOOD.replace("goal: [3.5, 1.0, 0.0]", "goal: [9.5, 1.0, 0.0]")
+    both = both.replace("start: [0.5, 1.0, 0.0]", "start: [0.5, 9.0, 0.0]")
+    lines = str(_error(tmp_path, both)).splitlines()
+    assert [ln.split(":")[0].strip() for ln in lines] == ["start", "goal"]
+
+
 def test_a_misspelt_required_key_is_one_problem(tmp_path):
     err = _error(tmp_path, GOOD.replace("resolution_m:", "resolutoin_m:"))
     # not also "world.resolution_m: required key is missing": the suggestion says it

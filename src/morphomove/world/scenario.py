@@ -23,6 +23,7 @@ into one message of bounded length, however large or deeply aliased the input).
 
 from __future__ import annotations
 
+import copy
 import os
 from dataclasses import dataclass
 from functools import cached_property
@@ -41,6 +42,8 @@ from morphomove.world.grid import Box, VoxelGrid, build_grid, grid_shape
 from morphomove.world.overrides import Overrides, apply_overrides
 from morphomove.world.problems import (
     Lines,
+    Problem,
+    line_of,
     robot_problems,
     scenario_error,
     schema_problems,
@@ -49,7 +52,7 @@ from morphomove.world.problems import (
 )
 from morphomove.world.robots import RobotProfile
 from morphomove.world.safe_yaml import collector_paused, read_yaml
-from morphomove.world.scenario_checks import check_controller, check_endpoints
+from morphomove.world.scenario_checks import check_controller, endpoint_errors
 from morphomove.world.schema import (
     ControllerSpec,
     PlannerSpec,
@@ -321,17 +324,63 @@ def parse_scenario(data: Any, source: str = "<memory>", *, lines: Lines | None =
         spec = ScenarioSpec.model_validate(data)
     except ValidationError as exc:
         schema, unlisted = schema_problems(exc, lines)
-        raise scenario_error(schema + robot, unlisted + robot_unlisted) from None
+        semantic = _problems_beside_unknown_keys(data, exc, source, lines) if not robot else []
+        raise scenario_error(schema + robot + semantic, unlisted + robot_unlisted) from None
     if robot:
         raise scenario_error(robot, robot_unlisted, ParameterError)
+    scenario, problems = _checked(spec, source, lines)
+    if problems:
+        raise scenario_error(problems)
+    assert scenario is not None
+    return scenario
+
+
+def _checked(
+    spec: ScenarioSpec, source: str, lines: Lines | None
+) -> tuple[Scenario | None, list[Problem]]:
+    """The scenario of a valid ``spec`` and the problems of the checks that need one (robot
+    values, controller against robot, cell limit, start and goal: each end's first problem)."""
     try:
         params = _robot_params(spec)
         params = check_controller(spec, params)
         scenario = Scenario(spec=spec, params=params, source=source)
-        check_endpoints(scenario)
+        errors = endpoint_errors(scenario)
     except ScenarioError as exc:
         raise with_line(exc, lines) from None
-    return scenario
+    return scenario, [_problem(e, lines) for e in errors]
+
+
+def _problem(exc: ScenarioError, lines: Lines | None) -> Problem:
+    """``exc`` as a :class:`~morphomove.world.problems.Problem` at its key's line."""
+    key = exc.key or "<root>"
+    message = str(exc).removeprefix(f"{key}: ")
+    return Problem(key, message, line_of(lines, key.split(".")) if exc.key else None)
+
+
+def _problems_beside_unknown_keys(
+    data: dict[str, Any], exc: ValidationError, source: str, lines: Lines | None
+) -> list[Problem]:
+    """When the schema's only complaints are unknown keys, the problems the checks of a
+    valid file find in ``data`` without them (a goal outside the world stays hidden
+    otherwise until the next run); none when the rest does not validate either."""
+    errors = exc.errors(include_url=False, include_context=False)
+    if any(e["type"] != "extra_forbidden" for e in errors):
+        return []
+    stripped = copy.deepcopy(data)
+    for error in errors:
+        *parents, last = error["loc"]
+        node: Any = stripped
+        for part in parents:
+            node = node[part]
+        node.pop(last, None)
+    try:
+        spec = ScenarioSpec.model_validate(stripped)
+    except (ValidationError, LookupError, TypeError):
+        return []
+    try:
+        return _checked(spec, source, lines)[1]
+    except ScenarioError as problem:  # already with its line (with_line)
+        return [Problem(problem.key or "<root>", str(problem).removeprefix(f"{problem.key}: "))]
 
 
 def robot_profile(spec: ScenarioSpec) -> RobotProfile:

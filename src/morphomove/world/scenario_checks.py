@@ -95,9 +95,28 @@ def check_controller(spec: ScenarioSpec, params: MorphoGearParams) -> MorphoGear
 
 
 def check_endpoints(scenario: CheckedScenario) -> None:
+    """:func:`endpoint_errors`, raised: the first one alone, or all of them in one error
+    (one per line, ``KEY: problem``; its ``key`` the first one's).
+
+    Raises
+    ------
+    ScenarioError
+        The first problem; :class:`~morphomove.errors.GridTooLargeError` for the cell limit.
+    """
+    errors = endpoint_errors(scenario)
+    if len(errors) == 1:
+        raise errors[0]
+    if errors:
+        raise ScenarioError(
+            "\n  ".join(str(e) for e in errors).removeprefix(f"{errors[0].key}: "), errors[0].key
+        )
+
+
+def endpoint_errors(scenario: CheckedScenario) -> list[ScenarioError]:
     """The cell limit (of the 3D grid, or of the ground layer when that is all the scenario
-    plans on, :attr:`Scenario.needs_voxel_grid`), then start and goal: inside the world,
-    outside every inflated box (known or hidden), on a free cell."""
+    plans on, :attr:`Scenario.needs_voxel_grid`; raised at once, nothing else can be checked
+    then), then start and goal: inside the world, outside every inflated box (known or
+    hidden), on a free cell: the first problem of each end, start first."""
     w = scenario.spec.world
     if scenario.needs_voxel_grid:
         grid = scenario.grid  # also enforces the cell limit
@@ -116,31 +135,52 @@ def check_endpoints(scenario: CheckedScenario) -> None:
     ends = ("start", "goal")
     points = [getattr(scenario.spec, key) for key in ends]
     in_known = points_in_boxes(points, scenario.boxes, infl)  # (2, B), all boxes at once
+    errors: list[ScenarioError] = []
     for key, p, inside in zip(ends, points, in_known, strict=True):
-        shown = "(" + ", ".join(f"{v:g}" for v in p) + ")"
-        if not grid.contains(p):
-            raise ScenarioError(f"{key} {shown} is outside the world bounds {bounds}", key)
-        what = "obstacle" if infl == 0 else f"obstacle (inflated by {infl:g} m)"
-        if inside.any():
-            idx = int(np.argmax(inside))  # the first
-            raise ScenarioError(f"{key} {shown} lies inside {what} world.obstacles.{idx}", key)
-        cell = _cell_of(scenario, grid, p)
-        centre = grid.cell_to_world(cell)
-        # the hidden box joins the grid once sensed: the point itself, or its cell's centre
-        # (the occupancy rule), inside it would strand the robot in an obstacle
-        stranded = points_in_boxes([p, centre], scenario.hidden_boxes, infl).any(axis=0)
-        if stranded.any():
-            raise ScenarioError(
-                f"{key} {shown} lies inside hidden {what} (or its cell {cell} does); move "
-                f"the {key} or the hidden obstacle",
-                f"world.hidden_obstacles.{int(np.argmax(stranded))}",
-            )
-        if _cell_blocked(scenario, grid, cell, centre):
-            raise ScenarioError(
-                f"{key} {shown} falls in occupied cell {cell} (an obstacle covers that cell's "
-                "centre); move it clear of the obstacles",
-                key,
-            )
+        problem = _endpoint_problem(scenario, grid, key, p, inside, bounds)
+        if problem is not None:
+            errors.append(problem)
+    return errors
+
+
+def _endpoint_problem(
+    scenario: CheckedScenario,
+    grid: VoxelGrid,
+    key: str,
+    p: Sequence[float],
+    inside: NDArray[np.bool_],
+    bounds: str,
+) -> ScenarioError | None:
+    """The first problem of end point ``key`` at ``p`` (``inside``: which known boxes hold
+    it), or ``None``."""
+    infl = scenario.spec.planner.inflation_m
+    shown = "(" + ", ".join(f"{v:g}" for v in p) + ")"
+    if not grid.contains(p):
+        return ScenarioError(f"{key} {shown} is outside the world bounds {bounds}", key)
+    what = "obstacle" if infl == 0 else f"obstacle (inflated by {infl:g} m)"
+    if inside.any():
+        idx = int(np.argmax(inside))  # the first
+        return ScenarioError(f"{key} {shown} lies inside {what} world.obstacles.{idx}", key)
+    cell = _cell_of(scenario, grid, p)
+    centre = grid.cell_to_world(cell)
+    # the hidden box joins the grid once sensed: the point itself, or its cell's centre
+    # (the occupancy rule), inside it would strand the robot in an obstacle
+    stranded = points_in_boxes(np.array([p, centre], dtype=float), scenario.hidden_boxes, infl).any(
+        axis=0
+    )
+    if stranded.any():
+        return ScenarioError(
+            f"{key} {shown} lies inside hidden {what} (or its cell {cell} does); move "
+            f"the {key} or the hidden obstacle",
+            f"world.hidden_obstacles.{int(np.argmax(stranded))}",
+        )
+    if _cell_blocked(scenario, grid, cell, centre):
+        return ScenarioError(
+            f"{key} {shown} falls in occupied cell {cell} (an obstacle covers that cell's "
+            "centre); move it clear of the obstacles",
+            key,
+        )
+    return None
 
 
 def _cell_of(
