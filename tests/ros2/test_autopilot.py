@@ -209,3 +209,15 @@ def test_collision_ends_the_flight_without_raising() -> None:
     assert ap.phase == "crashed" and not ap.armed and not ap.owns_rotors
     assert ap.failure is not None and ap.failure["status"] == "collided"
     assert ap.status()["last_event"]["result"] == "failed"
+
+
+def test_velocity_given_on_the_ground_lapses_there() -> None:
+    ap = make()
+    ap.set_mode("GUIDED")
+    ap.arm(True)
+    assert ap.set_velocity((0.2, 0.0, 0.0), 0.0).result == "accepted"
+    for _ in range(100):
+        ap.plant.rest(0.01, "standing")
+        ap.supervise()
+    assert ap.control == "brake" and ap.stop_reason == "Velocity command timeout"
+    assert not ap.owns_rotors and ap.phase == "landed"

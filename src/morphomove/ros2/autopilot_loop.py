@@ -176,9 +176,10 @@ class AutopilotLoop:
 
     # ------------------------------------------------------------------ loop
     def step(self, now_s: float) -> None:
-        """Fly until the plant's clock reaches ``now_s`` [s] (at most 0.1 s at once): the
-        20 Hz setpoint tick when due, then one flight control tick at a time. Does nothing
-        unless :attr:`owns_rotors`; a plant failure ends the flight (:attr:`failure`)."""
+        """Fly until the plant's clock reaches ``now_s`` [s] (the simulated time; at most
+        0.1 s at once): the 20 Hz setpoint tick when due, then one flight control tick at a
+        time. Does nothing unless :attr:`owns_rotors`; a plant failure ends the flight
+        (:attr:`failure`)."""
         plant = self.plant
         tick = plant.flight_timing.control_tick_s
         end_s = min(now_s, plant.clock_s + _MAX_STEP_S)
@@ -190,6 +191,14 @@ class AutopilotLoop:
                 self._fly_tick(tick)
         except PlantFailure as exc:
             self._crash(exc)
+
+    def supervise(self) -> None:
+        """The node's 20 Hz checks while the rotors are off (:meth:`step` runs them in the
+        air): a velocity command given on the ground lapses there too."""
+        if self.owns_rotors or self.plant.clock_s < self._next_setpoint_s - 1e-9:
+            return
+        self._setpoint_tick()
+        self._next_setpoint_s = self.plant.clock_s + self.params.setpoint_period_s
 
     def _crash(self, exc: PlantFailure) -> None:
         self.failure = {"status": str(exc.status.value), "message": str(exc)}

@@ -121,7 +121,9 @@ class FlightNode:
     def publish_due(self, now_s: float) -> None:
         """Publish ``/state_info`` when :data:`STATE_PERIOD_S` of the caller's clock
         ``now_s`` [s] has passed since the last periodic one, or when an event (a take-off
-        confirmed, a flight ended) happened since the last one."""
+        confirmed, a flight ended) happened since the last one; first the node's 20 Hz checks
+        when the rotors are off (``Autopilot.supervise``)."""
+        self.autopilot.supervise()
         due = self._next_publish_s
         if due is None or now_s >= due - 1e-9:
             on_time = due is not None and now_s - due < STATE_PERIOD_S

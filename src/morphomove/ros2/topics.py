@@ -157,18 +157,40 @@ MOCAP_TOPICS: tuple[Topic, ...] = (
 
 FLIGHT_TOPICS: tuple[Topic, ...] = (
     _t("/arm_unity", "std_msgs/msg/Bool", "in", "arm (true) or disarm (false)"),
-    _t("/takeoff_unity", "std_msgs/msg/Bool", "in", "take off to the configured height"),
-    _t("/land_unity", "std_msgs/msg/Bool", "in", "land where the robot is"),
+    _t("/takeoff_unity", "std_msgs/msg/Bool", "in", "take off to the configured height (true)"),
+    _t("/land_unity", "std_msgs/msg/Bool", "in", "LAND where the robot is (true)"),
     _t("/mode_unity", "std_msgs/msg/String", "in", "STABILIZE, POSHOLD or GUIDED"),
-    _t("/setpose_unity", "geometry_msgs/msg/PoseStamped", "in", "GUIDED position setpoint"),
-    _t("/setvel_unity", "geometry_msgs/msg/TwistStamped", "in", "GUIDED velocity setpoint"),
-    _t("/bounds_unity", "std_msgs/msg/String", "in", "JSON fence box"),
-    _t("/motion_unity", "std_msgs/msg/String", "in", "JSON motion limits"),
+    _t(
+        "/setpose_unity",
+        "geometry_msgs/msg/PoseStamped",
+        "in",
+        "GUIDED position setpoint and heading (frame 'map'), held until replaced",
+    ),
+    _t(
+        "/setvel_unity",
+        "geometry_msgs/msg/TwistStamped",
+        "in",
+        "GUIDED ENU velocity and yaw rate (frame 'map'); lapses after 0.5 s",
+    ),
+    _t(
+        "/bounds_unity",
+        "std_msgs/msg/String",
+        "in",
+        "JSON fence box {min: [x, y, z], max: [x, y, z], margin}, while disarmed",
+    ),
+    _t(
+        "/motion_unity",
+        "std_msgs/msg/String",
+        "in",
+        "JSON velocity command {frame_id, values: [vx, vy, vz, yaw or yaw rate], "
+        "is_body_frame, use_yaw_rate}",
+    ),
     _t(
         "/state_info",
         "std_msgs/msg/String",
         "out",
-        "JSON status of the flight node (armed, mode, flying, position, refusals)",
+        "JSON status of the flight node (armed, mode, control, position, goal, safety, "
+        "last_event, fence, limits)",
         rate_hz=2.0,
     ),
 )
