@@ -174,6 +174,8 @@ def test_takeoff_goto_1m_and_land() -> None:
     assert abs(truth.x_m - 3.0) < 0.05 and abs(truth.z_m) < 0.02
     assert ap.status()["grounded"] is True
     assert json.loads(json.dumps(ap.status(), allow_nan=False))["flight"] == "landed"
+    assert not ap.set_mode("GUIDED").refused and not ap.arm(True).refused
+    assert ap.takeoff().result == "accepted"  # flies again from where it landed
 
 
 def test_velocity_lapses_and_stale_pose_holds() -> None:
@@ -221,3 +223,13 @@ def test_velocity_given_on_the_ground_lapses_there() -> None:
         ap.supervise()
     assert ap.control == "brake" and ap.stop_reason == "Velocity command timeout"
     assert not ap.owns_rotors and ap.phase == "landed"
+
+
+def test_a_broken_pose_source_is_a_stale_pose() -> None:
+    ap = make()
+
+    def broken() -> float:
+        raise RuntimeError("no clock")
+
+    ap.pose_age_s = broken
+    assert ap.arm(True).refused and not ap.pose_fresh()

@@ -17,9 +17,10 @@ pytest.importorskip("rclpy")
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
+from morphomove.errors import ParameterError
 from morphomove.robot import DEFAULT_PARAMS
 from morphomove.ros2.autopilot import Autopilot, Fence
-from morphomove.ros2.flight_node import FlightNode, yaw_of_quaternion
+from morphomove.ros2.flight_node import FlightNode, finite_json, parse_motion, yaw_of_quaternion
 from morphomove.ros2.graph import create_publisher, message_class, ros_session
 from morphomove.ros2.topics import FLIGHT_TOPICS, topic
 from morphomove.sim.twin.plant import TwinPlant
@@ -115,6 +116,17 @@ def test_yaw_of_quaternion() -> None:
     assert yaw_of_quaternion(0.0, 0.0, math.sin(half), math.cos(half)) == pytest.approx(math.pi / 4)
     assert yaw_of_quaternion(0.0, 0.0, 0.0, 0.0) is None
     assert yaw_of_quaternion(math.nan, 0.0, 0.0, 1.0) is None
+
+
+def test_finite_json_and_parse_motion() -> None:
+    assert finite_json({"p": [1.0, math.nan], "q": (math.inf,)}) == {"p": [1.0, None], "q": [None]}
+    command = {"frame_id": "map", "values": [0.1, 0, 0, 0.2], "is_body_frame": True}
+    text = json.dumps({**command, "use_yaw_rate": False})
+    assert parse_motion(text, "map") == ([0.1, 0.0, 0.0, 0.2], True, False)
+    for bad in ('{"frame_id": "map"}', text.replace("true", "1"), text.replace("map", "odom")):
+        with pytest.raises(ParameterError) as info:
+            parse_motion(bad, "map")
+        assert info.value.key == "motion_unity"
 
 
 def test_graph_has_the_flight_topics(rig: Rig) -> None:

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from morphomove.mission.flight import is_airborne
+from morphomove.control.base import FlightController
 from morphomove.ros2.autopilot_loop import AutopilotLoop
 from morphomove.ros2.autopilot_types import MODES, AutopilotParams, Event
 from morphomove.ros2.fence import Fence
@@ -82,7 +82,7 @@ class Autopilot(AutopilotLoop):
         params: AutopilotParams | None = None,
         *,
         pose_age_s: Callable[[], float] | None = None,
-        controller: Any = None,
+        controller: FlightController | str | None = None,
     ) -> None:
         super().__init__(plant, params or AutopilotParams(), controller)
         self.fence = fence if fence is not None else Fence()
@@ -97,7 +97,10 @@ class Autopilot(AutopilotLoop):
     # ------------------------------------------------------------------ checks
     def pose_fresh(self) -> bool:
         """Whether the last pose is at most ``pose_timeout_s`` old."""
-        age = float(self.pose_age_s())
+        try:
+            age = float(self.pose_age_s())
+        except Exception:  # a broken pose source is no pose: never an exception out
+            return False
         return math.isfinite(age) and age <= self.params.pose_timeout_s
 
     def motion_reason(self) -> str:
@@ -189,7 +192,9 @@ class Autopilot(AutopilotLoop):
         ``home_z_m`` as the node checks it (motion allowed, the target above the robot and the
         fence's margin inside); the autopilot climbs that height above where it armed and
         refuses when already flying. Confirmed once the robot is within
-        ``position_tolerance_m`` below the node's target; it then brakes and holds."""
+        ``position_tolerance_m`` below the node's target; it then brakes and holds. A robot
+        left mid-gait first walks out to standing
+        (:meth:`~morphomove.sim.plant.RotorPlant.prepare_flight`)."""
         p = self.params
         reason = self.motion_reason()
         if reason:
@@ -211,7 +216,7 @@ class Autopilot(AutopilotLoop):
         if busy is not None:
             return busy
         self.stop(brake=False)
-        if self.owns_rotors or is_airborne(self.plant):
+        if self.owns_rotors:
             return self._fcu_refuses("takeoff", "Takeoff refused: already flying")
         self.begin_takeoff(alt, target_z - p.position_tolerance_m)
         return self.event("takeoff", "accepted", "Awaiting telemetry, not completion")

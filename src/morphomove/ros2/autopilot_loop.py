@@ -16,7 +16,8 @@ airborne as :mod:`morphomove.mission.flight` flies it. LAND descends at
 has landed; the thrust ramps down over the plant's ``thrust_ramp_s``, the rotors stop, the
 robot settles on its legs for ``settle_s`` and the autopilot disarms.
 
-A :class:`~morphomove.sim.plant.PlantFailure` (a collision, a fall) ends the flight: the
+A :class:`~morphomove.sim.plant.PlantFailure` (a collision, a fall) or a failed controller
+(``control_failed``) ends the flight: the
 rotors stop, the autopilot disarms and :attr:`AutopilotLoop.failure` says why; :meth:`step`
 never raises it.
 """
@@ -30,7 +31,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.control.base import FlightController
 from morphomove.control.flight import RefPoint
+from morphomove.errors import MorphoMoveError
 from morphomove.mission.flight import (
     LandingDetector,
     flight_controller_for,
@@ -41,6 +44,7 @@ from morphomove.ros2.autopilot_types import AutopilotParams, Event
 from morphomove.ros2.fence import Fence
 from morphomove.ros2.guidance import Guidance
 from morphomove.sim.plant import PlantFailure, RotorPlant
+from morphomove.status import ExitStatus
 
 __all__ = ["FLIGHT_PHASES", "AutopilotLoop"]
 
@@ -70,7 +74,12 @@ class AutopilotLoop:
     mode: str
     fence: Fence
 
-    def __init__(self, plant: RotorPlant, params: AutopilotParams, controller: Any) -> None:
+    def __init__(
+        self,
+        plant: RotorPlant,
+        params: AutopilotParams,
+        controller: FlightController | str | None,
+    ) -> None:
         self.plant = plant
         self.params = params
         self.controller = flight_controller_for(plant, controller)
@@ -191,6 +200,8 @@ class AutopilotLoop:
                 self._fly_tick(tick)
         except PlantFailure as exc:
             self._crash(exc)
+        except MorphoMoveError as exc:  # a controller that failed: the flight ends too
+            self._crash(PlantFailure(ExitStatus.CONTROL_FAILED, str(exc)))
 
     def supervise(self) -> None:
         """The node's 20 Hz checks while the rotors are off (:meth:`step` runs them in the

@@ -35,7 +35,7 @@ from morphomove.ros2.fence import Fence
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class
 from morphomove.ros2.topics import FLIGHT_TOPICS, topic
 
-__all__ = ["STATE_PERIOD_S", "FlightNode", "yaw_of_quaternion"]
+__all__ = ["STATE_PERIOD_S", "FlightNode", "finite_json", "parse_motion", "yaw_of_quaternion"]
 
 STATE_PERIOD_S = 0.5
 """``/state_info`` period [s] (2 Hz, the authors' node's status timer)."""
@@ -52,6 +52,17 @@ def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float | None:
         return None
     x, y, z, w = (v / n for v in values)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def finite_json(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by ``None`` (JSON has no NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    return value
 
 
 def parse_motion(text: str, frame_id: str) -> tuple[list[float], bool, bool]:
@@ -113,8 +124,9 @@ class FlightNode:
 
     # ------------------------------------------------------------------ publishing
     def publish_state(self) -> None:
-        """Publish the autopilot's status on ``/state_info`` now."""
-        status = self.autopilot.status()
+        """Publish the autopilot's status on ``/state_info`` now (a non-finite number, as a
+        diverged state reports, as ``null``)."""
+        status = finite_json(self.autopilot.status())
         self._published_sequence = status["last_event"]["sequence"]
         self.publisher.publish(self._string(data=json.dumps(status, allow_nan=False)))
 
