@@ -157,10 +157,15 @@ def _scalar(value: Any) -> str:
 
 
 def bag_metadata(
-    name: str, topics: Sequence[tuple[tp.Topic, int]], start_ns: int, end_ns: int
+    name: str,
+    topics: Sequence[tuple[tp.Topic, int]],
+    start_ns: int,
+    end_ns: int,
+    custom: Mapping[str, str] | None = None,
 ) -> dict[str, Any]:
     """``metadata.yaml``'s ``rosbag2_bagfile_information`` (version :data:`ROSBAG2_VERSION`) of
-    a bag whose one file is ``name.mcap``, with ``(topic, message count)`` of its topics."""
+    a bag whose one file is ``name.mcap``, with ``(topic, message count)`` of its topics and
+    its ``custom_data`` (string keys and values; ``None``: none)."""
     duration = {"nanoseconds": max(0, end_ns - start_ns)}
     start = {"nanoseconds_since_epoch": start_ns}
     count = sum(n for _, n in topics)
@@ -194,7 +199,7 @@ def bag_metadata(
                 "message_count": count,
             }
         ],
-        "custom_data": None,
+        "custom_data": dict(custom) if custom else None,
         "ros_distro": "humble",
     }
 
@@ -240,7 +245,7 @@ def write_bag(path: str | os.PathLike[str], messages: Messages) -> None:
     times = [b.t_ns for b in blocks if len(b)]
     start = int(min(t.min() for t in times)) if times else 0
     end = int(max(t.max() for t in times)) if times else 0
-    info = bag_metadata(folder.name, counts, start, end)
+    info = bag_metadata(folder.name, counts, start, end, messages.custom)
     text = "\n".join(_yaml(info))
     write_mcap(
         folder / f"{folder.name}.mcap",

@@ -161,6 +161,39 @@ def pose_template(frame: str) -> CdrTemplate:
     return CdrTemplate(typestore(), tp.ESTIMATE.msgtype, build)
 
 
+def transform_template(parent: str, child: str) -> CdrTemplate:
+    """A ``geometry_msgs/TransformStamped`` of ``child`` in ``parent``: 7 values (translation
+    [m], quaternion x, y, z, w), one stamp slot (the motion capture's message)."""
+    T = typestore().types
+
+    def build(s: Slots) -> Any:
+        return T["geometry_msgs/msg/TransformStamped"](
+            header=ros_header(T, s.stamp(0), parent),
+            child_frame_id=child,
+            transform=ros_transform(T, [s.value(i) for i in range(7)]),
+        )
+
+    return CdrTemplate(typestore(), tp.VICON.msgtype, build)
+
+
+def pose_array_message(points_m: Any, t_ns: int, frame: str) -> bytes:
+    """A ``geometry_msgs/PoseArray`` of the points ``(K, 3)`` [m], identity orientations."""
+    T = typestore().types
+    msg = T["geometry_msgs/msg/PoseArray"](
+        header=ros_header(T, ros_stamp(t_ns), frame),
+        poses=[
+            ros_pose(T, p, (0.0, 0.0, 0.0, 1.0))
+            for p in np.asarray(points_m, dtype=float).reshape(-1, 3)
+        ],
+    )
+    return serialize(msg, tp.CORNER_POINTS.msgtype)
+
+
+def empty_message() -> bytes:
+    """A ``std_msgs/Empty``."""
+    return serialize(typestore().types["std_msgs/msg/Empty"](), "std_msgs/msg/Empty")
+
+
 def string_message(text: str) -> bytes:
     """A ``std_msgs/String``."""
     return serialize(typestore().types["std_msgs/msg/String"](data=text), "std_msgs/msg/String")

@@ -26,16 +26,19 @@ from morphomove.mission.results import MissionResult
 from morphomove.record import topics as tp
 from morphomove.record.blocks import MessageBlock
 from morphomove.record.cdr_messages import (
+    empty_message,
     float_template,
     joint_state_template,
     multiarray_template,
     ns,
+    pose_array_message,
     pose_template,
     ros_multiarray,
     serialize,
     string_message,
     tf_static,
     tf_template,
+    transform_template,
     typestore,
 )
 from morphomove.record.frames import base_tf_values, foot_offsets, link_tf_values, standing_offset_m
@@ -45,13 +48,19 @@ from morphomove.record.rotations import quat_from_rpy, ros_quat
 from morphomove.record.sampler import TwinSampler
 from morphomove.record.timeline import pose_modes, walk_errors
 
+VICON_CHILD_FRAME = "morphogear"
+"""The rigid body of ``/vicon/morphogear`` (the child frame the lab's mocap bridge names)."""
+
 
 @dataclass
 class Messages:
     """Serialised messages by topic name, each topic's as blocks: the high-rate topics one
-    :class:`MessageBlock` of template rows each, the others one message a block."""
+    :class:`MessageBlock` of template rows each, the others one message a block; ``custom``
+    is the bag's ``custom_data`` (``metadata.yaml``: the run's plant and seed,
+    :data:`~morphomove.record.topics.TRUTH_KEY`)."""
 
     blocks: dict[str, list[MessageBlock]] = field(default_factory=dict)
+    custom: dict[str, str] = field(default_factory=dict)
     _singles: dict[str, list[tuple[int, bytes]]] = field(default_factory=dict, repr=False)
 
     def add(self, topic: tp.Topic, t_ns: int, raw: bytes) -> None:
@@ -110,8 +119,9 @@ def mission_messages(
         (body, frame, (*off, 0.0, 0.0, 0.0, 1.0)) for body, frame, off in foot_offsets(model)
     ]
     msgs.add(tp.TF_STATIC, t0, tf_static(static, t0))
+    msgs.custom = run_custom_data(result)
     if sampled is not None:
-        _add_sampled(msgs, sampled)
+        _add_sampled(msgs, sampled, offset)
     elif poses:
         t_ns = ns([p.t_s for p in poses])
         tmpl = tf_template([(tp.WORLD_FRAME, "base")])
@@ -119,6 +129,7 @@ def mission_messages(
     _add_plans_and_paths(msgs, result, t_first)
     _add_obstacles(msgs, result, t0)
     _add_modes_and_errors(msgs, result)
+    _add_corners_and_cycles(msgs, result, offset)
     T = typestore().types
     for t, steps in commands:
         raw = serialize(ros_multiarray(T, "substep", steps), tp.MPC_SUBSTEPS.msgtype)
@@ -127,10 +138,30 @@ def mission_messages(
     return msgs
 
 
-def _add_sampled(msgs: Messages, sampler: TwinSampler) -> None:
+def run_custom_data(result: MissionResult) -> dict[str, str]:
+    """The bag's ``custom_data``: ``morphomove.sim``, ``morphomove.seed``, and
+    :data:`~morphomove.record.topics.TRUTH_KEY` ``simulator`` when the plant kind is a
+    registered simulation (it does not run against the wall clock: its pose log is the
+    simulator's truth)."""
+    from morphomove.errors import ScenarioError
+    from morphomove.sim.registry import plant_declares
+
+    config = result.config
+    out = {"morphomove.sim": config.sim, "morphomove.seed": str(config.seed)}
+    try:
+        simulated = not plant_declares(config.sim).realtime
+    except ScenarioError:  # a plant kind this registry does not know: no claim of truth
+        simulated = False
+    if simulated:
+        out[tp.TRUTH_KEY] = "simulator"
+    return out
+
+
+def _add_sampled(msgs: Messages, sampler: TwinSampler, offset_m: float) -> None:
     """The twin's high-rate topics from its tick buffer: ``/tf`` (every link in its parent),
-    ``/joint_states``, ``/rotor_thrust`` (a robot with rotors) and ``/estimate`` (a sampled
-    pose estimate), one template render each."""
+    ``/joint_states``, ``/rotor_thrust`` (a robot with rotors), ``/estimate`` and
+    ``/vicon/morphogear`` (a sampled pose estimate: frame plan, and world raised by
+    ``offset_m``), one template render each."""
     edges = [
         (parent or tp.WORLD_FRAME, name)
         for name, parent in zip(sampler.body_names, sampler.parent_names, strict=True)
@@ -154,6 +185,24 @@ def _add_sampled(msgs: Messages, sampler: TwinSampler) -> None:
         q = ros_quat(quat_from_rpy(np.zeros(len(est)), np.zeros(len(est)), est[:, 3]))
         values = np.concatenate([est[:, :3], q], axis=1)
         msgs.add_rows(tp.ESTIMATE, t_ns, pose_template(tp.PLAN_FRAME).render(values, t_ns))
+        values[:, 2] += offset_m
+        tmpl = transform_template(tp.WORLD_FRAME, VICON_CHILD_FRAME)
+        msgs.add_rows(tp.VICON, t_ns, tmpl.render(values, t_ns))
+
+
+def _add_corners_and_cycles(msgs: Messages, result: MissionResult, offset_m: float) -> None:
+    """``/corner_points``: each walk segment's polyline (frame world, raised by ``offset_m``)
+    at its first pose; ``/request_angles`` at each of its cycle-end poses."""
+    poses = result.poses
+    for seg in result.segments:
+        if seg.mode != "walk" or seg.reference_m is None or seg.first_pose >= len(poses):
+            continue
+        pts = np.asarray(seg.reference_m, dtype=float).reshape(-1, 3) + np.array([0, 0, offset_m])
+        t = int(ns(poses[seg.first_pose].t_s))
+        msgs.add(tp.CORNER_POINTS, t, pose_array_message(pts, t, tp.WORLD_FRAME))
+        for i in seg.cycle_end_poses:
+            if 0 <= i < len(poses):
+                msgs.add(tp.REQUEST_ANGLES, int(ns(poses[i].t_s)), empty_message())
 
 
 def _add_plans_and_paths(msgs: Messages, result: MissionResult, t_first: float) -> None:

@@ -155,6 +155,7 @@ def experiment_result(
     ref = np.asarray(run.reference_m, dtype=float)
     plan = Plan((Segment(Mode.WALK, ref),), 0, 0.0, run.controller)
     first, last = poses[0], poses[-1]
+    ends = tuple(int(i) for i in log.cycle_end_index[1:])
     events = [
         MissionEvent(first.t_s, EventKind.WALK_START, tuple(first.xyz), 0, run.name),
         MissionEvent(last.t_s, EventKind.WALK_END, tuple(last.xyz), 0, log.status.value),
@@ -165,7 +166,7 @@ def experiment_result(
         poses=poses,
         events=events,
         modes_executed=["walk"],
-        segments=[SegmentRun(0, "walk", 0, len(poses) - 1, run.metrics, log.status, (), ref)],
+        segments=[SegmentRun(0, "walk", 0, len(poses) - 1, run.metrics, log.status, ends, ref)],
         metrics=run.metrics,
         sim=run.sim,
         seed=run.seed,

@@ -36,6 +36,11 @@ class Topic:
     what: str
 
 
+TRUTH_KEY = "morphomove.truth"
+"""The ``custom_data`` key of ``metadata.yaml`` saying where the bag's true poses are:
+``simulator`` when ``/executed_path`` and ``/tf`` world -> base are the simulator's true state
+(a simulated plant), absent when the run's poses are a live robot's measurements."""
+
 WORLD_FRAME = "world"
 """The scenario's frame."""
 
@@ -143,6 +148,32 @@ ESTIMATE = Topic(
     "at the tf rate",
 )
 
+VICON = Topic(
+    "/vicon/morphogear",
+    "geometry_msgs/msg/TransformStamped",
+    False,
+    True,
+    "the measured body pose as the lab's motion capture publishes it (metres, frame world, "
+    "child morphogear, the body's own axes): the robot's sensing of the pose, with the "
+    "scenario's sensing noise (the same samples as /estimate, z in world), at the tf rate",
+)
+CORNER_POINTS = Topic(
+    "/corner_points",
+    "geometry_msgs/msg/PoseArray",
+    False,
+    False,
+    "the corners of every walk leg (the polyline the walk follows, frame world, identity "
+    "orientations), when the leg starts, as the live graph's follower receives them",
+)
+REQUEST_ANGLES = Topic(
+    "/request_angles",
+    "std_msgs/msg/Empty",
+    False,
+    False,
+    "a gait cycle ended (at the cycle-end pose's time), as the gait executor asks for the "
+    "next cycle after each one",
+)
+
 TOPICS: tuple[Topic, ...] = (
     TF,
     TF_STATIC,
@@ -157,6 +188,9 @@ TOPICS: tuple[Topic, ...] = (
     MPC_SUBSTEPS,
     EVENTS,
     ESTIMATE,
+    VICON,
+    CORNER_POINTS,
+    REQUEST_ANGLES,
 )
 """Every topic a recording writes."""
 
