@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.errors import ScenarioError
 from morphomove.mission.results import MissionResult
 from morphomove.record import topics as tp
 from morphomove.record.blocks import MessageBlock
@@ -47,6 +48,7 @@ from morphomove.record.paths import EXECUTED_PATH_PERIOD_S, growing_paths, path_
 from morphomove.record.rotations import quat_from_rpy, ros_quat
 from morphomove.record.sampler import TwinSampler
 from morphomove.record.timeline import pose_modes, walk_errors
+from morphomove.sim.registry import plant_declares
 
 VICON_CHILD_FRAME = "morphogear"
 """The rigid body of ``/vicon/morphogear`` (the child frame the lab's mocap bridge names)."""
@@ -143,9 +145,6 @@ def run_custom_data(result: MissionResult) -> dict[str, str]:
     :data:`~morphomove.record.topics.TRUTH_KEY` ``simulator`` when the plant kind is a
     registered simulation (it does not run against the wall clock: its pose log is the
     simulator's truth)."""
-    from morphomove.errors import ScenarioError
-    from morphomove.sim.registry import plant_declares
-
     config = result.config
     out = {"morphomove.sim": config.sim, "morphomove.seed": str(config.seed)}
     try:
