@@ -61,6 +61,8 @@ def validate_cli(argv, capsys):
 CORNERS = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.5]])
 RATE_HZ = 100.0
 CYCLE_S = 2.0
+INITIAL_S = 14.5
+"""When the made-up follower says ``initial`` (every corner reached) [s]."""
 
 
 def _robot_walk(marker_yaw_rad=0.0):
@@ -101,6 +103,8 @@ def _write_robot_bag(path, storage, *, topics=("/vicon/morphogear", "/corner_poi
                 ("/vicon/morphogear", "geometry_msgs/msg/TransformStamped"),
                 ("/corner_points", "geometry_msgs/msg/PoseArray"),
                 ("/request_angles", "std_msgs/msg/Empty"),
+                ("/theta_angles", "std_msgs/msg/Int8MultiArray"),
+                ("/morphogear_sudo_cmd", "std_msgs/msg/String"),
             )
             if name in topics
         }
@@ -131,6 +135,15 @@ def _write_robot_bag(path, storage, *, topics=("/vicon/morphogear", "/corner_poi
             if "/request_angles" in conns and k and k % round(CYCLE_S * RATE_HZ) == 0:
                 empty = T["std_msgs/msg/Empty"]()
                 put("/request_angles", t[k] + 0.005, empty, "std_msgs/msg/Empty")
+            if "/theta_angles" in conns and k % round(CYCLE_S * RATE_HZ) == 0:
+                cycle = T["std_msgs/msg/Int8MultiArray"](
+                    layout=T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0),
+                    data=np.zeros(1600, dtype=np.int8),
+                )
+                put("/theta_angles", t[k] + 0.02, cycle, "std_msgs/msg/Int8MultiArray")
+        if "/morphogear_sudo_cmd" in conns:
+            initial = T["std_msgs/msg/String"](data="initial")
+            put("/morphogear_sudo_cmd", INITIAL_S, initial, "std_msgs/msg/String")
     return t, xy, yaw
 
 
@@ -153,6 +166,23 @@ def test_a_real_robots_bag_gives_the_metric_functions_figures(tmp_path, storage)
     assert doc["heading_drift_deg_per_m"] == pytest.approx(want.heading_drift_deg_per_m)
     assert doc["time_to_goal_s"] == pytest.approx(t[-1])
     assert doc["max_abs_heading_deg"] == pytest.approx(3.0, abs=1e-6)
+
+
+def test_theta_angles_cycles_and_initial_end_the_walk(tmp_path):
+    """A live graph's bag without /request_angles: each /theta_angles cycle ends when the next
+    one arrives, the last one where the follower said ``initial``, which ends the walk."""
+    topics = ("/vicon/morphogear", "/corner_points", "/theta_angles", "/morphogear_sudo_cmd")
+    t, xy, _ = _write_robot_bag(tmp_path / "run", "sqlite3", topics=topics)
+    result = validate_bag(tmp_path / "run")
+    assert result.cycle_source == "/theta_angles"
+    assert result.walks[0].end_s == pytest.approx(INITIAL_S)
+    (doc,) = [r.to_json() for r in result.results]
+    period = round(CYCLE_S * RATE_HZ)
+    starts = np.arange(0, len(t), period)
+    ends = [*(starts[1:][t[starts[1:]] < INITIAL_S] + 2), round(INITIAL_S * RATE_HZ)]
+    assert doc["samples"] == len(ends)
+    assert doc["rmse_m"] == pytest.approx(rmse(cross_track_errors(xy[ends], CORNERS)), abs=1e-12)
+    assert doc["time_to_goal_s"] == pytest.approx(INITIAL_S)
 
 
 def test_only_mocap_and_corners_give_every_sample_figures_the_cycle_ones_absent(tmp_path, capsys):
@@ -224,6 +254,28 @@ def test_without_the_record_extra_it_says_what_to_install(tmp_path, capsys, monk
     monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)
     code, _, err = validate_cli([str(tmp_path)], capsys)
     assert code == 2 and "pip install 'morphomove[record]'" in err
+
+
+# ----------------------------------------------------------------- MorphoMove's own bags
+def test_a_walk_fly_walk_recording_gives_its_mission_jsons_figures(tmp_path):
+    """The kinematic plant's recording of the default mission (two walks, a flight between):
+    one /corner_points per walk, a /request_angles per cycle end, the true figures the JSON's;
+    no mocap on this plant, so no measured figures."""
+    from .conftest import read_rosbags, record_run
+
+    result, _ = record_run("paper-barrier", "kinematic", tmp_path / "pb", seed=0)
+    mission = result.to_json()
+    msgs, _, _ = read_rosbags(tmp_path / "pb")
+    walks = [s for s in mission["segments_executed"] if s["mode"] == "walk"]
+    assert len(msgs["/corner_points"]) == len(walks) == 2
+    assert len(msgs["/request_angles"]) == sum(len(s["cycle_end_poses"]) for s in walks)
+    doc = validate_bag(tmp_path / "pb").to_json()
+    assert len(doc["walks"]) == 2
+    (true,) = doc["results"]
+    assert (true["source"], true["topic"]) == ("true", "/executed_path")
+    for key in METRIC_KEYS:
+        assert true[key] == pytest.approx(mission[key], abs=1e-9), key
+    assert true["samples"] == mission["samples"]
 
 
 # ----------------------------------------------------------------- the twin's own bag

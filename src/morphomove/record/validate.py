@@ -225,12 +225,13 @@ def _cycle_ends(
     are_ends: bool,
 ) -> NDArray[np.int64]:
     """Indices (into the series) of the walk's cycle-end samples: the last sample at or before
-    each cycle end in the walk (for cycle starts: each later start, and the walk's end)."""
+    each cycle end in the walk (for cycle starts: each start after the walk's first, and the
+    walk's end when a cycle began in it)."""
     inside = cycles[
         (cycles > span.start_s + TIME_TOLERANCE_S) & (cycles <= span.end_s + TIME_TOLERANCE_S)
     ]
-    if not are_ends:
-        inside = np.r_[inside, span.end_s] if len(inside) or len(cycles) else inside
+    if not are_ends:  # the first start begins the first cycle; each later one ends one
+        inside = np.r_[inside[1:], span.end_s] if len(inside) else inside
     at = np.searchsorted(t_s, inside + TIME_TOLERANCE_S, side="right") - 1
     return at[(at > idx[0]) & (at <= idx[-1])].astype(np.int64)
 
