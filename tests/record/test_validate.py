@@ -276,6 +276,14 @@ def test_a_walk_fly_walk_recording_gives_its_mission_jsons_figures(tmp_path):
     for key in METRIC_KEYS:
         assert true[key] == pytest.approx(mission[key], abs=1e-9), key
     assert true["samples"] == mission["samples"]
+    # a live run's own recording does not call its pose log the truth: it is what it measured
+    meta = tmp_path / "pb" / "metadata.yaml"
+    text = meta.read_text()
+    assert "morphomove.truth" in text
+    meta.write_text("".join(ln for ln in text.splitlines(True) if "morphomove.truth" not in ln))
+    (measured,) = validate_bag(tmp_path / "pb").to_json()["results"]
+    assert (measured["source"], measured["topic"]) == ("measured", "/executed_path")
+    assert measured["rmse_m"] == true["rmse_m"]
 
 
 # ----------------------------------------------------------------- the twin's own bag

@@ -7,6 +7,8 @@ The topics, in the order they are looked for:
   capture), else ``/mavros/vision_pose/pose`` (``PoseStamped``); the yaw from the quaternion in
   the package's convention (the body's x axis from the world's, about z,
   :func:`morphomove.rotations.quat_to_rotation_rows`), less the marker frame's yaw offset;
+* without either, the run's pose log (below) when the bag does not call it the truth (a live
+  run's own recording: the poses it saw);
 * true poses, only where the bag's ``custom_data`` says the simulator's truth is in it
   (:data:`morphomove.record.topics.TRUTH_KEY`, written by MorphoMove's recorder for a
   simulated plant): the last ``/executed_path`` (the run's pose log, pose for pose), else
@@ -122,7 +124,8 @@ def _quat(o: Any) -> tuple[float, float, float, float]:
 
 def measured_poses(bag: BagMessages, yaw_offset_rad: float = 0.0) -> PoseSeries | None:
     """The measured poses (module docstring), the marker frame's yaw ``yaw_offset_rad``
-    subtracted; ``None`` when the bag has none."""
+    subtracted; without a mocap topic, a pose log the bag does not call the truth (a live
+    run's recording, e.g. ``ros2 mission --record``: what it saw); ``None`` when none."""
     for topic in MEASURED_TOPICS:
         rows = []
         for t_ns, m in bag.messages.get(topic, []):
@@ -135,7 +138,7 @@ def measured_poses(bag: BagMessages, yaw_offset_rad: float = 0.0) -> PoseSeries 
         series = _series("measured", topic, rows, yaw_offset_rad)
         if series is not None:
             return series
-    return None
+    return pose_log(bag, "measured") if bag.custom.get(TRUTH_KEY) != "simulator" else None
 
 
 def true_poses(bag: BagMessages) -> PoseSeries | None:
@@ -143,6 +146,12 @@ def true_poses(bag: BagMessages) -> PoseSeries | None:
     holds them or has none."""
     if bag.custom.get(TRUTH_KEY) != "simulator":
         return None
+    return pose_log(bag, "true")
+
+
+def pose_log(bag: BagMessages, source: str) -> PoseSeries | None:
+    """The run's pose log labelled ``source``: the last ``/executed_path``, else ``/tf``
+    world -> base (``None``: neither)."""
     paths = bag.messages.get("/executed_path", [])
     if paths:
         rows = [
@@ -150,7 +159,7 @@ def true_poses(bag: BagMessages) -> PoseSeries | None:
              _quat(p.pose.orientation))
             for p in paths[-1][1].poses
         ]  # fmt: skip
-        series = _series("true", "/executed_path", rows, 0.0)
+        series = _series(source, "/executed_path", rows, 0.0)
         if series is not None:
             return series
     rows = []
@@ -159,7 +168,7 @@ def true_poses(bag: BagMessages) -> PoseSeries | None:
             if (tr.header.frame_id, tr.child_frame_id) in BASE_EDGES:
                 v = tr.transform.translation
                 rows.append((t_ns * 1e-9, float(v.x), float(v.y), _quat(tr.transform.rotation)))
-    return _series("true", "/tf", rows, 0.0)
+    return _series(source, "/tf", rows, 0.0)
 
 
 def _stamp_s(stamp: Any) -> float:

@@ -181,8 +181,9 @@ def validate_bag(
     ]
     if not sources:
         raise ScenarioError(
-            f"{str(path)!r} has no pose: none of /vicon/morphogear (TransformStamped) or "
-            "/mavros/vision_pose/pose (PoseStamped) has a message",
+            f"{str(path)!r} has no pose: none of /vicon/morphogear (TransformStamped), "
+            "/mavros/vision_pose/pose (PoseStamped), /executed_path or /tf world -> base has "
+            "a message",
             BAG_KEY,
         )
     last_s = max(float(s.t_s[-1]) for s in sources)
