@@ -154,7 +154,11 @@ class Validation:
             "path_source": self.path_source,
             "cycle_source": self.cycle_source or None,
             "walks": [
-                {"start_s": w.start_s, "end_s": w.end_s, "corners_m": w.corners_m.tolist()}
+                {
+                    "start_s": round(w.start_s, 9),  # the bag's times are whole nanoseconds
+                    "end_s": round(w.end_s, 9),
+                    "corners_m": w.corners_m.tolist(),
+                }
                 for w in self.walks
             ],
             "results": [r.to_json() for r in self.results],
