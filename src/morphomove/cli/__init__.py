@@ -103,6 +103,7 @@ COMMAND_MODULES = (
     "sweep",
     "view",
     "export_model",
+    "validate",
     "ros2",
 )
 """Sub-command modules, in help order. A module that does not exist yet is skipped."""
