@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import importlib
 import time
+import weakref
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
 import rclpy
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -33,6 +35,7 @@ __all__ = [
     "qos_profile",
     "ros_session",
     "spin_for",
+    "spin_once",
     "wait_for_publishers",
     "wait_for_subscribers",
 ]
@@ -95,11 +98,26 @@ def ros_session(args: list[str] | None = None) -> Iterator[Context]:
             rclpy.shutdown(context=context)
 
 
+_EXECUTORS: weakref.WeakKeyDictionary[Node, SingleThreadedExecutor] = weakref.WeakKeyDictionary()
+
+
+def spin_once(node: Node, timeout_s: float) -> None:
+    """Process at most one of ``node``'s callbacks, waiting up to ``timeout_s`` [s], on an
+    executor of the node's own context (``rclpy.spin_once`` uses the global executor of the
+    default context, which a :func:`ros_session` node is not in)."""
+    executor = _EXECUTORS.get(node)
+    if executor is None:
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+        _EXECUTORS[node] = executor
+    executor.spin_once(timeout_sec=timeout_s)
+
+
 def spin_for(node: Node, duration_s: float, step_s: float = 0.01) -> None:
     """Process ``node``'s callbacks for ``duration_s`` [s] of wall time."""
     end = time.monotonic() + duration_s
     while time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=min(step_s, max(0.0, end - time.monotonic())))
+        spin_once(node, min(step_s, max(0.0, end - time.monotonic())))
 
 
 def wait_for_subscribers(
@@ -111,7 +129,7 @@ def wait_for_subscribers(
     while publisher.get_subscription_count() < count:
         if time.monotonic() >= end:
             return False
-        rclpy.spin_once(node, timeout_sec=step_s)
+        spin_once(node, step_s)
     return True
 
 
@@ -124,5 +142,5 @@ def wait_for_publishers(
     while node.count_publishers(subscription.topic_name) < count:
         if time.monotonic() >= end:
             return False
-        rclpy.spin_once(node, timeout_sec=step_s)
+        spin_once(node, step_s)
     return True
