@@ -24,6 +24,9 @@ class ExitStatus(StrEnum):
     """A controller could not produce a command."""
     MISSED_GOAL = "missed_goal"
     """An open-loop walk executed all its commands but ended away from the goal."""
+    ABORTED = "aborted"
+    """The run was stopped before its end: a live robot stopped answering (its pose or
+    executor fell silent), stood away from the start, or the user interrupted it."""
 
     @property
     def ok(self) -> bool:
