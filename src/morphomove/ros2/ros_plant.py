@@ -194,7 +194,7 @@ class RosPlant:
         if report.state is Staleness.LOST:
             message = self.watch.lost_message(wall)
             stale = [POSE_TOPIC]
-            if self.node.wall_s() - self.node.robot_state_wall_s > self.config.watchdog.grace_s:
+            if self.node.wall_s() - self.node.robot_state_wall_s > self.config.watchdog.stale_s:
                 stale.append("/robot_state")
             self.stop()
             raise self.abort(message + "; stale: " + ", ".join(stale), tuple(stale))
@@ -312,14 +312,14 @@ class RosPlant:
         (the watchdog, ``/robot_state``) or the request does not come in time."""
         clock0, wall0 = self.node.clock_s(), self.node.wall_s()
         margin = self.config.request_margin_s
-        grace = self.config.watchdog.grace_s
+        grace = self.config.watchdog.grace_s + 0.5  # the pose's watchdog first: it names both
         while len(self.node.requests) <= n_req:
             self.spin(0.005)
             self.guard("walking")
             wall = self.node.wall_s()
             if wall - max(self.node.robot_state_wall_s, wall0) > grace:
                 raise self.abort(
-                    f"the robot did not answer: no /robot_state for {grace} s during a gait "
+                    f"the robot did not answer: no /robot_state for {grace:g} s during a gait "
                     "cycle; stale: /robot_state",
                     ("/robot_state",),
                 )
