@@ -1,10 +1,11 @@
-"""A scripted stand-in for the robot's graph, for the mission's fault tests (run as a script).
+"""A scripted stand-in for the robot's graph, for the mission's tests (run as a script).
 
 It speaks the topics a mission needs, with made-up motion: the pose starts at ``--start`` and
 moves ``--step`` metres along +x per gait cycle (never past ``--stop-x``), over the cycle's
 duration; ``/request_angles`` follows each ``/theta_angles`` after its N x 10 ms (times
-``--time-scale``); ``/robot_state`` at 10 Hz, ``/state_info`` at 2 Hz, the flight node's inputs
-subscribed. Faults: ``--die-at-cycle K`` ends the process at once (no cleanup: as a killed
+``--time-scale``); ``/robot_state`` at 10 Hz. The flight node is a point that moves to its
+setpoints at 0.5 m/s (GUIDED needed to arm, armed to take off; state JSON on ``/state_info``
+at 2 Hz). Faults: ``--die-at-cycle K`` ends the process at once (no cleanup, as a killed
 robot) when cycle K arrives; ``--pause-mocap START:DUR`` stops the pose for DUR seconds START
 seconds after the first cycle.
 """
@@ -13,14 +14,130 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import sys
 import time
+from typing import Any
 
 import rclpy
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from rclpy.node import Node
 from std_msgs.msg import Bool, Empty, Int8MultiArray, Int32, String
+
+STAND_Z = 0.2
+"""The body's height standing [m]."""
+
+
+class FakeRobot:
+    """The scripted robot's state and callbacks (module docstring)."""
+
+    def __init__(self, node: Node, a: argparse.Namespace) -> None:
+        self.node, self.a = node, a
+        x, y = (float(v) for v in a.start.split(","))
+        self.pos = [x, y, STAND_Z]
+        self.pause = tuple(float(v) for v in a.pause_mocap.split(":")) if a.pause_mocap else None
+        self.cycle = {"from": x, "to": x, "t0": 0.0, "dur": 0.0, "n": 0, "busy": False}
+        self.first: float | None = None
+        self.fly: dict[str, Any] = {
+            "mode": "STABILIZE", "armed": False, "flying": False, "refusal": "", "state": "idle"
+        }  # fmt: skip
+        self.target = list(self.pos)
+        self.pose_pub = node.create_publisher(TransformStamped, "/vicon/morphogear", 10)
+        self.req_pub = node.create_publisher(Empty, "/request_angles", 10)
+        self.state_pub = node.create_publisher(String, "/robot_state", 10)
+        self.info_pub = node.create_publisher(String, "/state_info", 10)
+        sub = node.create_subscription
+        self.subs = [
+            sub(Int8MultiArray, "/theta_angles", self.on_theta, 10),
+            sub(Int32, "/trajectory_size", lambda m: None, 10),
+            sub(PoseStamped, "/setpose_unity", self.on_setpose, 10),
+            sub(Bool, "/arm_unity", self.on_arm, 10),
+            sub(Bool, "/takeoff_unity", self.on_takeoff, 10),
+            sub(Bool, "/land_unity", self.on_land, 10),
+            sub(String, "/mode_unity", self.on_mode, 10),
+            sub(String, "/bounds_unity", lambda m: None, 10),
+        ]
+        node.create_timer(0.02, self.tick)
+        node.create_timer(0.1, self.tick_state)
+        node.create_timer(0.5, lambda: self.info_pub.publish(String(data=json.dumps(self.fly))))
+
+    # ------------------------------------------------------------------ walking
+    def on_theta(self, msg: Int8MultiArray) -> None:
+        c = self.cycle
+        c["n"] += 1
+        n = len(msg.data) // 8
+        print(f"cycle {c['n']} ({n} samples)", flush=True)
+        if self.a.die_at_cycle and c["n"] >= self.a.die_at_cycle:
+            os._exit(137)
+        now = time.monotonic()
+        self.first = now if self.first is None else self.first
+        c["from"], c["to"] = self.pos[0], min(self.a.stop_x, self.pos[0] + self.a.step)
+        c["t0"], c["dur"], c["busy"] = now, n * 0.01 * self.a.time_scale, True
+
+    def tick_state(self) -> None:
+        busy = int(bool(self.cycle["busy"]))
+        self.state_pub.publish(String(data=f"Canter,ManualController,{busy}"))
+
+    # ------------------------------------------------------------------ flying
+    def on_mode(self, msg: String) -> None:
+        self.fly["mode"] = msg.data
+
+    def on_arm(self, msg: Bool) -> None:
+        if msg.data and self.fly["mode"] != "GUIDED":
+            self.fly["refusal"] = "arm refused: not GUIDED"
+            return
+        self.fly["armed"] = bool(msg.data)
+        self.fly["state"] = "arm done" if msg.data else "disarmed"
+
+    def on_takeoff(self, msg: Bool) -> None:
+        if not self.fly["armed"]:
+            self.fly["refusal"] = "take-off refused: not armed"
+            return
+        self.fly.update(flying=True, state="taking off")
+        self.target = [self.pos[0], self.pos[1], STAND_Z + 0.5]
+
+    def on_setpose(self, msg: PoseStamped) -> None:
+        if self.fly["flying"]:
+            p = msg.pose.position
+            self.target = [p.x, p.y, p.z]
+            self.fly["state"] = "flying"
+
+    def on_land(self, msg: Bool) -> None:
+        if self.fly["flying"]:
+            self.fly["state"] = "landing"
+            self.target[2] = STAND_Z
+
+    def step_flight(self, dt: float) -> None:
+        d = [g - h for g, h in zip(self.target, self.pos, strict=True)]
+        dist = sum(v * v for v in d) ** 0.5
+        k = min(1.0, 0.5 * dt / dist) if dist > 1e-9 else 0.0
+        self.pos = [h + k * v for h, v in zip(self.pos, d, strict=True)]
+        if self.fly["state"] == "landing" and self.pos[2] < STAND_Z + 1e-3:
+            self.fly.update(flying=False, state="land done")
+
+    # ------------------------------------------------------------------ the pose
+    def tick(self) -> None:
+        now = time.monotonic()
+        c = self.cycle
+        if self.fly["flying"]:
+            self.step_flight(0.02)
+        elif c["busy"]:
+            s = min(1.0, (now - c["t0"]) / max(c["dur"], 1e-6))
+            self.pos[0] = c["from"] + s * (c["to"] - c["from"])
+            if s >= 1.0:
+                c["busy"] = False
+                self.req_pub.publish(Empty())
+        since = now - self.first if self.first is not None else -1.0
+        if self.pause is not None and self.pause[0] <= since < self.pause[0] + self.pause[1]:
+            return
+        msg = TransformStamped()
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.header.frame_id = "map"
+        t = msg.transform.translation
+        t.x, t.y, t.z = self.pos
+        msg.transform.rotation.w = 1.0
+        self.pose_pub.publish(msg)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,70 +149,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--die-at-cycle", type=int, default=0)
     ap.add_argument("--pause-mocap", default="")
     a = ap.parse_args(argv)
-    x, y = (float(v) for v in a.start.split(","))
-    pause = tuple(float(v) for v in a.pause_mocap.split(":")) if a.pause_mocap else None
-
     rclpy.init()
     node = Node("fake_robot")
-    pose_pub = node.create_publisher(TransformStamped, "/vicon/morphogear", 10)
-    req_pub = node.create_publisher(Empty, "/request_angles", 10)
-    state_pub = node.create_publisher(String, "/robot_state", 10)
-    info_pub = node.create_publisher(String, "/state_info", 10)
-    state = {"x": x, "from": x, "to": x, "t0": 0.0, "dur": 0.0, "cycles": 0, "first": None}
-    state["busy"] = False
-
-    def on_theta(msg: Int8MultiArray) -> None:
-        n = len(msg.data) // 8
-        state["cycles"] += 1
-        print(f"cycle {state['cycles']} ({n} samples)", flush=True)
-        if a.die_at_cycle and state["cycles"] >= a.die_at_cycle:
-            os._exit(137)
-        now = time.monotonic()
-        if state["first"] is None:
-            state["first"] = now
-        state["from"] = state["x"]
-        state["to"] = min(a.stop_x, state["x"] + a.step)
-        state["t0"], state["dur"], state["busy"] = now, n * 0.01 * a.time_scale, True
-
-    subs = [
-        node.create_subscription(Int8MultiArray, "/theta_angles", on_theta, 10),
-        node.create_subscription(Int32, "/trajectory_size", lambda m: None, 10),
-        node.create_subscription(PoseStamped, "/setpose_unity", lambda m: None, 10),
-    ]
-    for name in ("/arm_unity", "/takeoff_unity", "/land_unity"):
-        subs.append(node.create_subscription(Bool, name, lambda m: None, 10))
-    for name in ("/mode_unity", "/bounds_unity"):
-        subs.append(node.create_subscription(String, name, lambda m: None, 10))
-
-    def tick_pose() -> None:
-        now = time.monotonic()
-        if state["busy"]:
-            s = min(1.0, (now - state["t0"]) / max(state["dur"], 1e-6))
-            state["x"] = state["from"] + s * (state["to"] - state["from"])
-            if s >= 1.0:
-                state["busy"] = False
-                req_pub.publish(Empty())
-        if pause is not None and state["first"] is not None:
-            since = now - state["first"]
-            if pause[0] <= since < pause[0] + pause[1]:
-                return
-        msg = TransformStamped()
-        msg.header.stamp = node.get_clock().now().to_msg()
-        msg.header.frame_id = "map"
-        msg.transform.translation.x, msg.transform.translation.y = state["x"], y
-        msg.transform.translation.z = 0.2
-        msg.transform.rotation.w = 1.0
-        pose_pub.publish(msg)
-
-    def tick_state() -> None:
-        state_pub.publish(String(data=f"Canter,ManualController,{int(state['busy'])}"))
-
-    node.create_timer(0.02, tick_pose)
-    node.create_timer(0.1, tick_state)
-    node.create_timer(0.5, lambda: info_pub.publish(String(data='{"state": "disarmed"}')))
+    robot = FakeRobot(node, a)
     print("fake robot up", flush=True)
     with contextlib.suppress(KeyboardInterrupt):
-        rclpy.spin(node)
+        rclpy.spin(robot.node)
     return 0
 
 

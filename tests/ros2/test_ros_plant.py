@@ -146,3 +146,25 @@ def test_reset_and_one_cycle_on_a_live_graph(fake_robot: subprocess.Popen[str]) 
             assert "no ground truth" in plant.configuration()["truth"]
         finally:
             node.close()
+
+
+@pytest.mark.skipif(not rclpy_available(), reason="needs the ros2 extra")
+def test_a_flight_through_the_flight_node_topics(fake_robot: subprocess.Popen[str]) -> None:
+    from morphomove.control.commands import FlyCommand
+    from morphomove.ros2.graph import ros_session
+    from morphomove.ros2.mission_node import MissionNode
+    from morphomove.ros2.ros_plant import RosPlant
+
+    with ros_session() as context:
+        node = MissionNode(context)
+        try:
+            plant = RosPlant(node, DEFAULT_PARAMS, (8.0, 4.0, 3.0))
+            plant.reset(np.array([1.0, 2.0, 0.0]))
+            path = np.array([[1.0, 2.0, 0.0], [1.0, 2.0, 0.3], [1.4, 2.0, 0.3], [1.4, 2.0, 0.0]])
+            poses = plant.fly(FlyCommand(path, land=True))
+            assert max(p.z_m for p in poses) > 0.25  # it flew
+            end = poses[-1]
+            assert abs(end.x_m - 1.4) < 0.12 and end.z_m < 0.05  # and landed at the end
+            assert node.flight.landed and not plant.flying
+        finally:
+            node.close()

@@ -57,16 +57,17 @@ def _height(plant: RobotLink) -> float:
 
 
 def _await(plant: RobotLink, what: str, done: Callable[[FlightStatus], bool]) -> None:
-    """Spin until ``done`` holds for ``/state_info`` (or the measured height), the flight
-    node refuses, or :attr:`~morphomove.ros2.link.RosPlantConfig.answer_wait_s` passes."""
+    """Spin until ``done`` holds for a ``/state_info`` sent after the command (or for the
+    measured height), the flight node refuses, or
+    :attr:`~morphomove.ros2.link.RosPlantConfig.answer_wait_s` passes."""
     node = plant.node
-    before = node.flight.refusal
-    end = node.wall_s() + plant.config.answer_wait_s
-    while not done(node.flight):
+    before, sent = node.flight.refusal, node.wall_s()
+    end = sent + plant.config.answer_wait_s
+    while node.flight_wall_s <= sent or not done(node.flight):  # a report after the command
         plant.spin(0.01)
         plant.guard("flying" if plant.flying else "walking")
         refusal = node.flight.refusal
-        if refusal and refusal != before:
+        if node.flight_wall_s > sent and refusal and refusal != before:
             raise PlantFailure(
                 ExitStatus.CONTROL_FAILED, f"the flight node refused {what}: {refusal}"
             )

@@ -136,7 +136,7 @@ class RosPlant:
     def configuration(self) -> dict[str, Any]:
         """What the JSON's ``simulator`` records about the live run."""
         return {
-            "robot": "live ROS 2 graph",
+            "plant": "a live robot on a ROS 2 graph",
             "truth": NO_TRUTH,
             "use_sim_time": self.node.use_sim_time,
             "follower": "external" if self.external_follower else "in-process",
