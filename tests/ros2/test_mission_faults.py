@@ -120,3 +120,13 @@ def test_ctrl_c_mid_walk_writes_the_json_aborted_and_exits_130(
             mission.wait()
     assert mission.returncode == 130, err
     assert json.loads(out.read_text())["status"] == "aborted"
+
+
+@pytest.mark.parametrize(
+    ("args", "named"),
+    [(["--follower", "nobody"], "--follower"), (["--robot-wait", "-1"], "--robot-wait")],
+)
+def test_bad_options_exit_2_naming_the_option(ros_domain: int, args: list[str], named: str) -> None:
+    run = subprocess.run(_mission(*args), capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2
+    assert named in run.stderr

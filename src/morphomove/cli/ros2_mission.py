@@ -155,16 +155,15 @@ def _say(text: str) -> None:
 
 
 def _plant(args: argparse.Namespace, scenario: Any, node: Any) -> Any:
-    """The :class:`~morphomove.ros2.ros_plant.RosPlant` of the command line."""
+    """The :class:`~morphomove.ros2.ros_plant.RosPlant` of the command line, once the robot's
+    walking topics are there (:meth:`~morphomove.ros2.ros_plant.RosPlant.wait_for_robot`)."""
     import math
 
     from morphomove.cli import Terminated, raise_if_interrupted
     from morphomove.ros2.ros_plant import RosPlant, RosPlantConfig
 
     config = RosPlantConfig(
-        robot_wait_s=args.robot_wait,
-        yaw_offset_rad=math.radians(args.marker_yaw_deg),
-        clearance_m=twin_clearance_m(scenario.params),
+        robot_wait_s=args.robot_wait, yaw_offset_rad=math.radians(args.marker_yaw_deg)
     )
     size = tuple(float(v) for v in scenario.spec.world.size_m)
     plant = RosPlant(
@@ -177,6 +176,9 @@ def _plant(args: argparse.Namespace, scenario: Any, node: Any) -> Any:
         interrupts=(KeyboardInterrupt, Terminated),
     )
     plant.external_follower = args.follower == "external"
+    plant.needs_flight = False  # the first wait: what every mission needs, before any work
+    plant.wait_for_robot()
+    plant.config = replace(plant.config, clearance_m=twin_clearance_m(scenario.params))
     return plant
 
 
@@ -198,10 +200,8 @@ def _execute(args: argparse.Namespace, scenario: Any, node: Any, sets: Any) -> i
     from morphomove.ros2.external import ExternalFollower
     from morphomove.status import ExitStatus
 
-    notice_first_compile()
     plant = _plant(args, scenario, node)
-    plant.needs_flight = False  # the first wait: what every mission needs, before planning
-    plant.wait_for_robot()
+    notice_first_compile()
 
     def on_plan(plan: Any) -> None:
         plant.needs_flight = any(s.mode is Mode.FLY for s in plan.segments)
