@@ -7,7 +7,8 @@ duration; ``/request_angles`` follows each ``/theta_angles`` after its N x 10 ms
 setpoints at 0.5 m/s (GUIDED needed to arm, armed to take off; state JSON on ``/state_info``
 at 2 Hz). Faults: ``--die-at-cycle K`` ends the process at once (no cleanup, as a killed
 robot) when cycle K arrives; ``--pause-mocap START:DUR`` stops the pose for DUR seconds START
-seconds after the first cycle.
+seconds after the first cycle. ``--follower``: it is the follower node too: on
+``/corner_points`` it walks to the last corner at 0.1 m/s, then says ``initial``.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import time
 from typing import Any
 
 import rclpy
-from geometry_msgs.msg import PoseStamped, TransformStamped
+from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped
 from rclpy.node import Node
 from std_msgs.msg import Bool, Empty, Int8MultiArray, Int32, String
 
@@ -58,6 +59,10 @@ class FakeRobot:
             sub(String, "/mode_unity", self.on_mode, 10),
             sub(String, "/bounds_unity", lambda m: None, 10),
         ]
+        self.leg: list[float] | None = None
+        if a.follower:
+            self.cmd_pub = node.create_publisher(String, "/morphogear_sudo_cmd", 10)
+            self.subs.append(sub(PoseArray, "/corner_points", self.on_corners, 10))
         node.create_timer(0.02, self.tick)
         node.create_timer(0.1, self.tick_state)
         node.create_timer(0.5, lambda: self.info_pub.publish(String(data=json.dumps(self.fly))))
@@ -74,6 +79,21 @@ class FakeRobot:
         self.first = now if self.first is None else self.first
         c["from"], c["to"] = self.pos[0], min(self.a.stop_x, self.pos[0] + self.a.step)
         c["t0"], c["dur"], c["busy"] = now, n * 0.01 * self.a.time_scale, True
+
+    def on_corners(self, msg: PoseArray) -> None:
+        last = msg.poses[-1].position
+        print(f"corners ({len(msg.poses)})", flush=True)
+        self.leg = [last.x, last.y]
+
+    def step_leg(self, dt: float) -> None:
+        assert self.leg is not None
+        d = [self.leg[0] - self.pos[0], self.leg[1] - self.pos[1]]
+        dist = (d[0] ** 2 + d[1] ** 2) ** 0.5
+        k = min(1.0, 0.1 * dt / dist) if dist > 1e-9 else 1.0
+        self.pos[0], self.pos[1] = self.pos[0] + k * d[0], self.pos[1] + k * d[1]
+        if k >= 1.0:
+            self.leg = None
+            self.cmd_pub.publish(String(data="initial"))
 
     def tick_state(self) -> None:
         busy = int(bool(self.cycle["busy"]))
@@ -122,6 +142,8 @@ class FakeRobot:
         c = self.cycle
         if self.fly["flying"]:
             self.step_flight(0.02)
+        elif self.leg is not None:
+            self.step_leg(0.02)
         elif c["busy"]:
             s = min(1.0, (now - c["t0"]) / max(c["dur"], 1e-6))
             self.pos[0] = c["from"] + s * (c["to"] - c["from"])
@@ -148,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-scale", type=float, default=0.3)
     ap.add_argument("--die-at-cycle", type=int, default=0)
     ap.add_argument("--pause-mocap", default="")
+    ap.add_argument("--follower", action="store_true")
     a = ap.parse_args(argv)
     rclpy.init()
     node = Node("fake_robot")

@@ -1,5 +1,6 @@
-"""Faults of ``morphomove ros2 mission`` on a live graph, against a scripted robot
-(``fake_robot.py``): no robot at all, the robot killed mid-walk, the mocap paused, Ctrl-C."""
+"""``morphomove ros2 mission`` on a live graph against a scripted robot: its faults
+(no robot at all, the robot killed mid-walk, the mocap paused, Ctrl-C, bad options) and a
+walk through a separate follower (``fake_robot.py`` plays the robot and the follower)."""
 
 from __future__ import annotations
 
@@ -130,3 +131,18 @@ def test_bad_options_exit_2_naming_the_option(ros_domain: int, args: list[str], 
     run = subprocess.run(_mission(*args), capture_output=True, text=True, timeout=60)
     assert run.returncode == 2
     assert named in run.stderr
+
+
+@pytest.mark.parametrize("robot_args", [["--follower"]])
+def test_an_external_follower_walks_the_leg_to_initial(robot: _Robot, tmp_path: Path) -> None:
+    out = tmp_path / "m.json"
+    run = subprocess.run(
+        _mission("--follower", "external", "--json", str(out)),
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    assert run.returncode == 0, run.stderr
+    data = json.loads(out.read_text())
+    assert data["status"] == "reached" and data["simulator"]["follower"] == "external"
+    assert data["goal_distance_m"] < 0.05

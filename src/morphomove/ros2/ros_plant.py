@@ -117,6 +117,8 @@ class RosPlant:
         """Whether the flight node's topics must be there (set from the plan)."""
         self.external_path: NDArray[np.float64] | None = None
         """A walk leg for a separate follower (:mod:`~morphomove.ros2.external`), or None."""
+        self.external_follower = False
+        """Walk legs go through a separate follower node (``--follower external``)."""
         self.flying = False
         self.unavailable: RobotUnavailableError | None = None
         self.interrupted = False
@@ -145,9 +147,6 @@ class RosPlant:
                 "grace_s": self.config.watchdog.grace_s,
             },
         }
-
-    external_follower = False
-    """Walk legs go through a separate follower node (set by the command line)."""
 
     # ------------------------------------------------------------------ poses
     def _pose(self, p: StampedPose) -> BodyPose:
