@@ -146,3 +146,16 @@ def test_an_external_follower_walks_the_leg_to_initial(robot: _Robot, tmp_path: 
     data = json.loads(out.read_text())
     assert data["status"] == "reached" and data["simulator"]["follower"] == "external"
     assert data["goal_distance_m"] < 0.05
+
+
+def test_the_figure_and_the_bag_of_what_the_mission_saw(robot: _Robot, tmp_path: Path) -> None:
+    plot, bag = tmp_path / "m.png", tmp_path / "run"
+    run = subprocess.run(
+        _mission("--plot", str(plot), "--record", str(bag)),
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    assert run.returncode == 0, run.stderr
+    assert plot.stat().st_size > 0
+    assert (bag / "metadata.yaml").is_file() and list(bag.glob("*.mcap"))
