@@ -9,6 +9,7 @@ at 2 Hz). Faults: ``--die-at-cycle K`` ends the process at once (no cleanup, as 
 robot) when cycle K arrives; ``--pause-mocap START:DUR`` stops the pose for DUR seconds START
 seconds after the first cycle. ``--follower``: it is the follower node too: on
 ``/corner_points`` it walks to the last corner at 0.1 m/s, then says ``initial``.
+``--clock``: it publishes ``/clock`` (the seconds since it started) and stamps its poses so.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from typing import Any
 import rclpy
 from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, Empty, Int8MultiArray, Int32, String
 
 STAND_Z = 0.2
@@ -63,6 +65,8 @@ class FakeRobot:
         if a.follower:
             self.cmd_pub = node.create_publisher(String, "/morphogear_sudo_cmd", 10)
             self.subs.append(sub(PoseArray, "/corner_points", self.on_corners, 10))
+        self.t0 = time.monotonic()
+        self.clock_pub = node.create_publisher(Clock, "/clock", 10) if a.clock else None
         node.create_timer(0.02, self.tick)
         node.create_timer(0.1, self.tick_state)
         node.create_timer(0.5, lambda: self.info_pub.publish(String(data=json.dumps(self.fly))))
@@ -155,6 +159,10 @@ class FakeRobot:
             return
         msg = TransformStamped()
         msg.header.stamp = self.node.get_clock().now().to_msg()
+        if self.clock_pub is not None:
+            sim = now - self.t0
+            msg.header.stamp.sec, msg.header.stamp.nanosec = int(sim), int(sim % 1 * 1e9)
+            self.clock_pub.publish(Clock(clock=msg.header.stamp))
         msg.header.frame_id = "map"
         t = msg.transform.translation
         t.x, t.y, t.z = self.pos
@@ -171,6 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--die-at-cycle", type=int, default=0)
     ap.add_argument("--pause-mocap", default="")
     ap.add_argument("--follower", action="store_true")
+    ap.add_argument("--clock", action="store_true")
     a = ap.parse_args(argv)
     rclpy.init()
     node = Node("fake_robot")

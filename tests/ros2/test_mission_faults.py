@@ -148,10 +148,11 @@ def test_an_external_follower_walks_the_leg_to_initial(robot: _Robot, tmp_path: 
     assert data["goal_distance_m"] < 0.05
 
 
-def test_the_figure_and_the_bag_of_what_the_mission_saw(robot: _Robot, tmp_path: Path) -> None:
-    plot, bag = tmp_path / "m.png", tmp_path / "run"
+@pytest.mark.parametrize("robot_args", [["--clock"]])
+def test_the_figure_and_the_bag_following_the_robot_clock(robot: _Robot, tmp_path: Path) -> None:
+    plot, bag, out = tmp_path / "m.png", tmp_path / "run", tmp_path / "m.json"
     run = subprocess.run(
-        _mission("--plot", str(plot), "--record", str(bag)),
+        _mission("--plot", str(plot), "--record", str(bag), "--json", str(out)),
         capture_output=True,
         text=True,
         timeout=180,
@@ -159,3 +160,6 @@ def test_the_figure_and_the_bag_of_what_the_mission_saw(robot: _Robot, tmp_path:
     assert run.returncode == 0, run.stderr
     assert plot.stat().st_size > 0
     assert (bag / "metadata.yaml").is_file() and list(bag.glob("*.mcap"))
+    assert "following its simulated time" in run.stderr
+    data = json.loads(out.read_text())
+    assert data["simulator"]["use_sim_time"] is True

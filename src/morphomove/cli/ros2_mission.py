@@ -8,10 +8,11 @@ MorphoGear's topics: the twin behind them (``morphomove ros2 robot``) or the rob
 robot is one more plant, :class:`~morphomove.ros2.ros_plant.RosPlant`, built here (not a
 registry kind: it needs this command's live node). ``--follower external`` leaves the walk legs
 to a separate follower node (``/corner_points`` out, ``initial`` back); the default decides every
-gait cycle in-process. ``--use-sim-time`` follows the robot's ``/clock`` (a robot run with
-``--lockstep``). The options that describe a simulated plant (``--sim``, ``--disturbance``,
-``--sensor``, ``--video``, ``--live``, ``--flight-controller``) have no meaning on a live robot
-and are not offered; ``--seed`` is recorded.
+gait cycle in-process. The mission follows the robot's ``/clock`` when it publishes one (a
+robot run with ``--lockstep``; ``--use-sim-time`` from the start). The options that describe
+a simulated plant (``--sim``, ``--disturbance``, ``--sensor``, ``--video``, ``--live``,
+``--flight-controller``) have no meaning on a live robot and are not offered; ``--seed`` is
+recorded.
 
 The planner inflates obstacles by the twin's clearance for the same robot, as ``morphomove
 mission`` plans for the twin, so that both plan the same route.
@@ -87,7 +88,8 @@ def register(group: Any) -> None:
     p.add_argument(
         "--use-sim-time",
         action="store_true",
-        help="follow the robot's /clock (a robot run with --lockstep)",
+        help="follow the robot's /clock from the start (it is followed anyway once found: a "
+        "robot run with --lockstep publishes it)",
     )
     p.add_argument(
         "--robot-wait",
@@ -178,6 +180,8 @@ def _plant(args: argparse.Namespace, scenario: Any, node: Any) -> Any:
     plant.external_follower = args.follower == "external"
     plant.needs_flight = False  # the first wait: what every mission needs, before any work
     plant.wait_for_robot()
+    if not node.use_sim_time and node.follow_robot_clock():
+        _say("the robot publishes /clock: following its simulated time")
     plant.config = replace(plant.config, clearance_m=twin_clearance_m(scenario.params))
     return plant
 

@@ -11,7 +11,8 @@ came; a malformed message (NaN pose, unparsable text) is logged and dropped, nev
 Two clocks:
 
 * :meth:`MissionNode.clock_s`, the node's ROS clock: with ``use_sim_time`` (the robot runs
-  ``--lockstep`` and publishes ``/clock``) the robot's simulated time, else the system time.
+  ``--lockstep`` and publishes ``/clock``; :meth:`MissionNode.follow_robot_clock` switches to
+  it when it finds a ``/clock`` publisher) the robot's simulated time, else the system time.
   Pose times and the flight's setpoint pacing use it, so a lockstep run is timed as the robot
   lives it;
 * :meth:`MissionNode.wall_s`, the monotonic wall clock: when each message *arrived*, for the
@@ -154,6 +155,14 @@ class MissionNode:
     def wall_s() -> float:
         """The monotonic wall clock [s]."""
         return time.monotonic()
+
+    def follow_robot_clock(self) -> bool:
+        """Switch to sim time if someone publishes ``/clock`` (a robot run lockstep) and the
+        node does not follow it yet; whether it does now."""
+        if not self.use_sim_time and self.node.count_publishers("/clock") > 0:
+            self.node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+            self.use_sim_time = True
+        return self.use_sim_time
 
     def stamp(self) -> Any:
         """The node's clock now as a ``builtin_interfaces/Time``."""
