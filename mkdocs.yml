@@ -67,6 +67,11 @@ nav:
       - Batches and sweeps: guide/batch.md
       - How to extend: guide/extending.md
       - Recording: guide/recording.md
+  - Running on the robot:
+      - The graph and the robot node: guide/ros2.md
+      - The follower: guide/ros2-follower.md
+      - The flight node: guide/ros2-flight.md
+      - The mission over ROS 2: guide/ros2-mission.md
   - Models:
       - Canter gait and inverse kinematics: models/gait.md
       - Stepping model: models/stepping.md
