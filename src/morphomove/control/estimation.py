@@ -5,7 +5,7 @@ every tick's :mod:`~morphomove.control.measurements` to an :class:`Estimator`; t
 controller, the mission's decisions and the flight controller see only the estimator's
 :meth:`~Estimator.pose` and :meth:`~Estimator.flight_state`, never the simulator's state.
 
-Two estimators, by name (:func:`make_estimator`):
+Three estimators, by name (:func:`make_estimator`):
 
 * ``passthrough``: the latest :class:`~morphomove.control.measurements.PoseMeasurement` as it
   is (with its velocity and rate when the sensor sends them). For the ``ideal`` sensor, whose
@@ -15,6 +15,9 @@ Two estimators, by name (:func:`make_estimator`):
   equations in :mod:`morphomove.control.kalman`), with a noise model of its own: round
   figures of the sensors' class (:class:`~morphomove.control.kalman.KalmanConfig`), not the
   noise the simulated sensors draw.
+* ``kalman-flow``: :class:`~morphomove.control.downward_fusion.FlowKalmanEstimator`, the same
+  filter plus a downward rangefinder's height and an optical-flow sensor's velocity (the
+  ``onboard`` sensor's), with its own guess of their noise.
 
 The rotation helpers once defined here (``skew``, ``so3_exp``, ``so3_log``, ``rot_z``) live in
 :mod:`morphomove.rotations`, the Kalman filter's ``KalmanConfig``, ``KalmanEstimator`` and
@@ -168,4 +171,9 @@ _ESTIMATORS.register(
     "kalman",
     kalman_estimator,
     "Kalman filter on position and velocity, error-state filter on the attitude",
+)
+_ESTIMATORS.register(
+    "kalman-flow",
+    "morphomove.control.downward_fusion:flow_kalman_estimator",
+    "the Kalman filter plus downward rangefinder and optical-flow updates",
 )

@@ -16,6 +16,8 @@ simulator's clock [s].
   gives).
 * :class:`OdometryMeasurement`: the body's displacement over ``dt_s`` ending at ``t_s``, in the
   body frame at the interval's start, from the legs' joint encoders and the stance feet.
+* :class:`RangeMeasurement`: a downward rangefinder's distance to the surface below.
+* :class:`FlowMeasurement`: a downward optical-flow sensor's image rate of the surface below.
 """
 
 from __future__ import annotations
@@ -107,7 +109,45 @@ class OdometryMeasurement:
     height_m: float | None = None
 
 
-Measurement = PoseMeasurement | ImuMeasurement | OdometryMeasurement
+@dataclass(frozen=True, eq=False)
+class RangeMeasurement:
+    """A downward rangefinder's reading: the distance from the sensor, along the body's -z
+    axis, to the first surface below (the floor, or the top of what the robot flies over).
+
+    Attributes
+    ----------
+    t_s : time of the reading [s]
+    range_m : distance from the sensor [m] (the sensor sits ``mount_depth_m`` below the body
+        centre on the body's z axis; it sends nothing outside its valid span)
+    """
+
+    t_s: float
+    range_m: float
+
+
+@dataclass(frozen=True, eq=False)
+class FlowMeasurement:
+    """A downward optical-flow sensor's reading: the angular rate at which the surface point on
+    the optical axis (the body's -z) moves through the image, body x and y [rad/s].
+
+    For a body moving at ``v_b`` (body frame) turning at ``w`` with the sensor ``m`` below the
+    centre and the surface ``d`` below the sensor, ``flow = -(v_b + w x (0, 0, -m))_xy / d +
+    (w_y, -w_x)``: the translation scaled by the range plus the rotation the gyro compensates
+    (the sign: the surface moves back through the image as the body flies forward).
+
+    Attributes
+    ----------
+    t_s : time of the reading [s]
+    flow_rad_s : (2,) image rate about body x, y [rad/s]
+    """
+
+    t_s: float
+    flow_rad_s: NDArray[np.float64]
+
+
+Measurement = (
+    PoseMeasurement | ImuMeasurement | OdometryMeasurement | RangeMeasurement | FlowMeasurement
+)
 """Any message a sensor sends."""
 
 

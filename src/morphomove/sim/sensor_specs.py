@@ -1,5 +1,6 @@
-"""The sensors' parameters: a motion-capture system, the flight computer's IMU and the joint
-encoders leg odometry reads, each from its data sheet (sources beside every default; the page
+"""The sensors' parameters: a motion-capture system, the flight computer's IMU, the joint
+encoders leg odometry reads and the downward rangefinder and optical-flow sensor, each from its
+data sheet (sources beside every default; the page
 ``docs/models/sensing.md`` collects them). The sensor models of :mod:`morphomove.sim.sensors`
 draw their noise from these.
 """
@@ -111,3 +112,65 @@ class EncoderSpec:
         xy = foot * math.sqrt(2.0) / math.sqrt(2.0)
         yaw = foot * math.sqrt(2.0) * math.sqrt(2.0) / self.stance_width_m
         return xy, yaw
+
+
+@dataclass(frozen=True)
+class RangefinderSpec:
+    """A downward time-of-flight rangefinder under the body, the height sensor of an indoor
+    multirotor. Defaults: an ST VL53L1X (data sheet DS12385) in its long distance mode, the
+    ranger of the Bitcraze Flow deck v2 and of many PMW3901 flow boards.
+
+    Attributes
+    ----------
+    rate_hz : readings per second [Hz]: 30, the long mode's shortest timing budget (33 ms)
+    min_range_m, max_range_m : the valid span [m]: 0.04 to 4.0 m (data sheet, long mode, dark;
+        under strong ambient light the span shortens: assumed indoors). Outside it the sensor
+        reports nothing
+    sigma_m : std of a reading [m]: 10 mm, the data sheet's +-20 mm ranging error taken as two
+        standard deviations (an assumption: the data sheet quotes the bound, not a spread)
+    mount_depth_m : how far below the body centre the sensor looks out [m]: 0.04 m, the under
+        side of the 8 cm core (``MorphoGearParams.body_thickness_m / 2``; an assumption, the
+        papers do not show a rangefinder)
+    """
+
+    rate_hz: float = 30.0
+    min_range_m: float = 0.04
+    max_range_m: float = 4.0
+    sigma_m: float = 0.010
+    mount_depth_m: float = 0.04
+
+    @property
+    def period_s(self) -> float:
+        """Time between two readings [s]."""
+        return 1.0 / self.rate_hz
+
+
+@dataclass(frozen=True)
+class OpticalFlowSpec:
+    """A downward optical-flow sensor beside the rangefinder: the angular rate at which the
+    surface below moves through its image. Defaults: a PixArt PMW3901 (data sheet
+    PMW3901MB-TXQT: 42 deg field of view, 80 mm to infinity, up to 7.4 rad/s), the chip of the
+    Bitcraze Flow deck v2 and of the CubePilot HereFlow.
+
+    Attributes
+    ----------
+    rate_hz : readings per second [Hz]: 100 (the chip's motion registers read every 10 ms,
+        as the Flow deck's driver does)
+    min_range_m : the image is out of focus closer than this [m]: 0.08 (data sheet); then
+        the sensor reports no flow
+    max_rate_rad_s : the largest image rate the chip tracks [rad/s]: 7.4 (data sheet); a
+        faster image is lost
+    sigma_rad_s : std of each component of a reading [rad/s]: 0.05 rad/s, ArduPilot's SITL
+        default (``SIM_FLOW_RND``) for such sensors (an assumption: the data sheet gives no
+        noise figure)
+    """
+
+    rate_hz: float = 100.0
+    min_range_m: float = 0.08
+    max_rate_rad_s: float = 7.4
+    sigma_rad_s: float = 0.05
+
+    @property
+    def period_s(self) -> float:
+        """Time between two readings [s]."""
+        return 1.0 / self.rate_hz

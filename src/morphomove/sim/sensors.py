@@ -17,16 +17,20 @@ Built-in sensors (:func:`make_sensor`):
   (:attr:`MocapSpec.bias_m`, :attr:`MocapSpec.bias_yaw_rad`; the scenario's
   ``simulator.mocap_bias_m`` and ``simulator.mocap_bias_yaw_deg``, :func:`scenario_sensor`)
   offsets every measured pose, the start pose included: the robot trusts it.
-* ``onboard``: the IMU plus leg odometry from the joint encoders (:class:`EncoderSpec`), no
-  absolute position (estimator ``kalman``): the position drifts with every slip the legs
-  cannot see, and in flight with the integrated accelerometer error.
+* ``onboard``: the IMU plus leg odometry from the joint encoders (:class:`EncoderSpec`) and a
+  downward rangefinder and optical-flow sensor (:class:`RangefinderSpec`,
+  :class:`OpticalFlowSpec`, :mod:`morphomove.sim.downward`), no absolute horizontal position
+  (estimator ``kalman-flow``): the position drifts with every slip the legs cannot see, and in
+  flight with the integrated error of the flow's velocity.
 
 The MorphoGear papers do not say how the real robot's pose was measured (motion capture,
 odometry or none; /work/shared/docs/morphogear-facts.md), so ``mocap``, the default, is an
 assumption: a laboratory with motion capture, as most legged and aerial robot labs test in.
-The sensors' parameters (:class:`MocapSpec`, :class:`ImuSpec`, :class:`EncoderSpec`) are in
+The sensors' parameters (:class:`MocapSpec`, :class:`ImuSpec`, :class:`EncoderSpec`,
+:class:`RangefinderSpec`, :class:`OpticalFlowSpec`) are in
 :mod:`morphomove.sim.sensor_specs`, the true state (:class:`TrueState`, :class:`TruthBuffer`) in
-:mod:`morphomove.sim.truth`; both are importable from here. Sources and derivations are beside
+:mod:`morphomove.sim.truth`, the ``onboard`` sensor in :mod:`morphomove.sim.onboard`; all are
+importable from here. Sources and derivations are beside
 each constant; the page ``docs/models/sensing.md`` collects them.
 """
 
@@ -52,7 +56,15 @@ from morphomove.control.measurements import (
 from morphomove.registry import Registry
 from morphomove.rotations import rot_z, so3_exp
 from morphomove.sim.imu import ImuModel
-from morphomove.sim.sensor_specs import DEG, EncoderSpec, ImuSpec, MocapSpec
+from morphomove.sim.onboard import OnboardSensor
+from morphomove.sim.sensor_specs import (
+    DEG,
+    EncoderSpec,
+    ImuSpec,
+    MocapSpec,
+    OpticalFlowSpec,
+    RangefinderSpec,
+)
 from morphomove.sim.truth import TrueState, TruthBuffer
 
 __all__ = [
@@ -64,7 +76,9 @@ __all__ = [
     "MocapSensor",
     "MocapSpec",
     "OnboardSensor",
+    "OpticalFlowSpec",
     "PoseSensor",
+    "RangefinderSpec",
     "Sensing",
     "SensorFactory",
     "TrueState",
@@ -221,43 +235,6 @@ class MocapSensor:
         return out
 
 
-class OnboardSensor:
-    """The flight computer's IMU every tick plus the plant's leg odometry: no absolute
-    position. What the legs cannot see (a stance foot slipping or rolling, the play of the
-    servos' gears, a pair pushing off its diagonal) and the integrated IMU errors make the
-    estimate drift."""
-
-    name = "onboard"
-    estimator = "kalman"
-
-    def __init__(self, imu: ImuSpec | None = None, encoder: EncoderSpec | None = None) -> None:
-        self.encoder: EncoderSpec | None = encoder if encoder is not None else EncoderSpec()
-        self._imu = ImuModel(imu if imu is not None else ImuSpec())
-        self._prev: TrueState | None = None
-
-    def start(
-        self, truth: TrueState, rng: np.random.Generator, gravity_m_s2: float
-    ) -> PoseMeasurement:
-        """Draw the IMU's biases; the true start pose (the robot starts where it was put)."""
-        self._imu.start(rng, gravity_m_s2)
-        self._prev = truth
-        return _exact(truth)
-
-    def measure(
-        self, truth: TrueState, odometry: OdometryMeasurement | None = None
-    ) -> list[Measurement]:
-        """The IMU's reading over the tick, and the leg odometry when the legs stand."""
-        prev, self._prev = self._prev, truth
-        out: list[Measurement] = []
-        if prev is not None:
-            reading = self._imu.read(prev, truth)
-            if reading is not None:
-                out.append(reading)
-        if odometry is not None:
-            out.append(odometry)
-        return out
-
-
 SensorFactory = Callable[[], PoseSensor]
 """``factory() -> PoseSensor``: a fresh sensor for one plant."""
 
@@ -370,5 +347,7 @@ _SENSORS.register(
     "mocap", MocapSensor, "motion-capture poses with latency plus the flight computer's IMU"
 )
 _SENSORS.register(
-    "onboard", OnboardSensor, "the IMU plus leg odometry from the joint encoders, no absolute pose"
+    "onboard",
+    OnboardSensor,
+    "the IMU, leg odometry, a downward rangefinder and optical flow; no absolute position",
 )
