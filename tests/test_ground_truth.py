@@ -109,11 +109,8 @@ def leaks(log: list[tuple[str, str, str]]) -> list[tuple[str, str, str]]:
 def test_a_full_mission_decides_without_the_truth(reads, sensor):
     sc = load_scenario("paper-barrier")
     result = run_mission(sc, MissionOptions(plant="twin", seed=0, sensor=sensor))
-    if sensor == "mocap":
-        assert result.modes_executed == ["walk", "fly", "walk"], result.message
-        assert result.status is ExitStatus.REACHED, result.message
-    else:  # onboard: the IMU alone carries the flight; seed 0 drifts into the wall it flies over
-        assert result.modes_executed[:2] == ["walk", "fly"], result.message
+    assert result.modes_executed == ["walk", "fly", "walk"], result.message
+    assert result.status is ExitStatus.REACHED, result.message
     assert reads, "the instrumentation saw no read of the truth at all"
     assert any(a == "recorded_pose" for a, _, _ in reads)  # the records were kept
     assert leaks(reads) == []

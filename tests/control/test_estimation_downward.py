@@ -85,3 +85,34 @@ def test_the_guess_is_not_the_simulated_noise() -> None:
     assert cfg.range_sigma_m != RangefinderSpec().sigma_m
     assert cfg.flow_sigma_rad_s != OpticalFlowSpec().sigma_rad_s
     assert cfg.mount_depth_m == RangefinderSpec().mount_depth_m  # the nominal geometry
+
+
+def _tilted_hover_velocity_error(downward: DownwardConfig, seconds: float = 20.0) -> float:
+    """Horizontal velocity error [m/s] at the end of a still hover at 2 m whose attitude
+    estimate starts 2 mrad off (a gyro's random walk over the walk before the take-off)."""
+    from morphomove.rotations import so3_exp
+
+    sensor = OnboardSensor()
+    sensor.attach_probe(flat_floor_probe)
+    still = TrueState(0.0, np.array([1.0, 2.0, 2.0]), np.eye(3), np.zeros(3), np.zeros(3))
+    estimator = FlowKalmanEstimator(KalmanConfig(gravity_m_s2=G), downward)
+    estimator.reset(sensor.start(still, np.random.default_rng(4), G))
+    estimator.R = so3_exp(np.array([0.0, 2e-3, 0.0]))  # 20 mm/s^2 along x
+    tick = 0.004
+    tail = []
+    for k in range(1, round(seconds / tick) + 1):
+        t = k * tick
+        now = TrueState(t, still.position_m, still.rotation, np.zeros(3), np.zeros(3))
+        estimator.step(t, sensor.measure(now))
+        if t > seconds - 2.0:
+            tail.append(estimator.x[3])
+    return abs(float(np.mean(tail)))
+
+
+def test_the_flight_bias_takes_out_a_tilt_error() -> None:
+    """A constant acceleration error leaves the flow's proportional correction a steady
+    velocity error (the position then runs away); the bias integrator takes it out."""
+    without = _tilted_hover_velocity_error(DownwardConfig(bias_time_s=1e9))
+    with_bias = _tilted_hover_velocity_error(DownwardConfig())
+    assert without > 0.02
+    assert with_bias < without / 4

@@ -23,6 +23,22 @@ estimated attitude ``R`` (body to world) and the latest gyro rate ``w``:
   ``K = P H^T S^-1``, ``x += K (z - H x)``, ``P = (I - K H) P`` (kept symmetric), skipped when
   the innovation is beyond :attr:`DownwardConfig.flow_gate` standard deviations.
 
+The flow corrects the velocity only (the position's gain rows are zero, ``P`` by the Joseph
+form): the position integrates the corrected velocity, where the full gain would move it by
+centimetres at every reading through the position-velocity covariance, jitter the flight
+controller turns into tilt.
+
+**In flight, a horizontal acceleration bias** ``b`` (world frame, x and y): without a gravity
+reference the attitude drifts with the gyro's noise (about 1 mrad over a walk and a flight,
+10 mm/s^2 of the gravity projected sideways), a constant acceleration error the filter's white
+noise model cannot absorb: the flow's proportional correction would leave a steady velocity
+error of ``b`` over its bandwidth (2-3 cm/s, 20 cm over a flight). ``b`` integrates the flow's
+velocity innovation ``nu`` (world frame), ``b -= nu dt / T_b^2``
+(:attr:`DownwardConfig.bias_time_s`), and every flying prediction takes it out,
+``v -= b dt``, ``p -= b dt^2 / 2``: the integral action of a PI observer (ArduPilot's EKF3
+carries accelerometer bias states for the same reason). Standing and walking it is neither
+learned nor applied (the legs' odometry carries the velocity there).
+
 In flight the flow bounds the velocity error (and so the position's drift rate) the
 integrated accelerometer leaves; the range holds the height. Standing and walking, the leg
 odometry carries the position as before (its dead reckoning does not correlate position and
@@ -46,6 +62,7 @@ from morphomove.control.kalman import STANDARD_GRAVITY_M_S2, KalmanConfig, Kalma
 from morphomove.control.measurements import (
     FlowMeasurement,
     Measurement,
+    OdometryMeasurement,
     PoseMeasurement,
     RangeMeasurement,
 )
@@ -71,6 +88,12 @@ class DownwardConfig:
         default (``EK3_FLOW_I_GATE`` 300)
     range_max_age_s : the flow is scaled by a range no older than this [s] (the ranger reads
         at 30 Hz: three readings)
+    bias_time_s : time constant ``T_b`` of the flight's horizontal acceleration bias [s],
+        ``b' = -nu / T_b^2`` on the flow's world-frame velocity innovation ``nu``: 1.5 s,
+        chosen on seeds 0, 6, 8 and 10 of the default mission (3 s left 2-3 cm/s of velocity
+        error through the flight); with the flow's own correction (a velocity bandwidth of
+        0.3-0.5 rad/s at 2 m) the loop is damped at about 0.3
+    max_accel_bias_m_s2 : the largest bias taken [m/s^2]: 0.1, a 10 mrad tilt error
     """
 
     range_sigma_m: float = 0.02
@@ -79,6 +102,8 @@ class DownwardConfig:
     range_gate: float = 5.0
     flow_gate: float = 3.0
     range_max_age_s: float = 0.1
+    bias_time_s: float = 1.5
+    max_accel_bias_m_s2: float = 0.1
 
 
 def _gated_update(
@@ -154,11 +179,13 @@ def flow_update(
 
 
 class FlowKalmanEstimator(KalmanEstimator):
-    """The Kalman estimator with the rangefinder and optical-flow updates (module docstring).
+    """The Kalman estimator with the rangefinder and optical-flow updates and, in flight, the
+    horizontal acceleration bias (module docstring).
 
     Attributes
     ----------
     downward : the downward sensors' assumed noise and geometry
+    accel_bias : (2,) the estimated world-frame horizontal acceleration error [m/s^2]
     range_rejected : range readings the gate rejected so far (an obstacle below)
     """
 
@@ -168,35 +195,58 @@ class FlowKalmanEstimator(KalmanEstimator):
         super().__init__(config)
         self.downward = downward if downward is not None else DownwardConfig()
         self._range: tuple[float, float] | None = None  # (t [s], range [m])
+        self._flow_t: float | None = None
+        self.accel_bias = np.zeros(2)
         self.range_rejected = 0
 
     def reset(self, start: PoseMeasurement) -> None:
-        """Start at ``start`` (:meth:`KalmanEstimator.reset`), with no range yet."""
+        """Start at ``start`` (:meth:`KalmanEstimator.reset`), with no range, no bias."""
         super().reset(start)
-        self._range = None
+        self._range, self._flow_t = None, None
+        self.accel_bias = np.zeros(2)
         self.range_rejected = 0
 
     def step(self, t_s: float, measurements: Sequence[Measurement]) -> None:
-        """The Kalman estimator's step, then this tick's range and flow updates."""
+        """The Kalman estimator's step, the bias removed in flight, then this tick's range and
+        flow updates."""
+        t0 = self.t_s
         super().step(t_s, measurements)
-        cfg, k = self.downward, self.config.noise_scale
+        flying = not any(isinstance(m, OdometryMeasurement) for m in measurements)
+        if flying:  # the prediction integrated the biased acceleration: take the bias out
+            dt = self.t_s - t0
+            self.x[3:5] -= self.accel_bias * dt
+            self.x[0:2] -= 0.5 * dt * dt * self.accel_bias
         for m in measurements:
             if isinstance(m, RangeMeasurement):
-                self._range = (float(m.t_s), float(m.range_m))
-                self.x, self.P, ok = range_update(
-                    self.x, self.P, self.R, m.range_m, k * cfg.range_sigma_m,
-                    cfg.mount_depth_m, cfg.range_gate,
-                )  # fmt: skip
-                self.range_rejected += 0 if ok else 1
+                self._range_update(m)
         for m in measurements:
-            if isinstance(m, FlowMeasurement) and self._range is not None:
-                t_r, r = self._range
-                if self.t_s - t_r > cfg.range_max_age_s:
-                    continue
-                v_b = flow_body_velocity(m.flow_rad_s, self.omega, r, cfg.mount_depth_m)
-                f_t = float(np.linalg.norm(v_b)) / max(r, 1e-3)
-                sigma = math.hypot(r * k * cfg.flow_sigma_rad_s, k * cfg.range_sigma_m * f_t)
-                self.x, self.P, _ = flow_update(self.x, self.P, self.R, v_b, sigma, cfg.flow_gate)
+            if isinstance(m, FlowMeasurement):
+                self._flow_update(m, flying)
+
+    def _range_update(self, m: RangeMeasurement) -> None:
+        cfg = self.downward
+        self._range = (float(m.t_s), float(m.range_m))
+        self.x, self.P, ok = range_update(
+            self.x, self.P, self.R, m.range_m, self.config.noise_scale * cfg.range_sigma_m,
+            cfg.mount_depth_m, cfg.range_gate,
+        )  # fmt: skip
+        self.range_rejected += 0 if ok else 1
+
+    def _flow_update(self, m: FlowMeasurement, flying: bool) -> None:
+        cfg, k = self.downward, self.config.noise_scale
+        if self._range is None or self.t_s - self._range[0] > cfg.range_max_age_s:
+            return
+        r = self._range[1]
+        v_b = flow_body_velocity(m.flow_rad_s, self.omega, r, cfg.mount_depth_m)
+        f_t = float(np.linalg.norm(v_b)) / max(r, 1e-3)
+        sigma = math.hypot(r * k * cfg.flow_sigma_rad_s, k * cfg.range_sigma_m * f_t)
+        innovation_w = (self.R[:, :2] @ (v_b - self.R[:, :2].T @ self.x[3:]))[:2]
+        self.x, self.P, ok = flow_update(self.x, self.P, self.R, v_b, sigma, cfg.flow_gate)
+        dt = 0.0 if self._flow_t is None else min(self.t_s - self._flow_t, cfg.range_max_age_s)
+        self._flow_t = self.t_s
+        if ok and flying:  # the integral of the innovation: b' = -nu / T_b^2
+            b = self.accel_bias - innovation_w * dt / cfg.bias_time_s**2
+            self.accel_bias = np.clip(b, -cfg.max_accel_bias_m_s2, cfg.max_accel_bias_m_s2)
 
 
 def flow_kalman_estimator(gravity_m_s2: float = STANDARD_GRAVITY_M_S2) -> FlowKalmanEstimator:
