@@ -78,8 +78,10 @@ class DownwardConfig:
     ----------
     range_sigma_m : assumed std of a range reading [m]: 20 mm, the VL53L1X data sheet's
         +-20 mm ranging error taken as one standard deviation (the simulation draws 10 mm)
-    flow_sigma_rad_s : assumed std of each flow component [rad/s]: 0.25, ArduPilot EKF3's
-        default (``EK3_FLOW_M_NSE``) for PMW3901-class sensors (the simulation draws 0.05)
+    flow_sigma_rad_s : assumed std of each flow component [rad/s]: 0.1, twice the class's
+        0.05 rad/s (ArduPilot SITL's ``SIM_FLOW_RND``), rounded as the IMU guesses are (the
+        simulation draws 0.05); ArduPilot EKF3's conservative default ``EK3_FLOW_M_NSE`` 0.25
+        left the velocity to the accelerometer on the default mission
     mount_depth_m : the sensors' depth below the body centre [m]: 0.04, the robot's nominal
         geometry (the core's under side), not a noise figure
     range_gate : range innovations beyond this many standard deviations are rejected (an
