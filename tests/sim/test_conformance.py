@@ -47,11 +47,12 @@ SENSORS = sensor_names()
 ESTIMATE_TOLERANCE_M = {"ideal": 0.0, "mocap": 0.003, "onboard": 0.15}
 """How far the estimate may be from the truth after the short walks and flights here [m]:
 exact for ``ideal``; a few of motion capture's 0.3 mm; onboard's drift over a few sub-steps or
-one short flight (the 8 s hop below, flown on the integrated IMU alone, ends 3 to 12 cm off on
-the twin depending on the noise drawn; a registered sensor not listed: 0.1 m)."""
+one short flight (the 8 s hop below, flown on the IMU, the rangefinder's height and the optical
+flow's velocity, drifts with the flow's velocity error; a registered sensor not listed:
+0.1 m)."""
 LANDING_TOLERANCE_M = {"onboard": 0.15}
-"""How far from the path's end a flight may land (truth) [m]; 5 cm unless listed: onboard flies
-by the integrated IMU and drifts."""
+"""How far from the path's end a flight may land (truth) [m]; 5 cm unless listed: onboard has no
+absolute horizontal position and drifts."""
 
 
 def _plant(kind: str, seed: int = 0, sensor: str = "mocap") -> Plant:
