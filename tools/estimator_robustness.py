@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from make_results import fill  # the tools directory, put on the path above
 
+from morphomove.control.downward_fusion import FlowKalmanEstimator
 from morphomove.control.estimation import register_estimator
 from morphomove.control.kalman import KalmanConfig, KalmanEstimator
 from morphomove.mission.experiments import run_experiment
@@ -48,14 +49,17 @@ T95 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 
 
 
 def scaled_sensor(name: str, scale: float) -> PoseSensor:
-    """A fresh sensor ``name`` whose Kalman filter assumes ``scale`` times the guessed noise."""
-    estimator = f"kalman-x{scale:.3g}"
+    """A fresh sensor ``name`` whose Kalman filter assumes ``scale`` times the guessed noise
+    (the sensor's own kind of filter: the onboard one with its rangefinder and flow updates)."""
+    sensor = make_sensor(name)
+    flow = sensor.estimator == "kalman-flow"
+    estimator = f"{sensor.estimator}-x{scale:.3g}"
 
     def factory(gravity_m_s2: float) -> KalmanEstimator:
-        return KalmanEstimator(KalmanConfig(gravity_m_s2=gravity_m_s2, noise_scale=scale))
+        config = KalmanConfig(gravity_m_s2=gravity_m_s2, noise_scale=scale)
+        return FlowKalmanEstimator(config) if flow else KalmanEstimator(config)
 
-    register_estimator(estimator, factory)
-    sensor = make_sensor(name)
+    register_estimator(estimator, factory, replace=True)
     sensor.estimator = estimator
     return sensor
 
