@@ -4,6 +4,13 @@ The package's per-limb arrays are ``(4, 3)`` in :data:`~morphomove.robot.LIMB_NA
 (front left, rear left, rear right, front right), joints (shoulder yaw, femur, tibia). The
 gait executor's ``/theta_angles`` is 8 sequences of N samples, hip then knee pitch (femur,
 tibia) for FR, BR, BL, FL (facts file), :data:`THETA_LIMBS` in the package's indices.
+
+The stm layer's 12-angle arrays (``/angles_control``, ``/angles_control_mg``) are
+joint-type-major: indices 0-3 hip (shoulder) yaw, 4-7 femur, 8-11 tibia; within each group the
+legs are in the gait executor's order front right, rear right, rear left, front left (its
+``Control`` builds the legs as ``MakeLeg(0..3)`` for right-forward, right-hind, left-hind,
+left-forward, joint ``j`` of leg ``l`` at index ``l + 4 j``), the same order as the
+``/theta_angles`` blocks: :func:`angles12_from_limbs` and :func:`limbs_from_angles12`.
 """
 
 from __future__ import annotations
@@ -11,7 +18,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["THETA_LIMBS", "pack_theta", "unpack_theta"]
+__all__ = [
+    "JOINT_NAMES12",
+    "THETA_LIMBS",
+    "angles12_from_limbs",
+    "limbs_from_angles12",
+    "pack_theta",
+    "unpack_theta",
+]
 
 THETA_LIMBS: tuple[int, int, int, int] = (3, 2, 1, 0)
 """The package's limb index of each ``/theta_angles`` block pair: FR, BR, BL, FL."""
@@ -46,4 +60,38 @@ def unpack_theta(data: NDArray[np.integer] | list[int]) -> NDArray[np.int8]:
     for b, limb in enumerate(THETA_LIMBS):
         out[:, limb, 1] = blocks[2 * b]
         out[:, limb, 2] = blocks[2 * b + 1]
+    return out
+
+
+JOINT_NAMES12: tuple[str, ...] = tuple(
+    f"{leg}_{joint}"
+    for joint in ("hip_yaw", "femur", "tibia")
+    for leg in ("front_right", "rear_right", "rear_left", "front_left")
+)
+"""What each index of a 12-angle stm array drives (for messages and docs)."""
+
+
+def angles12_from_limbs(q: NDArray[np.generic]) -> NDArray[np.generic]:
+    """(12,) the joint-type-major stm array of per-limb angles ``q`` (4, 3) in the package's
+    order (module docstring); same dtype."""
+    a = np.asarray(q)
+    if a.shape != (4, 3):
+        raise ValueError(f"per-limb angles must be (4, 3), got shape {a.shape}")
+    return a[list(THETA_LIMBS), :].T.reshape(12)
+
+
+def limbs_from_angles12(a: NDArray[np.generic] | list[int]) -> NDArray[np.generic]:
+    """(4, 3) the per-limb angles in the package's order of a joint-type-major stm array
+    ``a`` (12,); same dtype.
+
+    Raises
+    ------
+    ValueError
+        ``a`` does not hold 12 values.
+    """
+    v = np.asarray(a).reshape(-1)
+    if v.size != 12:
+        raise ValueError(f"a 12-angle array needs 12 values, got {v.size}")
+    out = np.empty((4, 3), dtype=v.dtype)
+    out[list(THETA_LIMBS), :] = v.reshape(3, 4).T
     return out

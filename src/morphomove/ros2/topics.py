@@ -88,12 +88,6 @@ STM_TOPICS: tuple[Topic, ...] = (
         "8-11 tibia), in the gait executor's convention",
     ),
     _t(
-        "/angles_control_mg",
-        "std_msgs/msg/Int8MultiArray",
-        "in",
-        "the same 12 angles as the gait executor publishes them (20 Hz)",
-    ),
-    _t(
         "/speed",
         "std_msgs/msg/Int16MultiArray",
         "in",
@@ -101,7 +95,8 @@ STM_TOPICS: tuple[Topic, ...] = (
     ),
     _t("/wrist", "std_msgs/msg/Int16MultiArray", "in", "4 wrist angles, accepted and held"),
 )
-"""The stm layer's topics (the robot node subscribes)."""
+"""The stm layer's topics (the robot node subscribes; ``/angles_control_mg``, the executor's
+output, is in :data:`EXECUTOR_TOPICS`)."""
 
 EXECUTOR_TOPICS: tuple[Topic, ...] = (
     _t(
@@ -124,6 +119,15 @@ EXECUTOR_TOPICS: tuple[Topic, ...] = (
         "executor commands; 'initial' returns the legs to standing",
     ),
     _t(
+        "/angles_control_mg",
+        "std_msgs/msg/Int8MultiArray",
+        "out",
+        "the executor's 12-angle command array, whole degrees, joint-type-major, to the stm "
+        "layer (with --no-gait-executor the robot node subscribes to it instead: an external "
+        "executor's)",
+        rate_hz=20.0,
+    ),
+    _t(
         "/request_angles",
         "std_msgs/msg/Empty",
         "out",
@@ -133,7 +137,8 @@ EXECUTOR_TOPICS: tuple[Topic, ...] = (
         "/robot_state",
         "std_msgs/msg/String",
         "out",
-        "CSV 'gait,mode,busy' (Canter,ManualController,1 while a cycle plays)",
+        "CSV 'gait,mode,busy' (Trot,ManualController,1 while a cycle plays: the executor's "
+        "selected gait, which its /theta_angles cycles leave as it was)",
         rate_hz=10.0,
     ),
 )
@@ -144,7 +149,8 @@ MOCAP_TOPICS: tuple[Topic, ...] = (
         "/vicon/morphogear",
         "geometry_msgs/msg/TransformStamped",
         "out",
-        "the measured body pose [m], in the configured rigid-body frame, at the mocap rate",
+        "the measured body pose [m], in the configured rigid-body frame, at the mocap rate "
+        "(the sensor's, 120 Hz by default)",
     ),
     _t(
         "/mavros/vision_pose/pose",
@@ -175,12 +181,19 @@ FLIGHT_TOPICS: tuple[Topic, ...] = (
 """The flight node's topics (the robot node's flight node emulation)."""
 
 CONVENTION_TOPICS: tuple[Topic, ...] = (
-    _t("/clock", "rosgraph_msgs/msg/Clock", "out", "simulated time (with --lockstep)"),
+    _t(
+        "/clock",
+        "rosgraph_msgs/msg/Clock",
+        "out",
+        "simulated time, every 10 ms control tick (with --lockstep only)",
+        rate_hz=100.0,
+    ),
     _t(
         "/joint_states",
         "sensor_msgs/msg/JointState",
         "out",
-        "the 12 joints' encoder readings [rad, rad/s]",
+        "the 12 joints' encoder readings [rad, rad/s], the URDF's joint names",
+        rate_hz=50.0,
     ),
     _t(
         "/robot_description",
