@@ -22,18 +22,18 @@ from __future__ import annotations
 
 import importlib
 import time
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import Any, Protocol
 
 import numpy as np
 
 from morphomove.record.urdf import robot_urdf
 from morphomove.ros2 import conventions as conv
+from morphomove.ros2.executor import GaitExecutor
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class
 from morphomove.ros2.mocap import MocapPose
+from morphomove.ros2.robot_twin import RobotTwin
 from morphomove.ros2.topics import FLIGHT_TOPICS, topic
-
-if TYPE_CHECKING:
-    from morphomove.ros2.robot_node import RobotNode
 
 __all__ = [
     "DIAGNOSTICS_PERIOD_S",
@@ -41,6 +41,7 @@ __all__ = [
     "MAP_FRAME",
     "MARKER_CHILD_FRAME",
     "ROBOT_STATE_PERIOD_S",
+    "RobotHost",
     "RobotIO",
 ]
 
@@ -74,6 +75,30 @@ Int8MultiArray: Any = message_class("std_msgs/msg/Int8MultiArray")
 String: Any = message_class("std_msgs/msg/String")
 
 
+class RobotHost(Protocol):
+    """What the endpoints need of the node they serve
+    (:class:`~morphomove.ros2.robot_node.RobotNode`)."""
+
+    node: Any
+    twin: RobotTwin
+    executor: GaitExecutor | None
+    options: Any
+    say: Callable[[str], None]
+
+    @property
+    def now_s(self) -> float:
+        """The sim time [s]."""
+        ...
+
+    def received(self) -> None:
+        """A message reached the robot."""
+        ...
+
+    def drop(self, text: str) -> None:
+        """Log and count a malformed message."""
+        ...
+
+
 class _Due:
     """A periodic publication on sim time."""
 
@@ -97,7 +122,7 @@ class RobotIO:
     lockstep : the sim clock is published and stamps are sim time
     """
 
-    def __init__(self, robot: RobotNode, *, lockstep: bool) -> None:
+    def __init__(self, robot: RobotHost, *, lockstep: bool) -> None:
         self.robot = robot
         self.node = node = robot.node
         self.lockstep = lockstep
