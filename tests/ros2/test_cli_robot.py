@@ -58,10 +58,8 @@ def test_a_short_run_on_the_lab_robot_ends_with_the_duration(
     ros_domain: int, capsys: pytest.CaptureFixture[str]
 ) -> None:
     pytest.importorskip("rclpy")
-    code = main(
-        ["ros2", "robot", "--robot", "lab", "--lockstep", "--answer-timeout", "0.2"]
-        + ["--duration", "0.5", "--pause-mocap", "0.1:0.2"]
-    )
+    argv = ["ros2", "robot", "--robot", "lab", "--lockstep", "--answer-timeout", "0.2"]
+    code = main([*argv, "--duration", "0.5", "--pause-mocap", "0.1:0.2"])
     err = capsys.readouterr().err
     assert code == 0, err
     assert "robot lab" in err and "ended (duration) after 0.50 s" in err

@@ -30,9 +30,7 @@ from morphomove.ros2.topics import (
 FLIGHT_MODULE = importlib.util.find_spec("morphomove.ros2.flight_node") is not None
 """The flight node emulation is its own module: its topics are on the graph only with it."""
 
-CONDITIONAL = {
-    t.name: "the flight module (morphomove.ros2.flight_node)" for t in FLIGHT_TOPICS
-}
+CONDITIONAL = {t.name: "the flight module (morphomove.ros2.flight_node)" for t in FLIGHT_TOPICS}
 """Topics of :data:`ROBOT_TOPICS` that are served only with a module that may be absent."""
 
 SRC = Path(__file__).resolve().parents[2] / "src"
@@ -50,9 +48,9 @@ def expected_topics() -> dict[str, str]:
 @pytest.fixture
 def robot_process(ros_domain: int) -> Iterator[subprocess.Popen[str]]:
     env = {**os.environ, "PYTHONPATH": f"{SRC}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    argv = [sys.executable, "-m", "morphomove", "ros2", "robot", "--lockstep"]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "morphomove", "ros2", "robot", "--lockstep"]
-        + ["--answer-timeout", "600", "--duration", "600"],
+        [*argv, "--answer-timeout", "600", "--duration", "600"],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -57,6 +57,7 @@ __all__ = [
     "COMPUTE_HOLD_S",
     "DEFAULT_ANSWER_TIMEOUT_S",
     "NODE_NAME",
+    "SPIN_EVERY_TICKS",
     "RobotNode",
     "RobotOptions",
     "RobotRunResult",
@@ -72,6 +73,12 @@ controller's fixed compute time of ``TwinConfig.cycle_hold_s``)."""
 DEFAULT_ANSWER_TIMEOUT_S = 10.0
 """Lockstep: wall time the robot waits for an answer (or a first message) before its clock
 runs on [s]."""
+
+SPIN_EVERY_TICKS = 10
+"""Lockstep (and a realtime run behind the wall clock): the node takes the messages that
+arrived every this many control ticks (100 ms of sim time), and at once while it waits for an
+answer; a realtime run takes them while it waits for each tick's wall time. (A look at the
+graph costs more than a tick of physics on a loaded machine.)"""
 
 NODE_NAME = "morphogear_twin"
 """The robot node's ROS name."""
@@ -195,12 +202,13 @@ class RobotNode:
     # ------------------------------------------------------------------ loop
     def spin_some(self, timeout_s: float = 0.0, max_callbacks: int = 200) -> None:
         """Take the messages that arrived (waiting up to ``timeout_s`` [s] for the first)."""
+        count = self.io.callbacks
         self._spinner.spin_once(timeout_sec=timeout_s)
-        for _ in range(max_callbacks):
-            count = self.io.callbacks
-            self._spinner.spin_once(timeout_sec=0.0)
+        for _ in range(max_callbacks):  # more may be ready: until a look finds none
             if self.io.callbacks == count:
                 break
+            count = self.io.callbacks
+            self._spinner.spin_once(timeout_sec=0.0)
 
     def _awaiting(self) -> bool:
         """Lockstep: whether sim time stands still now (module docstring)."""
@@ -236,12 +244,14 @@ class RobotNode:
         t0 = self.twin.clock_s
         self.io.publish_latched()
         lockstep = opts.clock == "lockstep"
-        behind_said = False
+        behind_said, lag, tick = False, 0.0, 0
         while self.node.context.ok() and not self._stop:
             elapsed = self.twin.clock_s - t0
             if opts.duration_s is not None and elapsed >= opts.duration_s - 1e-9:
                 return self._result("duration", wall0, t0)
-            self.spin_some()
+            if (lockstep or lag > 0) and tick % SPIN_EVERY_TICKS == 0:
+                self.spin_some()
+            tick += 1
             if lockstep and self._awaiting():
                 self._wait_answer()
             try:
