@@ -106,6 +106,12 @@ def register(group: Any) -> None:
         "the executor waits for the answer to its request",
     )
     p.set_defaults(clock="realtime")
+    _add_robot_options(p)
+    p.set_defaults(func=run)
+
+
+def _add_robot_options(p: argparse.ArgumentParser) -> None:
+    """The options of the robot itself: executor, profile, marker frame, run limits."""
     p.add_argument(
         "--no-gait-executor",
         dest="gait_executor",
@@ -155,7 +161,6 @@ def register(group: Any) -> None:
         help="--lockstep: wall seconds to wait for the answer to a request (or for a first "
         "message at the start) before the clock runs on (10)",
     )
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -266,9 +266,6 @@ class RobotIO:
         msg.data = [int(v) for v in array]
         self._pub["/angles_control_mg"].publish(msg)
 
-    def before_physics(self, now_s: float) -> None:
-        """What is due before the tick's physics (nothing yet; the hook keeps the order)."""
-
     def after_tick(self, now_s: float, mocap_on: bool) -> None:
         """Everything due after a tick at sim time ``now_s`` [s]."""
         twin = self.robot.twin

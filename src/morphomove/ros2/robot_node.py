@@ -285,7 +285,6 @@ class RobotNode:
             if array is not None:
                 self.io.publish_angles(array)
         self.twin.command_servos()
-        self.io.before_physics(now)
         if not self.io.flight_owns_rotors():
             self.twin.legs_tick()
         else:
