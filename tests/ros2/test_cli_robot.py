@@ -65,3 +65,12 @@ def test_a_short_run_on_the_lab_robot_ends_with_the_duration(
     assert "robot lab" in err and "ended (duration) after 0.50 s" in err
     assert "mocap paused at" in err and "mocap resumed at" in err
     assert "no /tf or /tf_static" in err
+
+
+def test_a_short_realtime_run_without_the_executor(
+    ros_domain: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("rclpy")
+    assert main(["ros2", "robot", "--no-gait-executor", "--duration", "0.3"]) == 0
+    err = capsys.readouterr().err
+    assert "realtime clock, gait executor off" in err and "ended (duration)" in err

@@ -63,8 +63,8 @@ class Client:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.01)
 
-    def matched(self, publisher: Any, timeout_s: float) -> bool:
-        return self.spin_until(lambda: publisher.get_subscription_count() > 0, timeout_s)
+    def matched(self, publisher: Any, timeout_s: float, count: int = 1) -> bool:
+        return self.spin_until(lambda: publisher.get_subscription_count() >= count, timeout_s)
 
     def clock_s(self) -> float:
         c = self.got["/clock"][-1].clock
@@ -72,9 +72,14 @@ class Client:
 
 
 @pytest.fixture
-def robot_and_client(ros_domain: int) -> Iterator[tuple[RobotNode, Client]]:
+def robot_and_client(
+    ros_domain: int, request: pytest.FixtureRequest
+) -> Iterator[tuple[RobotNode, Client]]:
     options = RobotOptions(
-        scenario=load_scenario("paper-barrier"), clock="lockstep", answer_timeout_s=30.0
+        scenario=load_scenario("paper-barrier"),
+        clock="lockstep",
+        answer_timeout_s=30.0,
+        gait_executor=getattr(request, "param", True),
     )
     with ros_session() as robot_ctx, ros_session() as client_ctx:
         robot = RobotNode(robot_ctx, options, say=lambda _t: None)
@@ -138,3 +143,23 @@ def test_a_cycle_is_played_and_answered_with_a_request(
     assert not robot.executor.busy
     js = client.got["/joint_states"][-1]
     assert list(js.name) == list(robot.twin.joint_names) and len(js.position) == 12
+
+
+@pytest.mark.parametrize("robot_and_client", [False], indirect=True)
+def test_without_the_executor_the_stm_layer_takes_an_external_executors_angles(
+    robot_and_client: tuple[RobotNode, Client],
+) -> None:
+    from std_msgs.msg import Int8MultiArray
+
+    robot, client = robot_and_client
+    assert robot.executor is None
+    mg = create_publisher(client.node, topic("/angles_control_mg"))
+    assert client.matched(mg, 10.0, count=2)  # the client's own subscription and the robot's
+    angles = [0, 0, 0, 0, -30, -31, -32, -33, -60, -61, -62, -63]
+    mg.publish(Int8MultiArray(data=angles))
+    assert client.spin_until(lambda: robot.twin.stm.updates >= 1, 10.0)
+    # FR, BR, BL, FL in each group: the package's front right is limb 3, front left limb 0
+    assert robot.twin.stm.angles_deg[3].tolist() == [0, -30, -60]
+    assert robot.twin.stm.angles_deg[0].tolist() == [0, -33, -63]
+    names = dict(client.node.get_topic_names_and_types())
+    assert "/request_angles" not in names and "/robot_state" not in names
