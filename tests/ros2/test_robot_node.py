@@ -161,5 +161,7 @@ def test_without_the_executor_the_stm_layer_takes_an_external_executors_angles(
     # FR, BR, BL, FL in each group: the package's front right is limb 3, front left limb 0
     assert robot.twin.stm.angles_deg[3].tolist() == [0, -30, -60]
     assert robot.twin.stm.angles_deg[0].tolist() == [0, -33, -63]
-    names = dict(client.node.get_topic_names_and_types())
-    assert "/request_angles" not in names and "/robot_state" not in names
+    # nobody publishes the executor's topics (the client itself subscribes to them)
+    assert client.node.count_publishers("/request_angles") == 0
+    assert client.node.count_publishers("/robot_state") == 0
+    assert client.node.count_subscribers("/theta_angles") == 0
