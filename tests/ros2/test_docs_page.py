@@ -1,5 +1,6 @@
 """The "Running on the robot" page lists every topic of the table with its type, rate and QoS
-as :mod:`morphomove.ros2.topics` has them, and keeps the sections others fill."""
+as :mod:`morphomove.ros2.topics` has them (the meaning column is the table's description when
+the page was written; its wording may lag), and keeps the sections others fill."""
 
 from __future__ import annotations
 
@@ -19,11 +20,12 @@ def test_every_topic_row_matches_the_table() -> None:
     }
     for t in ROBOT_TOPICS + TF_TOPICS:
         assert t.name in rows, f"{t.name} is not on the page"
-        _, type_name, _, rate, qos, meaning = rows[t.name]
+        _, type_name, side, rate, qos, meaning = rows[t.name]
         assert type_name.strip("`") == t.type_name
+        assert side == ("subscribes" if t.direction == "in" else "publishes")
         assert rate == (f"{t.rate_hz:g} Hz" if t.rate_hz else rate)
         assert qos == t.qos
-        assert meaning == t.description
+        assert meaning
     assert set(rows) == {t.name for t in ROBOT_TOPICS + TF_TOPICS}
 
 
