@@ -232,6 +232,11 @@ class RobotIO:
             if t.direction == "in":
                 create_subscription(self.node, t, lambda _m: self.robot.received())
 
+    @property
+    def pose_published(self) -> bool:
+        """Whether a mocap pose has been published."""
+        return self._last_pose_s is not None
+
     def pose_age_s(self) -> float:
         """Sim time since the last mocap pose was published [s] (``inf``: none yet)."""
         if self._last_pose_s is None:

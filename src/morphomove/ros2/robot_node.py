@@ -24,7 +24,8 @@ Clocks (:attr:`RobotOptions.clock`):
   waits for the answer to its request, sim time stops once the executor's own wait after the
   cycle and a fixed :data:`COMPUTE_HOLD_S` have passed (the in-process twin's
   ``TwinConfig.cycle_hold_s`` holds the same), so that a lockstep run reproduces the in-process
-  mission; sim time also stands still from the start until the first message to the robot.
+  mission; sim time also stands still from the first mocap pose until the first message to the
+  robot.
   Either wait gives up after :attr:`RobotOptions.answer_timeout_s` of wall time (logged; the
   robot stands on, its clock running).
 
@@ -212,8 +213,8 @@ class RobotNode:
 
     def _awaiting(self) -> bool:
         """Lockstep: whether sim time stands still now (module docstring)."""
-        if not self._first_message:
-            return True
+        if not self._first_message:  # once the first pose is out (a flight needs one)
+            return self.io.pose_published
         ex = self.executor
         if ex is None or not ex.idle or ex.last_request_s is None:
             return False
