@@ -68,8 +68,9 @@ CLOCKS = ("realtime", "lockstep")
 """The robot node's clocks (module docstring)."""
 
 COMPUTE_HOLD_S = 0.01
-"""Lockstep: sim time runs this long after a request before it waits for the answer [s] (the
-controller's fixed compute time of ``TwinConfig.cycle_hold_s``)."""
+"""Lockstep: sim time runs this long after a request before it waits for the answer [s]: the
+controller's fixed compute time in the default ``TwinConfig.cycle_hold_s`` (the node takes
+the twin's own: :attr:`RobotNode.compute_hold_s`)."""
 
 DEFAULT_ANSWER_TIMEOUT_S = 10.0
 """Lockstep: wall time the robot waits for an answer (or a first message) before its clock
@@ -180,6 +181,11 @@ class RobotNode:
         self.io = RobotIO(self, lockstep=options.clock == "lockstep")
         self._first_message = False
         self._stop = False
+        twin_cfg = self.twin.plant.config
+        waits = twin_cfg.executor.pre_cycle_wait_s + twin_cfg.executor.post_cycle_wait_s
+        self.compute_hold_s = max(0.0, twin_cfg.cycle_hold_s - waits)
+        """Lockstep: sim time after a request before the wait for its answer [s] (the twin's
+        ``cycle_hold_s`` less the executor's own waits)."""
 
     # ------------------------------------------------------------------ inputs
     def drop(self, text: str) -> None:
@@ -220,7 +226,7 @@ class RobotNode:
             return False
         if self.io.answered_since(ex.last_request_s):
             return False
-        return self.now_s >= ex.last_request_s + COMPUTE_HOLD_S - 1e-9
+        return self.now_s >= ex.last_request_s + self.compute_hold_s - 1e-9
 
     def _wait_answer(self) -> None:
         """Lockstep: process messages until the answer (or a first message) arrives or the
