@@ -57,7 +57,6 @@ def test_without_the_extra_it_prints_the_pip_command(
 def test_a_short_run_on_the_lab_robot_ends_with_the_duration(
     ros_domain: int, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    pytest.importorskip("rclpy")
     argv = ["ros2", "robot", "--robot", "lab", "--lockstep", "--answer-timeout", "0.2"]
     code = main([*argv, "--duration", "0.5", "--pause-mocap", "0.1:0.2"])
     err = capsys.readouterr().err
@@ -70,7 +69,6 @@ def test_a_short_run_on_the_lab_robot_ends_with_the_duration(
 def test_a_short_realtime_run_without_the_executor(
     ros_domain: int, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    pytest.importorskip("rclpy")
     assert main(["ros2", "robot", "--no-gait-executor", "--duration", "0.3"]) == 0
     err = capsys.readouterr().err
     assert "realtime clock, gait executor off" in err and "ended (duration)" in err

@@ -11,9 +11,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-pytest.importorskip("rclpy")
-
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 

@@ -14,8 +14,6 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("rclpy")
-
 from morphomove.ros2.graph import create_subscription, ros_session
 from morphomove.ros2.topics import (
     CONVENTION_TOPICS,

@@ -14,10 +14,6 @@ from pathlib import Path
 
 import pytest
 
-from morphomove.ros2 import rclpy_available
-
-pytestmark = pytest.mark.skipif(not rclpy_available(), reason="needs the ros2 extra")
-
 FAKE_ROBOT = Path(__file__).with_name("fake_robot.py")
 WALK_ONLY = ["--set", "world.obstacles=[]", "--set", "goal=[1.8,2.0,0.0]"]
 """The default mission's world without its wall, the goal 0.8 m ahead: a short walk."""

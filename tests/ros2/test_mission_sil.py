@@ -1,8 +1,6 @@
 """Software in the loop between processes: ``morphomove ros2 robot --lockstep`` in one process
 and ``morphomove ros2 mission`` in another execute the default mission as ``morphomove mission``
 does in one process, with the same seed.
-
-Needs the robot node (``morphomove ros2 robot``); skipped where the command does not exist.
 """
 
 from __future__ import annotations
@@ -14,29 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from morphomove.ros2 import rclpy_available
-
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(not rclpy_available(), reason="needs the ros2 extra"),
-]
+pytestmark = pytest.mark.slow
 
 SEED = "0"
-
-
-def _robot_command_exists() -> bool:
-    try:
-        import morphomove.cli.ros2_robot  # noqa: F401
-    except ModuleNotFoundError:
-        return False
-    return True
 
 
 def _morphomove(*args: str) -> list[str]:
     return [sys.executable, "-m", "morphomove", *args]
 
 
-@pytest.mark.skipif(not _robot_command_exists(), reason="needs `morphomove ros2 robot`")
 def test_the_default_mission_over_ros2_matches_the_in_process_one(
     ros_domain: int, tmp_path: Path
 ) -> None:

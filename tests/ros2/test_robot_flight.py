@@ -1,5 +1,5 @@
-"""The robot node flies through the flight node's topics (with the flight module: skipped
-without it): GUIDED, arm, take off, land, as the authors' flight node takes them."""
+"""The robot node flies through the flight node's topics: GUIDED, arm, take off, land, as the
+authors' flight node takes them."""
 
 from __future__ import annotations
 
@@ -7,11 +7,6 @@ import json
 import threading
 import time
 from typing import Any
-
-import pytest
-
-pytest.importorskip("rclpy")
-pytest.importorskip("morphomove.ros2.flight_node")
 
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class, ros_session
 from morphomove.ros2.robot_node import RobotNode, RobotOptions

@@ -11,8 +11,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-pytest.importorskip("rclpy")
-
 from morphomove.control.commands import WalkCommand
 from morphomove.ros2.graph import create_publisher, create_subscription, ros_session
 from morphomove.ros2.joints import pack_theta

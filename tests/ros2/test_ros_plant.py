@@ -14,7 +14,6 @@ import pytest
 
 from morphomove.control.commands import WalkCommand
 from morphomove.robot import DEFAULT_PARAMS
-from morphomove.ros2 import rclpy_available
 from morphomove.ros2.flight_link import fence_json, parse_state_info, setpoint_track
 from morphomove.ros2.gait_cycles import GaitCycles
 from morphomove.ros2.joints import unpack_theta
@@ -123,7 +122,6 @@ def fake_robot(ros_domain: int) -> Iterator[subprocess.Popen[str]]:
         proc.wait()
 
 
-@pytest.mark.skipif(not rclpy_available(), reason="needs the ros2 extra")
 def test_reset_and_one_cycle_on_a_live_graph(fake_robot: subprocess.Popen[str]) -> None:
     from morphomove.ros2.graph import ros_session
     from morphomove.ros2.mission_node import MissionNode
@@ -148,7 +146,6 @@ def test_reset_and_one_cycle_on_a_live_graph(fake_robot: subprocess.Popen[str]) 
             node.close()
 
 
-@pytest.mark.skipif(not rclpy_available(), reason="needs the ros2 extra")
 def test_a_flight_through_the_flight_node_topics(fake_robot: subprocess.Popen[str]) -> None:
     from morphomove.control.commands import FlyCommand
     from morphomove.ros2.graph import ros_session

@@ -20,7 +20,6 @@ serves no flight topic.
 
 from __future__ import annotations
 
-import importlib
 import time
 from collections.abc import Callable
 from typing import Any, Protocol
@@ -29,7 +28,10 @@ import numpy as np
 
 from morphomove.record.urdf import robot_urdf
 from morphomove.ros2 import conventions as conv
+from morphomove.ros2.autopilot import Autopilot
 from morphomove.ros2.executor import GaitExecutor
+from morphomove.ros2.fence import Fence
+from morphomove.ros2.flight_node import FlightNode
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class
 from morphomove.ros2.mocap import MocapPose
 from morphomove.ros2.robot_twin import RobotTwin
@@ -214,20 +216,10 @@ class RobotIO:
 
     # ------------------------------------------------------------------ flight
     def _start_flight(self) -> None:
-        try:  # the flight module, merged separately
-            autopilot_module = importlib.import_module("morphomove.ros2.autopilot")
-            flight_module = importlib.import_module("morphomove.ros2.flight_node")
-        except ModuleNotFoundError as exc:
-            if exc.name not in ("morphomove.ros2.autopilot", "morphomove.ros2.flight_node"):
-                raise
-            self.robot.say("flight node not available")
-            return
         twin = self.robot.twin
-        fence = autopilot_module.Fence.from_world(self.robot.options.scenario.spec.world)
-        self.autopilot = autopilot_module.Autopilot(twin.plant, fence)
-        self.flight = flight_module.FlightNode(
-            self.node, self.autopilot, pose_age_s=self.pose_age_s
-        )
+        fence = Fence.from_world(self.robot.options.scenario.spec.world)
+        self.autopilot = Autopilot(twin.plant, fence)
+        self.flight = FlightNode(self.node, self.autopilot, pose_age_s=self.pose_age_s)
         for t in FLIGHT_TOPICS:  # lockstep: a flight command is a first message too
             if t.direction == "in":
                 create_subscription(self.node, t, lambda _m: self.robot.received())
