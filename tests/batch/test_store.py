@@ -8,6 +8,7 @@ from morphomove import roles
 from morphomove.batch import sweep as sweep_module
 from morphomove.batch.backends import in_process
 from morphomove.batch.kinds import run_trial
+from morphomove.batch.out_folder import LOCK_FILE
 from morphomove.batch.store import RESULTS_CSV, RESULTS_PARQUET, SUMMARY_JSON, table_of
 from morphomove.batch.sweep import load_sweep, make_sweep, run_sweep
 from morphomove.errors import ScenarioError
@@ -32,7 +33,8 @@ def test_a_resumed_sweep_repeats_no_finished_trial(small_sweep, tmp_path, monkey
         run_sweep(sweep, out, in_process())
     saved = pq.read_table(out / RESULTS_PARQUET).to_pylist()
     assert [r["spec_hash"] for r in saved] == first  # every finished trial was written
-    assert sorted(p.name for p in out.iterdir()) == [RESULTS_CSV, RESULTS_PARQUET]  # no temp
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [LOCK_FILE, RESULTS_CSV, RESULTS_PARQUET]  # no temporary, no write-ahead
     second: list[str] = []
     monkeypatch.setattr(sweep_module, "trial_runner", lambda specs: _counting(second))
     outcome = run_sweep(sweep, out, in_process())

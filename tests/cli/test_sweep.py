@@ -93,24 +93,43 @@ def test_paper_table_json_is_the_same_for_any_jobs(tmp_path, capsys):
 
 
 def test_the_eta_counts_whole_bursts_of_results():
-    """A worker's chunk of a dozen results arrives at once: the estimate waits for the burst
-    to end instead of promising minutes from its first result."""
+    """A dozen results arriving at once: the estimate waits for the burst to end instead of
+    promising minutes from its first result."""
     from morphomove.cli.sweep import Eta
 
     now = [0.0]
-    eta = Eta(lambda: now[0])
+    eta = Eta(lambda: now[0], min_results=1)
     now[0] = 0.6
-    first = [eta.result(48) for _ in range(12)]  # one chunk of 12 at 0.6 s
+    first = [eta.result(48) for _ in range(12)]  # one burst of 12 at 0.6 s
     assert first == ["?"] * 12
     now[0] = 1.2
     assert eta.result(48) == "2 s"  # 12 trials took 0.6 s: 35 left take 1.75 s
-    one_by_one = Eta(lambda: now[0])
+    one_by_one = Eta(lambda: now[0], min_results=1)
     now[0] += 1.0
     assert one_by_one.result(3) == "?"
     now[0] += 1.0
     assert one_by_one.result(3) == "1 s"  # 1 s per trial, one left
-    now[0] += 200.0
-    assert one_by_one.result(400) == "6.6 min"  # 2 s for 2 trials, 397 left
+
+
+def test_the_eta_waits_for_enough_results_then_follows_the_latest_rate():
+    """A slow first trial (the workers start, the kernels compile) does not set the estimate:
+    none before ETA_MIN_RESULTS, then a moving average that forgets the start."""
+    from morphomove.cli.sweep import ETA_MIN_RESULTS, ETA_WINDOW, Eta
+
+    now = [0.0]
+    eta = Eta(lambda: now[0])
+    now[0] = 100.0  # the first trial took 100 s
+    shown = [eta.result(10**6)]
+    for _ in range(ETA_MIN_RESULTS - 1):
+        now[0] += 1.0
+        shown.append(eta.result(10**6))
+    assert shown == ["?"] * ETA_MIN_RESULTS
+    for _ in range(3 * ETA_WINDOW):
+        now[0] += 0.1
+        text = eta.result(10_000)
+    left = 10_000 - ETA_MIN_RESULTS - 3 * ETA_WINDOW
+    minutes = float(text.removesuffix(" min"))
+    assert abs(minutes - left * 0.1 / 60) <= 0.1  # 0.1 s per trial now, the slow start forgotten
 
 
 def test_no_resume_runs_every_trial_again(tmp_path, capsys):

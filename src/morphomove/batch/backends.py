@@ -97,6 +97,22 @@ class LocalBackend:
             pool.terminate()
             pool.join()
 
+    def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[tuple[int, R]]:
+        """``(index, fn(item))`` for each item as soon as it is done, one item per message: an
+        interrupt loses only the items running (:func:`stream`)."""
+        n = min(self.workers, len(items))
+        if n <= 1:
+            yield from ((i, fn(item)) for i, item in enumerate(items))
+            return
+        pool = multiprocessing.get_context(start_method()).Pool(n, initializer=_worker_signals)
+        jobs = ((fn, i, item) for i, item in enumerate(items))
+        try:
+            yield from pool.imap_unordered(_run_indexed, jobs, chunksize=1)
+            pool.close()
+        finally:  # also on an interrupt or an early stop: no worker outlives the batch
+            pool.terminate()
+            pool.join()
+
     def close(self) -> None:
         """Nothing to release (each batch's pool ends with it)."""
 
@@ -137,6 +153,23 @@ def _run_chunk(job: tuple[Callable[[T], R], Sequence[T]]) -> list[R]:
     """In a local worker: ``fn`` over one chunk of items."""
     fn, chunk = job
     return [fn(item) for item in chunk]
+
+
+def _run_indexed(job: tuple[Callable[[T], R], int, T]) -> tuple[int, R]:
+    """In a local worker: ``(index, fn(item))``."""
+    fn, index, item = job
+    return index, fn(item)
+
+
+def stream(backend: Backend, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[tuple[int, R]]:
+    """``(index, fn(item))`` for each item, each as soon as the backend hands it back: in the
+    order they finish when the backend has a ``map_unordered`` (the local one), else in the
+    items' order (:meth:`Backend.map`). What a batch that keeps every result as it comes
+    (``sweep``) iterates, so that an interrupt loses only the items still running."""
+    unordered = getattr(backend, "map_unordered", None)
+    if unordered is not None:
+        return iter(unordered(fn, items))
+    return enumerate(backend.map(fn, items))
 
 
 def _worker_signals() -> None:

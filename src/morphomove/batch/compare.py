@@ -20,6 +20,7 @@ import statistics
 from dataclasses import dataclass, replace
 from typing import Any
 
+from morphomove.batch.limits import MAX_RANDOM_WORLDS, check_count
 from morphomove.batch.plan import warm_up_planners
 from morphomove.batch.trial import Outcome, TrialResult, TrialSpec, guarded
 from morphomove.errors import NoPathError
@@ -213,7 +214,9 @@ def format_flight_table(s: FlightSummary) -> str:
 def suite_sources(n_random: int, seed: int) -> list[str]:
     """The suite as sources: the built-in scenarios' names, then ``n_random`` random worlds
     (:func:`~morphomove.world.random_worlds.random_suite` of ``seed``, by
-    :data:`RANDOM_SOURCE`)."""
+    :data:`RANDOM_SOURCE`); ``n_random`` at most
+    :data:`~morphomove.batch.limits.MAX_RANDOM_WORLDS` (else a ScenarioError naming it)."""
+    check_count(n_random, 0, MAX_RANDOM_WORLDS, "n_random")
     randoms = [f"{RANDOM_SOURCE}{seed}:{n_random}:{i}" for i in range(n_random)]
     return [*builtin_names(), *randoms]
 

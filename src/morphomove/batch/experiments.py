@@ -28,6 +28,7 @@ from typing import Any
 
 from morphomove import roles
 from morphomove.batch.decomposition import DECOMPOSITION as _DECOMPOSITION
+from morphomove.batch.limits import MAX_SEEDS, check_count
 from morphomove.batch.run_config import DEFAULT_DISTURBANCE, simulator_config
 from morphomove.batch.tables import (
     flight_line,
@@ -154,6 +155,7 @@ class WalkExperiment:
 
 
 def _seeds(options: ExperimentOptions) -> list[int]:
+    check_count(options.seeds, 1, MAX_SEEDS, "seeds")
     return list(range(options.seed, options.seed + options.seeds))
 
 

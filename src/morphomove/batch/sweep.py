@@ -43,80 +43,27 @@ import math
 from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import ValidationError
 
-from morphomove.batch.backends import Backend
+from morphomove.batch.backends import Backend, stream
 from morphomove.batch.kinds import KindSetup, TrialKind, kind_of, trial_runner
+from morphomove.batch.out_folder import FolderLock
 from morphomove.batch.overrides import check_key, check_overrides, validate
 from morphomove.batch.seeds import sampler, spawn_seeds
 from morphomove.batch.store import SUMMARY_JSON, ResultStore, result_row
 from morphomove.batch.summary import summarise
+from morphomove.batch.sweep_spec import MAX_TRIALS, SweepSpec, draw
 from morphomove.batch.trial import Override, TrialResult, TrialSpec, freeze, thaw
 from morphomove.errors import ScenarioError
 from morphomove.io import hold_signals
 from morphomove.versioning import versioned
 from morphomove.world.overrides import overlapping
+from morphomove.world.yaml_files import read_yaml_file
 
-MAX_TRIALS = 1_000_000
-"""Most trials one sweep file may ask for (a typo such as ``seeds: 10000000`` fails at once)."""
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Distribution(_Model):
-    """One random parameter: exactly one of ``uniform``, ``loguniform`` (``[low, high]``, both
-    > 0), ``integers`` (``[low, high]``, both included) or ``choice`` (values)."""
-
-    uniform: tuple[float, float] | None = None
-    loguniform: tuple[float, float] | None = None
-    integers: tuple[int, int] | None = None
-    choice: tuple[Any, ...] | None = None
-
-    @model_validator(mode="after")
-    def _one(self) -> Distribution:
-        given = [k for k, v in self.__dict__.items() if v is not None]
-        if len(given) != 1:
-            raise ValueError(
-                f"give exactly one of uniform, loguniform, integers, choice (got {given or 'none'})"
-            )
-        for name in ("uniform", "loguniform", "integers"):
-            lo_hi = getattr(self, name)
-            if lo_hi is not None and not lo_hi[0] <= lo_hi[1]:
-                raise ValueError(f"{name}: low {lo_hi[0]} is above high {lo_hi[1]}")
-            if lo_hi is not None and not all(math.isfinite(v) for v in lo_hi):
-                raise ValueError(f"{name}: the bounds must be finite")
-        if self.loguniform is not None and self.loguniform[0] <= 0:
-            raise ValueError("loguniform: the bounds must be > 0")
-        if self.choice is not None and not self.choice:
-            raise ValueError("choice: give at least one value")
-        return self
-
-
-class RandomSpec(_Model):
-    """``random:``: ``samples`` cells drawn from ``params``."""
-
-    samples: Annotated[int, Field(strict=True, ge=1, le=MAX_TRIALS)]
-    params: dict[str, Distribution]
-
-
-class SweepSpec(_Model):
-    """The sweep file (module docstring)."""
-
-    kind: str = "walk"
-    experiment: str | None = None
-    scenario: str | None = None
-    controllers: tuple[str, ...] | None = None
-    sim: str | None = None
-    seeds: Annotated[int, Field(strict=True, ge=1, le=MAX_TRIALS)] = 1
-    seed: Annotated[int, Field(strict=True, ge=0)] = 0
-    fixed: dict[str, Any] = Field(default_factory=dict)
-    grid: dict[str, list[Any]] = Field(default_factory=dict)
-    random: RandomSpec | None = None
+OnCheck = Callable[[int, int], None]
+"""Told ``(cells checked, cells)`` while a sweep's cells are validated (a long sample)."""
 
 
 @dataclass(frozen=True)
@@ -151,10 +98,15 @@ class Sweep:
 
 
 def load_sweep(
-    path: str | Path, seed: int | None = None, overrides: Sequence[Override] = ()
+    path: str | Path,
+    seed: int | None = None,
+    overrides: Sequence[Override] = (),
+    on_check: OnCheck | None = None,
 ) -> Sweep:
-    """Read and validate sweep file ``path``; ``seed`` (``sweep --seed``) replaces its root seed,
-    ``overrides`` (``sweep --set``) are fixed in every trial (:func:`make_sweep`).
+    """Read and validate sweep file ``path`` with the bounded YAML loader
+    (:func:`~morphomove.world.yaml_files.read_yaml_file`: size, aliases, depth, duplicate keys);
+    ``seed`` (``sweep --seed``) replaces its root seed, ``overrides`` (``sweep --set``) are
+    fixed in every trial, ``on_check`` hears of the cells' validation (:func:`make_sweep`).
 
     Raises
     ------
@@ -163,27 +115,23 @@ def load_sweep(
         or value (naming it), a cell whose scenario does not validate, or an override that
         the file sweeps.
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(
-            f"cannot read sweep file {str(path)!r}: {exc.strerror or exc}", "SPEC"
-        ) from None
-    except UnicodeDecodeError:
-        raise ScenarioError(f"sweep file {str(path)!r} is not UTF-8 text", "SPEC") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{str(path)!r} is not valid YAML: {exc}", "SPEC") from None
-    return make_sweep(data, seed, overrides)
+    data = read_yaml_file(path, "sweep file", "SPEC")
+    return make_sweep(data, seed, overrides, on_check)
 
 
-def make_sweep(data: Any, seed: int | None = None, overrides: Sequence[Override] = ()) -> Sweep:
+def make_sweep(
+    data: Any,
+    seed: int | None = None,
+    overrides: Sequence[Override] = (),
+    on_check: OnCheck | None = None,
+) -> Sweep:
     """The :class:`Sweep` of the sweep file's mapping ``data`` (as :func:`load_sweep`).
 
     ``overrides`` are set in every trial as the file's ``fixed:`` keys are, replacing a fixed
     key they overlap (the command line over the file); a key the file sweeps (``grid:``,
-    ``random:``) is an error naming it.
+    ``random:``) is an error naming it. The number of trials is checked against
+    :data:`MAX_TRIALS` from the counts alone, before any cell is built; ``on_check(done,
+    cells)`` is told how the validation of the cells goes.
     """
     if not isinstance(data, dict):
         raise ScenarioError("a sweep file is a mapping (kind, grid or random, seeds...)", "SPEC")
@@ -198,12 +146,14 @@ def make_sweep(data: Any, seed: int | None = None, overrides: Sequence[Override]
     setup = kind.check(
         KindSetup(spec.experiment, spec.scenario, spec.controllers, spec.sim, spec.seeds)
     )
-    fixed, cells = _checked_cells(spec, kind, setup, root, tuple(overrides))
-    swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
     controllers = setup.controllers or ("",)
-    n = len(cells) * len(controllers) * spec.seeds
+    n_seeds = spec.seeds if kind.seeded else 1
+    n = trial_count(spec) // spec.seeds * n_seeds * len(controllers)
     if n > MAX_TRIALS:
-        raise ScenarioError(f"{n} trials is more than {MAX_TRIALS}", "seeds")
+        where = "grid" if spec.grid else "random.samples" if spec.random else "seeds"
+        raise ScenarioError(f"{n:,} trials is more than {MAX_TRIALS:,}", where)
+    fixed, cells = _checked_cells(spec, kind, setup, root, tuple(overrides), on_check)
+    swept = tuple(spec.grid) if spec.grid else tuple(spec.random.params if spec.random else ())
     seeds = spawn_seeds(root, spec.seeds) if kind.seeded else [0]
     trials: list[Trial] = []
     for c, cell in enumerate(cells):
@@ -222,12 +172,23 @@ def make_sweep(data: Any, seed: int | None = None, overrides: Sequence[Override]
     return Sweep(spec, setup, root, swept, tuple(cells), tuple(trials), fixed, tuple(overrides))
 
 
+def trial_count(spec: SweepSpec) -> int:
+    """Cells x seeds of ``spec`` (one controller), from the counts alone: a grid's cells are
+    the product of its axes' lengths, computed, not built."""
+    if spec.random is not None:
+        cells = spec.random.samples
+    else:
+        cells = math.prod(len(values) for values in spec.grid.values())
+    return cells * spec.seeds
+
+
 def _checked_cells(
     spec: SweepSpec,
     kind: TrialKind,
     setup: KindSetup,
     root: int,
     overrides: tuple[Override, ...] = (),
+    on_check: OnCheck | None = None,
 ) -> tuple[tuple[Override, ...], list[tuple[Override, ...]]]:
     """The fixed overrides (the file's, then ``overrides``) and the cells of ``spec``, every
     key and value validated against the scenario of ``kind`` (each value alone first, so that
@@ -251,9 +212,15 @@ def _checked_cells(
         for value in values:
             validate(base, (*fixed, (key, freeze(value))), f"grid.{key}")
     cells = _cells(spec, root)
-    for cell in cells:
+    for i, cell in enumerate(cells):
         validate(base, (*fixed, *cell), _cell_key(cell))
+        if on_check is not None and (i % CHECK_REPORT_EVERY == 0 or i + 1 == len(cells)):
+            on_check(i + 1, len(cells))
     return fixed, cells
+
+
+CHECK_REPORT_EVERY = 1000
+"""Cells validated between two ``on_check`` reports."""
 
 
 def _file_fixed(
@@ -282,7 +249,7 @@ def _cells(spec: SweepSpec, root: int) -> list[tuple[Override, ...]]:
         for _ in range(spec.random.samples):
             cell = []
             for key, dist in spec.random.params.items():
-                cell.append((key, freeze(_draw(rng, dist))))
+                cell.append((key, freeze(draw(rng, dist))))
             out.append(tuple(cell))
         return out
     if not spec.grid:
@@ -294,20 +261,8 @@ def _cells(spec: SweepSpec, root: int) -> list[tuple[Override, ...]]:
     ]
 
 
-def _draw(rng: Any, dist: Distribution) -> Any:
-    if dist.uniform is not None:
-        return float(rng.uniform(*dist.uniform))
-    if dist.loguniform is not None:
-        lo, hi = (math.log(v) for v in dist.loguniform)
-        return float(math.exp(rng.uniform(lo, hi)))
-    if dist.integers is not None:
-        return int(rng.integers(dist.integers[0], dist.integers[1] + 1))
-    assert dist.choice is not None
-    return dist.choice[int(rng.integers(len(dist.choice)))]
-
-
 OnTrial = Callable[[Trial, TrialResult], None]
-"""Called with each trial and its result as it comes back (in trial order)."""
+"""Called with each trial and its result as it comes back (in the order the trials end)."""
 
 
 def pending(sweep: Sweep, done: Collection[str]) -> list[Trial]:
@@ -361,32 +316,48 @@ def run_sweep(
     """Run the trials of ``sweep`` not yet in ``folder`` on ``backend`` and write the results
     there (:mod:`morphomove.batch.store`: the table, ``summary.json``).
 
-    ``resume`` False: the trials already in ``folder`` are not read but run again (their rows
-    replaced). ``on_resume(n)`` is told how many finished trials were found in ``folder``
-    (skipped),
-    ``on_trial(trial, result)`` each result as it comes back. An interrupt (or any error)
-    writes every finished trial before it propagates, so the next run resumes from there.
+    ``folder`` is held for the run (:class:`~morphomove.batch.out_folder.FolderLock`: a second
+    run into it is refused, exit 2) and checked writable before any trial. ``resume`` False:
+    the trials already in ``folder`` are not read but run again (their rows replaced).
+    ``on_resume(n)`` is told how many finished trials were found in ``folder`` (skipped),
+    ``on_trial(trial, result)`` each result as it comes back (in the order they finish). Each
+    finished trial is appended to the store's write-ahead file as it comes back, and an
+    interrupt (or any error) writes every finished trial to the tables before it propagates,
+    so the next run resumes from there.
     """
-    store = ResultStore(folder, sweep.keys)
-    place = {t.spec.spec_hash: (t.index, t.cell) for t in sweep.trials}
-    resumed = store.load(place) if resume else 0
-    if on_resume is not None:
-        on_resume(resumed)
-    todo = pending(sweep, store.rows.keys())
-    ran = 0
-    try:
-        specs = [t.spec for t in todo]
-        for trial, result in zip(todo, backend.map(trial_runner(specs), specs), strict=True):
-            store.add(result_row(trial.index, trial.cell, trial.params, result))
-            ran += 1
-            if on_trial is not None:
-                on_trial(trial, result)
-            if store.due():
+    with FolderLock(folder):
+        store = ResultStore(folder, sweep.keys)
+        place = {t.spec.spec_hash: (t.index, t.cell) for t in sweep.trials}
+        resumed = store.load(place) if resume else 0
+        if on_resume is not None:
+            on_resume(resumed)
+        todo = pending(sweep, store.rows.keys())
+        try:
+            store.start()
+            ran = _run_into(store, todo, backend, on_trial)
+            summary = summary_document(sweep, store.rows.values())
+            paths = store.flush({SUMMARY_JSON: summary})
+        except BaseException:
+            with hold_signals():  # a second Ctrl-C does not cut the last write short
                 store.flush()
-    except BaseException:
-        with hold_signals():  # a second Ctrl-C does not cut the last write short
-            store.flush()
-        raise
-    summary = summary_document(sweep, store.rows.values())
-    paths = store.flush({SUMMARY_JSON: summary})
+            raise
+        finally:
+            store.close()
     return SweepRun(resumed, ran, int(summary["failed"]), summary, paths)
+
+
+def _run_into(
+    store: ResultStore, todo: list[Trial], backend: Backend, on_trial: OnTrial | None
+) -> int:
+    """Run ``todo`` on ``backend``, each result into ``store`` as it finishes; how many ran."""
+    specs = [t.spec for t in todo]
+    ran = 0
+    for i, result in stream(backend, trial_runner(specs), specs):
+        trial = todo[i]
+        store.add(result_row(trial.index, trial.cell, trial.params, result))
+        ran += 1
+        if on_trial is not None:
+            on_trial(trial, result)
+        if store.due():
+            store.flush()
+    return ran

@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 from morphomove import roles
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
 from morphomove.cli.batch_run import add_resume_option, run_batch
+from morphomove.cli.options import MAX_RANDOM_WORLDS, random_worlds_count
 from morphomove.errors import ScenarioError
 
 if TYPE_CHECKING:
@@ -87,7 +88,11 @@ def register(sub: Any) -> None:
         "paper is always included as the reference",
     )
     p.add_argument(
-        "--random", type=non_negative_int, default=30, metavar="N", help="random worlds (30)"
+        "--random",
+        type=random_worlds_count,
+        default=30,
+        metavar="N",
+        help=f"random worlds, 0 to {MAX_RANDOM_WORLDS:,} (30)",
     )
     p.add_argument("--seed", type=non_negative_int, default=0, help="seed of the random worlds (0)")
     p.add_argument("--no-shortcut", action="store_true", help="turn off line-of-sight shortcutting")

@@ -37,11 +37,16 @@ from morphomove.cli import (
     add_batch_options,
     add_flight_controller_option,
     add_plant_options,
-    positive_int,
     walk_controller,
 )
 from morphomove.cli.batch_run import add_resume_option, run_batch
-from morphomove.cli.options import OPTION_KEYS, add_set_option, set_overrides
+from morphomove.cli.options import (
+    MAX_SEEDS,
+    OPTION_KEYS,
+    add_set_option,
+    seeds_count,
+    set_overrides,
+)
 from morphomove.mission.experiment_role import FLIGHT_EXPERIMENT_NAMES
 
 if TYPE_CHECKING:
@@ -97,9 +102,9 @@ def register(sub: Any) -> None:
     add_flight_controller_option(p, "flight experiments; default: every registered one")
     p.add_argument(
         "--seeds",
-        type=positive_int,
+        type=seeds_count,
         default=10,
-        help="paper-table, ablation, flight-table: number of seeds (10)",
+        help=f"paper-table, ablation, flight-table: number of seeds, 1 to {MAX_SEEDS:,} (10)",
     )
     p.add_argument(
         "--cause",

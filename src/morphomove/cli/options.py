@@ -10,13 +10,26 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-from collections.abc import Callable, Collection
+from collections.abc import Callable
 from typing import Any
 
 from morphomove import roles
+from morphomove.cli.counts import LIVE_PORT_DEFAULT as LIVE_PORT_DEFAULT
+from morphomove.cli.counts import MAX_JOBS as MAX_JOBS
+from morphomove.cli.counts import MAX_PORT as MAX_PORT
+from morphomove.cli.counts import MAX_RANDOM_WORLDS as MAX_RANDOM_WORLDS
+from morphomove.cli.counts import MAX_SEEDS as MAX_SEEDS
+from morphomove.cli.counts import add_live_options as add_live_options
+from morphomove.cli.counts import int_between as int_between
+from morphomove.cli.counts import jobs_count as jobs_count
+from morphomove.cli.counts import live_port as live_port
+from morphomove.cli.counts import port_number as port_number
+from morphomove.cli.counts import random_worlds_count as random_worlds_count
+from morphomove.cli.counts import seeds_count as seeds_count
+from morphomove.cli.output_paths import IN_PLACE_OPTIONS as IN_PLACE_OPTIONS
+from morphomove.cli.output_paths import OUTPUT_SUFFIXES as OUTPUT_SUFFIXES
+from morphomove.cli.output_paths import check_output_paths as check_output_paths
 from morphomove.errors import ScenarioError
-from morphomove.io import FIGURE_SUFFIXES, is_direct_target, output_path_problem
 from morphomove.registry import Registry
 
 
@@ -304,11 +317,11 @@ def add_batch_options(parser: argparse.ArgumentParser) -> None:
     (:mod:`morphomove.batch.backends`)."""
     parser.add_argument(
         "--jobs",
-        type=positive_int,
+        type=jobs_count,
         default=None,
         metavar="N",
-        help="trials at once (default: all cores; 1: in this process, no pool); the local "
-        "cluster's size with --backend ray or dask and no --address",
+        help=f"trials at once, 1 to {MAX_JOBS} (default: all cores; 1: in this process, no "
+        "pool); the local cluster's size with --backend ray or dask and no --address",
     )
     parser.add_argument(
         "--backend",
@@ -324,63 +337,3 @@ def add_batch_options(parser: argparse.ArgumentParser) -> None:
         help="a running cluster: Ray (auto, host:6379, ray://host:10001) or Dask scheduler "
         "(tcp://host:8786)",
     )
-
-
-OUTPUT_SUFFIXES: dict[str, Collection[str]] = {
-    "--plot": FIGURE_SUFFIXES,
-    "--schedule-plot": FIGURE_SUFFIXES,
-    "--video": (".mp4",),
-    "--urdf": (".urdf",),
-    "--mjcf": (".xml",),
-}
-"""File endings an output option needs (the writer picks its format from it); an option not
-listed here (``--json``) takes any name."""
-
-IN_PLACE_OPTIONS = ("--video",)
-"""Outputs that must go to a regular file: ffmpeg finishes an mp4 by seeking back into it, and
-the finished file is renamed onto the target, which would replace a device node."""
-
-
-def check_output_paths(options: dict[str, str | None]) -> None:
-    """Check every output path before any work, so no command stops half-way through its outputs.
-
-    Parameters
-    ----------
-    options : dict
-        ``{"--json": path or None, "--plot": ...}``; ``None`` (option not given) is skipped.
-
-    Raises
-    ------
-    ScenarioError
-        (exit 2) naming the option, for every problem of
-        :func:`morphomove.io.output_path_problem` (a missing file ending of
-        :data:`OUTPUT_SUFFIXES`, a name leaving no room for the temporary file, a link loop, a
-        directory, a missing or read-only folder), for a name with no file-system form (a lone
-        surrogate such as ``"\\ud800"``), and when two options name the same file.
-        Existing non-regular targets (``/dev/stdout``, a FIFO) are fine and need no file ending
-        (a figure is then PNG): :func:`morphomove.io.write_atomic` writes into them directly;
-        except for :data:`IN_PLACE_OPTIONS`.
-    """
-    seen: dict[str, str] = {}
-    for option, path in options.items():
-        if path is None:
-            continue
-        try:
-            os.fsencode(path)
-        except UnicodeEncodeError:  # a lone surrogate such as "\ud800": no OS argument has one
-            raise ScenarioError(
-                f"cannot write {path!r}: the name has a character no file name can hold", option
-            ) from None
-        direct = bool(path) and is_direct_target(path)
-        if direct and option in IN_PLACE_OPTIONS:
-            raise ScenarioError(f"cannot write {path!r}: it must be a regular file", option)
-        problem = output_path_problem(path, None if direct else OUTPUT_SUFFIXES.get(option))
-        if problem is not None:
-            raise ScenarioError(f"cannot write {path!r}: {problem}", option)
-        real = os.path.realpath(path)
-        special = os.path.exists(real) and not os.path.isfile(real)  # /dev/null twice is fine
-        if real in seen and not special:
-            raise ScenarioError(
-                f"{path!r} is also the {seen[real]} output; give each output its own file", option
-            )
-        seen[real] = option

@@ -21,14 +21,14 @@ interrupted (every finished trial written).
 from __future__ import annotations
 
 import argparse
-import os
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
 from morphomove.cli import add_batch_options, check_output_paths, non_negative_int
 from morphomove.cli.options import add_set_option, set_overrides
-from morphomove.errors import ScenarioError
+from morphomove.progress import say_stderr
 
 
 def register(sub: Any) -> None:
@@ -75,59 +75,83 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _check_out(path: str) -> None:
-    """``--out``: a folder, or a new one in an existing folder (exit 2 otherwise)."""
-    if os.path.exists(path) and not os.path.isdir(path):
-        raise ScenarioError(f"{path!r} exists and is not a folder", "--out")
-    parent = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(parent):
-        raise ScenarioError(f"folder {parent!r} does not exist", "--out")
-
-
 BURST_GAP_S = 0.02
-"""Results closer together than this came back in one burst (a worker's chunk of trials)."""
+"""Results closer together than this came back in one burst (a cluster's ordered results)."""
+
+ETA_MIN_RESULTS = 10
+"""Results before the first estimate (the first trials also pay the workers' start and the
+kernels' first compilation)."""
+
+ETA_WINDOW = 200
+"""The estimate is a moving average over about this many of the latest bursts."""
 
 
 class Eta:
-    """The time left, from the results that had come back before the current burst.
+    """The time left, as a moving average of the latest results' rate.
 
-    A local worker returns its trials a chunk at a time, so a dozen results arrive within a
-    millisecond: a rate counted result by result would start at one trial per chunk time and
-    promise minutes for seconds of work. The estimate uses only whole bursts (the time and
-    count at the end of the last one) and is ``?`` until one has ended.
+    Results may come back in bursts (a cluster hands back results held behind a slower one),
+    a dozen within a millisecond: a rate counted result by result would promise minutes for
+    seconds of work. The estimate uses only whole bursts (the time and count at the end of
+    each), over the latest :data:`ETA_WINDOW` of them, and is ``?`` until
+    :data:`ETA_MIN_RESULTS` results had come back before the current burst.
     """
 
-    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self, clock: Callable[[], float] = time.monotonic, min_results: int = ETA_MIN_RESULTS
+    ) -> None:
         self._clock = clock
-        self._started = self._last = clock()
+        self._min = min_results
+        self._last = clock()
         self._done = 0
-        self._mark: tuple[float, int] = (self._started, 0)
+        self._marks: deque[tuple[float, int]] = deque([(self._last, 0)], maxlen=ETA_WINDOW)
 
     def result(self, total: int) -> str:
         """Count one result of ``total``; the time left, as text."""
         now = self._clock()
-        if now - self._last > BURST_GAP_S:
-            self._mark = (self._last, self._done)
+        if now - self._last > BURST_GAP_S and self._done > self._marks[-1][1]:
+            self._marks.append((self._last, self._done))
         self._last = now
         self._done += 1
-        at, done = self._mark
-        if done == 0:
+        (t0, n0), (t1, n1) = self._marks[0], self._marks[-1]
+        if n1 < self._min or n1 == n0 or t1 <= t0:
             return "?"
-        left = (at - self._started) / done * (total - self._done)
+        left = (t1 - t0) / (n1 - n0) * max(0, total - self._done)
         return f"{left:.0f} s" if left < 120 else f"{left / 60:.1f} min"
+
+
+CHECK_NOTICE_S = 2.0
+"""Validating the cells is reported on stderr once it has taken this long, then as often."""
+
+
+def _cell_progress(clock: Callable[[], float] = time.monotonic) -> Callable[[int, int], None]:
+    """``on_check`` of :func:`~morphomove.batch.sweep.load_sweep`: a line on stderr every
+    :data:`CHECK_NOTICE_S` while a long sample's cells are validated, with the time left."""
+    started = clock()
+    shown = [started]
+
+    def report(done: int, cells: int) -> None:
+        now = clock()
+        if now - shown[0] < CHECK_NOTICE_S or done == 0:
+            return
+        shown[0] = now
+        left = (now - started) / done * (cells - done)
+        say_stderr(f"checking cells: {done:,} of {cells:,}, {left:.0f} s left")
+
+    return report
 
 
 def run(args: argparse.Namespace) -> int:
     """Load and validate the sweep, run it, print the summary, write the outputs."""
     from morphomove.batch.backends import open_backend
     from morphomove.batch.kinds import label_of
+    from morphomove.batch.out_folder import check_out_folder
     from morphomove.batch.summary import format_summary
     from morphomove.batch.sweep import load_sweep, run_sweep
     from morphomove.progress import ProgressReporter
 
-    check_output_paths({"--plot": args.plot})
-    _check_out(args.out)
-    sweep = load_sweep(args.spec, args.seed, set_overrides(args))
+    check_output_paths({"--plot": args.plot}, inputs={"SPEC.yaml": args.spec})
+    check_out_folder(args.out)
+    sweep = load_sweep(args.spec, args.seed, set_overrides(args), _cell_progress())
     total = len(sweep.trials)
     counts = {"done": 0, "failed": 0, "todo": total}
     eta = Eta()

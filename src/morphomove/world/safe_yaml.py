@@ -94,9 +94,10 @@ LOADER: Any = LOADERS.get("libyaml", LOADERS["python"])
 a long list), else the pure-Python one."""
 
 
-def read_yaml(text: str, origin: str) -> tuple[Any, Lines | None]:
+def read_yaml(text: str, origin: str, max_nodes: int | None = None) -> tuple[Any, Lines | None]:
     """The Python value of the YAML ``text`` and the lines of its keys (:class:`NodeLines`),
-    after the checks of :func:`check_nodes`."""
+    after the checks of :func:`check_nodes` (``max_nodes``: the most nodes its aliases may
+    add, :data:`MAX_NODES` when None)."""
     if issubclass(LOADER, yaml.composer.Composer):
         # the pure-Python composer recurses once per level: measure the nesting first, from
         # the parser's events. libyaml refuses more than 1000 levels itself, and its composer
@@ -114,7 +115,8 @@ def read_yaml(text: str, origin: str) -> tuple[Any, Lines | None]:
             raise
         if node is None:
             return None, None
-        loader.constructed_objects.update(check_nodes(node, origin, may_alias="&" in text))
+        built = check_nodes(node, origin, may_alias="&" in text, max_nodes=max_nodes)
+        loader.constructed_objects.update(built)
         return loader.construct_document(node), NodeLines(node)
     except _DuplicateKeyError as exc:
         raise ScenarioError(f"{origin!r}: {exc}", format_loc((str(exc.key),))) from None
@@ -209,12 +211,14 @@ def _check_nesting(text: str, origin: str, loader: Any) -> None:
         raise ScenarioError(f"{origin!r} is not valid YAML: {_yaml_problem(exc)}") from None
 
 
-def check_nodes(root: yaml.Node, origin: str, may_alias: bool = True) -> dict[yaml.Node, Any]:
+def check_nodes(
+    root: yaml.Node, origin: str, may_alias: bool = True, max_nodes: int | None = None
+) -> dict[yaml.Node, Any]:
     """Refuse, before anything is built: mappings and lists nested deeper than
     :data:`MAX_DEPTH` levels, a key that is a mapping or a list (unhashable), text that is not
     valid Unicode (a lone surrogate such as ``"\\ud800"``), a structure that contains itself
-    through an alias, and aliases that expand beyond :data:`MAX_DEPTH` levels or
-    :data:`MAX_NODES` nodes.
+    through an alias, and aliases that expand beyond :data:`MAX_DEPTH` levels or ``max_nodes``
+    nodes (:data:`MAX_NODES` when None).
 
     One depth-first walk that visits each node once (an aliased node is measured once and its
     measure reused), so a nest of aliases costs its size in the file, not expanded. A plain
@@ -227,6 +231,7 @@ def check_nodes(root: yaml.Node, origin: str, may_alias: bool = True) -> dict[ya
     dict
         The values built here, by node (for the constructor's ``constructed_objects``).
     """
+    limit = MAX_NODES if max_nodes is None else max_nodes
     built: dict[yaml.Node, Any] = {}
     measured: dict[int, tuple[int, int]] = {}  # node id -> (levels, nodes) once expanded
     distinct = 0  # nodes measured so far, each counted once however often it is aliased
@@ -243,13 +248,13 @@ def check_nodes(root: yaml.Node, origin: str, may_alias: bool = True) -> dict[ya
             size = 1 + sum(measured[id(c)][1] for _, c in children)
             distinct += 1
             added = size - distinct  # beyond the distinct nodes walked so far: by aliases
-            if depth > MAX_DEPTH or added > MAX_NODES:
+            if depth > MAX_DEPTH or added > limit:
                 while loc and loc[-1].isdigit():  # name the key, not an element of its list
                     loc = loc[:-1]
                 what = f"{depth} levels deep" if depth > MAX_DEPTH else f"{size:,} nodes"
                 raise ScenarioError(
                     f"its aliases expand to {what}, more than the limit of "
-                    f"{MAX_DEPTH if depth > MAX_DEPTH else MAX_NODES:,}"
+                    f"{MAX_DEPTH if depth > MAX_DEPTH else limit:,}"
                     f" (line {node.start_mark.line + 1})",
                     _key_of(loc),
                 )
