@@ -40,7 +40,7 @@ from morphomove import roles
 from morphomove.batch.cache import TrialCache
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
-from morphomove.errors import ScenarioError
+from morphomove.errors import MissingExtraError, ScenarioError
 from morphomove.registry import Registry
 
 T = TypeVar("T")
@@ -285,9 +285,7 @@ def _optional(module: str, extra: str) -> Any:
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise ScenarioError(
-            f"the {extra} backend needs {module}: pip install 'morphomove[{extra}]'", "--backend"
-        ) from None
+        raise MissingExtraError(f"--backend {extra}", extra) from None
 
 
 BackendFactory = Callable[[int, "str | None"], Backend]
@@ -313,8 +311,10 @@ class open_backend:
     Raises
     ------
     ScenarioError
-        On ``--backend`` for an unknown name or a missing optional engine, on ``--address``
-        for an address the local backend cannot use.
+        On ``--backend`` for an unknown name, on ``--address`` for an address the local
+        backend cannot use.
+    MissingExtraError
+        (exit 2) For a missing optional engine, with the pip command that installs it.
     """
 
     def __init__(self, name: str = "local", jobs: int | None = None, address: str | None = None):

@@ -179,13 +179,22 @@ def _options(args: argparse.Namespace, experiment: Experiment) -> ExperimentOpti
 
 
 def _check_record(args: argparse.Namespace, experiment: Experiment, outputs: dict) -> None:
-    """``--record``: only for an experiment that records its runs; a new directory."""
-    from morphomove.errors import ScenarioError
+    """``--record``: only for an experiment that records its runs; a new directory; the
+    'record' extra installed (else exit 2 with its pip command)."""
+    import importlib.util
+
+    from morphomove.errors import MissingExtraError, ScenarioError
     from morphomove.record.bag import check_record_path
 
     if not experiment.records:
         raise ScenarioError(f"not for {args.name}: record one walk experiment", "--record")
+    if any(importlib.util.find_spec(m) is None for m in RECORD_MODULES):
+        raise MissingExtraError("--record", "record")
     check_record_path(args.record, outputs)
+
+
+RECORD_MODULES = ("mcap", "rosbags", "zstandard")
+"""What ``--record`` imports (the 'record' extra)."""
 
 
 SHADOWED = ("horizon", "sensor", "penalise")

@@ -155,7 +155,9 @@ def run(args: argparse.Namespace) -> int:
     from morphomove.progress import notice_first_compile
     from morphomove.world.scenario import load_scenario
 
-    check_output_paths({"--plot": args.plot, "--json": args.json})
+    check_output_paths(
+        {"--plot": args.plot, "--json": args.json}, inputs={"SCENARIO": args.scenario}
+    )
     scenario = load_scenario(args.scenario)
     notice_first_compile()
     if getattr(args, "no_shortcut", False):

@@ -5,6 +5,8 @@
   ``k = 1``); OMPL plans from there (:mod:`.space`).
 * **Goal**: the goal itself for a goal in the air; otherwise the landing region
   (:mod:`.landing`).
+* **Reachability**: a start the obstacles seal off from the goal (a pen walled in to the
+  ceiling) is "no path" before any sampling (:func:`~.reach.sealed_off`).
 * **Solve** (:mod:`.planners`: the planner stops on an iteration count derived from the budget,
   the budget an upper bound), then OMPL's simplifier (``PathSimplifier.simplifyMax``), the pull
   taut (:func:`~.refine.tighten_path`), the cut at the first landable point and the lowered
@@ -41,6 +43,7 @@ from morphomove.planning.flight.landing import (
     lower_landing,
 )
 from morphomove.planning.flight.protocol import FlightLeg, FlightSettings
+from morphomove.planning.flight.reach import sealed_off
 from morphomove.planning.flight.refine import (
     TIGHTEN_ROUNDS,
     TIGHTEN_SPACING_CELLS,
@@ -290,7 +293,8 @@ def plan_flight_leg(
     Raises
     ------
     NoPathError
-        When there is nowhere to land, or OMPL finds no path within ``settings.time_s``.
+        When the obstacles seal the start off (:func:`~.reach.sealed_off`), when there is
+        nowhere to land, or when OMPL finds no path within ``settings.time_s``.
     """
     if planner is None:
         found = settings.flight_planner()
@@ -305,6 +309,13 @@ def plan_flight_leg(
     air_goal = bool(goal[2] > 0.0)
     bounds_m = np.array([[0.0, 0.0, z_min], [size_m[0], size_m[1], size_m[2]]])
     head, hover = _takeoff(index, start, z_min)
+    if sealed_off(index, size_m, res, hover, goal, landable):
+        where = "the goal" if air_goal else "every cell it may land on"
+        raise NoPathError(
+            f"the {settings.planner} flight from {np.round(start, 3).tolist()} found no path "
+            f"within planner.flight_time_s = {settings.time_s:g} s (not run: the obstacles "
+            f"seal the start off from {where}, on the voxel grid: no path exists)"
+        )
     setup = _set_up(index, size_m, res, (start, hover, goal), landable, settings, planner)
     counter = SolveCounter()
     status, best = _solve(setup, settings, planner, counter)
