@@ -131,3 +131,13 @@ def test_a_missing_record_extra_is_exit_2_with_its_pip_command(tmp_path, capsys,
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "--record needs the 'record' extra" in err and "pip install 'morphomove[record]'" in err
+
+
+def test_the_live_view_refuses_a_port_no_socket_has():
+    pytest.importorskip("rosbags")
+    from morphomove.record.live import MAX_PORT, check_port
+
+    assert check_port(0) == 0 and check_port(MAX_PORT) == MAX_PORT
+    for bad in (70000, -1, True, 8765.0, "8765"):
+        with pytest.raises(ScenarioError, match="--live-port: must be a TCP port"):
+            check_port(bad)

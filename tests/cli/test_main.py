@@ -108,8 +108,9 @@ def test_a_command_s_parser_imports_only_its_own_module():
         "print(sorted(m for m in sys.modules if m.startswith('morphomove.cli.')))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
-    # the shared options module is the package's own; no other command's module is imported
-    assert out.strip() == "['morphomove.cli.options', 'morphomove.cli.sweep']"
+    # the shared options modules are the package's own; no other command's module is imported
+    shared = "'morphomove.cli.counts', 'morphomove.cli.options', 'morphomove.cli.output_paths'"
+    assert out.strip() == f"[{shared}, 'morphomove.cli.sweep']"
     from morphomove.cli import build_parser
 
     full = build_parser("no-such-command").format_help()

@@ -45,6 +45,12 @@ def check_out_folder(path: str | Path, option: str = "--out") -> Path:
         raise ScenarioError("give a folder name (an empty one would be this folder)", option)
     if "\0" in text:
         raise ScenarioError(f"{text!r} is not a file name (it holds a NUL)", option)
+    try:
+        os.fsencode(text)
+    except UnicodeEncodeError:  # a lone surrogate such as "\ud800"
+        raise ScenarioError(
+            f"{text!r}: the name has a character no file name can hold", option
+        ) from None
     folder = Path(text)
     if folder.exists() and not folder.is_dir():
         raise ScenarioError(f"{text!r} exists and is not a folder", option)

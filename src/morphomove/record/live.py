@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.errors import MissingExtraError, ScenarioError
 from morphomove.record import topics as tp
 from morphomove.record.cdr_messages import (
     joint_state_template,
@@ -71,6 +72,31 @@ LIVE_TOPICS = (
 """The topics the live view serves."""
 
 
+MAX_PORT = 65_535
+"""The largest TCP port."""
+
+
+def check_port(port: object) -> int:
+    """``port`` when it is a TCP port, 0 to :data:`MAX_PORT` (0: any free one).
+
+    Raises
+    ------
+    ScenarioError
+        (exit 2) On ``--live-port`` for anything else (the server would raise
+        ``OverflowError`` on a port past 65535).
+    """
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= MAX_PORT:
+        raise ScenarioError(f"must be a TCP port from 0 to {MAX_PORT}, got {port!r}", "--live-port")
+    return port
+
+
+def require_live() -> None:
+    """Raise :class:`~morphomove.errors.MissingExtraError` (exit 2, with the pip command) when
+    ``foxglove-sdk`` (the 'live' extra) is not installed."""
+    if live_available() is not None:
+        raise MissingExtraError("--live", "live")
+
+
 def live_available() -> str | None:
     """Why the live view cannot start here (``foxglove-sdk`` missing), or ``None``."""
     try:
@@ -85,7 +111,8 @@ class LiveView:
 
     Parameters
     ----------
-    port : TCP port on ``127.0.0.1`` (0: any free one; :attr:`port` tells which)
+    port : TCP port on ``127.0.0.1``, 0 to :data:`MAX_PORT` (0: any free one; :attr:`port`
+        tells which; else a ScenarioError on ``--live-port``, :func:`check_port`)
     boxes, hidden : the scenario's obstacles and its hidden ones (drawn apart)
     standing_height_m : the ``plan`` frame's height over ``world`` [m]
     """
@@ -97,6 +124,7 @@ class LiveView:
         hidden: tuple[Box, ...] = (),
         standing_height_m: float = 0.0,
     ) -> None:
+        check_port(port)
         import foxglove
 
         self._foxglove = foxglove

@@ -62,7 +62,8 @@ def sealed_off(
 ) -> bool:
     """Whether no flight from ``start_m`` can reach ``goal_m`` (a goal with ``z > 0``) or land
     on a ``landable`` ground cell (otherwise), for certain (module docstring); False when it
-    cannot tell (a start or goal outside the grid or in a blocked cell, a grid too large)."""
+    cannot tell (a start or goal outside the grid or in a blocked cell, a grid too large) and
+    when no ground cell is landable at all (the planner's own error names that)."""
     size = tuple(float(v) for v in size_m)
     shape = np.maximum(1, np.ceil(np.asarray(size) / resolution_m - _EPS)).astype(np.int64)
     if int(np.prod(shape)) > MAX_REACH_CELLS:
@@ -77,6 +78,8 @@ def sealed_off(
         goal_label = _label_at(labels, goal, resolution_m)
         return goal_label != 0 and goal_label != start_label
     cols = np.asarray(landable, dtype=bool)
+    if not cols.any():
+        return False  # nowhere to land at all: the landing's own error says so
     nx, ny = min(cols.shape[0], labels.shape[0]), min(cols.shape[1], labels.shape[1])
     over = labels[:nx, :ny, :][cols[:nx, :ny]]
     return not bool((over == start_label).any())
