@@ -10,8 +10,10 @@ module only opens and closes them:
   with it; ``jobs = 1`` runs in this process, no pool. On Linux the workers are forked: they
   start with this process's imports done, in milliseconds (joblib's loky workers are fresh
   interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep ran at a
-  parallel efficiency of 0.65 on them, 0.78-0.86 here). Items go to the workers in guided chunks
-  (:func:`chunk_bounds`).
+  parallel efficiency of 0.65 on them, 0.78-0.86 here). :meth:`LocalBackend.map` hands items
+  to the workers in guided chunks (:func:`chunk_bounds`); the batch runners use
+  :meth:`LocalBackend.map_unordered` instead (:func:`stream`): one item per message, each
+  result back as soon as it is done, so an interrupt loses only the trials running.
 * ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
   the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
   on this machine by ``ray start --head``), or, without an address, on a local Ray instance of
@@ -344,20 +346,29 @@ def run_trials(
 
     The one runner of every batch command (``compare``, ``experiment NAME``, ``sweep``'s
     trials). ``cache`` (``--resume DIR``, :class:`~morphomove.batch.cache.TrialCache`): the
-    trials already kept there are read, not run, and each finished trial run now is kept.
+    trials already kept there are read, not run, and each trial run now is kept as soon as it
+    finishes (:func:`stream`), so an interrupt loses only the trials still running.
     """
-    kept = [cache.get(s) if cache is not None else None for s in specs]
-    todo = [s for s, k in zip(specs, kept, strict=True) if k is None]
-    ran = iter(backend.map(trial_runner(todo), todo)) if todo else iter(())
-    results = []
-    for i, k in enumerate(kept):
-        result = k if k is not None else next(ran)
-        if k is None and cache is not None:
-            cache.put(result)
-        results.append(result)
-        if on_result is not None:
-            on_result(i, result)
-    return results
+    results: list[TrialResult | None] = [cache.get(s) if cache is not None else None for s in specs]
+    todo = [i for i, r in enumerate(results) if r is None]
+    reported = 0
+
+    def report() -> None:  # the results that complete the ordered prefix
+        nonlocal reported
+        while reported < len(results) and results[reported] is not None:
+            if on_result is not None:
+                on_result(reported, results[reported])  # type: ignore[arg-type]
+            reported += 1
+
+    report()
+    if todo:
+        run = [specs[i] for i in todo]
+        for j, result in stream(backend, trial_runner(run), run):
+            results[todo[j]] = result
+            if cache is not None:
+                cache.put(result)
+            report()
+    return [r for r in results if r is not None]
 
 
 def in_process() -> Backend:

@@ -9,11 +9,16 @@ the file sweeps is an error naming it); ``summary.json`` records them as ``overr
 fixed keys every trial ran with as ``fixed``). The trials run on the backend
 (:mod:`morphomove.batch.backends`); ``DIR`` (created if missing; its parent must exist) gets
 ``results.parquet`` and ``results.csv`` (one row per trial, failed ones included) and
-``summary.json`` (mean, std, percentiles per cell, :mod:`morphomove.batch.summary`). Run again
-with the same ``DIR``, the sweep resumes: trials already in the table are not run again
-(``--no-resume``: every trial runs, the table is replaced). ``summary.json`` carries
-``"schema_version": 2``.
-Progress on stderr (done, failed, ETA; a bar on a terminal); the summary table to stdout.
+``summary.json`` (mean, std, percentiles per cell, :mod:`morphomove.batch.summary`); each
+trial's row is appended to ``results.partial.jsonl`` as it ends
+(:mod:`morphomove.batch.store`). ``DIR`` is checked before the sweep file is read (an empty
+name, a file, a missing parent, a folder that cannot be written into: exit 2) and held by
+this run (:mod:`morphomove.batch.out_folder`: a second sweep into it exits 2 naming the
+holder). Run again with the same ``DIR``, the sweep resumes: trials already in the table are
+not run again (``--no-resume``: every trial runs, the table is replaced). ``summary.json``
+carries ``"schema_version": 2``.
+Progress on stderr (a line every 2 s while a long sample's cells are validated; then done,
+failed, ETA, a moving average; a bar on a terminal); the summary table to stdout.
 Exit codes: 0 the sweep completed (whatever failed trials it had); 2 bad input; 130 / 143
 interrupted (every finished trial written).
 """
