@@ -203,3 +203,23 @@ def test_load_sweep_reports_the_validation_of_many_cells(tmp_path):
     sweep = load_sweep(spec, on_check=lambda done, cells: seen.append((done, cells)))
     assert len(sweep.trials) == 2500
     assert seen[0] == (1, 2500) and seen[-1] == (2500, 2500) and len(seen) == 4
+
+
+def test_a_row_whose_fields_contradict_its_spec_hash_is_refused_before_any_trial(tmp_path):
+    out = tmp_path / "out"
+    sweep = make_sweep({"controllers": ["open-loop"], "seeds": 2})
+    run_sweep(sweep, out, in_process())
+    rows = pq.read_table(out / RESULTS_PARQUET).to_pylist()
+    rows[1]["seed"] = rows[0]["seed"]  # an edited table
+    pq.write_table(pa.Table.from_pylist(rows), out / RESULTS_PARQUET)
+    with pytest.raises(ScenarioError, match=r"--out: cannot resume .* the row of trial 1 has seed"):
+        run_sweep(sweep, out, in_process())
+
+
+def test_a_sweep_file_larger_than_its_bound_is_refused_unread(tmp_path):
+    from morphomove.world.yaml_files import MAX_FILE_BYTES
+
+    spec = tmp_path / "big.yaml"
+    spec.write_text("# " + "x" * MAX_FILE_BYTES + "\nseeds: 1\n")
+    with pytest.raises(ScenarioError, match=r"SPEC: sweep file .* is larger than 1,000,000 bytes"):
+        load_sweep(spec)

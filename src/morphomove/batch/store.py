@@ -176,6 +176,27 @@ class ResultStore:
                 self.rows[h] = {k: v for k, v in row.items() if v is not None}
         return len(self.rows)
 
+    def check_rows(self, expected: dict[str, dict[str, Any]]) -> None:
+        """Refuse rows that carry a trial's spec hash but not its identity: for each kept row,
+        the values of ``expected[spec_hash]`` (``{"kind": ..., "controller": ..., "seed":
+        ...}``) must be the row's.
+
+        Raises
+        ------
+        ScenarioError
+            On ``--out``, naming the first row that differs (the table was edited or mixed).
+        """
+        for h, row in self.rows.items():
+            for column, value in expected.get(h, {}).items():
+                if row.get(column) != value:
+                    raise ScenarioError(
+                        f"cannot resume from {str(self.folder)!r}: the row of trial "
+                        f"{row.get('trial')} has {column} {row.get(column)!r}, but its spec "
+                        f"hash {h[:12]}... is of {column} {value!r} (an edited or mixed table); "
+                        "remove it to start over (or --no-resume)",
+                        "--out",
+                    )
+
     def _table_rows(self) -> list[dict[str, Any]]:
         if not self.parquet.is_file():
             return []

@@ -317,7 +317,9 @@ def run_sweep(
     there (:mod:`morphomove.batch.store`: the table, ``summary.json``).
 
     ``folder`` is held for the run (:class:`~morphomove.batch.out_folder.FolderLock`: a second
-    run into it is refused, exit 2) and checked writable before any trial. ``resume`` False:
+    run into it is refused, exit 2) and checked writable before any trial; the rows resumed
+    from it are checked before any trial too (the table's columns, each row's kind, controller
+    and seed against its spec hash: exit 2 for a table that is not this sweep's). ``resume`` False:
     the trials already in ``folder`` are not read but run again (their rows replaced).
     ``on_resume(n)`` is told how many finished trials were found in ``folder`` (skipped),
     ``on_trial(trial, result)`` each result as it comes back (in the order they finish). Each
@@ -329,6 +331,7 @@ def run_sweep(
         store = ResultStore(folder, sweep.keys)
         place = {t.spec.spec_hash: (t.index, t.cell) for t in sweep.trials}
         resumed = store.load(place) if resume else 0
+        store.check_rows({t.spec.spec_hash: _identity(t) for t in sweep.trials})
         if on_resume is not None:
             on_resume(resumed)
         todo = pending(sweep, store.rows.keys())
@@ -344,6 +347,12 @@ def run_sweep(
         finally:
             store.close()
     return SweepRun(resumed, ran, int(summary["failed"]), summary, paths)
+
+
+def _identity(trial: Trial) -> dict[str, Any]:
+    """What a results row of ``trial`` must say it was (:meth:`ResultStore.check_rows`)."""
+    spec = trial.spec
+    return {"kind": spec.kind, "controller": spec.controller, "seed": spec.seed}
 
 
 def _run_into(
