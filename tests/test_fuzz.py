@@ -12,9 +12,7 @@ Hypothesis properties, each derandomised (CI runs the same examples every time) 
   huge, tiny, NaN, infinite, negative, long, unicode, surrogate and empty texts beside valid
   ones) and output paths.
 
-The batch commands' part (sweep files, the counts of ``sweep``, ``compare`` and ``experiment``)
-is in tests/test_fuzz_batch.py.
-
+The batch commands' part (sweep files and counts) is in tests/test_fuzz_batch.py.
 All run in-process. Every example must end, within :data:`EXAMPLE_LIMIT_S`, with exit code 0,
 2 (bad input), 3 (no path) or 4 (mission failed), a message under 1 KB and no "internal error"
 (a traceback).

@@ -218,18 +218,12 @@ def check_nodes(
     :data:`MAX_DEPTH` levels, a key that is a mapping or a list (unhashable), text that is not
     valid Unicode (a lone surrogate such as ``"\\ud800"``), a structure that contains itself
     through an alias, and aliases that expand beyond :data:`MAX_DEPTH` levels or ``max_nodes``
-    nodes (:data:`MAX_NODES` when None).
-
-    One depth-first walk that visits each node once (an aliased node is measured once and its
-    measure reused), so a nest of aliases costs its size in the file, not expanded. A plain
-    list of boxes at ``world.obstacles`` or ``world.hidden_obstacles`` (:func:`box_list`) is
-    measured and built in one go; ``may_alias`` False (the text has no ``&``, so no anchor and
-    no alias) spares that check of its nodes.
-
-    Returns
-    -------
-    dict
-        The values built here, by node (for the constructor's ``constructed_objects``).
+    nodes (:data:`MAX_NODES` when None). One depth-first walk that visits each node once (an
+    aliased node is measured once and its measure reused), so a nest of aliases costs its size
+    in the file, not expanded. A plain list of boxes at ``world.obstacles`` or
+    ``world.hidden_obstacles`` (:func:`box_list`) is measured and built in one go;
+    ``may_alias`` False (the text has no ``&``, so no anchor and no alias) spares that check of
+    its nodes. Returns the values built here, by node (for ``constructed_objects``).
     """
     limit = MAX_NODES if max_nodes is None else max_nodes
     built: dict[yaml.Node, Any] = {}
