@@ -140,3 +140,16 @@ def test_no_resume_runs_every_trial_again(tmp_path, capsys):
     assert main([*argv, "--no-resume"]) == 0
     assert "2 trials (0 resumed, 2 run)" in capsys.readouterr().out
     assert json.loads((out / "summary.json").read_text())["schema_version"] == 2
+
+
+def test_validating_many_cells_says_how_far_it_is_every_two_seconds(capsys):
+    from morphomove.cli.sweep import CHECK_NOTICE_S, _cell_progress
+
+    now = [0.0]
+    report = _cell_progress(lambda: now[0])
+    report(1, 1000)  # at once: nothing yet
+    now[0] = CHECK_NOTICE_S
+    report(100, 1000)  # 2 s for 100 cells: 18 s left
+    now[0] += 0.5
+    report(125, 1000)  # too soon after the last line
+    assert capsys.readouterr().err.splitlines() == ["checking cells: 100 of 1,000, 18 s left"]
