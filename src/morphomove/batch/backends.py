@@ -10,8 +10,10 @@ module only opens and closes them:
   with it; ``jobs = 1`` runs in this process, no pool. On Linux the workers are forked: they
   start with this process's imports done, in milliseconds (joblib's loky workers are fresh
   interpreters, each importing the toolkit again: on 2 cores a 200-walk sweep ran at a
-  parallel efficiency of 0.65 on them, 0.78-0.86 here). Items go to the workers in guided chunks
-  (:func:`chunk_bounds`).
+  parallel efficiency of 0.65 on them, 0.78-0.86 here). :meth:`LocalBackend.map` hands items
+  to the workers in guided chunks (:func:`chunk_bounds`); the batch runners use
+  :meth:`LocalBackend.map_unordered` instead (:func:`stream`): one item per message, each
+  result back as soon as it is done, so an interrupt loses only the trials running.
 * ``ray`` (:class:`RayBackend`, ``pip install morphomove[ray]``): Ray tasks (one CPU each) on
   the cluster at ``address`` (``ray://host:10001`` or ``host:6379``; ``auto``: the one started
   on this machine by ``ray start --head``), or, without an address, on a local Ray instance of
@@ -40,7 +42,7 @@ from morphomove import roles
 from morphomove.batch.cache import TrialCache
 from morphomove.batch.kinds import trial_runner
 from morphomove.batch.trial import TrialResult, TrialSpec
-from morphomove.errors import ScenarioError
+from morphomove.errors import MissingExtraError, ScenarioError
 from morphomove.registry import Registry
 
 T = TypeVar("T")
@@ -97,6 +99,22 @@ class LocalBackend:
             pool.terminate()
             pool.join()
 
+    def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[tuple[int, R]]:
+        """``(index, fn(item))`` for each item as soon as it is done, one item per message: an
+        interrupt loses only the items running (:func:`stream`)."""
+        n = min(self.workers, len(items))
+        if n <= 1:
+            yield from ((i, fn(item)) for i, item in enumerate(items))
+            return
+        pool = multiprocessing.get_context(start_method()).Pool(n, initializer=_worker_signals)
+        jobs = ((fn, i, item) for i, item in enumerate(items))
+        try:
+            yield from pool.imap_unordered(_run_indexed, jobs, chunksize=1)
+            pool.close()
+        finally:  # also on an interrupt or an early stop: no worker outlives the batch
+            pool.terminate()
+            pool.join()
+
     def close(self) -> None:
         """Nothing to release (each batch's pool ends with it)."""
 
@@ -137,6 +155,23 @@ def _run_chunk(job: tuple[Callable[[T], R], Sequence[T]]) -> list[R]:
     """In a local worker: ``fn`` over one chunk of items."""
     fn, chunk = job
     return [fn(item) for item in chunk]
+
+
+def _run_indexed(job: tuple[Callable[[T], R], int, T]) -> tuple[int, R]:
+    """In a local worker: ``(index, fn(item))``."""
+    fn, index, item = job
+    return index, fn(item)
+
+
+def stream(backend: Backend, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[tuple[int, R]]:
+    """``(index, fn(item))`` for each item, each as soon as the backend hands it back: in the
+    order they finish when the backend has a ``map_unordered`` (the local one), else in the
+    items' order (:meth:`Backend.map`). What a batch that keeps every result as it comes
+    (``sweep``) iterates, so that an interrupt loses only the items still running."""
+    unordered = getattr(backend, "map_unordered", None)
+    if unordered is not None:
+        return iter(unordered(fn, items))
+    return enumerate(backend.map(fn, items))
 
 
 def _worker_signals() -> None:
@@ -252,9 +287,7 @@ def _optional(module: str, extra: str) -> Any:
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise ScenarioError(
-            f"the {extra} backend needs {module}: pip install 'morphomove[{extra}]'", "--backend"
-        ) from None
+        raise MissingExtraError(f"--backend {extra}", extra) from None
 
 
 BackendFactory = Callable[[int, "str | None"], Backend]
@@ -280,8 +313,10 @@ class open_backend:
     Raises
     ------
     ScenarioError
-        On ``--backend`` for an unknown name or a missing optional engine, on ``--address``
-        for an address the local backend cannot use.
+        On ``--backend`` for an unknown name, on ``--address`` for an address the local
+        backend cannot use.
+    MissingExtraError
+        (exit 2) For a missing optional engine, with the pip command that installs it.
     """
 
     def __init__(self, name: str = "local", jobs: int | None = None, address: str | None = None):
@@ -311,20 +346,29 @@ def run_trials(
 
     The one runner of every batch command (``compare``, ``experiment NAME``, ``sweep``'s
     trials). ``cache`` (``--resume DIR``, :class:`~morphomove.batch.cache.TrialCache`): the
-    trials already kept there are read, not run, and each finished trial run now is kept.
+    trials already kept there are read, not run, and each trial run now is kept as soon as it
+    finishes (:func:`stream`), so an interrupt loses only the trials still running.
     """
-    kept = [cache.get(s) if cache is not None else None for s in specs]
-    todo = [s for s, k in zip(specs, kept, strict=True) if k is None]
-    ran = iter(backend.map(trial_runner(todo), todo)) if todo else iter(())
-    results = []
-    for i, k in enumerate(kept):
-        result = k if k is not None else next(ran)
-        if k is None and cache is not None:
-            cache.put(result)
-        results.append(result)
-        if on_result is not None:
-            on_result(i, result)
-    return results
+    results: list[TrialResult | None] = [cache.get(s) if cache is not None else None for s in specs]
+    todo = [i for i, r in enumerate(results) if r is None]
+    reported = 0
+
+    def report() -> None:  # the results that complete the ordered prefix
+        nonlocal reported
+        while reported < len(results) and results[reported] is not None:
+            if on_result is not None:
+                on_result(reported, results[reported])  # type: ignore[arg-type]
+            reported += 1
+
+    report()
+    if todo:
+        run = [specs[i] for i in todo]
+        for j, result in stream(backend, trial_runner(run), run):
+            results[todo[j]] = result
+            if cache is not None:
+                cache.put(result)
+            report()
+    return [r for r in results if r is not None]
 
 
 def in_process() -> Backend:
