@@ -178,9 +178,9 @@ def test_video_without_an_encoder_fails_before_any_work(tmp_path, monkeypatch, c
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
     monkeypatch.setattr(runner, "run_mission", no_work)
     out, video = tmp_path / "m.json", tmp_path / "v.mp4"
-    assert main(["mission", "--video", str(video), "--json", str(out)]) == 1
+    assert main(["mission", "--video", str(video), "--json", str(out)]) == 2  # a missing extra
     err = capsys.readouterr().err
-    assert "--video needs an mp4 encoder" in err and "'video' extra" in err
+    assert "--video (an mp4 encoder" in err and "pip install 'morphomove[video]'" in err
     assert list(tmp_path.iterdir()) == []
 
 

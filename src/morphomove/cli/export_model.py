@@ -63,7 +63,9 @@ def run(args: argparse.Namespace) -> int:
     if not asked:
         options = ", ".join(f"--{n}" for n in roles.EXPORTERS.names())
         raise ScenarioError(f"give at least one output: {options}", "export-model")
-    check_output_paths({f"--{name}": path for name, path in asked.items()})
+    check_output_paths(
+        {f"--{name}": path for name, path in asked.items()}, inputs={"SCENARIO": args.scenario}
+    )
     scenario = load_scenario(args.scenario)
     texts = {
         name: roles.EXPORTERS.get(name)(scenario.params, scenario.boxes, scenario.spec.world.size_m)

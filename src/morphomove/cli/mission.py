@@ -44,10 +44,10 @@ from morphomove.cli import (
     add_plant_options,
     add_scenario_argument,
     check_output_paths,
-    int_at_least,
     raise_if_interrupted,
     walk_controller,
 )
+from morphomove.cli.counts import add_live_options, live_port
 from morphomove.cli.mission_video import MissionVideo
 from morphomove.cli.options import OPTION_KEYS, add_set_option, set_overrides
 from morphomove.mission.options import DEFAULT_PLANT, DEFAULT_WALKER, MissionHooks, MissionOptions
@@ -109,19 +109,7 @@ def register(sub: Any) -> None:
         "every link, joint states, plan and path, obstacles, mode, rotor thrusts (the "
         "'record' extra; docs: Recording)",
     )
-    p.add_argument(
-        "--live",
-        action="store_true",
-        help="serve the run live over the Foxglove WebSocket protocol on 127.0.0.1 (twin "
-        "only; the 'live' extra)",
-    )
-    p.add_argument(
-        "--live-port",
-        type=int_at_least(0, "0: any free port"),
-        metavar="N",
-        default=8765,
-        help="--live: the port on 127.0.0.1 (8765, Foxglove's default)",
-    )
+    add_live_options(p)
     p.set_defaults(func=run)
 
 
@@ -197,19 +185,17 @@ def run(args: argparse.Namespace) -> int:
     renders = _renders(args.sim)
     if args.video and not renders:
         raise ScenarioError(f"recording needs a plant that renders, not {args.sim!r}", "--video")
+    args.live_port = live_port(args)  # --live-port without --live: exit 2
     if args.live:
-        from morphomove.record.live import live_available
+        from morphomove.record.live import require_live
 
         if not renders:
             raise ScenarioError(
                 f"the live view needs a plant that renders, not {args.sim!r}", "--live"
             )
-        if live_available() is not None:
-            from morphomove.errors import SimulatorUnavailableError
-
-            raise SimulatorUnavailableError(str(live_available()))
+        require_live()
     outputs = {"--json": args.json, "--plot": args.plot, "--video": args.video}
-    check_output_paths(outputs)
+    check_output_paths(outputs, inputs={"SCENARIO": args.scenario})
     if args.record is not None:
         from morphomove.record.bag import check_record_path
 

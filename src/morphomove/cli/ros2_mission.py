@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     require_rclpy("morphomove ros2 mission")
     sets = set_overrides(args, OPTION_KEYS)
     outputs = {"--json": args.json, "--plot": args.plot}
-    check_output_paths(outputs)
+    check_output_paths(outputs, inputs={"SCENARIO": args.scenario})
     if args.record is not None:
         from morphomove.record.bag import check_record_path
 

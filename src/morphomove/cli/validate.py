@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if out is not None:
         from morphomove.cli import check_output_paths
 
-        check_output_paths({"--json": out})
+        check_output_paths({"--json": out}, inputs={"BAG": args.bag})
     options = ValidateOptions(
         path_m=parse_path(args.path) if args.path is not None else None,
         marker_yaw_deg=args.marker_yaw_deg,

@@ -30,7 +30,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
-from morphomove.errors import OutputError, ScenarioError, SimulatorUnavailableError
+from morphomove.errors import MissingExtraError, OutputError, ScenarioError
 from morphomove.io import NAME_MAX_BYTES, TEMP_NAME_EXTRA_BYTES, hold_signals
 from morphomove.record import topics as tp
 from morphomove.record.blocks import MessageBlock
@@ -73,8 +73,8 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
     ScenarioError
         (exit 2) naming ``--record``: a problem of :func:`record_path_problem`, or the path of
         another output (``others``: ``{"--json": path or None, ...}``).
-    SimulatorUnavailableError
-        (exit 1) when ``rosbags``, ``mcap`` or ``zstandard`` (the ``record`` extra) is not
+    MissingExtraError
+        (exit 2, with the pip command) when ``rosbags``, ``mcap`` or ``zstandard`` (the ``record`` extra) is not
         installed.
     """
     problem = record_path_problem(path)
@@ -88,11 +88,8 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
         import mcap  # noqa: F401
         import rosbags  # noqa: F401
         import zstandard  # noqa: F401
-    except ImportError as exc:
-        raise SimulatorUnavailableError(
-            f"--record needs {exc.name or 'rosbags, mcap and zstandard'}: "
-            "pip install 'morphomove[record]'"
-        ) from None
+    except ImportError:
+        raise MissingExtraError("--record", "record") from None
 
 
 def _qos_yaml(latched: bool) -> str:

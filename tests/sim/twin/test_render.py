@@ -225,9 +225,9 @@ def test_video_recorder_writes_an_mp4(tmp_path):
 
 
 def test_video_without_an_encoder_is_a_clear_error(monkeypatch):
-    from morphomove.errors import SimulatorUnavailableError
+    from morphomove.errors import MissingExtraError
     from morphomove.sim.twin import render
 
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
-    with pytest.raises(SimulatorUnavailableError, match="video"):
+    with pytest.raises(MissingExtraError, match=r"pip install 'morphomove\[video\]'"):
         render.VideoRecorder(None, "x.mp4")

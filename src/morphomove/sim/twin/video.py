@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.errors import SimulatorUnavailableError
+from morphomove.errors import MissingExtraError, SimulatorUnavailableError
 
 ENCODER_PARAMS = ("-preset", "veryfast")
 """x264 options of the mp4: the ``veryfast`` preset at the same quality (``quality=6``, a
@@ -30,15 +30,12 @@ def encoder() -> Any:
 
     Raises
     ------
-    SimulatorUnavailableError
-        When the ``video`` extra is not installed."""
+    MissingExtraError
+        When the ``video`` extra is not installed (exit 2, with the pip command)."""
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise SimulatorUnavailableError(
-            "--video needs an mp4 encoder: install the 'video' extra "
-            "(.venv/bin/pip install -e '.[video]', which brings imageio-ffmpeg and its ffmpeg)"
-        ) from None
+        raise MissingExtraError("--video (an mp4 encoder, imageio-ffmpeg)", "video") from None
     return imageio_ffmpeg
 
 
