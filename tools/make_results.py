@@ -435,11 +435,18 @@ def _option_cell(action: argparse.Action) -> str:
 
 
 def cli_options() -> dict[str, str]:
-    """One table per sub-command: every option and its help text, from the parser itself."""
-    parser = build_parser()
+    """One table per sub-command: every option and its help text, from the parser itself (a
+    group of sub-commands, ``ros2``, one per member: ``options-ros2-robot``)."""
+    return _option_tables(build_parser(), "options-")
+
+
+def _option_tables(parser: argparse.ArgumentParser, prefix: str) -> dict[str, str]:
     (sub,) = (a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     tables = {}
     for name, command in sub.choices.items():
+        if any(isinstance(a, argparse._SubParsersAction) for a in command._actions):
+            tables.update(_option_tables(command, f"{prefix}{name}-"))
+            continue
         lines = ["| option | meaning |", "|---|---|"]
         for action in command._actions:
             if isinstance(action, argparse._HelpAction) or action.help == argparse.SUPPRESS:
@@ -447,7 +454,7 @@ def cli_options() -> dict[str, str]:
             text = (action.help or "") % {"default": action.default, "prog": command.prog}
             escaped = text.replace("|", "\\|")
             lines.append(f"| {_option_cell(action)} | {escaped} |")
-        tables[f"options-{name}"] = "\n".join(lines) if len(lines) > 2 else "No options."
+        tables[f"{prefix}{name}"] = "\n".join(lines) if len(lines) > 2 else "No options."
     return tables
 
 

@@ -77,7 +77,7 @@ def test_an_interrupt_while_writing_leaves_no_temporary(signal_exc, code, tmp_pa
 
 def test_record_without_rosbags_says_what_to_install(tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "rosbags", None)  # import rosbags -> ImportError
-    assert main(["mission", "--sim", "kinematic", "--record", str(tmp_path / "b")]) == 2  # a missing extra is exit 2
+    assert main(["mission", "--sim", "kinematic", "--record", str(tmp_path / "b")]) == 2
     assert "morphomove[record]" in capsys.readouterr().err
     assert _leftovers(tmp_path) == []
 

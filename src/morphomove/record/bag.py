@@ -74,8 +74,8 @@ def check_record_path(path: str, others: Mapping[str, str | None] | None = None)
         (exit 2) naming ``--record``: a problem of :func:`record_path_problem`, or the path of
         another output (``others``: ``{"--json": path or None, ...}``).
     MissingExtraError
-        (exit 2, with the pip command) when ``rosbags``, ``mcap`` or ``zstandard`` (the ``record`` extra) is not
-        installed.
+        (exit 2, with the pip command) when ``rosbags``, ``mcap`` or ``zstandard`` (the
+        ``record`` extra) is not installed.
     """
     problem = record_path_problem(path)
     if problem is not None:

@@ -178,6 +178,11 @@ class MissionNode:
         if pose is None:
             self._drop(POSE_TOPIC)
             return
+        if self.poses and pose.stamp_s == self.poses[-1].stamp_s:
+            # the same measurement again (a lockstep robot's clock standing still while it
+            # waits for an answer): the robot is alive, the trace gets no second sample
+            self.poses[-1] = pose
+            return
         self.poses.append(pose)
 
     def _on_request(self, _msg: Any) -> None:

@@ -131,6 +131,7 @@ class RobotIO:
         self.callbacks = 0
         self._last_answer_s = -np.inf
         self._last_pose_s: float | None = None
+        self._last_pose: MocapPose | None = None
         now = robot.twin.clock_s
         self._t0, self._epoch0 = now, time.time()
         self._wall_diag = (time.monotonic(), now)
@@ -276,6 +277,7 @@ class RobotIO:
                 self._publish_pose(pose)
             if poses:
                 self._last_pose_s = now_s
+                self._last_pose = poses[-1]
         if self.lockstep:
             self._pub["/clock"].publish(conv.clock_msg(now_s))
         stamp = self.stamp_s(now_s)
@@ -293,6 +295,14 @@ class RobotIO:
             self._publish_diagnostics(now_s, stamp)
         if self.flight is not None:
             self.flight.publish_due(now_s)
+
+    def heartbeat(self) -> None:
+        """Lockstep, while sim time stands still: the last mocap pose again, with its own
+        stamp (a frozen clock's latest measurement), so that a consumer that judges the robot
+        alive by the wall-clock arrival of its poses (``ros2 mission``'s watchdog) does not
+        take a wait for its own answer for a dead robot; nothing while mocap is paused."""
+        if self._mocap_on and self._last_pose is not None:
+            self._publish_pose(self._last_pose)
 
     def _publish_pose(self, pose: MocapPose) -> None:
         stamp = self.stamp_s(pose.t_s)

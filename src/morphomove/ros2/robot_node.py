@@ -86,6 +86,11 @@ NODE_NAME = "morphogear_twin"
 """The robot node's ROS name."""
 
 
+HEARTBEAT_S = 0.1
+"""Lockstep: while sim time stands still, the last mocap pose is published again this often
+[s of wall time] (:meth:`~morphomove.ros2.robot_io.RobotIO.heartbeat`)."""
+
+
 @dataclass(frozen=True)
 class RobotOptions:
     """How :class:`RobotNode` runs.
@@ -232,7 +237,11 @@ class RobotNode:
         """Lockstep: process messages until the answer (or a first message) arrives or the
         wall timeout passes; then the clock runs on."""
         end = time.monotonic() + self.options.answer_timeout_s
+        beat = time.monotonic() + HEARTBEAT_S
         while self._awaiting() and not self._stop:
+            if time.monotonic() >= beat:
+                self.io.heartbeat()
+                beat += HEARTBEAT_S
             if time.monotonic() >= end:
                 what = "first message" if not self._first_message else "answer to the request"
                 self.say(

@@ -183,6 +183,14 @@ class RosPlant:
         self.say(message)
         return PlantFailure(ExitStatus.ABORTED, message)
 
+    def _fresh_pose(self) -> bool:
+        """Whether the latest pose arrived within the watchdog's hold time (a lockstep robot
+        standing still sends its last one again)."""
+        latest = self.node.latest
+        return latest is not None and (
+            self.node.wall_s() - latest.wall_s < self.config.watchdog.stale_s
+        )
+
     def guard(self, doing: str, now_wall_s: float | None = None) -> Staleness:
         """The watchdog's state now (or at ``now_wall_s``), its change said once; lost: the
         robot is stopped and the run aborted (raises :class:`PlantFailure`)."""
@@ -257,7 +265,7 @@ class RosPlant:
         self.wait_for_robot()
         self.watch.restart(self.node.wall_s())
         k = len(self.node.poses)
-        while len(self.node.poses) <= k:
+        while len(self.node.poses) <= k and not self._fresh_pose():
             self.spin(0.02)
             if self.watch.classify(self.node.wall_s()) is Staleness.LOST:
                 raise RobotUnavailableError(
