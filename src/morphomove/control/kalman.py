@@ -60,6 +60,7 @@ from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
+from morphomove.control.kalman_kernels import gyro_predict, pose_correct, propagate
 from morphomove.control.measurements import (
     ImuMeasurement,
     Measurement,
@@ -67,14 +68,12 @@ from morphomove.control.measurements import (
     PoseMeasurement,
     pose_of,
 )
-from morphomove.rotations import rot_z, so3_exp, so3_log, yaw_of
+from morphomove.rotations import rot_z, yaw_of
 
-_DIAG = slice(0, 36, 7)
-"""The diagonal of a flattened (6, 6) matrix."""
-_DIAG_PV = slice(3, 18, 7)
-"""The diagonal of the (position, velocity) block of a flattened (6, 6) matrix."""
-_DIAG_VP = slice(18, 36, 7)
-"""The diagonal of the (velocity, position) block of a flattened (6, 6) matrix."""
+_EYE3 = np.eye(3)
+"""The identity: :meth:`KalmanEstimator._propagate`'s acceleration is already in the world."""
+_ZERO3 = np.zeros(3)
+"""No acceleration (:meth:`KalmanEstimator._propagate` at constant velocity)."""
 
 STANDARD_GRAVITY_M_S2 = 9.81
 """Gravity the accelerometer's specific force is corrected by [m/s^2] (the plant passes the
@@ -178,6 +177,8 @@ class KalmanEstimator:
         self._pose_var = np.array([(k * cfg.pose_sigma_m) ** 2] * 3)
         self._angle_var = np.full(3, (k * cfg.pose_sigma_rad) ** 2)
         self._gyro_density = k * cfg.gyro_density_rad_s_sqrt_hz
+        self._gyro_psd2 = self._gyro_density**2
+        self._gyro_bias2 = cfg.gyro_bias_rad_s**2
         self._accel_density = k * cfg.accel_density_m_s2_sqrt_hz
         self._odometry_cov = np.diag(
             [(k * cfg.odometry_sigma_m) ** 2] * 2 + [(k * cfg.odometry_sigma_rad) ** 2]
@@ -195,25 +196,11 @@ class KalmanEstimator:
 
     # ------------------------------------------------------------------ prediction
     def _propagate(self, dt: float, accel_world: NDArray[np.float64] | None, q: float) -> None:
-        if not self.P.flags.c_contiguous:
-            self.P = np.ascontiguousarray(self.P)
-        x, p = self.x, self.P
-        x[:3] += dt * x[3:]
-        if accel_world is not None:
-            x[:3] += 0.5 * dt * dt * accel_world
-            x[3:] += dt * accel_world
-        # P = F P F^T + Q by blocks, F = [[I, dt I], [0, I]]
-        a, b, c = p[:3, :3], p[:3, 3:], p[3:, 3:]
-        b_new = b + dt * c
-        a_new = a + dt * (b + b.T) + dt * dt * c
-        p[:3, :3] = a_new
-        p[:3, 3:] = b_new
-        p[3:, :3] = b_new.T
-        flat = p.reshape(-1)  # a view: P is C-contiguous
-        q_pp, q_pv, q_vv = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
-        flat[_DIAG] += (q_pp, q_pp, q_pp, q_vv, q_vv, q_vv)
-        flat[_DIAG_PV] += q_pv
-        flat[_DIAG_VP] += q_pv
+        """Predict ``(p, v)`` and ``P`` over ``dt`` under the world acceleration
+        ``accel_world`` (``None``: constant velocity) with the spectral density ``q``."""
+        with_accel = accel_world is not None
+        force = _ZERO3 if accel_world is None else np.asarray(accel_world, dtype=np.float64)
+        propagate(self.x, self.P, dt, _EYE3, force, 0.0, with_accel, q)
 
     def _dead_reckon(
         self,
@@ -264,11 +251,11 @@ class KalmanEstimator:
             elif isinstance(meas, PoseMeasurement):
                 poses.append(meas)
         yaw0 = yaw_of(self.R)
+        self._ready()
         for m in imu:  # attitude from the gyro
-            self.R = self.R @ so3_exp(np.asarray(m.gyro_rad_s) * m.dt_s)
-            gyro_var = self._gyro_density**2 / max(m.dt_s, 1e-12)
-            self.P_att += (gyro_var + cfg.gyro_bias_rad_s**2) * m.dt_s**2
-            self.omega = np.array(m.gyro_rad_s, dtype=float)
+            gyro = np.array(m.gyro_rad_s, dtype=np.float64)
+            gyro_predict(self.R, self.P_att, gyro, m.dt_s, self._gyro_psd2, self._gyro_bias2)
+            self.omega = gyro
         if not imu:
             for o in odo:
                 self.R = rot_z(o.delta_yaw_rad) @ self.R
@@ -285,10 +272,11 @@ class KalmanEstimator:
             for o in odo:
                 self._dead_reckon(o, yaw0, accel, accel_var)
         elif imu:
+            g_z = float(gravity[2])
             for m in imu:
-                a = self.R @ np.asarray(m.accel_m_s2) + gravity
+                f = np.asarray(m.accel_m_s2, dtype=np.float64)
                 q = self._accel_var(m) * m.dt_s + cfg.accel_bias_m_s2**2 * cfg.bias_time_s
-                self._propagate(m.dt_s, a, q)
+                propagate(self.x, self.P, m.dt_s, self.R, f, g_z, True, q)
         elif dt > 0.0:
             self._propagate(dt, None, cfg.walk_accel_psd**2)
         self.t_s = float(t_s)
@@ -302,20 +290,30 @@ class KalmanEstimator:
     # ------------------------------------------------------------------ correction
     def _correct(self, m: PoseMeasurement) -> None:
         tau = max(0.0, self.t_s - m.t_s)
-        hp = self.P[:3] - tau * self.P[3:]  # H P with H = [I, -tau I]
-        r_z = np.diag(self._pose_var + 1e-12)  # the assumed noise, not the measurement's
-        s = hp[:, :3] - tau * hp[:, 3:] + r_z  # H P H^T + R
-        k = (inv3(s) @ hp).T  # P H^T S^-1 (S and P symmetric)
-        innovation = np.asarray(m.position_m, dtype=float) - (self.x[:3] - tau * self.x[3:])
-        self.x = self.x + k @ innovation
-        p = self.P - k @ hp
-        self.P = 0.5 * (p + p.T)
-        r_m = np.asarray(m.rotation, dtype=float) @ so3_exp(self.omega * tau)
-        e = so3_log(self.R.T @ r_m)
-        var_m = self._angle_var + 1e-12
-        gain = self.P_att / (self.P_att + var_m)
-        self.R = self.R @ so3_exp(gain * e)
-        self.P_att = (1.0 - gain) * self.P_att
+        position = np.ascontiguousarray(m.position_m, dtype=np.float64)
+        rotation = np.ascontiguousarray(m.rotation, dtype=np.float64)
+        ok = pose_correct(
+            self.x,
+            self.P,
+            self.R,
+            self.P_att,
+            self.omega,
+            position,
+            rotation,
+            tau,
+            self._pose_var,
+            self._angle_var,
+        )
+        if not ok:
+            raise np.linalg.LinAlgError("singular 3 x 3 matrix")
+
+    def _ready(self) -> None:
+        """Make the state arrays C-contiguous float64 (the kernels work on them in place; a
+        no-op unless a caller replaced one); once per :meth:`step`."""
+        for name in ("x", "P", "R", "P_att", "omega"):
+            a = getattr(self, name)
+            if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.c_contiguous):
+                setattr(self, name, np.ascontiguousarray(a, dtype=np.float64))
 
     # ------------------------------------------------------------------ outputs
     def pose(self) -> BodyPose:

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from morphomove.control.flight.allocation_kernels import allocate_into
+
 
 @dataclass(frozen=True, eq=False)
 class RotorLayout:
@@ -73,16 +75,6 @@ class Allocation:
     saturated: bool
 
 
-def _max_scale(base: NDArray[np.float64], delta: NDArray[np.float64], hi: float) -> float:
-    """Largest ``s`` in [0, 1] with ``0 <= base + s delta <= hi`` (``base`` assumed inside)."""
-    s = 1.0
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        up = np.where(delta > 1e-12, (hi - base) / delta, np.inf)
-        dn = np.where(delta < -1e-12, -base / delta, np.inf)
-    s = min(s, float(np.min(up)), float(np.min(dn)))
-    return max(0.0, s)
-
-
 def allocate(
     wrench: ArrayLike,
     mixer: NDArray[np.float64],
@@ -102,26 +94,14 @@ def allocate(
     wrench is reproduced exactly (``B @ thrusts = wrench``). Otherwise the collective
     thrust is clipped to ``[0, n thrust_max]``, the roll/pitch torque is scaled by the largest
     factor that keeps every rotor in range, then the yaw torque likewise; a final clip guards
-    against round-off.
+    against round-off. The arithmetic is the compiled
+    :func:`~morphomove.control.flight.allocation_kernels.allocate_into`.
     """
-    w = np.asarray(wrench, dtype=float).reshape(4)
-    n = mixer.shape[1]
-    if pinv is None:
-        pinv = np.asarray(np.linalg.pinv(mixer), dtype=np.float64)
-    full = pinv @ w
-    if np.all(full >= 0.0) and np.all(full <= thrust_max_n):
-        return Allocation(
-            thrusts_n=full, wrench=mixer @ full, rp_scale=1.0, yaw_scale=1.0, saturated=False
-        )
-    f = float(np.clip(w[0], 0.0, n * thrust_max_n))
-    u_f = pinv @ np.array([f, 0.0, 0.0, 0.0])
-    u_f = np.clip(u_f, 0.0, thrust_max_n)
-    u_rp = pinv @ np.array([0.0, w[1], w[2], 0.0])
-    u_yaw = pinv @ np.array([0.0, 0.0, 0.0, w[3]])
-    rp = _max_scale(u_f, u_rp, thrust_max_n)
-    u = u_f + rp * u_rp
-    yaw = _max_scale(u, u_yaw, thrust_max_n)
-    u = np.clip(u + yaw * u_yaw, 0.0, thrust_max_n)
-    achieved = mixer @ u
-    saturated = bool(not np.allclose(achieved, w, rtol=1e-9, atol=1e-9))
-    return Allocation(thrusts_n=u, wrench=achieved, rp_scale=rp, yaw_scale=yaw, saturated=saturated)
+    w = np.ascontiguousarray(wrench, dtype=np.float64).reshape(4)
+    b = np.ascontiguousarray(mixer, dtype=np.float64)
+    p = np.ascontiguousarray(np.linalg.pinv(b) if pinv is None else pinv, dtype=np.float64)
+    thrusts, achieved = np.empty(b.shape[1]), np.empty(4)
+    rp, yaw, saturated = allocate_into(w, b, p, float(thrust_max_n), thrusts, achieved)
+    return Allocation(
+        thrusts_n=thrusts, wrench=achieved, rp_scale=rp, yaw_scale=yaw, saturated=saturated
+    )

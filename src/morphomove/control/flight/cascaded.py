@@ -1,6 +1,6 @@
 """Cascaded position/attitude flight control of the hexacopter (the ``cascaded`` controller).
 
-Pure NumPy (no simulator import), so the same code can drive hardware later.
+NumPy and numba (no simulator import), so the same code can drive hardware later.
 :class:`CascadedFlightController` is in the style of the geometric SE(3) controller (Lee, Leok
 and McClamroch 2010). The outer position loop (PID on position, feed-forward of the reference
 acceleration, acceleration and tilt limits) gives the desired force vector; its direction and
@@ -8,6 +8,10 @@ the held yaw give the desired attitude; the inner attitude loop (PD on the SO(3)
 gyroscopic term) gives body torques. The collective thrust is the force vector projected on
 the current body z axis; :func:`~morphomove.control.flight.allocation.allocate` turns the
 wrench into rotor thrusts.
+
+Each step is one call of the compiled kernel
+:func:`~morphomove.control.flight.cascaded_kernels.cascaded_step` (the same arithmetic in
+scalars, the allocation included), so the control tick of a flight makes no NumPy temporaries.
 
 Frames: world z up; body x forward, y left, z up. Rotation matrices map body to world.
 """
@@ -20,10 +24,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.base import FlightState
-from morphomove.control.flight.allocation import Allocation, RotorLayout, allocate, mixer_matrix
+from morphomove.control.flight.allocation import Allocation, RotorLayout, mixer_matrix
+from morphomove.control.flight.cascaded_kernels import cascaded_step, out_size, pack_law
 from morphomove.control.flight.reference import RefPoint
-from morphomove.rotations import cross3, vee
 from morphomove.vehicle import MassModel
+
+
+def _f64(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``a`` as a C-contiguous float64 array (itself when it is one: the kernel's input)."""
+    if a.dtype == np.float64 and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -108,13 +119,35 @@ class CascadedFlightController:
         self.vehicle = vehicle
         self.rotors = rotors
         self.gains = gains
-        self.mixer = mixer_matrix(rotors)
-        self.mixer_pinv: NDArray[np.float64] = np.asarray(np.linalg.pinv(self.mixer), dtype=float)
+        self.mixer = np.ascontiguousarray(mixer_matrix(rotors), dtype=np.float64)
+        self.mixer_pinv: NDArray[np.float64] = np.ascontiguousarray(
+            np.linalg.pinv(self.mixer), dtype=np.float64
+        )
         j = np.asarray(vehicle.inertia_kg_m2, dtype=float)
         w = np.array([gains.att_omega_rp, gains.att_omega_rp, gains.att_omega_yaw])
         self._kr = j * w**2
         self._kw = j * 2.0 * gains.att_zeta * w
         self._inertia = j
+        self._law = pack_law(
+            (gains.kp_xy, gains.kp_xy, gains.kp_z),
+            (gains.kd_xy, gains.kd_xy, gains.kd_z),
+            (gains.ki_xy, gains.ki_xy, gains.ki_z),
+            (
+                gains.integral_limit_m_s2,
+                gains.accel_xy_max_m_s2,
+                gains.accel_up_max_m_s2,
+                gains.accel_down_max_m_s2,
+                float(np.tan(gains.tilt_max_rad)),
+            ),
+            float(vehicle.mass_kg),
+            float(vehicle.gravity_m_s2),
+            self._kr,
+            self._kw,
+            j,
+        )
+        self._thrust_max = float(rotors.thrust_max_n)
+        self._out_size = out_size(self.mixer.shape[1])
+        self._scales: tuple[float, float, bool] = (1.0, 1.0, False)
         self.integral = np.zeros(3)
 
     def reset(self) -> None:
@@ -132,10 +165,8 @@ class CascadedFlightController:
         integrate: bool = True,
     ) -> NDArray[np.float64]:
         """One control step: the ``(R,)`` rotor thrusts [N] (:meth:`step_output`)."""
-        out = self.step_output(
-            state, ref, yaw_rad, dt_s, thrust_scale=thrust_scale, integrate=integrate
-        )
-        return out.allocation.thrusts_n
+        out = self._run(state, ref, yaw_rad, dt_s, thrust_scale, integrate)
+        return out[: self.mixer.shape[1]]
 
     def step_output(
         self,
@@ -158,41 +189,52 @@ class CascadedFlightController:
         thrust_scale : multiplies the collective thrust (landing ramp-down: 1 -> 0)
         integrate : whether to update the integral (frozen while on the ground)
         """
-        g = self.gains
-        e = ref.position_m - state.position_m
-        de = ref.velocity_m_s - state.velocity_m_s
-        if integrate:
-            self.integral = np.clip(self.integral + e * dt_s, -1e3, 1e3)
-        ki = np.array([g.ki_xy, g.ki_xy, g.ki_z])
-        i_term = np.clip(ki * self.integral, -g.integral_limit_m_s2, g.integral_limit_m_s2)
-        kp = np.array([g.kp_xy, g.kp_xy, g.kp_z])
-        kd = np.array([g.kd_xy, g.kd_xy, g.kd_z])
-        acc = ref.accel_m_s2 + kp * e + kd * de + i_term
-        axy = np.linalg.norm(acc[:2])
-        if axy > g.accel_xy_max_m_s2:
-            acc[:2] *= g.accel_xy_max_m_s2 / axy
-        acc[2] = np.clip(acc[2], -g.accel_down_max_m_s2, g.accel_up_max_m_s2)
-        grav = self.vehicle.gravity_m_s2
-        force = self.vehicle.mass_kg * (acc + np.array([0.0, 0.0, grav]))
-        # tilt limit: keep the vertical component, shrink the horizontal one
-        fz = max(force[2], 0.1 * self.vehicle.mass_kg * grav)
-        fxy = force[:2]
-        max_xy = fz * np.tan(g.tilt_max_rad)
-        nxy = np.linalg.norm(fxy)
-        if nxy > max_xy:
-            fxy = fxy * (max_xy / nxy)
-        force = np.array([fxy[0], fxy[1], fz])
-        b3 = force / np.linalg.norm(force)
-        b1c = np.array([np.cos(yaw_rad), np.sin(yaw_rad), 0.0])
-        b2 = cross3(b3, b1c)
-        b2 /= np.linalg.norm(b2)
-        b1 = cross3(b2, b3)
-        rd = np.column_stack([b1, b2, b3])
-        r = state.rotation
-        thrust = float(force @ r[:, 2]) * thrust_scale
-        e_r = 0.5 * vee(rd.T @ r - r.T @ rd)
-        w = state.omega_rad_s
-        tau = -self._kr * e_r - self._kw * w + cross3(w, self._inertia * w)
-        wrench = np.array([thrust, tau[0], tau[1], tau[2]])
-        alloc = allocate(wrench, self.mixer, self.rotors.thrust_max_n, self.mixer_pinv)
-        return FlightOutput(wrench=wrench, allocation=alloc, desired_rotation=rd)
+        out = self._run(state, ref, yaw_rad, dt_s, thrust_scale, integrate)
+        n = self.mixer.shape[1]
+        alloc = Allocation(
+            thrusts_n=out[:n].copy(),
+            wrench=out[n + 4 : n + 8].copy(),
+            rp_scale=self._scales[0],
+            yaw_scale=self._scales[1],
+            saturated=self._scales[2],
+        )
+        return FlightOutput(
+            wrench=out[n : n + 4].copy(),
+            allocation=alloc,
+            desired_rotation=out[n + 8 :].reshape(3, 3),
+        )
+
+    def _run(
+        self,
+        state: FlightState,
+        ref: RefPoint,
+        yaw_rad: float,
+        dt_s: float,
+        thrust_scale: float,
+        integrate: bool,
+    ) -> NDArray[np.float64]:
+        """One step of :func:`~.cascaded_kernels.cascaded_step` into a fresh output array
+        (:func:`~.cascaded_kernels.out_size`); the allocation's scales into ``_scales``."""
+        out = np.empty(self._out_size)
+        integral = np.array(self.integral, dtype=np.float64)  # a new array, as each step made
+        self._scales = cascaded_step(
+            _f64(state.position_m),
+            _f64(state.velocity_m_s),
+            _f64(state.rotation),
+            _f64(state.omega_rad_s),
+            _f64(ref.position_m),
+            _f64(ref.velocity_m_s),
+            _f64(ref.accel_m_s2),
+            float(yaw_rad),
+            float(dt_s),
+            float(thrust_scale),
+            bool(integrate),
+            integral,
+            self._law,
+            self.mixer,
+            self.mixer_pinv,
+            self._thrust_max,
+            out,
+        )
+        self.integral = integral
+        return out
