@@ -173,12 +173,14 @@ class KalmanEstimator:
         self.P_att = np.ones(3)
         self.omega = np.zeros(3)
         self._gravity = np.array([0.0, 0.0, -self.config.gravity_m_s2])
+        self._gravity_z = float(self._gravity[2])
         cfg, k = self.config, self.config.noise_scale
         self._pose_var = np.array([(k * cfg.pose_sigma_m) ** 2] * 3)
         self._angle_var = np.full(3, (k * cfg.pose_sigma_rad) ** 2)
         self._gyro_density = k * cfg.gyro_density_rad_s_sqrt_hz
         self._gyro_psd2 = self._gyro_density**2
         self._gyro_bias2 = cfg.gyro_bias_rad_s**2
+        self._accel_bias_q = cfg.accel_bias_m_s2**2 * cfg.bias_time_s
         self._accel_density = k * cfg.accel_density_m_s2_sqrt_hz
         self._odometry_cov = np.diag(
             [(k * cfg.odometry_sigma_m) ** 2] * 2 + [(k * cfg.odometry_sigma_rad) ** 2]
@@ -251,7 +253,6 @@ class KalmanEstimator:
             elif isinstance(meas, PoseMeasurement):
                 poses.append(meas)
         yaw0 = yaw_of(self.R)
-        self._ready()
         for m in imu:  # attitude from the gyro
             gyro = np.array(m.gyro_rad_s, dtype=np.float64)
             gyro_predict(self.R, self.P_att, gyro, m.dt_s, self._gyro_psd2, self._gyro_bias2)
@@ -272,10 +273,10 @@ class KalmanEstimator:
             for o in odo:
                 self._dead_reckon(o, yaw0, accel, accel_var)
         elif imu:
-            g_z = float(gravity[2])
+            g_z, q_bias = self._gravity_z, self._accel_bias_q
             for m in imu:
                 f = np.asarray(m.accel_m_s2, dtype=np.float64)
-                q = self._accel_var(m) * m.dt_s + cfg.accel_bias_m_s2**2 * cfg.bias_time_s
+                q = self._accel_var(m) * m.dt_s + q_bias
                 propagate(self.x, self.P, m.dt_s, self.R, f, g_z, True, q)
         elif dt > 0.0:
             self._propagate(dt, None, cfg.walk_accel_psd**2)
@@ -306,14 +307,6 @@ class KalmanEstimator:
         )
         if not ok:
             raise np.linalg.LinAlgError("singular 3 x 3 matrix")
-
-    def _ready(self) -> None:
-        """Make the state arrays C-contiguous float64 (the kernels work on them in place; a
-        no-op unless a caller replaced one); once per :meth:`step`."""
-        for name in ("x", "P", "R", "P_att", "omega"):
-            a = getattr(self, name)
-            if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.c_contiguous):
-                setattr(self, name, np.ascontiguousarray(a, dtype=np.float64))
 
     # ------------------------------------------------------------------ outputs
     def pose(self) -> BodyPose:

@@ -45,7 +45,7 @@ from typing import Protocol, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from morphomove.control.base import FlightController, make_flight_controller
+from morphomove.control.base import FlightController, FlightState, make_flight_controller
 from morphomove.control.commands import BodyPose, FlyCommand, ReachCommand
 from morphomove.control.flight import RefPoint, polyline_reference
 from morphomove.errors import ParameterError
@@ -143,15 +143,19 @@ class FlightRun:
         integrate: bool = True,
         what: str = "flying",
         joints_rad: NDArray[np.float64] | None = None,
+        state: FlightState | None = None,
     ) -> None:
         """One control tick: the controller's thrusts for ``ref`` (from the estimated state) to
         the rotors, the limbs to ``joints_rad`` if given; sample the pose when a sample is
-        due."""
+        due. ``state``: the plant's :meth:`~morphomove.sim.plant.RotorPlant.flight_state`
+        when the caller read it this tick (``None``: read here)."""
         plant = self.plant
         timing = plant.flight_timing
         tick = timing.control_tick_s
+        if state is None:
+            state = plant.flight_state()
         thrusts = self.controller.step(
-            plant.flight_state(), ref, self.yaw_rad, tick, thrust_scale=scale, integrate=integrate
+            state, ref, self.yaw_rad, tick, thrust_scale=scale, integrate=integrate
         )
         plant.actuate(thrusts, tick, joints_rad=joints_rad, what=what)
         if plant.clock_s >= self.next_sample_s:
@@ -163,14 +167,18 @@ class FlightRun:
         return float(self.plant.flight_state().position_m[2])
 
 
-def height_above_datum_m(plant: RotorPlant) -> float:
-    """The estimated body height above the standing datum [m] (0 standing)."""
-    return float(plant.flight_state().position_m[2]) - plant.stand_height_m
+def height_above_datum_m(plant: RotorPlant, state: FlightState | None = None) -> float:
+    """The estimated body height above the standing datum [m] (0 standing); ``state``: the
+    plant's flight state if already read this tick."""
+    if state is None:
+        state = plant.flight_state()
+    return float(state.position_m[2]) - plant.stand_height_m
 
 
-def is_airborne(plant: RotorPlant) -> bool:
-    """The robot's estimate says it flies: :data:`AIRBORNE_RISE_M` above the datum."""
-    return height_above_datum_m(plant) > AIRBORNE_RISE_M
+def is_airborne(plant: RotorPlant, state: FlightState | None = None) -> bool:
+    """The robot's estimate says it flies: :data:`AIRBORNE_RISE_M` above the datum
+    (``state``: as :func:`height_above_datum_m`)."""
+    return height_above_datum_m(plant, state) > AIRBORNE_RISE_M
 
 
 @dataclass
@@ -182,9 +190,13 @@ class LandingDetector:
 
     since_s: float | None = None
 
-    def landed(self, plant: RotorPlant, reference_z_m: float) -> bool:
-        """Whether the robot has landed, given the descent reference's height [m] now."""
-        state = plant.flight_state()
+    def landed(
+        self, plant: RotorPlant, reference_z_m: float, state: FlightState | None = None
+    ) -> bool:
+        """Whether the robot has landed, given the descent reference's height [m] now
+        (``state``: the plant's flight state if already read this tick)."""
+        if state is None:
+            state = plant.flight_state()
         z = float(state.position_m[2])
         down = z - plant.stand_height_m < LANDED_HEIGHT_M or reference_z_m < z - LANDED_PRESS_M
         if not (down and abs(float(state.velocity_m_s[2])) < LANDED_SPEED_M_S):
@@ -197,13 +209,16 @@ class LandingDetector:
 
 def follow(flight: FlightRun, ref: Reference, t0_s: float) -> None:
     """Track ``ref``, started at ``t0_s`` [s], to its end; the integral runs only once
-    airborne."""
+    airborne (the flight state read once per tick, for both)."""
     plant = flight.plant
     airborne = False
     while plant.clock_s - t0_s < ref.duration_s:
         r = ref.at(plant.clock_s - t0_s)
-        airborne = airborne or is_airborne(plant)
-        flight.control(r, integrate=airborne)
+        state = None
+        if not airborne:
+            state = plant.flight_state()
+            airborne = is_airborne(plant, state)
+        flight.control(r, integrate=airborne, state=state)
 
 
 def touchdown(flight: FlightRun, end_m: NDArray[np.float64], deadline_s: float) -> None:
@@ -221,7 +236,8 @@ def touchdown(flight: FlightRun, end_m: NDArray[np.float64], deadline_s: float) 
     z = flight.z_m()
     detector = LandingDetector()
     while True:
-        if detector.landed(plant, z):
+        state = plant.flight_state()  # one read per tick, for the detector and the controller
+        if detector.landed(plant, z, state):
             break
         if plant.clock_s > deadline_s:
             raise PlantFailure(
@@ -230,7 +246,7 @@ def touchdown(flight: FlightRun, end_m: NDArray[np.float64], deadline_s: float) 
             )
         z -= speed * timing.control_tick_s
         r = RefPoint(np.array([end_m[0], end_m[1], z]), np.array([0.0, 0.0, -speed]), np.zeros(3))
-        flight.control(r, what="landing")
+        flight.control(r, what="landing", state=state)
 
 
 def ramp_down(flight: FlightRun, end_m: NDArray[np.float64]) -> None:
