@@ -70,8 +70,6 @@ from morphomove.control.measurements import (
 )
 from morphomove.rotations import rot_z, yaw_of
 
-_EYE3 = np.eye(3)
-"""The identity: :meth:`KalmanEstimator._propagate`'s acceleration is already in the world."""
 _ZERO3 = np.zeros(3)
 """No acceleration (:meth:`KalmanEstimator._propagate` at constant velocity)."""
 
@@ -173,7 +171,6 @@ class KalmanEstimator:
         self.P_att = np.ones(3)
         self.omega = np.zeros(3)
         self._gravity = np.array([0.0, 0.0, -self.config.gravity_m_s2])
-        self._gravity_z = float(self._gravity[2])
         cfg, k = self.config, self.config.noise_scale
         self._pose_var = np.array([(k * cfg.pose_sigma_m) ** 2] * 3)
         self._angle_var = np.full(3, (k * cfg.pose_sigma_rad) ** 2)
@@ -199,10 +196,11 @@ class KalmanEstimator:
     # ------------------------------------------------------------------ prediction
     def _propagate(self, dt: float, accel_world: NDArray[np.float64] | None, q: float) -> None:
         """Predict ``(p, v)`` and ``P`` over ``dt`` under the world acceleration
-        ``accel_world`` (``None``: constant velocity) with the spectral density ``q``."""
+        ``accel_world`` (``None``: constant velocity) with the spectral density ``q`` (the
+        kernel :func:`~morphomove.control.kalman_kernels.propagate`)."""
         with_accel = accel_world is not None
-        force = _ZERO3 if accel_world is None else np.asarray(accel_world, dtype=np.float64)
-        propagate(self.x, self.P, dt, _EYE3, force, 0.0, with_accel, q)
+        a = _ZERO3 if accel_world is None else np.asarray(accel_world, dtype=np.float64)
+        propagate(self.x, self.P, dt, a, with_accel, q)
 
     def _dead_reckon(
         self,
@@ -273,11 +271,10 @@ class KalmanEstimator:
             for o in odo:
                 self._dead_reckon(o, yaw0, accel, accel_var)
         elif imu:
-            g_z, q_bias = self._gravity_z, self._accel_bias_q
             for m in imu:
-                f = np.asarray(m.accel_m_s2, dtype=np.float64)
-                q = self._accel_var(m) * m.dt_s + q_bias
-                propagate(self.x, self.P, m.dt_s, self.R, f, g_z, True, q)
+                a = self.R @ np.asarray(m.accel_m_s2) + gravity
+                q = self._accel_var(m) * m.dt_s + self._accel_bias_q
+                self._propagate(m.dt_s, a, q)
         elif dt > 0.0:
             self._propagate(dt, None, cfg.walk_accel_psd**2)
         self.t_s = float(t_s)
@@ -290,6 +287,8 @@ class KalmanEstimator:
 
     # ------------------------------------------------------------------ correction
     def _correct(self, m: PoseMeasurement) -> None:
+        """Correct with the pose ``m`` captured before now (module docstring; the kernel
+        :func:`~morphomove.control.kalman_kernels.pose_correct`)."""
         tau = max(0.0, self.t_s - m.t_s)
         position = np.ascontiguousarray(m.position_m, dtype=np.float64)
         rotation = np.ascontiguousarray(m.rotation, dtype=np.float64)

@@ -6,7 +6,7 @@ same order of operations:
 
 * :func:`gyro_predict`: ``R = R exp([w dt]x)``, ``P_a += (sigma_w^2 + b_w^2) dt^2``;
 * :func:`propagate`: ``p += v dt + a dt^2 / 2``, ``v += a dt`` with the world acceleration
-  ``a = R f + g`` of the accelerometer's specific force ``f`` (or ``a = 0`` without one), and
+  ``a = R f + g`` of the accelerometer's specific force ``f`` (without one, ``a = 0``), and
   ``P = F P F^T + Q`` by blocks, ``F = [[I, dt I], [0, I]]``, ``Q = q [[dt^3/3, dt^2/2],
   [dt^2/2, dt]] (x) I``;
 * :func:`pose_correct`: the delayed pose's position update with ``H = [I, -tau I]`` and the
@@ -94,26 +94,20 @@ def propagate(
     x: NDArray[np.float64],
     p: NDArray[np.float64],
     dt: float,
-    r: NDArray[np.float64],
-    specific_force: NDArray[np.float64],
-    gravity_z: float,
+    accel: NDArray[np.float64],
     with_accel: bool,
     q: float,
 ) -> None:
     """Predict ``x`` (6,) and ``p`` (6, 6) over ``dt`` [s] in place (module docstring): with
-    ``with_accel``, under the world acceleration ``r @ specific_force + (0, 0, gravity_z)``
-    [m/s^2]; else at constant velocity. ``q``: the white acceleration's spectral density."""
+    ``with_accel``, under the world acceleration ``accel`` (3,) [m/s^2] (``R f + g``); else
+    at constant velocity. ``q``: the white acceleration's spectral density."""
     for i in range(3):
         x[i] += dt * x[3 + i]
     if with_accel:
         h = 0.5 * dt * dt
         for i in range(3):
-            a = r[i, 0] * specific_force[0] + r[i, 1] * specific_force[1]
-            a = a + r[i, 2] * specific_force[2]
-            if i == 2:
-                a = a + gravity_z
-            x[i] += h * a
-            x[3 + i] += dt * a
+            x[i] += h * accel[i]
+            x[3 + i] += dt * accel[i]
     dt2 = dt * dt
     a_new = np.empty((3, 3))
     b_new = np.empty((3, 3))
