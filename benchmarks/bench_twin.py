@@ -29,10 +29,10 @@ compare (``taskset -c 0``; child processes inherit the pinning):
 that revision's package beside this one's, in the same run: ``git archive REV src`` is unpacked
 into a temporary folder and every case runs in child processes of this script, one with that
 ``src`` first on the path and one with this checkout's, in alternating order over
-:data:`ROUNDS` rounds (so a change of the machine's load hits both alike); each row's time is the
-median over all rounds. The baseline's rows carry the suffix ``@REV``, the JSON's ``baseline``
-maps each twin row to the baseline's real-time factor and ``speedup`` to baseline time over
-ours. The JSON's ``load`` gives the load average (1, 5, 15 min) before and after the
+:data:`ROUNDS` rounds of half the repeats each (so a change of the machine's load hits both
+alike); each row's time is the median over all rounds. The baseline's rows carry the suffix
+``@REV`` (a commit id shortened), the JSON's ``baseline`` maps each twin row to the baseline's
+real-time factor and ``speedup`` to our factor over the baseline's. The JSON's ``load`` gives the load average (1, 5, 15 min) before and after the
 measurement and the cores this process may run on.
 """
 
