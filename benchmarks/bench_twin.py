@@ -32,8 +32,9 @@ into a temporary folder and every case runs in child processes of this script, o
 :data:`ROUNDS` rounds of half the repeats each (so a change of the machine's load hits both
 alike); each row's time is the median over all rounds. The baseline's rows carry the suffix
 ``@REV`` (a commit id shortened), the JSON's ``baseline`` maps each twin row to the baseline's
-real-time factor and ``speedup`` to our factor over the baseline's. The JSON's ``load`` gives the load average (1, 5, 15 min) before and after the
-measurement and the cores this process may run on.
+real-time factor and ``speedup`` to our factor over the baseline's. The JSON's ``load`` gives
+the load average (1, 5, 15 min) before and after the measurement and the cores this process
+may run on.
 """
 
 from __future__ import annotations
@@ -242,7 +243,7 @@ def main() -> None:
         base = realtime_factors(base_rows, "@" + name)
         speedup = {c: factors[c] / base[c] for c in factors if c in base}
         for case, x in speedup.items():
-            print(f"{case:<22} {base[case]:>8.1f}x at {name}, {x:.2f} times faster")
+            print(f"{case:<22} {base[case]:>8.1f}x at {name} (speedup {x:.2f})")
         result["baseline"] = {"rev": args.baseline, "commit": commit, "realtime_factor": base}
         result["speedup"] = speedup
     print(f"load average before {load['before']}, after {load['after']}")
