@@ -1,0 +1,103 @@
+"""The motion-capture rigid body's frame as the follower reads it (pure, no ROS).
+
+A mocap system reports the pose of the marker set's rigid body, not of the robot's body frame:
+which axis the rigid body's x points along, and in which order a connector puts the
+quaternion's components into the message, are conventions of the lab (facts file, "How the gait
+executor plays a cycle": the authors' MPC node feeds the components to its quaternion
+constructor in another order and then rotates its target by yaw + 135 deg). The follower
+therefore reads ``/vicon/morphogear`` through a :class:`MarkerFrame`, an option of the command
+line, and never assumes one convention.
+
+Convention: the body yaw is the package's own, counter-clockwise seen from above about the
+world's z axis, 0 along the world's x axis (:class:`~morphomove.control.commands.BodyPose`).
+The rigid body's yaw is the body yaw plus :attr:`MarkerFrame.yaw_offset_rad`, so the follower
+takes ``yaw = yaw(q) - yaw_offset_rad``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from morphomove.control.commands import BodyPose
+from morphomove.errors import ParameterError
+
+__all__ = ["QUAT_ORDERS", "MarkerFrame", "pose_from_transform", "yaw_of_quaternion"]
+
+QUAT_ORDERS: tuple[str, ...] = ("xyzw", "wxyz")
+"""What the message's ``rotation`` fields ``(x, y, z, w)`` hold, in that order: ``xyzw`` the
+ROS convention (field ``x`` holds the quaternion's x); ``wxyz`` the order the authors' node
+reads them in (field ``x`` taken as w, ``y`` as x, ``z`` as y, ``w`` as z)."""
+
+
+@dataclass(frozen=True)
+class MarkerFrame:
+    """How the mocap rigid body's pose maps onto the body pose.
+
+    Attributes
+    ----------
+    yaw_offset_rad : yaw of the rigid body's x axis relative to the body's x axis [rad]
+        (the follower subtracts it)
+    quat_order : :data:`QUAT_ORDERS`, which quaternion component each of the message's fields
+        ``(x, y, z, w)`` holds
+
+    Raises
+    ------
+    ParameterError
+        On ``--marker-yaw-offset-deg`` for a non-finite offset, ``--marker-quat-order`` for an
+        unknown order.
+    """
+
+    yaw_offset_rad: float = 0.0
+    quat_order: str = "xyzw"
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.yaw_offset_rad):
+            raise ParameterError(
+                f"must be finite, got {self.yaw_offset_rad!r}", "--marker-yaw-offset-deg"
+            )
+        if self.quat_order not in QUAT_ORDERS:
+            raise ParameterError(
+                f"must be one of {', '.join(QUAT_ORDERS)}, got {self.quat_order!r}",
+                "--marker-quat-order",
+            )
+
+    def components(
+        self, fx: float, fy: float, fz: float, fw: float
+    ) -> tuple[float, float, float, float]:
+        """The quaternion ``(w, x, y, z)`` held by the message fields ``(x, y, z, w)``."""
+        if self.quat_order == "wxyz":
+            return fx, fy, fz, fw
+        return fw, fx, fy, fz
+
+
+def yaw_of_quaternion(w: float, x: float, y: float, z: float) -> float:
+    """The z-y-x yaw [rad] of the quaternion ``(w, x, y, z)`` (need not be normalised):
+    ``atan2(2 (w z + x y), w^2 + x^2 - y^2 - z^2)``."""
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def pose_from_transform(
+    t_s: float,
+    translation: tuple[float, float, float],
+    rotation: tuple[float, float, float, float],
+    frame: MarkerFrame,
+) -> BodyPose:
+    """The body pose of a ``TransformStamped``'s ``translation`` [m] and ``rotation`` fields
+    ``(x, y, z, w)`` read through ``frame``, stamped ``t_s`` [s]; the yaw wrapped to
+    ``(-pi, pi]``.
+
+    Raises
+    ------
+    ValueError
+        A non-finite value, or a zero quaternion (no orientation).
+    """
+    values = (*translation, *rotation)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"non-finite pose: translation {translation}, rotation {rotation}")
+    w, x, y, z = frame.components(*rotation)
+    if w * w + x * x + y * y + z * z < 1e-12:
+        raise ValueError(f"zero quaternion {rotation}: no orientation")
+    yaw = yaw_of_quaternion(w, x, y, z) - frame.yaw_offset_rad
+    yaw = math.atan2(math.sin(yaw), math.cos(yaw))
+    return BodyPose(t_s, float(translation[0]), float(translation[1]), float(translation[2]), yaw)
