@@ -24,6 +24,14 @@ EXPECTED_CASES = {
     "aerial": {"fly-rrt-connect", "fly-bitstar", "site-100m-0.25m", "site-100m-0.05m"},
     "flight_mpc": {"flight-mpc-step", "flight-mpc-step-p99", "flight-mpc-step-cpu"},
     "record": {"record-cli", "record-cli-cpu", "record-paper-barrier", "record-write"},
+    "ros2": {  # the follower over DDS between processes, and its decision in-process
+        "follower-cycle-rate-p50",
+        "follower-cycle-rate-p99",
+        "follower-20hz-p50",
+        "follower-20hz-p99",
+        "decision-p50",
+        "decision-p99",
+    },
     "batch": {  # smaller batches and one pair with --quick; Ray and Dask on local clusters
         "paper-table-twin-20",
         "sweep-kinematic-200",

@@ -9,6 +9,7 @@ another robot profile. Without the ``ros2`` extra it exits 2 with the pip comman
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import time
 from typing import Any
@@ -179,6 +180,10 @@ def run(args: argparse.Namespace) -> int:
         node = FollowerNode(context, options)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
+        # everything built so far lives for the run: out of the collector's way, so that a
+        # full collection during a request walks only what the decisions allocate
+        gc.collect()
+        gc.freeze()
         print(
             f"follower ready ({settings.controller}, N = {settings.walk.mpc.horizon})", flush=True
         )

@@ -104,6 +104,7 @@ class FollowerNode(Node):
         create_subscription(self, t["/request_angles"], self._on_request)
         create_subscription(self, t["/stop_mpc"], self._on_stop)
         self._flush_timer = self.create_timer(FLUSH_PERIOD_S, self._flush)
+        self._flush_timer.cancel()  # runs only while a message waits (no idle wake-ups)
 
     # ------------------------------------------------------------------ callbacks
     def _on_pose(self, msg: Any) -> None:
@@ -195,6 +196,8 @@ class FollowerNode(Node):
                 publisher.publish(msg)
             return
         self._queue.append((gate, messages, time.monotonic() + self.options.match_timeout_s))
+        if self._flush_timer.is_canceled():
+            self._flush_timer.reset()
 
     def _flush(self) -> None:
         """Publish the queued messages whose receiver has matched, in order; drop those that
@@ -212,6 +215,7 @@ class FollowerNode(Node):
             else:
                 return
             self._queue.pop(0)
+        self._flush_timer.cancel()
 
     def _drop(self, name: str, why: str) -> None:
         """Log and count a malformed message on ``name``."""
