@@ -184,11 +184,10 @@ def run(args: argparse.Namespace) -> int:
         # full collection during a request walks only what the decisions allocate
         gc.collect()
         gc.freeze()
-        print(
-            f"follower ready ({settings.controller}, N = {settings.walk.mpc.horizon})", flush=True
-        )
         end = None if args.duration is None else time.monotonic() + args.duration
-        try:
+        try:  # the line inside: a signal right after it still prints the summary
+            n = settings.walk.mpc.horizon
+            print(f"follower ready ({settings.controller}, N = {n})", flush=True)
             while context.ok() and (end is None or time.monotonic() < end):
                 executor.spin_once(timeout_sec=0.05)
         finally:
