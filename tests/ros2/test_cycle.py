@@ -169,7 +169,7 @@ def test_the_marker_frame_reads_the_yaw():
     pose = pose_from_transform(1.5, (1.0, 2.0, 0.3), rot, MarkerFrame())
     assert (pose.t_s, pose.x_m, pose.y_m) == (1.5, 1.0, 2.0)
     assert pose.yaw_rad == pytest.approx(math.radians(30.0))
-    offset = MarkerFrame(yaw_offset_rad=math.radians(45.0))
+    offset = MarkerFrame(yaw_offset_deg=45.0)
     assert pose_from_transform(0, (0, 0, 0), rot, offset).yaw_rad == pytest.approx(
         math.radians(-15.0)
     )
@@ -179,5 +179,5 @@ def test_the_marker_frame_reads_the_yaw():
     for bad in ((math.nan, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0, 0.0)):
         with pytest.raises(ValueError):
             pose_from_transform(0, (0, 0, 0), bad, MarkerFrame())
-    with pytest.raises(ParameterError, match="marker-quat-order"):
-        MarkerFrame(quat_order="zyxw")
+    with pytest.raises(ParameterError, match="marker-axes"):
+        MarkerFrame(axis_order="zyxw")

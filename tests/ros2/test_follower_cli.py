@@ -24,8 +24,8 @@ from morphomove.cli import EXIT_SIGINT, EXIT_SIGTERM, main
         (["--horizon", "1"], "--horizon"),
         (["--controller", "nope"], "--controller"),
         (["--robot", "nope"], "--robot"),
-        (["--marker-quat-order", "zyxw"], "--marker-quat-order"),
-        (["--marker-yaw-offset-deg", "nan"], "--marker-yaw-offset-deg"),
+        (["--marker-axes", "zyxw"], "--marker-axes"),
+        (["--marker-yaw-deg", "nan"], "--marker-yaw-deg"),
     ],
 )
 def test_bad_options_are_usage_errors_naming_the_option(argv, option, capsys):

@@ -66,7 +66,7 @@ def _robot_name(text: str) -> str:
 
 def register(group: Any) -> None:
     """Add ``follower`` to the ``ros2`` group's sub-parsers ``group``."""
-    from morphomove.ros2.marker_frame import QUAT_ORDERS
+    from morphomove.ros2.marker_frame import AXIS_ORDERS
 
     p = group.add_parser(
         "follower",
@@ -122,15 +122,15 @@ def register(group: Any) -> None:
         "command line as the robot's",
     )
     p.add_argument(
-        "--marker-yaw-offset-deg",
+        "--marker-yaw-deg",
         type=_finite_float,
         default=0.0,
         metavar="DEG",
         help="yaw of the mocap rigid body's x axis from the body's x axis [deg] (0)",
     )
     p.add_argument(
-        "--marker-quat-order",
-        choices=QUAT_ORDERS,
+        "--marker-axes",
+        choices=AXIS_ORDERS,
         default="xyzw",
         help="what the rotation fields (x, y, z, w) of /vicon/morphogear hold (xyzw, ROS; "
         "wxyz: as the authors' node reads them)",
@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         params=scenario.params,
         gait=twin_gait(scenario.params),
         settings=settings,
-        marker_frame=MarkerFrame(math.radians(args.marker_yaw_offset_deg), args.marker_quat_order),
+        marker_frame=MarkerFrame(args.marker_yaw_deg, args.marker_axes),
     )
     with ros_session() as context:
         node = FollowerNode(context, options)

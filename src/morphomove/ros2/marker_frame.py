@@ -10,8 +10,9 @@ line, and never assumes one convention.
 
 Convention: the body yaw is the package's own, counter-clockwise seen from above about the
 world's z axis, 0 along the world's x axis (:class:`~morphomove.control.commands.BodyPose`).
-The rigid body's yaw is the body yaw plus :attr:`MarkerFrame.yaw_offset_rad`, so the follower
-takes ``yaw = yaw(q) - yaw_offset_rad``.
+The rigid body's yaw is the body yaw plus :attr:`MarkerFrame.yaw_offset_deg`, so the follower
+takes ``yaw = yaw(q) - yaw_offset``: the inverse of what ``morphomove ros2 robot`` publishes with
+the same ``--marker-yaw-deg`` and ``--marker-axes``.
 """
 
 from __future__ import annotations
@@ -22,9 +23,9 @@ from dataclasses import dataclass
 from morphomove.control.commands import BodyPose
 from morphomove.errors import ParameterError
 
-__all__ = ["QUAT_ORDERS", "MarkerFrame", "pose_from_transform", "yaw_of_quaternion"]
+__all__ = ["AXIS_ORDERS", "MarkerFrame", "pose_from_transform", "yaw_of_quaternion"]
 
-QUAT_ORDERS: tuple[str, ...] = ("xyzw", "wxyz")
+AXIS_ORDERS: tuple[str, ...] = ("xyzw", "wxyz")
 """What the message's ``rotation`` fields ``(x, y, z, w)`` hold, in that order: ``xyzw`` the
 ROS convention (field ``x`` holds the quaternion's x); ``wxyz`` the order the authors' node
 reads them in (field ``x`` taken as w, ``y`` as x, ``z`` as y, ``w`` as z)."""
@@ -36,37 +37,35 @@ class MarkerFrame:
 
     Attributes
     ----------
-    yaw_offset_rad : yaw of the rigid body's x axis relative to the body's x axis [rad]
+    yaw_offset_deg : yaw of the rigid body's x axis relative to the body's x axis [deg]
         (the follower subtracts it)
-    quat_order : :data:`QUAT_ORDERS`, which quaternion component each of the message's fields
+    axis_order : :data:`AXIS_ORDERS`, which quaternion component each of the message's fields
         ``(x, y, z, w)`` holds
 
     Raises
     ------
     ParameterError
-        On ``--marker-yaw-offset-deg`` for a non-finite offset, ``--marker-quat-order`` for an
+        On ``--marker-yaw-deg`` for a non-finite offset, ``--marker-axes`` for an
         unknown order.
     """
 
-    yaw_offset_rad: float = 0.0
-    quat_order: str = "xyzw"
+    yaw_offset_deg: float = 0.0
+    axis_order: str = "xyzw"
 
     def __post_init__(self) -> None:
-        if not math.isfinite(self.yaw_offset_rad):
+        if not math.isfinite(self.yaw_offset_deg):
+            raise ParameterError(f"must be finite, got {self.yaw_offset_deg!r}", "--marker-yaw-deg")
+        if self.axis_order not in AXIS_ORDERS:
             raise ParameterError(
-                f"must be finite, got {self.yaw_offset_rad!r}", "--marker-yaw-offset-deg"
-            )
-        if self.quat_order not in QUAT_ORDERS:
-            raise ParameterError(
-                f"must be one of {', '.join(QUAT_ORDERS)}, got {self.quat_order!r}",
-                "--marker-quat-order",
+                f"must be one of {', '.join(AXIS_ORDERS)}, got {self.axis_order!r}",
+                "--marker-axes",
             )
 
     def components(
         self, fx: float, fy: float, fz: float, fw: float
     ) -> tuple[float, float, float, float]:
         """The quaternion ``(w, x, y, z)`` held by the message fields ``(x, y, z, w)``."""
-        if self.quat_order == "wxyz":
+        if self.axis_order == "wxyz":
             return fx, fy, fz, fw
         return fw, fx, fy, fz
 
@@ -98,6 +97,6 @@ def pose_from_transform(
     w, x, y, z = frame.components(*rotation)
     if w * w + x * x + y * y + z * z < 1e-12:
         raise ValueError(f"zero quaternion {rotation}: no orientation")
-    yaw = yaw_of_quaternion(w, x, y, z) - frame.yaw_offset_rad
+    yaw = yaw_of_quaternion(w, x, y, z) - math.radians(frame.yaw_offset_deg)
     yaw = math.atan2(math.sin(yaw), math.cos(yaw))
     return BodyPose(t_s, float(translation[0]), float(translation[1]), float(translation[2]), yaw)
