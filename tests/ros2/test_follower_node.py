@@ -138,6 +138,7 @@ def test_corner_points_start_the_walk_and_requests_get_well_formed_cycles(graph)
         assert all(-90 <= v <= 30 for v in data)
         assert not msg.layout.dim
     assert follower.decisions[0].lead_in and not follower.decisions[1].lead_in
+    assert follower.cycles_sent == 2 and follower.initial_sent == 0
     assert client.got["/morphogear_sudo_cmd"] == []
 
 
@@ -152,6 +153,7 @@ def test_the_last_corner_reached_sends_initial_and_later_requests_are_ignored(gr
     client.request()
     spin(5.0, lambda: bool(client.got["/morphogear_sudo_cmd"]))
     assert [m.data for m in client.got["/morphogear_sudo_cmd"]] == ["initial"]
+    assert follower.initial_sent == 1
     client.request()
     spin(0.5)
     assert _theta_count(client) == 1

@@ -114,6 +114,11 @@ def test_the_follower_walks_the_robot_node_down_the_line(ros_domain, tmp_path):
                 assert robot.poll() is None and follower.poll() is None
                 ex.spin_once(timeout_sec=0.05)
             x0, y0 = client.poses[-1]
+            start = load_scenario(path).spec.start
+            assert abs(x0 - start[0]) < 0.05 and abs(y0 - start[1]) < 0.05, (
+                f"first pose ({x0:.3f}, {y0:.3f}) is not the scenario's start: another robot "
+                "on this ROS_DOMAIN_ID?"
+            )
             client.send_line(x0, y0)
             end = time.monotonic() + 900
             while not client.initial:

@@ -200,9 +200,8 @@ def run(args: argparse.Namespace) -> int:
 def _summary(node: Any) -> str:
     """One line: the cycles sent and the in-process decision times."""
     times = sorted(node.cycle.decision_times_s)
-    cycles = sum(1 for d in node.decisions if d.kind == "cycle")
-    initial = any(d.kind == "initial" for d in node.decisions)
-    text = f"follower: {cycles} cycles sent, initial {'sent' if initial else 'not sent'}"
+    initial = "sent" if node.initial_sent else "not sent"
+    text = f"follower: {node.cycles_sent} cycles sent, initial {initial}"
     if times:
         p50 = times[len(times) // 2]
         p99 = times[min(len(times) - 1, math.ceil(0.99 * len(times)) - 1)]

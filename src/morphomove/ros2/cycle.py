@@ -42,10 +42,11 @@ The gait state between cycles
     The executor plays exactly what it is sent, so the feet stand where the last cycle left
     them: the follower keeps the :class:`~morphomove.gait.schedule.GaitState` of the last
     cycle it sent, and knows nothing else of the legs. A walk starts standing; its first cycle
-    (sent unasked, as the authors' node sends it) is the **lead-in**: pair 1 stands in place
-    while pair 0 lifts, then pair 0 swings to the start of the stance the MPC plans for it,
-    2 sub-steps long and with no body motion; every later cycle walks on from the state the
-    previous one left. After ``initial`` the robot stands again and so does the state.
+    (sent unasked, as the authors' node sends it) is the **lead-in**, two sub-steps long with
+    no body motion: pair 1 lifts and sets down its feet in place (a zero-length stance of pair 1
+    after the gait's lead-in) while pair 0 stands, then pair 0 swings to the start of the stance
+    the MPC plans for it; every later cycle walks on from the state the previous one left.
+    After ``initial`` the robot stands again and so does the state.
 """
 
 from __future__ import annotations

@@ -28,6 +28,7 @@ from __future__ import annotations
 import array
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,6 +48,9 @@ __all__ = ["FollowerNode", "FollowerOptions"]
 
 FLUSH_PERIOD_S = 0.01
 """How often a message waiting for its subscriber's match is retried [s]."""
+
+KEPT_DECISIONS = 100
+"""How many of the last decisions a node keeps (a long run's memory stays bounded)."""
 
 
 @dataclass(frozen=True)
@@ -78,7 +82,8 @@ class FollowerNode(Node):
     ----------
     cycle : the decisions (its ``decision_times_s`` are the in-process decision times)
     pose : the latest valid pose (``None`` before the first)
-    decisions : every decision sent, in order
+    decisions : the last :data:`KEPT_DECISIONS` decisions sent, in order
+    cycles_sent, initial_sent : how many cycles and ``initial`` commands were sent
     dropped : the number of malformed messages dropped
     """
 
@@ -88,7 +93,9 @@ class FollowerNode(Node):
         self.cycle = FollowerCycle(options.params, options.gait, options.settings)
         self.pose: BodyPose | None = None
         self.enabled = False
-        self.decisions: list[Decision] = []
+        self.decisions: deque[Decision] = deque(maxlen=KEPT_DECISIONS)
+        self.cycles_sent = 0
+        self.initial_sent = 0
         self.dropped = 0
         self._pending_corners: list[list[float]] | None = None
         self._queue: list[tuple[Any, list[tuple[Any, Any]], float]] = []
@@ -180,11 +187,13 @@ class FollowerNode(Node):
             theta = self._int8s()
             theta.data = array.array("b", decision.theta.tobytes())
             self._send(self._pub_theta, [(self._pub_size, size), (self._pub_theta, theta)])
+            self.cycles_sent += 1
         elif decision.kind == "initial":
             self.get_logger().info("every corner reached: initial")
             cmd = self._string()
             cmd.data = "initial"
             self._send(self._pub_cmd, [(self._pub_cmd, cmd)])
+            self.initial_sent += 1
             self.enabled = False
         self.decisions.append(decision)
 
