@@ -66,8 +66,6 @@ def _robot_name(text: str) -> str:
 
 def register(group: Any) -> None:
     """Add ``follower`` to the ``ros2`` group's sub-parsers ``group``."""
-    from morphomove.ros2.marker_frame import AXIS_ORDERS
-
     p = group.add_parser(
         "follower",
         help="MorphoMove's walk MPC as a drop-in for the authors' mpc_node",
@@ -121,6 +119,22 @@ def register(group: Any) -> None:
         help="seed (0); the follower's decisions draw nothing, it is taken for the same "
         "command line as the robot's",
     )
+    _add_marker_options(p)
+    p.add_argument(
+        "--duration",
+        type=_positive_float,
+        default=None,
+        metavar="S",
+        help="stop after S seconds of wall time (default: run until Ctrl-C)",
+    )
+    p.set_defaults(func=run)
+
+
+def _add_marker_options(p: argparse.ArgumentParser) -> None:
+    """``--marker-yaw-deg`` and ``--marker-axes``: the mocap rigid body's frame, the same
+    options with the same meaning as ``morphomove ros2 robot``'s."""
+    from morphomove.ros2.marker_frame import AXIS_ORDERS
+
     p.add_argument(
         "--marker-yaw-deg",
         type=_finite_float,
@@ -135,14 +149,6 @@ def register(group: Any) -> None:
         help="what the rotation fields (x, y, z, w) of /vicon/morphogear hold (xyzw, ROS; "
         "wxyz: as the authors' node reads them)",
     )
-    p.add_argument(
-        "--duration",
-        type=_positive_float,
-        default=None,
-        metavar="S",
-        help="stop after S seconds of wall time (default: run until Ctrl-C)",
-    )
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
