@@ -12,23 +12,24 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 pytest.importorskip("rclpy")
 
 from rclpy.executors import SingleThreadedExecutor
 
 from morphomove.mission.experiments import run_experiment
-from morphomove.mission.metrics import tracking_metrics
 from morphomove.mission.walk_setup import scenario_walk_settings
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class, ros_session
 from morphomove.ros2.topics import topic
 from morphomove.world.scenario import load_scenario
 
-SEED = 0
+SEEDS = (0, 1, 2)
 LINE_M = 3.6
 SCENARIO = """\
 name: follower-line
@@ -95,14 +96,17 @@ def _stop(proc: subprocess.Popen[str]) -> None:
             proc.communicate()
 
 
-@pytest.mark.slow
-def test_the_follower_walks_the_robot_node_down_the_line(ros_domain, tmp_path):
-    path = tmp_path / "line.yaml"
-    path.write_text(SCENARIO)
+def _ros_walk(path: Path, seed: int) -> NDArray[np.float64]:
+    """Walk the line over the graph with the robot seeded ``seed``; the cycle-end positions
+    (C, 2) [m] relative to the line's start, after the lead-in."""
     robot = _morphomove(
-        "ros2", "robot", str(path), "--seed", str(SEED), "--lockstep", "--duration", "900"
+        "ros2", "robot", str(path), "--seed", str(seed), "--lockstep", "--duration", "900"
     )
-    follower = _morphomove("ros2", "follower", str(path), "--seed", str(SEED))
+    follower = _morphomove("ros2", "follower", str(path), "--seed", str(seed))
+    start = load_scenario(path).spec.start
+    # the line from the scenario's start, where the robot stands (a measured pose would shift
+    # the line by its noise)
+    x0, y0 = float(start[0]), float(start[1])
     try:
         with ros_session() as context:
             client = LineClient(context)
@@ -113,10 +117,9 @@ def test_the_follower_walks_the_robot_node_down_the_line(ros_domain, tmp_path):
                 assert time.monotonic() < end, "robot or follower not on the graph"
                 assert robot.poll() is None and follower.poll() is None
                 ex.spin_once(timeout_sec=0.05)
-            x0, y0 = client.poses[-1]
-            start = load_scenario(path).spec.start
-            assert abs(x0 - start[0]) < 0.05 and abs(y0 - start[1]) < 0.05, (
-                f"first pose ({x0:.3f}, {y0:.3f}) is not the scenario's start: another robot "
+            px, py = client.poses[-1]
+            assert abs(px - x0) < 0.05 and abs(py - y0) < 0.05, (
+                f"first pose ({px:.3f}, {py:.3f}) is not the scenario's start: another robot "
                 "on this ROS_DOMAIN_ID?"
             )
             client.send_line(x0, y0)
@@ -130,20 +133,43 @@ def test_the_follower_walks_the_robot_node_down_the_line(ros_domain, tmp_path):
     finally:
         _stop(follower)
         _stop(robot)
-    line = np.array([[x0, y0], [x0 + LINE_M, y0]])
-    ros = tracking_metrics(client.cycle_ends, client.poses, line)
+    # the first request follows the lead-in, which moves no body: the start, as the
+    # in-process walk's first cycle end is
+    ends = np.asarray(client.cycle_ends[1:], dtype=float) - [x0, y0]
+    assert len(ends) >= 10
+    return ends
+
+
+def _rms(v: NDArray[np.float64]) -> float:
+    return float(np.sqrt(np.mean(np.square(v))))
+
+
+@pytest.mark.slow
+def test_the_follower_walks_the_robot_node_down_the_line(ros_domain, tmp_path):
+    """The cycle-end sideways RMSE over the graph against the in-process twin's over the same
+    stretch of the line (the follower stops within its 15 cm corner switch of the end), each
+    averaged over :data:`SEEDS` (one walk over the graph varies with the order in which the
+    poses and the requests reach the follower)."""
+    path = tmp_path / "line.yaml"
+    path.write_text(SCENARIO)
     scenario = load_scenario(path)
     sim = scenario.spec.simulator
-    inproc = run_experiment(
-        "straight-line",
-        "mpc",
-        "twin",
-        SEED,
-        sim.disturbance,
-        scenario.params,
-        settings=scenario_walk_settings(scenario),
-        sensor=sim.sensor,
-        scenario=scenario,
-    ).metrics
-    assert len(client.cycle_ends) >= 10
-    assert abs(ros.rmse_m - inproc.rmse_m) <= 0.2 * inproc.rmse_m
+    ros, inproc = [], []
+    for seed in SEEDS:
+        ends = _ros_walk(path, seed)
+        ros.append(_rms(ends[:, 1]))
+        run = run_experiment(
+            "straight-line",
+            "mpc",
+            "twin",
+            seed,
+            sim.disturbance,
+            scenario.params,
+            settings=scenario_walk_settings(scenario),
+            sensor=sim.sensor,
+            scenario=scenario,
+        )
+        same = run.log.cycle_end_xy[1:]
+        inproc.append(_rms(same[same[:, 0] <= float(ends[:, 0].max()) + 0.01][:, 1]))
+    ros_rmse, inproc_rmse = float(np.mean(ros)), float(np.mean(inproc))
+    assert abs(ros_rmse - inproc_rmse) <= 0.2 * inproc_rmse, (ros, inproc)
