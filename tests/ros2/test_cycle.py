@@ -77,6 +77,10 @@ def test_cycles_join_up_and_the_lead_in_moves_no_body(scenario):
     second = cycle.decide(_pose(0.0))
     assert first.lead_in and not second.lead_in
     assert first.command is not None and first.command.first_pair == 0
+    # the lead-in: the legs stand for the first half, then pair 0 (FL + RR) swings alone
+    assert np.all(first.samples_deg[:99] == first.samples_deg[0])
+    moved = np.any(first.samples_deg != first.samples_deg[0], axis=(0, 2))
+    assert moved.tolist() == [True, False, True, False]
     # the next cycle starts where the last one ended: no jump beyond a few degrees
     jump = np.abs(second.samples_deg[0].astype(int) - first.samples_deg[-1].astype(int))
     assert jump.max() <= 3
@@ -181,3 +185,19 @@ def test_the_marker_frame_reads_the_yaw():
             pose_from_transform(0, (0, 0, 0), bad, MarkerFrame())
     with pytest.raises(ParameterError, match="marker-axes"):
         MarkerFrame(axis_order="zyxw")
+
+
+def test_the_lab_robot_walks_with_a_gait_its_knees_reach(scenario):
+    lab = scenario.with_overrides([("simulator.robot", "lab")])
+    for kw in ({}, {"horizon": 5, "bound_fraction": 0.85}):
+        cycle = make_follower_cycle(lab, follower_settings(lab, **kw))
+        cycle.start(LINE, _pose(0.0))
+        x, last = 0.0, None
+        for _ in range(4):
+            d = cycle.decide(_pose(x, 0.01))
+            assert d.kind == "cycle" and d.command is not None
+            if last is not None:
+                assert np.abs(d.samples_deg[0].astype(int) - last[-1]).max() <= 3
+            last = d.samples_deg.astype(int)
+            x += 0.0 if d.lead_in else math.cos(math.pi / 4) * float(d.command.substeps_m.sum())
+        assert x > 0.3

@@ -15,7 +15,7 @@ pytest.importorskip("rclpy")
 from rclpy.executors import SingleThreadedExecutor
 
 from morphomove.ros2.follower_node import FollowerNode, FollowerOptions
-from morphomove.ros2.follower_setup import follower_settings
+from morphomove.ros2.follower_setup import follower_gait, follower_settings
 from morphomove.ros2.graph import (
     create_publisher,
     create_subscription,
@@ -23,7 +23,6 @@ from morphomove.ros2.graph import (
     ros_session,
 )
 from morphomove.ros2.topics import topic
-from morphomove.sim.twin.nominal import twin_gait
 from morphomove.world.scenario import load_scenario
 
 LINE = [(0.0, 0.0), (3.6, 0.0)]
@@ -81,10 +80,9 @@ class Client:
 def graph(ros_domain):
     """A follower node and a test client, each in a context of its own, matched."""
     scenario = load_scenario("paper-barrier")
+    settings = follower_settings(scenario)
     options = FollowerOptions(
-        params=scenario.params,
-        gait=twin_gait(scenario.params),
-        settings=follower_settings(scenario),
+        params=scenario.params, gait=follower_gait(scenario.params, settings), settings=settings
     )
     with ros_session() as c1, ros_session() as c2:
         follower = FollowerNode(c1, options)

@@ -160,10 +160,9 @@ def run(args: argparse.Namespace) -> int:
     from rclpy.executors import SingleThreadedExecutor
 
     from morphomove.ros2.follower_node import FollowerNode, FollowerOptions
-    from morphomove.ros2.follower_setup import follower_settings
+    from morphomove.ros2.follower_setup import follower_gait, follower_settings
     from morphomove.ros2.graph import ros_session
     from morphomove.ros2.marker_frame import MarkerFrame
-    from morphomove.sim.twin.nominal import twin_gait
     from morphomove.world.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -178,7 +177,7 @@ def run(args: argparse.Namespace) -> int:
     )
     options = FollowerOptions(
         params=scenario.params,
-        gait=twin_gait(scenario.params),
+        gait=follower_gait(scenario.params, settings),
         settings=settings,
         marker_frame=MarkerFrame(args.marker_yaw_deg, args.marker_axes),
     )

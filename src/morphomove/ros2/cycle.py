@@ -42,11 +42,11 @@ The gait state between cycles
     The executor plays exactly what it is sent, so the feet stand where the last cycle left
     them: the follower keeps the :class:`~morphomove.gait.schedule.GaitState` of the last
     cycle it sent, and knows nothing else of the legs. A walk starts standing; its first cycle
-    (sent unasked, as the authors' node sends it) is the **lead-in**, two sub-steps long with
-    no body motion: pair 1 lifts and sets down its feet in place (a zero-length stance of pair 1
-    after the gait's lead-in) while pair 0 stands, then pair 0 swings to the start of the stance
-    the MPC plans for it; every later cycle walks on from the state the previous one left.
-    After ``initial`` the robot stands again and so does the state.
+    (sent unasked, as the authors' node sends it) is the **lead-in**, with no body motion: the
+    legs stand for the first half of the cycle, then pair 0 swings to the start of the stance
+    the MPC plans for it (the gait's own lead-in sub-step, the first part of the schedule of
+    the MPC's command from standing); every later cycle walks on from the state the previous
+    one left. After ``initial`` the robot stands again and so does the state.
 """
 
 from __future__ import annotations
@@ -65,7 +65,8 @@ from morphomove.control.reference import PathReference, make_path, project
 from morphomove.errors import ControlError, ParameterError
 from morphomove.gait.params import GaitParams
 from morphomove.gait.schedule import GaitState, JointSchedule
-from morphomove.robot import MorphoGearParams
+from morphomove.gait.stance import limb_pair_signs
+from morphomove.robot import DIAGONAL_PAIRS, MorphoGearParams
 from morphomove.ros2.joints import pack_theta
 from morphomove.sim.twin.command_path import DEFAULT_EXECUTOR, ExecutorParams, executor_samples
 from morphomove.sim.twin.walk import walk_schedule
@@ -255,34 +256,46 @@ class FollowerCycle:
         cmd = self.walker.command(pose, s)
         if cmd is None:  # the controller's own stop test (closer than the corner switch)
             return self._finish(t0)
-        play = self._playable(cmd)
-        sched = walk_schedule(play, self.gait_state, self.params, self.gait)
+        self._check(cmd)
+        if self.gait_state is None:
+            samples, self.gait_state = self._lead_in(cmd)
+            return self._decision("cycle", t0, samples, cmd, True, 1.0)
+        sched = walk_schedule(replace(cmd, final=False), self.gait_state, self.params, self.gait)
         samples, scale = cycle_samples(sched, self.settings.samples, self.settings.executor)
-        lead_in = self.gait_state is None
         self.gait_state = sched.end_state
-        return self._decision("cycle", t0, samples, cmd, lead_in, scale)
+        return self._decision("cycle", t0, samples, cmd, False, scale)
 
-    def _playable(self, cmd: WalkCommand) -> WalkCommand:
-        """The command the cycle plays: the lead-in from standing, else ``cmd`` walking on."""
+    def _lead_in(self, cmd: WalkCommand) -> tuple[NDArray[np.int8], GaitState]:
+        """The lead-in cycle from standing and the gait state it leaves: the first
+        ``samples`` executor samples of ``cmd``'s schedule from standing with a stand of half
+        the cycle (the stand, then pair 0's lead-in swing to the start of its first stance);
+        the feet then stand where the gait's lead-in leaves them, pair 0 due next."""
+        ex = self.settings.executor
+        cycle_s = self.settings.samples * ex.sample_period_s
+        gait = replace(self.gait, stand_s=max(0.0, cycle_s - self.gait.substep_s))
+        sched = walk_schedule(replace(cmd, final=False), None, self.params, gait)
+        samples = executor_samples(sched, ex)[1 : self.settings.samples + 1]
+        sigma = limb_pair_signs(self.params)
+        first = float(np.asarray(cmd.substeps_m, dtype=float).reshape(-1)[0])
+        offsets = [0.5 * sigma[i] * first if i in DIAGONAL_PAIRS[0] else 0.0 for i in range(4)]
+        state = GaitState((offsets[0], offsets[1], offsets[2], offsets[3]), 0, (0.0, 0.0))
+        return samples, state
+
+    def _check(self, cmd: WalkCommand) -> None:
+        """Refuse a command the executor cannot play."""
         if cmd.turn_rad:
             raise ControlError(
                 "the follower cannot send a turn in place: the gait executor holds the hip yaw "
                 "at 0 while it plays a cycle"
             )
-        steps = np.asarray(cmd.substeps_m, dtype=float).reshape(-1)
-        if steps.size == 0:
+        if np.asarray(cmd.substeps_m).size == 0:
             raise ControlError("the walk controller returned a command with no sub-steps")
-        if self.gait_state is None:
-            # pair 1 stands (a zero stance) while pair 0 swings to its first stance
-            return WalkCommand(
-                np.zeros(1), first_pair=1, final=False, next_substep_m=float(steps[0])
-            )
-        if int(cmd.first_pair) != self.gait_state.next_pair:
+        due = 0 if self.gait_state is None else self.gait_state.next_pair
+        if int(cmd.first_pair) != due:
             raise ControlError(
                 f"the walk controller's command starts with pair {cmd.first_pair}, but pair "
-                f"{self.gait_state.next_pair} is due next"
+                f"{due} is due next"
             )
-        return replace(cmd, final=False)
 
     def _finish(self, t0: float) -> Decision:
         """Every corner reached: ``initial``; the robot stands, the walk is over."""

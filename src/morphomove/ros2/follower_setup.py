@@ -11,13 +11,16 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from morphomove.errors import ParameterError
+from morphomove.errors import KinematicsError, ParameterError
+from morphomove.gait.params import DEFAULT_GAIT, GaitParams
+from morphomove.gait.schedule import build_schedule
 from morphomove.mission.walk_setup import scenario_walk_settings
+from morphomove.robot import MorphoGearParams
 from morphomove.ros2.cycle import CORNER_SWITCH_M, FollowerCycle, FollowerSettings
 from morphomove.sim.twin.nominal import twin_gait
 from morphomove.world.scenario import Scenario
 
-__all__ = ["AUTHORS_BOUND_FRACTION", "follower_settings", "make_follower_cycle"]
+__all__ = ["AUTHORS_BOUND_FRACTION", "follower_gait", "follower_settings", "make_follower_cycle"]
 
 AUTHORS_BOUND_FRACTION = 0.85
 """The authors' node bounds its sub-steps by 0.85 a_max (facts file)."""
@@ -59,8 +62,26 @@ def follower_settings(
     return FollowerSettings(walk=walk, controller=controller, corner_switch_m=corner_switch_m)
 
 
+def follower_gait(params: MorphoGearParams, settings: FollowerSettings) -> GaitParams:
+    """The canter gait the follower sends for ``params``: the twin's
+    (:func:`~morphomove.sim.twin.nominal.twin_gait`, the gait the in-process twin walks) when
+    its lead-in and a walking cycle of sub-steps at the MPC's bound (``settings``; a_max when
+    unset) stay inside the joint ranges,
+    else the default gait timed by the robot (its stance in the middle of the feasible range:
+    the twin's stance, tuned for Table I's legs, makes the ``lab`` robot's lifted knee bend
+    beyond its clamp)."""
+    bound = settings.walk.mpc.bound_m
+    bound_m = bound if bound is not None else params.a_max_m
+    gait = twin_gait(params)
+    try:
+        start = build_schedule([bound_m], 0, params, gait, next_step_m=bound_m).end_state
+        build_schedule([bound_m, bound_m], 1, params, gait, start=start, next_step_m=bound_m)
+    except (KinematicsError, ParameterError):
+        return DEFAULT_GAIT.for_robot(params)
+    return gait
+
+
 def make_follower_cycle(scenario: Scenario, settings: FollowerSettings) -> FollowerCycle:
-    """The follower's decisions for ``scenario``'s robot walking the twin's canter gait
-    (:func:`~morphomove.sim.twin.nominal.twin_gait`), its walk controller built once."""
-    params = scenario.params
-    return FollowerCycle(params, twin_gait(params), settings)
+    """The follower's decisions for ``scenario``'s robot walking :func:`follower_gait`, its
+    walk controller built once."""
+    return FollowerCycle(scenario.params, follower_gait(scenario.params, settings), settings)
