@@ -35,9 +35,9 @@ def test_an_identity_orientation_in_each_order() -> None:
 
 
 def test_a_bad_frame_is_refused() -> None:
-    with pytest.raises(ValueError, match="axis order"):
+    with pytest.raises(ValueError, match="--marker-axes: must be one of xyzw, wxyz"):
         MarkerFrame(axis_order="zyxw")
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(ValueError, match="--marker-yaw-deg: must be finite"):
         MarkerFrame(float("nan"))
 
 

@@ -1,4 +1,5 @@
-"""The motion-capture rigid body's frame as the follower reads it (pure, no ROS).
+"""The motion-capture rigid body's frame, as the robot node writes it and the follower reads it
+(pure, no ROS).
 
 A mocap system reports the pose of the marker set's rigid body, not of the robot's body frame:
 which axis the rigid body's x points along, and in which order a connector puts the
@@ -20,8 +21,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
 from morphomove.control.commands import BodyPose
 from morphomove.errors import ParameterError
+from morphomove.rotations import quat_mul, quat_yaw, rotation_to_quat
 
 __all__ = ["AXIS_ORDERS", "MarkerFrame", "pose_from_transform", "yaw_of_quaternion"]
 
@@ -60,6 +65,19 @@ class MarkerFrame:
                 f"must be one of {', '.join(AXIS_ORDERS)}, got {self.axis_order!r}",
                 "--marker-axes",
             )
+
+    def fields(self, rotation: NDArray[np.float64]) -> tuple[float, float, float, float]:
+        """The message's ``(x, y, z, w)`` orientation fields for the body-to-world
+        ``rotation`` (3, 3), as the robot node publishes them: the body's orientation times
+        ``Rz(yaw_offset)``, in :attr:`axis_order` (the inverse of :meth:`components` and
+        :func:`pose_from_transform`)."""
+        q = rotation_to_quat(rotation)  # (w, x, y, z)
+        if self.yaw_offset_deg:
+            q = quat_mul(q, quat_yaw(math.radians(self.yaw_offset_deg)))
+        if q[0] < 0:  # one hemisphere, so that consecutive poses never flip sign
+            q = -q
+        w, x, y, z = (float(v) for v in q)
+        return (x, y, z, w) if self.axis_order == "xyzw" else (w, x, y, z)
 
     def components(
         self, fx: float, fy: float, fz: float, fw: float

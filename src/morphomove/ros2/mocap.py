@@ -18,7 +18,6 @@ measurement).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -27,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from morphomove.control.measurements import PoseMeasurement
-from morphomove.rotations import quat_mul, quat_yaw, rotation_to_quat
+from morphomove.ros2.marker_frame import AXIS_ORDERS, MarkerFrame
 
 __all__ = [
     "AXIS_ORDERS",
@@ -43,46 +42,6 @@ __all__ = [
 FALLBACK_RATE_HZ = 120.0
 """Rate of the estimate published in the place of a measurement [Hz] (a sensor with no
 absolute pose; the ``mocap`` sensor's default rate)."""
-
-AXIS_ORDERS = ("xyzw", "wxyz")
-"""The quaternion layouts a :class:`MarkerFrame` writes (module docstring)."""
-
-
-@dataclass(frozen=True)
-class MarkerFrame:
-    """The rigid body's frame and how its orientation is written.
-
-    Attributes
-    ----------
-    yaw_offset_deg : the rigid body's x axis is the body's turned by this about the body's
-        z axis [deg] (the published orientation is the body's times ``Rz(yaw_offset)``)
-    axis_order : the quaternion component put into the message's ``x, y, z, w`` fields, in
-        that order: ``"xyzw"`` (ROS's own) or ``"wxyz"`` (the scalar first, for a consumer
-        that hands the fields in message order to a scalar-first constructor)
-    """
-
-    yaw_offset_deg: float = 0.0
-    axis_order: str = "xyzw"
-
-    def __post_init__(self) -> None:
-        if not math.isfinite(self.yaw_offset_deg):
-            raise ValueError(f"marker yaw offset must be finite, got {self.yaw_offset_deg}")
-        if self.axis_order not in AXIS_ORDERS:
-            raise ValueError(
-                f"marker axis order must be one of {', '.join(AXIS_ORDERS)}, got "
-                f"{self.axis_order!r}"
-            )
-
-    def fields(self, rotation: NDArray[np.float64]) -> tuple[float, float, float, float]:
-        """The message's ``(x, y, z, w)`` orientation fields for the body-to-world
-        ``rotation`` (3, 3)."""
-        q = rotation_to_quat(rotation)  # (w, x, y, z)
-        if self.yaw_offset_deg:
-            q = quat_mul(q, quat_yaw(math.radians(self.yaw_offset_deg)))
-        if q[0] < 0:  # one hemisphere, so that consecutive poses never flip sign
-            q = -q
-        w, x, y, z = (float(v) for v in q)
-        return (x, y, z, w) if self.axis_order == "xyzw" else (w, x, y, z)
 
 
 @dataclass(frozen=True)
