@@ -91,9 +91,13 @@ def test_state_info_json_bare_words_and_garbage() -> None:
     assert junk.state == "{not json" and junk.armed is None
 
 
-def test_the_fence_is_the_world_box() -> None:
-    fence = json.loads(fence_json((8.0, 4.0, 3.0)))
-    assert fence["box_max"] == [8.0, 4.0, 3.0] and fence["box_min"][:2] == [0.0, 0.0]
+def test_the_fence_is_the_world_box_as_the_flight_node_reads_it() -> None:
+    """The mission sent keys the flight node does not read (it dropped the message)."""
+    from morphomove.ros2.fence import Fence
+
+    fence = Fence.from_json(fence_json((8.0, 4.0, 3.0)))
+    assert tuple(fence.high) == (8.0, 4.0, 3.0) and tuple(fence.low)[:2] == (0.0, 0.0)
+    assert json.loads(fence_json((8.0, 4.0, 3.0)))["margin"] == 0.2
 
 
 def test_the_topics_a_mission_waits_for() -> None:

@@ -8,9 +8,11 @@ side of that conversation:
 * :func:`setpoint_track`: the planned flight path as setpoints every ``1 / rate`` seconds at a
   constant speed below the node's limit, from where the robot is;
 * :func:`fence_json`: the world's box as the ``bounds_unity`` JSON, sent before arming (the
-  keys of the authors' ``controller.yaml``: ``box_min``, ``box_max``, ``boundary_margin``);
+  keys the flight node reads, ``min``, ``max``, ``margin``:
+  :meth:`~morphomove.ros2.fence.Fence.from_json`);
 * :func:`parse_state_info`: a ``/state_info`` message as a :class:`FlightStatus`, whether the
-  node sends JSON (``state``, ``armed``, ``mode``, ``flying``, ``refusal``) or, as the authors'
+  node sends JSON (the twin's flight node: ``armed``, ``mode``, ``grounded``, ``operation``,
+  ``flight``, ``last_event``; or ``state``, ``flying``, ``refusal``) or, as the authors' older
   node does, the bare state word (``arm done``, ``takeoff done``, ``hover``, ``land done``).
 """
 
@@ -75,15 +77,12 @@ def setpoint_track(
 
 def fence_json(size_m: ArrayLike, z_min_m: float = -0.5, margin_m: float = 0.2) -> str:
     """The ``bounds_unity`` JSON of a world ``[0, size]`` on each axis [m] (the scenario's
-    world box, the frame the motion capture publishes in): ``box_min``, ``box_max``,
-    ``boundary_margin``; ``z_min_m`` below the ground so that a robot standing is inside."""
+    world box, the frame the motion capture publishes in), as the flight node reads it
+    (:meth:`~morphomove.ros2.fence.Fence.from_json`): ``min``, ``max``, ``margin``;
+    ``z_min_m`` below the ground so that a robot standing is inside."""
     sx, sy, sz = (float(v) for v in np.asarray(size_m, dtype=float).reshape(3))
     return json.dumps(
-        {
-            "box_min": [0.0, 0.0, float(z_min_m)],
-            "box_max": [sx, sy, sz],
-            "boundary_margin": float(margin_m),
-        }
+        {"min": [0.0, 0.0, float(z_min_m)], "max": [sx, sy, sz], "margin": float(margin_m)}
     )
 
 
@@ -98,6 +97,8 @@ class FlightStatus:
     armed, flying : what it says, ``None`` when it does not say
     mode : the autopilot mode (``GUIDED``...), empty when it does not say
     refusal : the last command it refused and why (empty: none)
+    operation : the request it is still carrying out (``takeoff``; empty: none, or it does
+        not say)
     raw : the message text
     """
 
@@ -106,7 +107,13 @@ class FlightStatus:
     flying: bool | None = None
     mode: str = ""
     refusal: str = ""
+    operation: str = ""
     raw: str = ""
+
+    @property
+    def took_off(self) -> bool:
+        """The take-off is over: it flies and carries out no request any more."""
+        return self.airborne and not self.operation
 
     @property
     def airborne(self) -> bool:
@@ -152,11 +159,23 @@ def parse_state_info(text: str) -> FlightStatus:
     if not isinstance(data, dict):
         return FlightStatus(state=str(text).strip().lower(), raw=str(text))
     refusal = data.get("refusal", data.get("refused", data.get("refusals", data.get("error"))))
+    event = data.get("last_event")
+    if (
+        refusal is None
+        and isinstance(event, dict)
+        and event.get("result") in ("rejected", "failed")
+    ):
+        refusal = f"{event.get('command', '')}: {event.get('detail', '')}"
+    flying = _bool(data.get("flying"))
+    grounded = _bool(data.get("grounded"))
+    if flying is None and grounded is not None:  # the twin's flight node: rotors running
+        flying = not grounded
     return FlightStatus(
-        state=_text(data.get("state", "")).strip().lower(),
+        state=_text(data.get("state", data.get("flight", ""))).strip().lower(),
         armed=_bool(data.get("armed")),
-        flying=_bool(data.get("flying")),
+        flying=flying,
         mode=_text(data.get("mode", "")).strip().upper(),
         refusal=_text(refusal),
+        operation=_text(data.get("operation", "")).strip().lower(),
         raw=str(text),
     )

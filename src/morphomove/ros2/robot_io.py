@@ -207,8 +207,13 @@ class RobotIO:
         ex.receive_command(str(msg.data), self.robot.now_s)
         self._last_answer_s = self.robot.now_s
 
+    def _flight_command(self, _msg: Any) -> None:
+        self.robot.received()
+        self._last_answer_s = self.robot.now_s
+
     def answered_since(self, t_s: float) -> bool:
-        """Whether a cycle or an executor command arrived at or after sim time ``t_s``."""
+        """Whether a cycle, an executor command or a flight command arrived at or after sim
+        time ``t_s``."""
         return bool(self._last_answer_s >= t_s - 1e-9)
 
     def give_up_waiting(self) -> None:
@@ -221,9 +226,9 @@ class RobotIO:
         fence = Fence.from_world(self.robot.options.scenario.spec.world)
         self.autopilot = Autopilot(twin.plant, fence)
         self.flight = FlightNode(self.node, self.autopilot, pose_age_s=self.pose_age_s)
-        for t in FLIGHT_TOPICS:  # lockstep: a flight command is a first message too
-            if t.direction == "in":
-                create_subscription(self.node, t, lambda _m: self.robot.received())
+        for t in FLIGHT_TOPICS:  # lockstep: a flight command is a first message, and an
+            if t.direction == "in":  # answer too (the mission flies on instead of walking)
+                create_subscription(self.node, t, self._flight_command)
 
     @property
     def pose_published(self) -> bool:

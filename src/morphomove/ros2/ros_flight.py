@@ -99,7 +99,13 @@ def _take_off(plant: RobotLink) -> None:
     _await(plant, "arming", lambda s: s.is_armed)
     node.send("/takeoff_unity", _bool(True))
     plant.flying = True
-    _await(plant, "the take-off", lambda s: s.airborne or _height(plant) > AIRBORNE_M)
+    _await(
+        plant,
+        "the take-off",  # over (setpoints are refused while it climbs), or the height says so
+        lambda s: (
+            s.took_off or (not s.operation and s.flying is None and _height(plant) > AIRBORNE_M)
+        ),
+    )
 
 
 def _follow(plant: RobotLink, track: np.ndarray, yaw_rad: float) -> None:
@@ -112,6 +118,7 @@ def _follow(plant: RobotLink, track: np.ndarray, yaw_rad: float) -> None:
     while True:
         plant.spin(0.002)
         if node.clock_s() < next_s:
+            plant.guard("flying")  # a robot whose clock stopped: its pose went stale too
             continue
         next_s += period
         fresh = plant.guard("flying") is Staleness.FRESH
