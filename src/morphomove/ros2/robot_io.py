@@ -246,8 +246,16 @@ class RobotIO:
         return self.autopilot is not None and bool(self.autopilot.owns_rotors)
 
     def flight_step(self, until_s: float) -> None:
-        """The autopilot's flight ticks until sim time ``until_s`` [s]."""
+        """The autopilot's flight ticks until sim time ``until_s`` [s]; a flight the twin
+        ended (a collision, a fall) is said once."""
+        before = self.autopilot.failure
         self.autopilot.step(until_s)
+        failure = self.autopilot.failure
+        if failure is not None and failure is not before:
+            self.robot.say(
+                f"the flight ended: {failure['status']}: {failure['message']} "
+                f"(t = {self.robot.now_s:.2f} s)"
+            )
 
     # ------------------------------------------------------------------ publishing
     def stamp_s(self, sim_s: float) -> float:

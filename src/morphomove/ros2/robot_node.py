@@ -265,7 +265,8 @@ class RobotNode:
             elapsed = self.twin.clock_s - t0
             if opts.duration_s is not None and elapsed >= opts.duration_s - 1e-9:
                 return self._result("duration", wall0, t0)
-            if (lockstep or lag > 0) and tick % SPIN_EVERY_TICKS == 0:
+            every = 1 if self.io.flight_owns_rotors() else SPIN_EVERY_TICKS  # 20 Hz setpoints
+            if (lockstep or lag > 0) and tick % every == 0:
                 self.spin_some()
             tick += 1
             if lockstep and self._awaiting():

@@ -56,6 +56,18 @@ def _height(plant: RobotLink) -> float:
     return plant.observe().z_m
 
 
+STREAMED = ("position", "velocity")
+"""The flight node's names of the streamed setpoint commands: a late one's refusal (a setpoint
+still queued when the robot landed) is not the refusal of the command awaited."""
+
+
+def _about(refusal: str, what: str) -> bool:
+    """Whether ``refusal`` (``command: why``, or the reason alone) can be the answer to
+    ``what``: not when it names a streamed setpoint and ``what`` is none."""
+    command = refusal.split(":", 1)[0].strip().lower()
+    return command not in STREAMED or command in what
+
+
 def _await(plant: RobotLink, what: str, done: Callable[[FlightStatus], bool]) -> None:
     """Spin until ``done`` holds for a ``/state_info`` sent after the command (or for the
     measured height), the flight node refuses, or
@@ -67,7 +79,7 @@ def _await(plant: RobotLink, what: str, done: Callable[[FlightStatus], bool]) ->
         plant.spin(0.01)
         plant.guard("flying" if plant.flying else "walking")
         refusal = node.flight.refusal
-        if node.flight_wall_s > sent and refusal and refusal != before:
+        if node.flight_wall_s > sent and refusal and refusal != before and _about(refusal, what):
             raise PlantFailure(
                 ExitStatus.CONTROL_FAILED, f"the flight node refused {what}: {refusal}"
             )
