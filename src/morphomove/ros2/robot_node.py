@@ -186,6 +186,7 @@ class RobotNode:
         self.io = RobotIO(self, lockstep=options.clock == "lockstep")
         self._first_message = False
         self._stop = False
+        self._pending_requests = 0
         twin_cfg = self.twin.plant.config
         waits = twin_cfg.executor.pre_cycle_wait_s + twin_cfg.executor.post_cycle_wait_s
         self.compute_hold_s = max(0.0, twin_cfg.cycle_hold_s - waits)
@@ -233,6 +234,25 @@ class RobotNode:
             return False
         return self.now_s >= ex.last_request_s + self.compute_hold_s - 1e-9
 
+    def _holding(self) -> bool:
+        """Lockstep: whether the executor's last request is still inside its compute hold
+        (sim time runs on to the point where the in-process twin's controller reads the
+        pose, then stops)."""
+        ex = self.executor
+        return (
+            ex is not None
+            and ex.last_request_s is not None
+            and self.now_s < ex.last_request_s + self.compute_hold_s - 1e-9
+        )
+
+    def _send_requests(self) -> None:
+        """Lockstep: publish the executor's requests held back to the moment the clock stops
+        for the answer, after the poses up to then: the answer is planned on the pose of that
+        moment, as the in-process twin's controller plans on it (so a lockstep run repeats)."""
+        for _ in range(self._pending_requests):
+            self.io.publish_request()
+        self._pending_requests = 0
+
     def _wait_answer(self) -> None:
         """Lockstep: process messages until the answer (or a first message) arrives or the
         wall timeout passes; then the clock runs on."""
@@ -269,6 +289,8 @@ class RobotNode:
             if (lockstep or lag > 0) and tick % every == 0:
                 self.spin_some()
             tick += 1
+            if lockstep and self._pending_requests and (self._awaiting() or not self._holding()):
+                self._send_requests()
             if lockstep and self._awaiting():
                 self._wait_answer()
             try:
@@ -297,8 +319,11 @@ class RobotNode:
         now = self.twin.clock_s
         if self.executor is not None:
             requests, array = self.twin.run_executor(self.executor)
-            for _ in range(requests):
-                self.io.publish_request()
+            if self.options.clock == "lockstep":  # sent when the clock stops for the answer
+                self._pending_requests += requests
+            else:
+                for _ in range(requests):
+                    self.io.publish_request()
             if array is not None:
                 self.io.publish_angles(array)
         self.twin.command_servos()
