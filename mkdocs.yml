@@ -21,7 +21,11 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
-  - pymdownx.superfences
+  - pymdownx.superfences:  # mermaid diagrams (the ROS 2 node graph) drawn by mkdocs-material
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
   - pymdownx.snippets:  # the extending page includes its code from the tests that run it
       base_path: ["."]
       check_paths: true

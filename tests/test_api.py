@@ -84,3 +84,15 @@ def test_registering_over_a_built_in_needs_replace():
     with roles.WALK_CONTROLLERS.registered("mpc", "morphomove.control.open_loop:x"):
         assert roles.WALK_CONTROLLERS.describe("mpc")  # a test may stand in for a built-in
     assert roles.WALK_CONTROLLERS.entries() == before.entries()
+
+
+def test_batch_entry_points_refuse_counts_out_of_bounds():
+    """``paper_table(seeds=0)`` raised ``StatisticsError`` after it ran nothing;
+    ``open_backend("local", jobs=0)`` was accepted."""
+    from morphomove.batch.backends import open_backend
+    from morphomove.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="seeds: must be an integer from 1 to 10,000"):
+        morphomove.paper_table(seeds=0)
+    with pytest.raises(ScenarioError, match="jobs: must be an integer from 1 to 1,024"):
+        open_backend("local", jobs=0)

@@ -26,8 +26,18 @@ def _nav_pages(node: Any) -> list[str]:
     raise TypeError(f"unexpected nav entry {node!r}")
 
 
+class _MkdocsLoader(yaml.SafeLoader):
+    """The safe loader, taking mkdocs.yml's ``!!python/name:`` tags (the mermaid fence's
+    formatter) for plain text."""
+
+
+_MkdocsLoader.add_multi_constructor(
+    "tag:yaml.org,2002:python/name:", lambda loader, suffix, node: suffix
+)
+
+
 def test_every_nav_page_exists_and_every_page_is_in_the_nav():
-    nav = _nav_pages(yaml.safe_load(MKDOCS_YML.read_text())["nav"])
+    nav = _nav_pages(yaml.load(MKDOCS_YML.read_text(), Loader=_MkdocsLoader)["nav"])
     assert len(nav) == len(set(nav))
     missing = [page for page in nav if not (DOCS / page).is_file()]
     assert not missing

@@ -41,6 +41,7 @@ from typing import Any, Protocol, TypeVar
 from morphomove import roles
 from morphomove.batch.cache import TrialCache
 from morphomove.batch.kinds import trial_runner
+from morphomove.batch.limits import MAX_JOBS, check_count
 from morphomove.batch.trial import TrialResult, TrialSpec
 from morphomove.errors import MissingExtraError, ScenarioError
 from morphomove.registry import Registry
@@ -314,12 +315,14 @@ class open_backend:
     ------
     ScenarioError
         On ``--backend`` for an unknown name, on ``--address`` for an address the local
-        backend cannot use.
+        backend cannot use, on ``jobs`` outside 1 to :data:`~morphomove.batch.limits.MAX_JOBS`.
     MissingExtraError
         (exit 2) For a missing optional engine, with the pip command that installs it.
     """
 
     def __init__(self, name: str = "local", jobs: int | None = None, address: str | None = None):
+        if jobs is not None:
+            check_count(jobs, 1, MAX_JOBS, "jobs")
         factory = _BACKENDS.get(name)
         self.backend = factory(jobs if jobs is not None else default_jobs(), address)
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from morphomove.batch.backends import Backend, in_process, run_trials
+from morphomove.batch.limits import MAX_SEEDS, check_count
 from morphomove.batch.trial import Override, TrialFailedError, TrialResult, TrialSpec
 from morphomove.control.base import check_flight_controller, flight_controller_names
 from morphomove.mission.ablation import Ablation, ablation_rows, row_disturbance
@@ -136,7 +137,15 @@ def paper_table(
         (``("controller.penalise", "all")``); none: the schema's defaults
     progress : called with one line of text per run (seed, controller, errors)
     backend : where the runs go (:mod:`morphomove.batch.backends`; ``None``: this process)
+
+    Raises
+    ------
+    ScenarioError
+        On ``seeds`` outside 1 to :data:`~morphomove.batch.limits.MAX_SEEDS`, on
+        ``first_seed`` that is not a non-negative integer.
     """
+    check_count(seeds, 1, MAX_SEEDS, "seeds")
+    check_count(first_seed, 0, 2**62, "first_seed")
     seed_list = list(range(first_seed, first_seed + seeds))
     specs = [
         straight_line_trial(seed, ctl, sim, overrides, disturbance, sensor, cause)
