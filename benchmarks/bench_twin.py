@@ -57,7 +57,8 @@ import numpy as np
 
 from common import Row, machine, report
 from morphomove.control.commands import FlyCommand, WalkCommand
-from morphomove.control.estimation import KalmanEstimator, so3_exp
+from morphomove.control.estimation import so3_exp
+from morphomove.control.kalman import KalmanEstimator
 from morphomove.control.measurements import ImuMeasurement, Measurement, PoseMeasurement
 from morphomove.io import write_json
 from morphomove.mission.flight import fly

@@ -21,7 +21,8 @@ Three estimators, by name (:func:`make_estimator`):
 
 The rotation helpers once defined here (``skew``, ``so3_exp``, ``so3_log``, ``rot_z``) live in
 :mod:`morphomove.rotations`, the Kalman filter's ``KalmanConfig``, ``KalmanEstimator`` and
-``inv3`` in :mod:`morphomove.control.kalman`; both stay importable from here.
+``inv3`` in :mod:`morphomove.control.kalman` (not imported here: the filter's numba kernels stay
+out of this protocol module).
 """
 
 from __future__ import annotations
@@ -34,14 +35,12 @@ import numpy as np
 from morphomove import roles
 from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
-from morphomove.control.kalman import (
+from morphomove.control.measurements import (
     STANDARD_GRAVITY_M_S2,
-    KalmanConfig,
-    KalmanEstimator,
-    inv3,
-    kalman_estimator,
+    Measurement,
+    PoseMeasurement,
+    pose_of,
 )
-from morphomove.control.measurements import Measurement, PoseMeasurement, pose_of
 from morphomove.registry import Registry
 from morphomove.rotations import rot_z, skew, so3_exp, so3_log
 
@@ -49,12 +48,8 @@ __all__ = [
     "STANDARD_GRAVITY_M_S2",
     "Estimator",
     "EstimatorFactory",
-    "KalmanConfig",
-    "KalmanEstimator",
     "PassthroughEstimator",
     "estimator_names",
-    "inv3",
-    "kalman_estimator",
     "make_estimator",
     "passthrough_estimator",
     "pose_of",
@@ -172,7 +167,7 @@ _ESTIMATORS.register(
 )
 _ESTIMATORS.register(
     "kalman",
-    kalman_estimator,
+    "morphomove.control.kalman:kalman_estimator",  # lazy: the filter's kernels load numba
     "Kalman filter on position and velocity, error-state filter on the attitude",
     replace=True,
 )

@@ -62,6 +62,7 @@ from morphomove.control.base import FlightState
 from morphomove.control.commands import BodyPose
 from morphomove.control.kalman_kernels import gyro_predict, pose_correct, propagate
 from morphomove.control.measurements import (
+    STANDARD_GRAVITY_M_S2,
     ImuMeasurement,
     Measurement,
     OdometryMeasurement,
@@ -72,10 +73,6 @@ from morphomove.rotations import rot_z, yaw_of
 
 _ZERO3 = np.zeros(3)
 """No acceleration (:meth:`KalmanEstimator._propagate` at constant velocity)."""
-
-STANDARD_GRAVITY_M_S2 = 9.81
-"""Gravity the accelerometer's specific force is corrected by [m/s^2] (the plant passes the
-robot's ``gravity_m_s2``)."""
 
 
 def inv3(s: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -30,6 +30,10 @@ from numpy.typing import NDArray
 from morphomove.control.commands import BodyPose
 from morphomove.rotations import euler_zyx
 
+STANDARD_GRAVITY_M_S2 = 9.81
+"""Gravity the accelerometer's specific force is corrected by [m/s^2] (the plant passes the
+robot's ``gravity_m_s2``)."""
+
 
 @dataclass(frozen=True, eq=False)
 class PoseMeasurement:
