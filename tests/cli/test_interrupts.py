@@ -199,7 +199,9 @@ def test_an_interrupted_parallel_sweep_keeps_whole_results_ends_its_workers_and_
     assert rest.splitlines()[-1] == f"morphomove sweep: interrupted ({name})"
     assert "Traceback" not in rest
     assert _processes_naming(str(out)) == []  # no worker outlives the command
-    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+    # no temporary file; the lock file stays, unlocked (batch/out_folder.py: a killed run
+    # leaves nothing to clean up, and a second run must lock the same file)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".morphomove.lock"]
     resumed = subprocess.run(
         [*argv, "--jobs", "1"], capture_output=True, text=True, timeout=START_TIMEOUT_S
     )

@@ -82,7 +82,7 @@ def _legs_of(monkeypatch, rates: dict[str, float] | None = None) -> list[FlightL
             continue
         rate = rates.get(name, planner.iterations_per_s * rates.get("*", 1.0))
         fields = {**asdict(planner), "iterations_per_s": rate}
-        registry.register(name, _Recorded(**fields, legs=legs))
+        registry.register(name, _Recorded(**fields, legs=legs), replace=True)
     return legs
 
 

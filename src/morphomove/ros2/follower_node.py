@@ -75,6 +75,12 @@ class FollowerOptions:
     node_name: str = "mpc_node"
 
 
+LOCKSTEP_GRACE_S = 0.01
+"""With a robot run lockstep (a ``/clock`` publisher on the graph), the follower answers this
+long after the request [s of wall time] (:meth:`FollowerNode._answer_late`); a real robot's
+requests are answered at once."""
+
+
 class FollowerNode(Node):
     """The follower on the graph of ``context`` (module docstring).
 
@@ -112,6 +118,8 @@ class FollowerNode(Node):
         create_subscription(self, t["/stop_mpc"], self._on_stop)
         self._flush_timer = self.create_timer(FLUSH_PERIOD_S, self._flush)
         self._flush_timer.cancel()  # runs only while a message waits (no idle wake-ups)
+        self._late_timer = self.create_timer(LOCKSTEP_GRACE_S, self._answer_late)
+        self._late_timer.cancel()  # a lockstep robot's answer, after its last poses
 
     # ------------------------------------------------------------------ callbacks
     def _on_pose(self, msg: Any) -> None:
@@ -152,7 +160,19 @@ class FollowerNode(Node):
     def _on_request(self, msg: Any) -> None:
         if not self.enabled or not self.cycle.active:
             return
+        if self.count_publishers("/clock") > 0:  # a lockstep robot: its clock stands still
+            self._late_timer.reset()
+            return
         self._answer()
+
+    def _answer_late(self) -> None:
+        """The answer to a lockstep robot's request, :data:`LOCKSTEP_GRACE_S` after it: the
+        robot stopped its clock when it asked, so every pose up to then has arrived (a pose
+        and the request travel on two topics, in no guaranteed order), and the decision is the
+        one the in-process controller makes on the same pose."""
+        self._late_timer.cancel()
+        if self.enabled and self.cycle.active:
+            self._answer()
 
     def _on_stop(self, msg: Any) -> None:
         self.get_logger().info("/stop_mpc: no more answers until the next /corner_points")
