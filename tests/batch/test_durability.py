@@ -113,17 +113,14 @@ def test_an_out_folder_that_cannot_take_the_results_is_exit_2(tmp_path, capsys, 
     assert "--out: " in err and message in err and "Traceback" not in err
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into any folder")
 def test_an_out_folder_that_cannot_be_written_is_exit_2_before_any_trial(tmp_path, capsys):
+    """A folder no one may write into, root included (a process's /proc folder; a folder made
+    read-only with chmod is writable for root, which CI runs as)."""
     spec = tmp_path / "s.yaml"
     spec.write_text("controllers: [open-loop]\n")
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o555)
-    try:
-        assert main(["sweep", str(spec), "--out", str(locked / "out"), "--jobs", "1"]) == 2
-    finally:
-        locked.chmod(0o755)
+    locked = Path("/proc/1")
+    assert locked.is_dir() and not os.access(locked, os.W_OK)
+    assert main(["sweep", str(spec), "--out", str(locked / "out"), "--jobs", "1"]) == 2
     assert "cannot write into" in capsys.readouterr().err
 
 

@@ -237,10 +237,9 @@ def mission_options(args: argparse.Namespace, walker: Any = None) -> MissionOpti
 
 
 def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None, sets: Any) -> int:
-    from morphomove.errors import MissionFailedError, NoPathError
+    from morphomove.errors import MissionFailedError
     from morphomove.mission.runner import run_mission
     from morphomove.progress import ProgressReporter, notice_first_compile
-    from morphomove.status import ExitStatus
 
     # with --video, a bar over the frames (on a terminal) and the event lines above it
     notice_first_compile()
@@ -270,13 +269,37 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None, sets
             bar.close()
         if live is not None:
             live.close()
+    report_mission(args, result, scenario, sets, recorder, video)
+    if not result.status.ok:
+        raise MissionFailedError(f"{result.status.value}: {result.message}")
+    return 0
+
+
+def report_mission(
+    args: argparse.Namespace,
+    result: Any,
+    scenario: Any,
+    sets: Any,
+    recorder: Any = None,
+    video: Any = None,
+    *,
+    interrupted_writes: bool = False,
+) -> None:
+    """After a mission ran (here or over ROS 2): no route is exit 3 with no output (as
+    ``plan``: a JSON without a plan would break the contract); else the summary printed and
+    every output written (``--json``, ``--plot``, the video, the bag: renamed last), each
+    named in a ``wrote`` line. An interrupt a solver swallowed ends the command before the
+    outputs, unless ``interrupted_writes`` (``ros2 mission`` writes its run ``aborted``)."""
+    from morphomove.errors import NoPathError
+    from morphomove.status import ExitStatus
+
     if result.status is ExitStatus.NO_PATH:
-        # as `plan`: no route, no output files (a JSON without a plan would break the contract)
         raise NoPathError(result.message)
     print(summary(result))
     if scenario.hidden_boxes:
         print(replan_summary(result))
-    raise_if_interrupted()
+    if not interrupted_writes:
+        raise_if_interrupted()
     bag = recorder.stage(result, args.record) if recorder else None  # a directory, renamed last
     try:
         lines = _write_outputs(args, result, scenario, video, sets)
@@ -287,9 +310,6 @@ def _execute(args: argparse.Namespace, scenario: Any, video: _Video | None, sets
             bag.discard()
     if lines:
         print("\n".join(lines))
-    if not result.status.ok:
-        raise MissionFailedError(f"{result.status.value}: {result.message}")
-    return 0
 
 
 def _recorder(args: argparse.Namespace) -> Any:

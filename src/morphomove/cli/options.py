@@ -82,6 +82,26 @@ def non_negative_float(text: str) -> float:
     return value
 
 
+def positive_float(text: str) -> float:
+    """argparse ``type``: a finite number > 0; else exit 2 naming the option."""
+    value = finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    """argparse ``type``: a finite number (an angle, an offset); else exit 2 naming the
+    option."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    return value
+
+
 HORIZON_MIN = 2
 """Smallest usable MPC horizon: the paper applies two sub-steps (one per diagonal pair) per gait
 cycle, and the follower applies the first two of the N predicted ones, so N = 1 would only ever

@@ -15,47 +15,25 @@ import time
 from typing import Any
 
 from morphomove import roles
+from morphomove.cli.mission import DEFAULT_SCENARIO
 from morphomove.cli.options import (
     add_scenario_argument,
+    finite_float,
     horizon_int,
     non_negative_int,
+    positive_float,
     registered_in,
     walk_controller,
 )
 
 __all__ = ["register", "run"]
 
-DEFAULT_SCENARIO = "paper-barrier"
-"""The default mission's scenario (``morphomove mission``'s default)."""
-
-
-def _positive_float(text: str) -> float:
-    """argparse ``type``: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
-    return value
-
 
 def _fraction(text: str) -> float:
     """argparse ``type`` of ``--bound-fraction``: a number in (0, 1]."""
-    value = _positive_float(text)
+    value = positive_float(text)
     if value > 1:
         raise argparse.ArgumentTypeError(f"must be within (0, 1], got {text}")
-    return value
-
-
-def _finite_float(text: str) -> float:
-    """argparse ``type``: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
     return value
 
 
@@ -92,7 +70,7 @@ def register(group: Any) -> None:
     )
     p.add_argument(
         "--corner-switch-m",
-        type=_positive_float,
+        type=positive_float,
         default=0.15,
         metavar="M",
         help="a corner counts as reached within this distance [m] (0.15, the authors')",
@@ -122,7 +100,7 @@ def register(group: Any) -> None:
     _add_marker_options(p)
     p.add_argument(
         "--duration",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="stop after S seconds of wall time (default: run until Ctrl-C)",
@@ -137,7 +115,7 @@ def _add_marker_options(p: argparse.ArgumentParser) -> None:
 
     p.add_argument(
         "--marker-yaw-deg",
-        type=_finite_float,
+        type=finite_float,
         default=0.0,
         metavar="DEG",
         help="yaw of the mocap rigid body's x axis from the body's x axis [deg] (0)",

@@ -31,6 +31,7 @@ import sys
 from dataclasses import replace
 from typing import Any
 
+from morphomove.cli.mission import DEFAULT_SCENARIO as MISSION_DEFAULT
 from morphomove.cli.options import (
     OPTION_KEYS,
     add_objective_option,
@@ -46,8 +47,9 @@ from morphomove.mission.options import DEFAULT_WALKER
 
 __all__ = ["DEFAULT_SCENARIO", "FOLLOWERS", "register", "run"]
 
-DEFAULT_SCENARIO = "paper-barrier"
+DEFAULT_SCENARIO = MISSION_DEFAULT
 """The default mission, as ``morphomove mission``'s."""
+
 
 FOLLOWERS = ("in-process", "external")
 """Who follows the walk legs: the mission's own walk follower, or a separate follower node."""
@@ -188,21 +190,13 @@ def _plant(args: argparse.Namespace, scenario: Any, node: Any) -> Any:
 
 def _execute(args: argparse.Namespace, scenario: Any, node: Any, sets: Any) -> int:
     from morphomove.cli import Terminated
-    from morphomove.cli.mission import (
-        _recorder,
-        _walker,
-        _write_outputs,
-        mission_options,
-        replan_summary,
-        summary,
-    )
-    from morphomove.errors import MissionFailedError, NoPathError
+    from morphomove.cli.mission import _recorder, _walker, mission_options, report_mission
+    from morphomove.errors import MissionFailedError
     from morphomove.mission.options import MissionHooks
     from morphomove.mission.runner import run_mission
     from morphomove.planning.plan import Mode
     from morphomove.progress import notice_first_compile
     from morphomove.ros2.external import ExternalFollower
-    from morphomove.status import ExitStatus
 
     plant = _plant(args, scenario, node)
     notice_first_compile()
@@ -220,21 +214,7 @@ def _execute(args: argparse.Namespace, scenario: Any, node: Any, sets: Any) -> i
     except (KeyboardInterrupt, Terminated):
         plant.stop()  # interrupted outside the plant's waits: stop the robot, no outputs
         raise
-    if result.status is ExitStatus.NO_PATH:
-        raise NoPathError(result.message)
-    print(summary(result))
-    if scenario.hidden_boxes:
-        print(replan_summary(result))
-    bag = recorder.stage(result, args.record) if recorder else None
-    try:
-        lines = _write_outputs(args, result, scenario, None, sets)
-        if bag is not None:
-            lines.append(f"wrote {bag.commit()} (rosbag2, MCAP)")
-    finally:
-        if bag is not None:
-            bag.discard()
-    if lines:
-        print("\n".join(lines))
+    report_mission(args, result, scenario, sets, recorder, interrupted_writes=True)
     if plant.interrupted:
         raise KeyboardInterrupt
     if plant.unavailable is not None:

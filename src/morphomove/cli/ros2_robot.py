@@ -19,38 +19,18 @@ import math
 import sys
 from typing import Any
 
+from morphomove.cli.mission import DEFAULT_SCENARIO
 from morphomove.cli.options import (
     OPTION_KEYS,
     add_scenario_argument,
     add_set_option,
+    finite_float,
     non_negative_int,
+    positive_float,
     set_overrides,
 )
 
 __all__ = ["DEFAULT_SCENARIO", "parse_pause", "register", "run"]
-
-DEFAULT_SCENARIO = "paper-barrier"
-"""The default mission's scenario (``morphomove mission``'s)."""
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
-def _finite_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
-    return value
 
 
 def parse_pause(text: str) -> tuple[float, float]:
@@ -126,7 +106,7 @@ def _add_robot_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--marker-yaw-deg",
-        type=_finite_float,
+        type=finite_float,
         default=0.0,
         metavar="DEG",
         help="yaw of the mocap rigid body's x axis from the body's [deg] (0)",
@@ -141,7 +121,7 @@ def _add_robot_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--duration",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="stop after S simulated seconds (default: run until SIGINT/SIGTERM)",
@@ -155,7 +135,7 @@ def _add_robot_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--answer-timeout",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         metavar="S",
         help="--lockstep: wall seconds to wait for the answer to a request (or for a first "
