@@ -169,3 +169,27 @@ def test_a_flight_through_the_flight_node_topics(fake_robot: subprocess.Popen[st
             assert node.flight.landed and not plant.flying
         finally:
             node.close()
+
+
+def test_the_flight_nodes_status_is_read_from_its_own_keys() -> None:
+    """The mission read keys the twin's flight node does not send (it confirmed a take-off
+    before the node's pending operation was over, and armed before its fence was applied)."""
+    from morphomove.ros2.flight_link import parse_state_info
+
+    climbing = parse_state_info(
+        json.dumps(
+            {
+                "armed": True,
+                "mode": "GUIDED",
+                "grounded": False,
+                "operation": "takeoff",
+                "flight": "flying",
+                "last_event": {"command": "bounds", "result": "rejected", "detail": "busy"},
+            }
+        )
+    )
+    assert climbing.flying and not climbing.took_off and climbing.operation == "takeoff"
+    assert climbing.has_events and climbing.event == "bounds"
+    assert climbing.refusal == "bounds: busy"
+    word = parse_state_info("takeoff done")  # the authors' older node: a bare state word
+    assert word.airborne and not word.has_events

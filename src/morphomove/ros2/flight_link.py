@@ -99,6 +99,8 @@ class FlightStatus:
     refusal : the last command it refused and why (empty: none)
     operation : the request it is still carrying out (``takeoff``; empty: none, or it does
         not say)
+    event : the command its last event answered (``bounds``, ``arm``...; empty: none yet)
+    has_events : it reports its events (``last_event``), so a command can be confirmed
     raw : the message text
     """
 
@@ -108,6 +110,8 @@ class FlightStatus:
     mode: str = ""
     refusal: str = ""
     operation: str = ""
+    event: str = ""
+    has_events: bool = False
     raw: str = ""
 
     @property
@@ -177,5 +181,7 @@ def parse_state_info(text: str) -> FlightStatus:
         mode=_text(data.get("mode", "")).strip().upper(),
         refusal=_text(refusal),
         operation=_text(data.get("operation", "")).strip().lower(),
+        event=_text(event.get("command", "")).strip().lower() if isinstance(event, dict) else "",
+        has_events=isinstance(event, dict),
         raw=str(text),
     )

@@ -104,7 +104,10 @@ def _setpose(plant: RobotLink, xyz_plan: np.ndarray, yaw_rad: float) -> Any:
 
 def _take_off(plant: RobotLink) -> None:
     node = plant.node
+    reports_events = node.flight.has_events
     node.send("/bounds_unity", _string(fence_json(plant.world_size_m)))
+    if reports_events:  # applied before arming (the topics' messages may arrive in any order)
+        _await(plant, "the fence (bounds)", lambda s: s.event == "bounds")
     node.send("/mode_unity", _string("GUIDED"))
     _await(plant, "mode GUIDED", lambda s: s.mode in ("", "GUIDED"))
     node.send("/arm_unity", _bool(True))
