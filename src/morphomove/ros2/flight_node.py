@@ -97,10 +97,19 @@ class FlightNode:
     autopilot : the twin's flight node and autopilot
     pose_age_s : how old the robot's last published pose is [s]; the autopilot's freshness
         check (0.5 s) reads it
+    on_message : called with each message on a flight topic, before it is handled (the robot
+        node counts a flight command as a message to the robot and an answer to its request)
     """
 
-    def __init__(self, node: Node, autopilot: Autopilot, pose_age_s: Callable[[], float]) -> None:
+    def __init__(
+        self,
+        node: Node,
+        autopilot: Autopilot,
+        pose_age_s: Callable[[], float],
+        on_message: Callable[[Any], None] | None = None,
+    ) -> None:
         self.node = node
+        self._on_message = on_message
         self.autopilot = autopilot
         autopilot.pose_age_s = pose_age_s
         self._next_publish_s: float | None = None
@@ -149,6 +158,8 @@ class FlightNode:
         """``handler`` that logs and drops what it cannot take, then publishes the status."""
 
         def callback(msg: Any) -> None:
+            if self._on_message is not None:
+                self._on_message(msg)
             try:
                 handler(msg)
             except Exception as exc:  # a callback must never take the node down

@@ -35,7 +35,7 @@ from morphomove.ros2.flight_node import FlightNode
 from morphomove.ros2.graph import create_publisher, create_subscription, message_class
 from morphomove.ros2.mocap import MocapPose
 from morphomove.ros2.robot_twin import RobotTwin
-from morphomove.ros2.topics import FLIGHT_TOPICS, topic
+from morphomove.ros2.topics import topic
 
 __all__ = [
     "DIAGNOSTICS_PERIOD_S",
@@ -225,10 +225,11 @@ class RobotIO:
         twin = self.robot.twin
         fence = Fence.from_world(self.robot.options.scenario.spec.world)
         self.autopilot = Autopilot(twin.plant, fence)
-        self.flight = FlightNode(self.node, self.autopilot, pose_age_s=self.pose_age_s)
-        for t in FLIGHT_TOPICS:  # lockstep: a flight command is a first message, and an
-            if t.direction == "in":  # answer too (the mission flies on instead of walking)
-                create_subscription(self.node, t, self._flight_command)
+        # a flight command is a first message to a lockstep robot, and an answer to its
+        # request too (the mission flies on instead of walking)
+        self.flight = FlightNode(
+            self.node, self.autopilot, pose_age_s=self.pose_age_s, on_message=self._flight_command
+        )
 
     @property
     def pose_published(self) -> bool:
