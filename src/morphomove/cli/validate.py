@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from morphomove.cli.options import finite_float
 from morphomove.errors import ScenarioError
 
 
@@ -49,14 +49,14 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--marker-yaw-deg",
-        type=float,
+        type=finite_float,
         default=0.0,
         metavar="D",
         help="the mocap rigid body's yaw relative to the robot body [deg], subtracted (default 0)",
     )
     p.add_argument(
         "--reference-yaw-deg",
-        type=float,
+        type=finite_float,
         default=0.0,
         metavar="D",
         help="the yaw the walk keeps, for the heading figures [deg] (default 0)",
@@ -127,12 +127,6 @@ def run(args: argparse.Namespace) -> int:
     from morphomove.record.validate import ValidateOptions, validate_bag
 
     require_reader()
-    for option, value in (
-        ("--marker-yaw-deg", args.marker_yaw_deg),
-        ("--reference-yaw-deg", args.reference_yaw_deg),
-    ):
-        if not math.isfinite(value):
-            raise ScenarioError(f"{value} is not a finite angle", option)
     out = args.json if args.json not in (None, "-") else None
     if out is not None:
         from morphomove.cli import check_output_paths
